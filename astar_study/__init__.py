@@ -1,0 +1,49 @@
+"""astar_study: Numba grid path-planning kernels that reproduce and audit the thesis
+"Improved A* Search Algorithm for Path Planning of Mobile Robots".
+
+>>> import astar_study as ast
+>>> res = ast.search(grid, start, goal, algorithm="modified_astar", conventions="thesis")
+"""
+
+from .conventions import MOVINGAI, PRESETS, THESIS, Conventions
+from .errors import (
+    AlgorithmError,
+    AstarStudyError,
+    ConventionError,
+    EndpointError,
+    GridError,
+    MapFormatError,
+    ScenarioFormatError,
+    UnsolvableError,
+)
+from .grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
+from .movingai import read_map, read_scen
+from .search import ALGORITHMS, SearchError, SearchResult, search
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ALGORITHMS",
+    "AlgorithmError",
+    "AstarStudyError",
+    "ConventionError",
+    "Conventions",
+    "EndpointError",
+    "GridError",
+    "MOVINGAI",
+    "MapFormatError",
+    "PRESETS",
+    "RandomGrid",
+    "ScenarioFormatError",
+    "SearchError",
+    "SearchResult",
+    "THESIS",
+    "UnsolvableError",
+    "data_path",
+    "random_free_cell",
+    "random_grid",
+    "reachable",
+    "read_map",
+    "read_scen",
+    "search",
+]

@@ -1,0 +1,37 @@
+"""Exceptions of the package.
+
+Every error that bad input can cause is a subclass of :class:`AstarStudyError`, which is
+itself a :class:`ValueError`, so ``except ValueError`` catches them all.
+"""
+
+
+class AstarStudyError(ValueError):
+    """Base class of every input error raised by ``astar_study``."""
+
+
+class GridError(AstarStudyError):
+    """The grid is not a non-empty 2-D array convertible to bool."""
+
+
+class EndpointError(AstarStudyError):
+    """A start or goal cell lies outside the grid or on an obstacle."""
+
+
+class AlgorithmError(AstarStudyError):
+    """Unknown algorithm, or an option that does not apply to / is invalid for it."""
+
+
+class ConventionError(AstarStudyError):
+    """Unknown convention preset or field value."""
+
+
+class MapFormatError(AstarStudyError):
+    """A Moving AI ``.map`` file is malformed."""
+
+
+class ScenarioFormatError(AstarStudyError):
+    """A Moving AI ``.scen`` file is malformed or disagrees with its map."""
+
+
+class UnsolvableError(AstarStudyError):
+    """No solvable random map was drawn within the allowed number of draws."""

@@ -1,0 +1,162 @@
+"""Seeded random grids, reachability, and the package's data directory."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .conventions import as_conventions
+from .errors import AstarStudyError, EndpointError, GridError, UnsolvableError
+from .search import as_cell, as_grid, search
+
+DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+
+def data_path(*parts: str) -> Path:
+    """Path of a file under the repository's ``data/`` directory.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist (say, in an installation without the data).
+    """
+    p = DATA_DIR.joinpath(*parts)
+    if not p.exists():
+        raise FileNotFoundError(
+            f"{p} not found; the data directory ships with the repository "
+            "(install it editable from a clone: pip install -e .)"
+        )
+    return p
+
+
+@dataclass(frozen=True)
+class RandomGrid:
+    """A seeded random map with its endpoints.
+
+    Attributes
+    ----------
+    grid : ndarray of bool, shape (rows, cols)
+        True = obstacle; exactly ``obstacles`` of them.
+    start, goal : tuple of int
+        0-based (row, col), always free.
+    density : float
+        Requested obstacle share of all cells.
+    obstacles : int
+        ``round(density * rows * cols)``, placed uniformly among the cells other than
+        start and goal.
+    seed : int
+    draws : int
+        Maps drawn until one was solvable (1 without ``solvable``).
+    """
+
+    grid: np.ndarray
+    start: tuple
+    goal: tuple
+    density: float
+    obstacles: int
+    seed: int
+    draws: int
+
+
+def reachable(grid, start, goal, conventions="thesis") -> bool:
+    """Whether a path exists under the conventions' connectivity and corner rule.
+
+    Note that without corner cutting an 8-connected path exists exactly when a
+    4-connected one does (every legal diagonal has a free orthogonal detour), so
+    8-connected reachability of the cells alone is not the test.
+    """
+    return search(grid, start, goal, "bfs", conventions).found
+
+
+def random_grid(
+    shape,
+    density: float,
+    seed: int,
+    start=None,
+    goal=None,
+    solvable: bool = False,
+    conventions="thesis",
+    max_draws: int = 1000,
+) -> RandomGrid:
+    """Draw a random obstacle map.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        (rows, cols).
+    density : float
+        Share of obstacle cells, 0 <= density <= 1. Exactly ``round(density * rows * cols)``
+        obstacles are placed (the thesis states a density per test, not a probability).
+    seed : int
+        Seed of ``numpy.random.default_rng``; the same arguments give the same map.
+    start, goal : tuple of int, optional
+        0-based (row, col); default the top-left and bottom-right corners. Kept free.
+    solvable : bool
+        Redraw (from the same seeded stream) until a path exists under ``conventions``.
+    conventions : str or Conventions
+        Used for the solvability test only.
+    max_draws : int
+        Give up after this many draws with :class:`UnsolvableError`.
+
+    Returns
+    -------
+    RandomGrid
+
+    Examples
+    --------
+    >>> import astar_study as ast
+    >>> m = ast.random_grid((20, 20), 0.22, seed=3, solvable=True)
+    >>> int(m.grid.sum()), m.start, m.goal
+    (88, (0, 0), (19, 19))
+    """
+    try:
+        rows, cols = (int(v) for v in shape)
+    except (TypeError, ValueError):
+        raise GridError(f"shape must be (rows, cols), got {shape!r}") from None
+    if rows <= 0 or cols <= 0:
+        raise GridError(f"shape must be positive, got {(rows, cols)}")
+    try:
+        density = float(density)
+    except (TypeError, ValueError):
+        raise AstarStudyError(f"density must be a number in [0, 1], got {density!r}") from None
+    if not (0.0 <= density <= 1.0) or math.isnan(density):
+        raise AstarStudyError(f"density must be in [0, 1], got {density}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise AstarStudyError(f"seed must be an integer, got {seed!r}")
+    conv = as_conventions(conventions)
+    empty = np.zeros((rows, cols), dtype=bool)
+    s = as_cell((0, 0) if start is None else start, empty, "start")
+    t = as_cell((rows - 1, cols - 1) if goal is None else goal, empty, "goal")
+    n = rows * cols
+    k = int(round(density * n))
+    keep = {s[0] * cols + s[1], t[0] * cols + t[1]}
+    candidates = np.delete(np.arange(n, dtype=np.int64), sorted(keep))
+    if k > len(candidates):
+        raise AstarStudyError(
+            f"density {density} asks for {k} obstacles, but only {len(candidates)} cells "
+            "are not start or goal"
+        )
+    rng = np.random.default_rng(int(seed))
+    for draw in range(1, max_draws + 1):
+        flat = np.zeros(n, dtype=bool)
+        flat[rng.choice(candidates, size=k, replace=False)] = True
+        grid = flat.reshape(rows, cols)
+        if not solvable or reachable(grid, s, t, conv):
+            return RandomGrid(grid, s, t, density, k, int(seed), draw)
+    raise UnsolvableError(
+        f"no solvable {rows} x {cols} map at density {density} from {s} to {t} in "
+        f"{max_draws} draws (seed {seed}); lower the density or raise max_draws"
+    )
+
+
+def random_free_cell(grid, rng: np.random.Generator) -> tuple[int, int]:
+    """A uniformly drawn free cell of ``grid``."""
+    arr = as_grid(grid)
+    free = np.flatnonzero(~arr.reshape(-1))
+    if len(free) == 0:
+        raise EndpointError("the grid has no free cell")
+    i = int(free[rng.integers(len(free))])
+    return divmod(i, arr.shape[1])

@@ -1,0 +1,496 @@
+"""Numba kernels: one best-first core for every variant the thesis compares.
+
+The core takes only flat arrays and integer codes; the public wrapper in :mod:`.search`
+converts and validates before calling it (Numba does no bounds checks, so nothing here
+checks its input).
+
+Every variant differs only in how a child's priority is computed::
+
+    f(Y) = g_coef * g(Y) + weight * (h(Y) + hp_coef * h(X)) + V
+
+where X is the cell being expanded (Y's parent for this entry) and V the penalty of the
+modified A* (thesis §4.4). The table:
+
+==================  ======  ======  =======  ===========================================
+algorithm           g_coef  weight  hp_coef  V
+==================  ======  ======  =======  ===========================================
+astar               1       1       0        0
+dijkstra            1       --      0        0 (heuristic forced to zero)
+bfs                 1       --      0        0 (zero heuristic, unit priorities, FIFO)
+greedy              0       1       0        0
+weighted_astar      1       w       0        0
+improved_astar      1       w       1        0
+modified_astar      1       w       1        V on every new child but the optimal one
+==================  ======  ======  =======  ===========================================
+
+The open list is a binary heap of parallel arrays with lazy deletion: an improved entry is
+pushed anew, and a popped entry whose f differs from its cell's current value, or whose
+cell is closed, is stale and skipped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: One place for JIT options. No fastmath: the kernels compare floats for equality
+#: (stale heap entries) and against inf.
+JIT = dict(cache=True, nogil=True)
+
+SQRT2 = math.sqrt(2.0)
+
+# Neighbour order, fixed: row-major scan of the 3 x 3 block around the cell. Every count
+# depends on it through ties, so it is part of the conventions (documented in README).
+DR8 = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
+DC8 = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+DR4 = np.array([-1, 0, 0, 1], dtype=np.int64)
+DC4 = np.array([0, -1, 1, 0], dtype=np.int64)
+
+# Status codes returned by the core.
+NOT_FOUND = 0
+FOUND = 1
+PARENT_CYCLE = 2  # only possible when entries are compared on f (compare="f")
+
+# Trace event kinds (columns of the trace array: kind, cell, parent, g, h, h_parent, V, f).
+EV_PUSH, EV_UPDATE, EV_POP, EV_REOPEN, EV_GOAL = 0, 1, 2, 3, 4
+TRACE_COLUMNS = 8
+
+# Optimal-child rules of the modified A* (thesis §4.5 "find the optimal child P").
+CHILD_NONE = 0  # no penalty: every algorithm but modified_astar
+CHILD_MIN_H = 1  # smallest h among the free, reachable, not closed neighbours
+CHILD_MIN_F = 2  # smallest f (before V) among the same
+CHILD_MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable
+
+
+@njit(inline="always")
+def heuristic(kind, r, c, gr, gc):
+    """h of cell (r, c) towards goal (gr, gc); ``kind`` is a :class:`Heuristic` code."""
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if kind == 1:  # manhattan
+        return float(dr + dc)
+    if kind == 2:  # euclidean
+        return math.sqrt(float(dr * dr + dc * dc))
+    if kind == 3:  # octile
+        lo = min(dr, dc)
+        return float(max(dr, dc) - lo) + SQRT2 * lo
+    if kind == 4:  # chebyshev
+        return float(max(dr, dc))
+    return 0.0
+
+
+@njit(inline="always")
+def corner_ok(blocked, cols, r, c, dr, dc, corner):
+    """Whether the move (r, c) -> (r+dr, c+dc) may pass its corner.
+
+    The target cell is assumed in the grid and free. ``corner``: 0 allowed (even between
+    two obstacles, as the thesis's move (3,2)->(2,3) in §4.3), 1 if at least one of the
+    two orthogonal cells is free, 2 only if both are free (Moving AI).
+    """
+    if dr == 0 or dc == 0 or corner == 0:
+        return True
+    a = blocked[(r + dr) * cols + c]
+    b = blocked[r * cols + (c + dc)]
+    if corner == 1:
+        return not (a and b)
+    return not (a or b)
+
+
+@njit(inline="always")
+def step_cost(kind, dr, dc):
+    """Cost of one move; ``kind`` 0 unit, 1 octile."""
+    if kind == 1 and dr != 0 and dc != 0:
+        return SQRT2
+    return 1.0
+
+
+@njit(inline="always")
+def _before(hf, ht, hs, i, j):
+    # Heap order: smaller f, then smaller tie key, then smaller sequence number.
+    if hf[i] != hf[j]:
+        return hf[i] < hf[j]
+    if ht[i] != ht[j]:
+        return ht[i] < ht[j]
+    return hs[i] < hs[j]
+
+
+@njit(inline="always")
+def _swap(hf, ht, hs, hc, i, j):
+    hf[i], hf[j] = hf[j], hf[i]
+    ht[i], ht[j] = ht[j], ht[i]
+    hs[i], hs[j] = hs[j], hs[i]
+    hc[i], hc[j] = hc[j], hc[i]
+
+
+@njit(**JIT)
+def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
+    """Insert at position ``size`` (capacity is the caller's job) and sift up."""
+    i = size
+    hf[i] = f
+    ht[i] = tie
+    hs[i] = seq
+    hc[i] = cell
+    while i > 0:
+        parent = (i - 1) >> 1
+        if _before(hf, ht, hs, i, parent):
+            _swap(hf, ht, hs, hc, i, parent)
+            i = parent
+        else:
+            break
+
+
+@njit(**JIT)
+def _heap_pop(hf, ht, hs, hc, size):
+    """Remove the top (returned as (f, cell)); ``size`` is the size before the pop."""
+    f = hf[0]
+    cell = hc[0]
+    last = size - 1
+    hf[0] = hf[last]
+    ht[0] = ht[last]
+    hs[0] = hs[last]
+    hc[0] = hc[last]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= last:
+            break
+        best = left
+        right = left + 1
+        if right < last and _before(hf, ht, hs, right, left):
+            best = right
+        if _before(hf, ht, hs, best, i):
+            _swap(hf, ht, hs, hc, i, best)
+            i = best
+        else:
+            break
+    return f, cell
+
+
+@njit(**JIT)
+def _grow(a, n):
+    b = np.empty(n, dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(**JIT)
+def _grow_rows(a):
+    b = np.empty((2 * a.shape[0], a.shape[1]), dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(**JIT)
+def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
+    if n == tr.shape[0]:
+        tr = _grow_rows(tr)
+    tr[n, 0] = kind
+    tr[n, 1] = cell
+    tr[n, 2] = parent
+    tr[n, 3] = g
+    tr[n, 4] = h
+    tr[n, 5] = hp
+    tr[n, 6] = v
+    tr[n, 7] = f
+    return tr
+
+
+@njit(**JIT)
+def path_metrics(path, cols, cost_kind):
+    """(cost, euclidean length) of a path of flat cell ids, recomputed step by step."""
+    cost = 0.0
+    length = 0.0
+    for i in range(1, path.shape[0]):
+        dr = abs(path[i] // cols - path[i - 1] // cols)
+        dc = abs(path[i] % cols - path[i - 1] % cols)
+        cost += step_cost(cost_kind, dr, dc)
+        length += math.sqrt(float(dr * dr + dc * dc))
+    return cost, length
+
+
+@njit(**JIT)
+def best_first(
+    blocked,
+    rows,
+    cols,
+    start,
+    goal,
+    connectivity,
+    cost_kind,
+    h_kind,
+    corner,
+    goal_test,
+    tie_break,
+    priority_unit,
+    g_coef,
+    weight,
+    hp_coef,
+    child_rule,
+    v_scale,
+    v_on_update,
+    compare_f,
+    reopen,
+    trace_on,
+):
+    """Best-first search on a flat grid; every variant of the module table.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape (rows * cols,)
+        C-order obstacle map, True = obstacle.
+    rows, cols : int
+    start, goal : int
+        Flat cell ids ``row * cols + col``, free and in the grid.
+    connectivity, cost_kind, h_kind, corner, goal_test, tie_break : int
+        Codes of :class:`~astar_study.conventions.Conventions` (see ``Conventions.codes``).
+    priority_unit : bool
+        Use unit step costs in the priority (BFS) whatever ``cost_kind`` says; the reported
+        cost always uses ``cost_kind``.
+    g_coef, weight, hp_coef : float
+        Coefficients of the priority formula of the module docstring.
+    child_rule : int
+        ``CHILD_*`` code: how the modified A* picks its optimal child P.
+    v_scale : float
+        Factor on the penalty V = h(x) / h(start) * rows * cols (thesis §4.4).
+    v_on_update : bool
+        Also add V when an open or closed entry is improved (literal reading: no).
+    compare_f : bool
+        Improve an entry when the new f is smaller (literal "compare the value of Y")
+        rather than the new g (standard).
+    reopen : bool
+        Move an improved closed cell back to the open list (the thesis's pseudo-code).
+    trace_on : bool
+        Record every push, update, pop, reopen and goal event.
+
+    Returns
+    -------
+    status : int
+        ``FOUND``, ``NOT_FOUND`` or ``PARENT_CYCLE``.
+    path : ndarray of int64
+        Flat cell ids, start first; empty unless found.
+    cost, length : float
+        Sum of step costs under ``cost_kind`` and Euclidean length, recomputed from the path.
+    expanded, generated, pushes, reopened : int
+        Expansions (closings, re-expansions included), distinct cells ever put in the open
+        list, all insertions, and closed cells moved back to the open list.
+    trace : ndarray of float64, shape (events, 8)
+        Only filled when ``trace_on``.
+    """
+    n = rows * cols
+    gr = goal // cols
+    gc = goal % cols
+    if connectivity == 8:
+        dr_tab = DR8
+        dc_tab = DC8
+    else:
+        dr_tab = DR4
+        dc_tab = DC4
+    nnb = dr_tab.shape[0]
+
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
+    parent = np.empty(n, dtype=np.int32)
+    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
+
+    cap = max(1024, n // 8)
+    hf = np.empty(cap, dtype=np.float64)
+    ht = np.empty(cap, dtype=np.float64)
+    hs = np.empty(cap, dtype=np.int64)
+    hc = np.empty(cap, dtype=np.int32)
+    size = 0
+    seq = 0
+    seq_sign = -1 if tie_break == 1 else 1  # LIFO: later pushes sort first
+
+    tr = np.empty((64 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+    ntr = 0
+
+    sr = start // cols
+    sc = start % cols
+    h_start = heuristic(h_kind, sr, sc, gr, gc)
+    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
+    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
+    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
+
+    expanded = 0
+    generated = 1
+    pushes = 1
+    reopened = 0
+    status = NOT_FOUND
+
+    g[start] = 0.0
+    parent[start] = -1
+    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
+    fval[start] = f0
+    state[start] = 1
+    tie0 = h_start if tie_break == 3 else 0.0
+    _heap_push(hf, ht, hs, hc, size, f0, tie0, 0, start)
+    size = 1
+    seq = 1
+    if trace_on:
+        tr = _record(tr, ntr, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+        ntr += 1
+    if start == goal:
+        status = FOUND
+        if trace_on:
+            tr = _record(tr, ntr, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+            ntr += 1
+
+    while size > 0 and status == NOT_FOUND:
+        f, x = _heap_pop(hf, ht, hs, hc, size)
+        size -= 1
+        if state[x] == 2 or f != fval[x]:
+            continue  # stale entry: the cell was closed or improved since
+        state[x] = 2
+        expanded += 1
+        xr = x // cols
+        xc = x % cols
+        hx = heuristic(h_kind, xr, xc, gr, gc)
+        gx = g[x]
+        if trace_on:
+            px = parent[x]
+            hpx = 0.0
+            if px >= 0:
+                hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
+            tr = _record(tr, ntr, EV_POP, x, px, gx, hx, hpx, vcell[x], f)
+            ntr += 1
+        if goal_test == 1 and x == goal:
+            status = FOUND
+            break
+
+        # Modified A*: the optimal child P and this expansion's penalty V (thesis §4.5).
+        v = 0.0
+        p_child = -1
+        if child_rule != 0:
+            v = v_unit * hx
+            best = np.inf
+            usable = False
+            for k in range(nnb):
+                dr = dr_tab[k]
+                dc = dc_tab[k]
+                yr = xr + dr
+                yc = xc + dc
+                if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                    continue
+                y = yr * cols + yc
+                ok = (
+                    not blocked[y]
+                    and state[y] != 2
+                    and corner_ok(blocked, cols, xr, xc, dr, dc, corner)
+                )
+                if child_rule != 3 and not ok:
+                    continue
+                hy = heuristic(h_kind, yr, yc, gr, gc)
+                if child_rule == 2:
+                    sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
+                    val = g_coef * (gx + sc_) + weight * (hy + hp_coef * hx)
+                else:
+                    val = hy
+                if val < best:  # strict: the first in neighbour order wins ties
+                    best = val
+                    p_child = y
+                    usable = ok
+            if child_rule == 3 and not usable:
+                # "if it finds an obstacle then it will try to expand the other cells
+                # with previous priority" (thesis §4.4): no penalty this expansion.
+                v = 0.0
+
+        for k in range(nnb):
+            dr = dr_tab[k]
+            dc = dc_tab[k]
+            yr = xr + dr
+            yc = xc + dc
+            if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                continue
+            y = yr * cols + yc
+            if blocked[y] or not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                continue
+            sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
+            gy = gx + sc_
+            hy = heuristic(h_kind, yr, yc, gr, gc)
+            base = g_coef * gy + weight * (hy + hp_coef * hx)
+            sy = state[y]
+            if sy == 0:
+                vy = v if y != p_child else 0.0
+                fy = base + vy
+                kind = EV_PUSH
+                generated += 1
+            else:
+                vy = v if (v_on_update and y != p_child) else 0.0
+                fy = base + vy
+                if compare_f:
+                    better = fy < fval[y]
+                else:
+                    better = gy < g[y]
+                if not better:
+                    continue
+                if sy == 2:
+                    if not reopen:
+                        continue
+                    reopened += 1
+                    kind = EV_REOPEN
+                else:
+                    kind = EV_UPDATE
+            g[y] = gy
+            parent[y] = x
+            fval[y] = fy
+            state[y] = 1
+            if trace_on:
+                vcell[y] = vy
+                tr = _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
+                ntr += 1
+            if size == hf.shape[0]:
+                hf = _grow(hf, 2 * size)
+                ht = _grow(ht, 2 * size)
+                hs = _grow(hs, 2 * size)
+                hc = _grow(hc, 2 * size)
+            if tie_break == 2:
+                tie = -gy
+            elif tie_break == 3:
+                tie = hy
+            else:
+                tie = 0.0
+            _heap_push(hf, ht, hs, hc, size, fy, tie, seq_sign * seq, y)
+            size += 1
+            seq += 1
+            pushes += 1
+            if goal_test == 0 and y == goal:
+                status = FOUND
+                if trace_on:
+                    tr = _record(tr, ntr, EV_GOAL, y, x, gy, hy, hx, vy, fy)
+                    ntr += 1
+                break
+
+    path = np.empty(0, dtype=np.int64)
+    cost = 0.0
+    length = 0.0
+    if status == FOUND:
+        # Walk the parents back. With compare on g they form a tree (g strictly drops
+        # along every pointer); with compare on f a cycle is possible and reported.
+        count = 1
+        cur = goal
+        while cur != start and count <= n:
+            cur = parent[cur]
+            count += 1
+        if count > n:
+            status = PARENT_CYCLE
+        else:
+            path = np.empty(count, dtype=np.int64)
+            cur = goal
+            for i in range(count - 1, -1, -1):
+                path[i] = cur
+                cur = parent[cur]
+            cost, length = path_metrics(path, cols, cost_kind)
+    return (
+        status,
+        path,
+        cost,
+        length,
+        expanded,
+        generated,
+        pushes,
+        reopened,
+        tr[:ntr].copy(),
+    )

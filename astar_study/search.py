@@ -1,0 +1,342 @@
+"""The public search function: convert, validate, call the kernel, wrap the result."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+import pandas as pd
+
+from . import kernels as K
+from .conventions import Conventions, as_conventions
+from .errors import AlgorithmError, EndpointError, GridError
+
+ALGORITHMS = (
+    "astar",
+    "dijkstra",
+    "bfs",
+    "greedy",
+    "weighted_astar",
+    "improved_astar",
+    "modified_astar",
+)
+
+#: Algorithms that take ``weight``; the others require weight = 1.
+WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")
+
+#: Options of the thesis's two variants (SPEC.md "Ambiguities"), with their defaults.
+OPTIMAL_CHILD = {"min_h": K.CHILD_MIN_H, "min_f": K.CHILD_MIN_F, "min_h_any": K.CHILD_MIN_H_ANY}
+COMPARE = ("g", "f")
+
+EVENTS = {K.EV_PUSH: "push", K.EV_UPDATE: "update", K.EV_POP: "pop", K.EV_REOPEN: "reopen",
+          K.EV_GOAL: "goal"}
+
+
+class SearchError(RuntimeError):
+    """The search itself went wrong (not an input error); see the message."""
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Outcome of one search.
+
+    Attributes
+    ----------
+    found : bool
+    path : ndarray of int64, shape (k, 2)
+        (row, col) cells, start first; shape (0, 2) when not found.
+    cost : float
+        Sum of the step costs of ``path`` under the conventions (``nan`` if not found).
+    moves : int
+        ``k - 1`` (``-1`` if not found).
+    length : float
+        Euclidean length of the path (``nan`` if not found).
+    expanded : int
+        Expansions: cells closed, re-expansions of reopened cells included.
+    generated : int
+        Distinct cells ever put in the open list (the start and, with goal-on-generate,
+        the goal included).
+    pushes : int
+        All open-list insertions, duplicates (improved entries) included.
+    reopened : int
+        Closed cells moved back to the open list.
+    trace : pandas.DataFrame or None
+        With ``trace=True``: one row per event (push, update, pop, reopen, goal).
+    algorithm : str
+    conventions : Conventions
+    """
+
+    found: bool
+    path: np.ndarray = field(repr=False)
+    cost: float
+    moves: int
+    length: float
+    expanded: int
+    generated: int
+    pushes: int
+    reopened: int
+    trace: Optional[pd.DataFrame] = field(default=None, repr=False)
+    algorithm: str = "astar"
+    conventions: Conventions = field(default_factory=Conventions, repr=False)
+
+
+def as_grid(grid) -> np.ndarray:
+    """Convert to a C-contiguous 2-D bool obstacle array, or raise :class:`GridError`."""
+    try:
+        arr = np.asarray(grid)
+    except Exception as exc:  # ragged nested lists and the like
+        raise GridError(f"grid is not convertible to an array: {exc}") from None
+    if arr.ndim != 2:
+        raise GridError(f"grid must be 2-D (rows, cols), got {arr.ndim}-D shape {arr.shape}")
+    if arr.size == 0:
+        raise GridError(f"grid is empty (shape {arr.shape}); it needs at least one cell")
+    if arr.dtype == bool:
+        return np.ascontiguousarray(arr)
+    if arr.dtype.kind not in "biuf":
+        raise GridError(
+            f"grid dtype {arr.dtype} is not convertible to bool; pass numbers or bools "
+            "(nonzero / True = obstacle)"
+        )
+    if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+        raise GridError("grid contains NaN or infinite values; use 0/1 or False/True")
+    return np.ascontiguousarray(arr != 0)
+
+
+def as_cell(cell, grid: np.ndarray, name: str) -> tuple[int, int]:
+    """Validate a (row, col) cell: two integers, inside the grid, not an obstacle."""
+    try:
+        r, c = cell
+        if isinstance(r, (bool, np.bool_)) or isinstance(c, (bool, np.bool_)):
+            raise TypeError
+        if int(r) != r or int(c) != c:
+            raise TypeError
+        r, c = int(r), int(c)
+    except (TypeError, ValueError):
+        raise EndpointError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
+    rows, cols = grid.shape
+    if not (0 <= r < rows and 0 <= c < cols):
+        raise EndpointError(
+            f"{name} {(r, c)} is outside the grid of shape {grid.shape} "
+            f"(rows 0..{rows - 1}, cols 0..{cols - 1}; cells are 0-based (row, col))"
+        )
+    if grid[r, c]:
+        raise EndpointError(f"{name} {(r, c)} is an obstacle; choose a free cell")
+    return r, c
+
+
+def algorithm_codes(
+    algorithm: str,
+    weight: float = 1.0,
+    optimal_child: str = "min_h",
+    compare: str = "g",
+    reopen: bool = True,
+    penalty_on_update: bool = False,
+    penalty_scale: float = 1.0,
+) -> dict:
+    """Validate an algorithm and its options; return the kernel's priority arguments."""
+    if not isinstance(algorithm, str) or algorithm not in ALGORITHMS:
+        raise AlgorithmError(f"unknown algorithm {algorithm!r}; choose one of {list(ALGORITHMS)}")
+    try:
+        weight = float(weight)
+    except (TypeError, ValueError):
+        raise AlgorithmError(f"weight must be a number, got {weight!r}") from None
+    if not math.isfinite(weight) or weight < 0:
+        raise AlgorithmError(f"weight must be finite and >= 0, got {weight}")
+    if weight != 1.0 and algorithm not in WEIGHTED:
+        raise AlgorithmError(
+            f"weight={weight} does not apply to {algorithm!r}; it is a parameter of "
+            f"{list(WEIGHTED)}"
+        )
+    if optimal_child not in OPTIMAL_CHILD:
+        raise AlgorithmError(
+            f"unknown optimal_child {optimal_child!r}; choose one of {list(OPTIMAL_CHILD)}"
+        )
+    if compare not in COMPARE:
+        raise AlgorithmError(f"unknown compare {compare!r}; choose 'g' or 'f'")
+    try:
+        penalty_scale = float(penalty_scale)
+    except (TypeError, ValueError):
+        raise AlgorithmError(f"penalty_scale must be a number, got {penalty_scale!r}") from None
+    if not math.isfinite(penalty_scale) or penalty_scale < 0:
+        raise AlgorithmError(f"penalty_scale must be finite and >= 0, got {penalty_scale}")
+    if algorithm != "modified_astar" and (
+        optimal_child != "min_h" or penalty_on_update or penalty_scale != 1.0
+    ):
+        raise AlgorithmError(
+            "optimal_child, penalty_on_update and penalty_scale are options of "
+            f"'modified_astar' only, not of {algorithm!r}"
+        )
+    codes = dict(
+        priority_unit=algorithm == "bfs",
+        g_coef=0.0 if algorithm == "greedy" else 1.0,
+        weight=weight,
+        hp_coef=1.0 if algorithm in ("improved_astar", "modified_astar") else 0.0,
+        child_rule=OPTIMAL_CHILD[optimal_child] if algorithm == "modified_astar" else K.CHILD_NONE,
+        v_scale=penalty_scale,
+        v_on_update=bool(penalty_on_update),
+        compare_f=compare == "f",
+        reopen=bool(reopen),
+    )
+    return codes
+
+
+def kernel_conventions(algorithm: str, conv: Conventions) -> tuple:
+    """The convention codes the kernel runs with: dijkstra and bfs ignore the heuristic,
+    bfs its tie rule too (FIFO makes the heap a queue)."""
+    connectivity, cost_kind, h_kind, corner, goal_test, tie = conv.codes()
+    if algorithm in ("dijkstra", "bfs"):
+        h_kind = 0
+    if algorithm == "bfs":
+        tie = 0
+    return connectivity, cost_kind, h_kind, corner, goal_test, tie
+
+
+def search(
+    grid,
+    start,
+    goal,
+    algorithm: str = "astar",
+    conventions="thesis",
+    weight: float = 1.0,
+    trace: bool = False,
+    *,
+    optimal_child: str = "min_h",
+    compare: str = "g",
+    reopen: bool = True,
+    penalty_on_update: bool = False,
+    penalty_scale: float = 1.0,
+) -> SearchResult:
+    """Find a path on a grid with one of the best-first algorithms.
+
+    Parameters
+    ----------
+    grid : array_like of bool or numbers, shape (rows, cols)
+        Obstacle map; nonzero / True is an obstacle.
+    start, goal : tuple of int
+        ``(row, col)``, 0-based, free cells.
+    algorithm : str
+        ``"astar"``, ``"dijkstra"``, ``"bfs"``, ``"greedy"`` (f = h), ``"weighted_astar"``
+        (f = g + w h), ``"improved_astar"`` (the thesis's "previous improved",
+        f = g + w (h(n) + h(parent))) or ``"modified_astar"`` (the thesis's own: improved
+        plus the penalty V on every new child but the optimal one).
+    conventions : str or Conventions
+        ``"thesis"``, ``"movingai"`` or a :class:`Conventions` value.
+    weight : float
+        w of weighted, improved and modified A* (default 1, as in the thesis's example).
+    trace : bool
+        Record every open-list event in ``result.trace``.
+    optimal_child : {"min_h", "min_f", "min_h_any"}
+        Modified A* only: P is the free, reachable, not closed neighbour of smallest h
+        (default), of smallest f, or the smallest-h neighbour among all in the grid, with
+        no penalty at all when that one is an obstacle or closed.
+    compare : {"g", "f"}
+        When a cell already seen is reached again, improve it if the new g is smaller
+        (default, standard, and what the §4.3 example shows), or if the new f is smaller
+        (the literal "compare the value of Y").
+    reopen : bool
+        Move an improved closed cell back to the open list (default True, as the thesis's
+        pseudo-code).
+    penalty_on_update : bool
+        Modified A* only: also add V when an entry is improved (default False: the
+        pseudo-code adds V only to children newly put in the open list).
+    penalty_scale : float
+        Modified A* only: factor on V = h(x) / h(start) * rows * cols (default 1).
+
+    Returns
+    -------
+    SearchResult
+
+    Raises
+    ------
+    GridError, EndpointError, AlgorithmError, ConventionError
+        All ``ValueError`` subclasses, for bad input. An unreachable goal is not an error.
+
+    References
+    ----------
+    Thesis §2.1 (A*), §4.1-4.3 (previous improved A*, after Lin et al. 2017), §4.4-4.5
+    (modified A*).
+
+    Examples
+    --------
+    >>> import numpy as np, astar_study as ast
+    >>> grid = np.zeros((5, 5), bool); grid[1, 1:4] = True
+    >>> res = ast.search(grid, (0, 0), (4, 4), "astar", "movingai")
+    >>> res.found, res.moves, round(res.cost, 3)
+    (True, 6, 6.828)
+    """
+    arr = as_grid(grid)
+    conv = as_conventions(conventions)
+    s = as_cell(start, arr, "start")
+    t = as_cell(goal, arr, "goal")
+    codes = algorithm_codes(
+        algorithm, weight, optimal_child, compare, reopen, penalty_on_update, penalty_scale
+    )
+    rows, cols = arr.shape
+    out = K.best_first(
+        arr.reshape(-1),
+        rows,
+        cols,
+        s[0] * cols + s[1],
+        t[0] * cols + t[1],
+        *kernel_conventions(algorithm, conv),
+        codes["priority_unit"],
+        codes["g_coef"],
+        codes["weight"],
+        codes["hp_coef"],
+        codes["child_rule"],
+        codes["v_scale"],
+        codes["v_on_update"],
+        codes["compare_f"],
+        codes["reopen"],
+        bool(trace),
+    )
+    return _result(out, cols, algorithm, conv, trace)
+
+
+def _result(out, cols, algorithm, conv, trace) -> SearchResult:
+    status, flat, cost, length, expanded, generated, pushes, reopened, tr = out
+    if status == K.PARENT_CYCLE:
+        raise SearchError(
+            f"{algorithm}: the parent pointers form a cycle, so no path can be read back. "
+            "This happens only with compare='f' (the literal reading), where an entry can "
+            "be 'improved' by a longer route; use compare='g'."
+        )
+    found = status == K.FOUND
+    path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
+    return SearchResult(
+        found=found,
+        path=path,
+        cost=float(cost) if found else math.nan,
+        moves=int(len(flat) - 1) if found else -1,
+        length=float(length) if found else math.nan,
+        expanded=int(expanded),
+        generated=int(generated),
+        pushes=int(pushes),
+        reopened=int(reopened),
+        trace=trace_frame(tr, cols) if trace else None,
+        algorithm=algorithm,
+        conventions=conv,
+    )
+
+
+def trace_frame(tr: np.ndarray, cols: int) -> pd.DataFrame:
+    """The kernel's trace array as a DataFrame with 0-based (row, col) cells."""
+    cell = tr[:, 1].astype(np.int64)
+    parent = tr[:, 2].astype(np.int64)
+    has_parent = parent >= 0
+    return pd.DataFrame(
+        {
+            "event": [EVENTS[int(k)] for k in tr[:, 0]],
+            "row": cell // cols,
+            "col": cell % cols,
+            "parent_row": np.where(has_parent, parent // cols, -1),
+            "parent_col": np.where(has_parent, parent % cols, -1),
+            "g": tr[:, 3],
+            "h": tr[:, 4],
+            "h_parent": tr[:, 5],
+            "V": tr[:, 6],
+            "f": tr[:, 7],
+        }
+    )
