@@ -16,6 +16,7 @@ from .errors import (
     ScenarioFormatError,
     UnsolvableError,
 )
+from .batch import BatchResult, search_many, time_query
 from .grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
 from .movingai import read_map, read_scen
 from .search import ALGORITHMS, SearchError, SearchResult, search
@@ -26,6 +27,7 @@ __all__ = [
     "ALGORITHMS",
     "AlgorithmError",
     "AstarStudyError",
+    "BatchResult",
     "ConventionError",
     "Conventions",
     "EndpointError",
@@ -46,4 +48,6 @@ __all__ = [
     "read_map",
     "read_scen",
     "search",
+    "search_many",
+    "time_query",
 ]

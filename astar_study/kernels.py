@@ -182,10 +182,10 @@ def _grow_rows(a):
     return b
 
 
-@njit(**JIT)
+@njit(inline="always")
 def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
-    if n == tr.shape[0]:
-        tr = _grow_rows(tr)
+    # The caller guarantees room (see _search_loop); nothing grows here, so that no array
+    # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).
     tr[n, 0] = kind
     tr[n, 1] = cell
     tr[n, 2] = parent
@@ -194,7 +194,6 @@ def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     tr[n, 5] = hp
     tr[n, 6] = v
     tr[n, 7] = f
-    return tr
 
 
 @njit(**JIT)
@@ -211,134 +210,35 @@ def path_metrics(path, cols, cost_kind):
 
 
 @njit(**JIT)
-def best_first(
-    blocked,
-    rows,
-    cols,
-    start,
-    goal,
-    connectivity,
-    cost_kind,
-    h_kind,
-    corner,
-    goal_test,
-    tie_break,
-    priority_unit,
-    g_coef,
-    weight,
-    hp_coef,
-    child_rule,
-    v_scale,
-    v_on_update,
-    compare_f,
-    reopen,
-    trace_on,
+def _search_loop(
+    blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
+    tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
+    compare_f, reopen, trace_on, g, fval, parent, state, vcell, hf, ht, hs, hc, tr, cnt,
 ):
-    """Best-first search on a flat grid; every variant of the module table.
+    """The search loop of :func:`best_first`, resumable.
 
-    Parameters
-    ----------
-    blocked : ndarray of bool, shape (rows * cols,)
-        C-order obstacle map, True = obstacle.
-    rows, cols : int
-    start, goal : int
-        Flat cell ids ``row * cols + col``, free and in the grid.
-    connectivity, cost_kind, h_kind, corner, goal_test, tie_break : int
-        Codes of :class:`~astar_study.conventions.Conventions` (see ``Conventions.codes``).
-    priority_unit : bool
-        Use unit step costs in the priority (BFS) whatever ``cost_kind`` says; the reported
-        cost always uses ``cost_kind``.
-    g_coef, weight, hp_coef : float
-        Coefficients of the priority formula of the module docstring.
-    child_rule : int
-        ``CHILD_*`` code: how the modified A* picks its optimal child P.
-    v_scale : float
-        Factor on the penalty V = h(x) / h(start) * rows * cols (thesis §4.4).
-    v_on_update : bool
-        Also add V when an open or closed entry is improved (literal reading: no).
-    compare_f : bool
-        Improve an entry when the new f is smaller (literal "compare the value of Y")
-        rather than the new g (standard).
-    reopen : bool
-        Move an improved closed cell back to the open list (the thesis's pseudo-code).
-    trace_on : bool
-        Record every push, update, pop, reopen and goal event.
-
-    Returns
-    -------
-    status : int
-        ``FOUND``, ``NOT_FOUND`` or ``PARENT_CYCLE``.
-    path : ndarray of int64
-        Flat cell ids, start first; empty unless found.
-    cost, length : float
-        Sum of step costs under ``cost_kind`` and Euclidean length, recomputed from the path.
-    expanded, generated, pushes, reopened : int
-        Expansions (closings, re-expansions included), distinct cells ever put in the open
-        list, all insertions, and closed cells moved back to the open list.
-    trace : ndarray of float64, shape (events, 8)
-        Only filled when ``trace_on``.
+    Runs until the goal is found or the open list is empty (``cnt[7]`` is set; returns
+    False), or until the heap or the trace could overflow in the next expansion (returns
+    True: the caller grows them and calls again). The state lives in the arrays and in
+    ``cnt`` = (size, seq, expanded, generated, pushes, reopened, trace rows, status).
     """
-    n = rows * cols
+    nnb = dr_tab.shape[0]
     gr = goal // cols
     gc = goal % cols
-    if connectivity == 8:
-        dr_tab = DR8
-        dc_tab = DC8
-    else:
-        dr_tab = DR4
-        dc_tab = DC4
-    nnb = dr_tab.shape[0]
-
-    g = np.empty(n, dtype=np.float64)
-    fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
-    parent = np.empty(n, dtype=np.int32)
-    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
-    vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
-
-    cap = max(1024, n // 8)
-    hf = np.empty(cap, dtype=np.float64)
-    ht = np.empty(cap, dtype=np.float64)
-    hs = np.empty(cap, dtype=np.int64)
-    hc = np.empty(cap, dtype=np.int32)
-    size = 0
-    seq = 0
-    seq_sign = -1 if tie_break == 1 else 1  # LIFO: later pushes sort first
-
-    tr = np.empty((64 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-    ntr = 0
-
-    sr = start // cols
-    sc = start % cols
-    h_start = heuristic(h_kind, sr, sc, gr, gc)
-    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
-    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
-    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
-
-    expanded = 0
-    generated = 1
-    pushes = 1
-    reopened = 0
+    size = cnt[0]
+    seq = cnt[1]
+    expanded = cnt[2]
+    generated = cnt[3]
+    pushes = cnt[4]
+    reopened = cnt[5]
+    ntr = cnt[6]
     status = NOT_FOUND
-
-    g[start] = 0.0
-    parent[start] = -1
-    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
-    fval[start] = f0
-    state[start] = 1
-    tie0 = h_start if tie_break == 3 else 0.0
-    _heap_push(hf, ht, hs, hc, size, f0, tie0, 0, start)
-    size = 1
-    seq = 1
-    if trace_on:
-        tr = _record(tr, ntr, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-        ntr += 1
-    if start == goal:
-        status = FOUND
-        if trace_on:
-            tr = _record(tr, ntr, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-            ntr += 1
-
+    more = False
+    seq_sign = -1 if tie_break == 1 else 1  # LIFO: later pushes sort first
     while size > 0 and status == NOT_FOUND:
+        if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
+            more = True
+            break
         f, x = _heap_pop(hf, ht, hs, hc, size)
         size -= 1
         if state[x] == 2 or f != fval[x]:
@@ -354,7 +254,7 @@ def best_first(
             hpx = 0.0
             if px >= 0:
                 hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
-            tr = _record(tr, ntr, EV_POP, x, px, gx, hx, hpx, vcell[x], f)
+            _record(tr, ntr, EV_POP, x, px, gx, hx, hpx, vcell[x], f)
             ntr += 1
         if goal_test == 1 and x == goal:
             status = FOUND
@@ -439,13 +339,8 @@ def best_first(
             state[y] = 1
             if trace_on:
                 vcell[y] = vy
-                tr = _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
+                _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
                 ntr += 1
-            if size == hf.shape[0]:
-                hf = _grow(hf, 2 * size)
-                ht = _grow(ht, 2 * size)
-                hs = _grow(hs, 2 * size)
-                hc = _grow(hc, 2 * size)
             if tie_break == 2:
                 tie = -gy
             elif tie_break == 3:
@@ -459,9 +354,155 @@ def best_first(
             if goal_test == 0 and y == goal:
                 status = FOUND
                 if trace_on:
-                    tr = _record(tr, ntr, EV_GOAL, y, x, gy, hy, hx, vy, fy)
+                    _record(tr, ntr, EV_GOAL, y, x, gy, hy, hx, vy, fy)
                     ntr += 1
                 break
+
+    cnt[0] = size
+    cnt[1] = seq
+    cnt[2] = expanded
+    cnt[3] = generated
+    cnt[4] = pushes
+    cnt[5] = reopened
+    cnt[6] = ntr
+    cnt[7] = status
+    return more
+
+
+@njit(**JIT)
+def best_first(
+    blocked,
+    rows,
+    cols,
+    start,
+    goal,
+    connectivity,
+    cost_kind,
+    h_kind,
+    corner,
+    goal_test,
+    tie_break,
+    priority_unit,
+    g_coef,
+    weight,
+    hp_coef,
+    child_rule,
+    v_scale,
+    v_on_update,
+    compare_f,
+    reopen,
+    trace_on,
+):
+    """Best-first search on a flat grid; every variant of the module table.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape (rows * cols,)
+        C-order obstacle map, True = obstacle.
+    rows, cols : int
+    start, goal : int
+        Flat cell ids ``row * cols + col``, free and in the grid.
+    connectivity, cost_kind, h_kind, corner, goal_test, tie_break : int
+        Codes of :class:`~astar_study.conventions.Conventions` (see ``Conventions.codes``).
+    priority_unit : bool
+        Use unit step costs in the priority (BFS) whatever ``cost_kind`` says; the reported
+        cost always uses ``cost_kind``.
+    g_coef, weight, hp_coef : float
+        Coefficients of the priority formula of the module docstring.
+    child_rule : int
+        ``CHILD_*`` code: how the modified A* picks its optimal child P.
+    v_scale : float
+        Factor on the penalty V = h(x) / h(start) * rows * cols (thesis §4.4).
+    v_on_update : bool
+        Also add V when an open or closed entry is improved (literal reading: no).
+    compare_f : bool
+        Improve an entry when the new f is smaller (literal "compare the value of Y")
+        rather than the new g (standard).
+    reopen : bool
+        Move an improved closed cell back to the open list (the thesis's pseudo-code).
+    trace_on : bool
+        Record every push, update, pop, reopen and goal event.
+
+    Returns
+    -------
+    status : int
+        ``FOUND``, ``NOT_FOUND`` or ``PARENT_CYCLE``.
+    path : ndarray of int64
+        Flat cell ids, start first; empty unless found.
+    cost, length : float
+        Sum of step costs under ``cost_kind`` and Euclidean length, recomputed from the path.
+    expanded, generated, pushes, reopened : int
+        Expansions (closings, re-expansions included), distinct cells ever put in the open
+        list, all insertions, and closed cells moved back to the open list.
+    trace : ndarray of float64, shape (events, 8)
+        Only filled when ``trace_on``.
+    """
+    n = rows * cols
+    gr = goal // cols
+    gc = goal % cols
+    if connectivity == 8:
+        dr_tab = DR8
+        dc_tab = DC8
+    else:
+        dr_tab = DR4
+        dc_tab = DC4
+
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
+    parent = np.empty(n, dtype=np.int32)
+    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
+
+    cap = max(1024, n // 8)
+    hf = np.empty(cap, dtype=np.float64)
+    ht = np.empty(cap, dtype=np.float64)
+    hs = np.empty(cap, dtype=np.int64)
+    hc = np.empty(cap, dtype=np.int32)
+    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+
+    h_start = heuristic(h_kind, start // cols, start % cols, gr, gc)
+    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
+    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
+    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
+
+    g[start] = 0.0
+    parent[start] = -1
+    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
+    fval[start] = f0
+    state[start] = 1
+    _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
+    # size, seq, expanded, generated, pushes, reopened, trace rows, status
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND], dtype=np.int64)
+    if trace_on:
+        _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+        cnt[6] = 1
+    if start == goal:
+        cnt[7] = FOUND
+        if trace_on:
+            _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+            cnt[6] = 2
+
+    while cnt[7] == NOT_FOUND and cnt[0] > 0:
+        more = _search_loop(
+            blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
+            goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
+            v_unit, v_on_update, compare_f, reopen, trace_on,
+            g, fval, parent, state, vcell, hf, ht, hs, hc, tr, cnt,
+        )
+        if more:  # out of room: grow here, outside the hot loop, then resume
+            if cnt[0] + dr_tab.shape[0] > hf.shape[0]:
+                hf = _grow(hf, 2 * hf.shape[0])
+                ht = _grow(ht, 2 * ht.shape[0])
+                hs = _grow(hs, 2 * hs.shape[0])
+                hc = _grow(hc, 2 * hc.shape[0])
+            if trace_on and cnt[6] + dr_tab.shape[0] + 2 > tr.shape[0]:
+                tr = _grow_rows(tr)
+    status = cnt[7]
+    expanded = cnt[2]
+    generated = cnt[3]
+    pushes = cnt[4]
+    reopened = cnt[5]
+    ntr = cnt[6]
 
     path = np.empty(0, dtype=np.int64)
     cost = 0.0

@@ -21,7 +21,13 @@ ALGORITHMS = (
     "weighted_astar",
     "improved_astar",
     "modified_astar",
+    "jps",
+    "theta_star",
 )
+
+#: Algorithms with kernels of their own (literature issue): name -> module of the package
+#: whose ``run(algorithm, grid, start, goal, conventions, trace)`` returns a SearchResult.
+SPECIAL = {"jps": "jps", "theta_star": "theta"}
 
 #: Algorithms that take ``weight``; the others require weight = 1.
 WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")
@@ -66,6 +72,9 @@ class SearchResult:
         With ``trace=True``: one row per event (push, update, pop, reopen, goal).
     algorithm : str
     conventions : Conventions
+    scanned : int
+        JPS only: cells stepped onto by its jumps (repeated scans included); ``-1`` for
+        the algorithms where it does not apply.
     """
 
     found: bool
@@ -80,6 +89,7 @@ class SearchResult:
     trace: Optional[pd.DataFrame] = field(default=None, repr=False)
     algorithm: str = "astar"
     conventions: Conventions = field(default_factory=Conventions, repr=False)
+    scanned: int = -1
 
 
 def as_grid(grid) -> np.ndarray:
@@ -273,6 +283,11 @@ def search(
     codes = algorithm_codes(
         algorithm, weight, optimal_child, compare, reopen, penalty_on_update, penalty_scale
     )
+    if algorithm in SPECIAL:
+        import importlib
+
+        module = importlib.import_module(f".{SPECIAL[algorithm]}", __package__)
+        return module.run(algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
     out = K.best_first(
         arr.reshape(-1),

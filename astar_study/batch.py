@@ -1,0 +1,267 @@
+"""Many queries in one jitted call: ``search_many`` and the kernel timer.
+
+The batch driver runs the same core as :func:`astar_study.search` over ``prange``
+(``parallel=True``); each query allocates its own state, so queries are independent and
+the result does not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from numba import njit, prange
+
+from . import kernels as K
+from .conventions import as_conventions
+from .errors import AlgorithmError, EndpointError, GridError
+from .search import SPECIAL, algorithm_codes, as_grid, kernel_conventions
+
+COUNTS = ("expanded", "generated", "pushes", "reopened")
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Per-query arrays of a :func:`search_many` call (length = number of queries).
+
+    ``cost``, ``length`` are nan and ``moves`` is -1 where nothing was found; ``paths`` is
+    a list of (k, 2) arrays when asked for, else None.
+    """
+
+    found: np.ndarray
+    cost: np.ndarray
+    moves: np.ndarray
+    length: np.ndarray
+    expanded: np.ndarray
+    generated: np.ndarray
+    pushes: np.ndarray
+    reopened: np.ndarray
+    paths: Optional[list] = None
+
+    def __len__(self) -> int:
+        return len(self.found)
+
+
+def _kernel_args(algorithm, conventions, weight, options):
+    conv = as_conventions(conventions)
+    if algorithm in SPECIAL:
+        raise AlgorithmError(
+            f"{algorithm!r} has its own kernel and is not batched; call search() per query"
+        )
+    codes = algorithm_codes(algorithm, weight, **options)
+    return conv, kernel_conventions(algorithm, conv) + (
+        codes["priority_unit"],
+        codes["g_coef"],
+        codes["weight"],
+        codes["hp_coef"],
+        codes["child_rule"],
+        codes["v_scale"],
+        codes["v_on_update"],
+        codes["compare_f"],
+        codes["reopen"],
+    )
+
+
+@njit(parallel=True, **K.JIT)
+def _many(flat, offsets, rows, cols, grid_of, starts, goals, args, out_i, out_f):
+    (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
+     v_scale, v_upd, cmp_f, reopen) = args
+    for q in prange(starts.shape[0]):
+        gi = grid_of[q]
+        nr = rows[gi]
+        nc = cols[gi]
+        blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
+        res = K.best_first(
+            blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
+            goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen,
+            False,
+        )
+        out_i[q, 0] = res[0]
+        out_i[q, 1] = res[1].shape[0] - 1
+        out_i[q, 2] = res[4]
+        out_i[q, 3] = res[5]
+        out_i[q, 4] = res[6]
+        out_i[q, 5] = res[7]
+        out_f[q, 0] = res[2]
+        out_f[q, 1] = res[3]
+
+
+@njit(**K.JIT)
+def _repeat(blocked, rows, cols, start, goal, args, times):
+    """Run one query ``times`` times (for timing); returns the last expansion count."""
+    (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
+     v_scale, v_upd, cmp_f, reopen) = args
+    last = 0
+    for _ in range(times):
+        res = K.best_first(
+            blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
+            tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, False,
+        )
+        last = res[4]
+    return last
+
+
+def _pack(grids_or_grid, n_queries, grid_index):
+    """Grids -> one flat bool array with offsets; ``grid_of[q]`` names each query's grid."""
+    if isinstance(grids_or_grid, (list, tuple)):
+        grids = [as_grid(g) for g in grids_or_grid]
+        if not grids:
+            raise GridError("no grids given")
+        if grid_index is None:
+            if len(grids) != n_queries:
+                raise GridError(
+                    f"{len(grids)} grids for {n_queries} queries; give one grid per query "
+                    "or grid_index"
+                )
+            grid_of = np.arange(n_queries, dtype=np.int64)
+        else:
+            grid_of = np.asarray(grid_index, dtype=np.int64).reshape(-1)
+            if len(grid_of) != n_queries or grid_of.min() < 0 or grid_of.max() >= len(grids):
+                raise GridError("grid_index must give, per query, an index into grids")
+    else:
+        grids = [as_grid(grids_or_grid)]
+        grid_of = np.zeros(n_queries, dtype=np.int64)
+    rows = np.array([g.shape[0] for g in grids], dtype=np.int64)
+    cols = np.array([g.shape[1] for g in grids], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(rows * cols)[:-1]]).astype(np.int64)
+    flat = np.concatenate([g.reshape(-1) for g in grids])
+    return grids, flat, offsets, rows, cols, grid_of
+
+
+def _cells(points, name, grids, grid_of):
+    arr = np.asarray(points)
+    if arr.ndim == 1 and arr.shape == (2,):
+        arr = np.broadcast_to(arr, (len(grid_of), 2))
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise EndpointError(f"{name} must be an array of shape (n, 2) of (row, col), got {arr.shape}")
+    if arr.dtype.kind not in "iu":
+        if arr.dtype.kind != "f" or not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
+            raise EndpointError(f"{name} must hold integer (row, col) cells")
+    arr = arr.astype(np.int64)
+    flat = np.empty(len(arr), dtype=np.int64)
+    for q, (r, c) in enumerate(arr):
+        g = grids[grid_of[q]]
+        if not (0 <= r < g.shape[0] and 0 <= c < g.shape[1]):
+            raise EndpointError(f"{name}[{q}] = {(int(r), int(c))} is outside its grid of shape {g.shape}")
+        if g[r, c]:
+            raise EndpointError(f"{name}[{q}] = {(int(r), int(c))} is an obstacle; choose a free cell")
+        flat[q] = r * g.shape[1] + c
+    return flat
+
+
+def search_many(
+    grids_or_grid,
+    starts,
+    goals,
+    algorithm: str = "astar",
+    conventions="thesis",
+    weight: float = 1.0,
+    *,
+    grid_index=None,
+    paths: bool = False,
+    **options,
+) -> BatchResult:
+    """Run many independent queries in one jitted, parallel call.
+
+    Parameters
+    ----------
+    grids_or_grid : array_like or list of array_like
+        One grid shared by every query, or a list of grids: one per query, or any number
+        with ``grid_index`` saying which grid each query uses. Sizes may differ.
+    starts, goals : array_like of int, shape (n, 2)
+        0-based (row, col) per query (a single pair is broadcast).
+    algorithm, conventions, weight, **options
+        As for :func:`astar_study.search` (not ``jps`` or ``theta_star``).
+    grid_index : array_like of int, optional
+    paths : bool
+        Also return every path. Paths are read back by re-running each found query
+        serially, so they cost about one more search per query.
+
+    Returns
+    -------
+    BatchResult
+        Equal, query by query, to what :func:`astar_study.search` returns.
+
+    Examples
+    --------
+    >>> import numpy as np, astar_study as ast
+    >>> grid = np.zeros((8, 8), bool)
+    >>> out = ast.search_many(grid, [(0, 0), (7, 0)], [(7, 7), (0, 7)], "astar", "movingai")
+    >>> out.moves.tolist()
+    [7, 7]
+    """
+    conv, args = _kernel_args(algorithm, conventions, weight, options)
+    starts_arr = np.asarray(starts)
+    if starts_arr.ndim == 2:
+        n = len(starts_arr)
+    else:  # one (row, col) pair for every grid
+        n = len(grids_or_grid) if isinstance(grids_or_grid, (list, tuple)) else 1
+    grids, flat, offsets, rows, cols, grid_of = _pack(grids_or_grid, n, grid_index)
+    s = _cells(starts, "starts", grids, grid_of)
+    t = _cells(goals, "goals", grids, grid_of)
+    if len(s) != len(t):
+        raise EndpointError(f"{len(s)} starts but {len(t)} goals")
+    out_i = np.zeros((len(s), 6), dtype=np.int64)
+    out_f = np.zeros((len(s), 2), dtype=np.float64)
+    if len(s):
+        _many(flat, offsets, rows, cols, grid_of, s, t, args, out_i, out_f)
+    if np.any(out_i[:, 0] == K.PARENT_CYCLE):
+        from .search import SearchError
+
+        q = int(np.argmax(out_i[:, 0] == K.PARENT_CYCLE))
+        raise SearchError(f"query {q}: parent pointers form a cycle (compare='f'); use compare='g'")
+    found = out_i[:, 0] == K.FOUND
+    path_list = None
+    if paths:
+        from .search import search
+
+        path_list = []
+        for q in range(len(s)):
+            g = grids[grid_of[q]]
+            if not found[q]:
+                path_list.append(np.empty((0, 2), np.int64))
+                continue
+            r = search(g, divmod(int(s[q]), g.shape[1]), divmod(int(t[q]), g.shape[1]),
+                       algorithm, conv, weight, **options)
+            path_list.append(r.path)
+    return BatchResult(
+        found=found,
+        cost=np.where(found, out_f[:, 0], np.nan),
+        moves=np.where(found, out_i[:, 1], -1),
+        length=np.where(found, out_f[:, 1], np.nan),
+        expanded=out_i[:, 2].copy(),
+        generated=out_i[:, 3].copy(),
+        pushes=out_i[:, 4].copy(),
+        reopened=out_i[:, 5].copy(),
+        paths=path_list,
+    )
+
+
+def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weight=1.0, *,
+               repeats: int = 5, min_time: float = 2e-4, **options) -> float:
+    """Median seconds per search of one query, timed around the kernel.
+
+    Small grids take microseconds, below the resolution of one timed call, so the query
+    is repeated ``inner`` times inside one jitted call (``inner`` chosen so that a call
+    lasts at least ``min_time``) and the call's time divided by ``inner``; the median
+    over ``repeats`` such calls is returned. Python and validation overhead are excluded.
+    """
+    arr = as_grid(grid)
+    conv, args = _kernel_args(algorithm, conventions, weight, options)
+    cols = arr.shape[1]
+    s = int(start[0]) * cols + int(start[1])
+    t = int(goal[0]) * cols + int(goal[1])
+    flat = arr.reshape(-1)
+    _repeat(flat, arr.shape[0], cols, s, t, args, 1)  # compile / warm caches
+    t0 = time.perf_counter()
+    _repeat(flat, arr.shape[0], cols, s, t, args, 1)
+    one = max(time.perf_counter() - t0, 1e-7)
+    inner = int(min(10_000, max(1, min_time / one)))
+    samples = []
+    for _ in range(max(1, int(repeats))):
+        t0 = time.perf_counter()
+        _repeat(flat, arr.shape[0], cols, s, t, args, inner)
+        samples.append((time.perf_counter() - t0) / inner)
+    return float(np.median(samples))
