@@ -17,13 +17,30 @@ from .errors import (
     UnsolvableError,
 )
 from .batch import BatchResult, search_many, time_query
+from .experiment import (
+    AlgorithmSpec,
+    Instance,
+    random_instances,
+    run_experiment,
+    summarize,
+    write_results,
+)
 from .grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
 from .movingai import read_map, read_scen
 from .search import ALGORITHMS, SearchError, SearchResult, search
 
 __version__ = "0.1.0"
 
+from . import paper  # noqa: E402  (the thesis's numbers as data)
+
 __all__ = [
+    "AlgorithmSpec",
+    "Instance",
+    "paper",
+    "random_instances",
+    "run_experiment",
+    "summarize",
+    "write_results",
     "ALGORITHMS",
     "AlgorithmError",
     "AstarStudyError",

@@ -12,8 +12,6 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-from numba import njit, prange
-
 from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
@@ -62,45 +60,6 @@ def _kernel_args(algorithm, conventions, weight, options):
         codes["compare_f"],
         codes["reopen"],
     )
-
-
-@njit(parallel=True, **K.JIT)
-def _many(flat, offsets, rows, cols, grid_of, starts, goals, args, out_i, out_f):
-    (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
-     v_scale, v_upd, cmp_f, reopen) = args
-    for q in prange(starts.shape[0]):
-        gi = grid_of[q]
-        nr = rows[gi]
-        nc = cols[gi]
-        blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
-        res = K.best_first(
-            blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
-            goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen,
-            False,
-        )
-        out_i[q, 0] = res[0]
-        out_i[q, 1] = res[1].shape[0] - 1
-        out_i[q, 2] = res[4]
-        out_i[q, 3] = res[5]
-        out_i[q, 4] = res[6]
-        out_i[q, 5] = res[7]
-        out_f[q, 0] = res[2]
-        out_f[q, 1] = res[3]
-
-
-@njit(**K.JIT)
-def _repeat(blocked, rows, cols, start, goal, args, times):
-    """Run one query ``times`` times (for timing); returns the last expansion count."""
-    (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
-     v_scale, v_upd, cmp_f, reopen) = args
-    last = 0
-    for _ in range(times):
-        res = K.best_first(
-            blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
-            tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, False,
-        )
-        last = res[4]
-    return last
 
 
 def _pack(grids_or_grid, n_queries, grid_index):
@@ -206,7 +165,7 @@ def search_many(
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        _many(flat, offsets, rows, cols, grid_of, s, t, args, out_i, out_f)
+        K.batch_search(flat, offsets, rows, cols, grid_of, s, t, args, out_i, out_f)
     if np.any(out_i[:, 0] == K.PARENT_CYCLE):
         from .search import SearchError
 
@@ -254,14 +213,14 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     s = int(start[0]) * cols + int(start[1])
     t = int(goal[0]) * cols + int(goal[1])
     flat = arr.reshape(-1)
-    _repeat(flat, arr.shape[0], cols, s, t, args, 1)  # compile / warm caches
+    K.repeat_search(flat, arr.shape[0], cols, s, t, args, 1)  # compile / warm caches
     t0 = time.perf_counter()
-    _repeat(flat, arr.shape[0], cols, s, t, args, 1)
+    K.repeat_search(flat, arr.shape[0], cols, s, t, args, 1)
     one = max(time.perf_counter() - t0, 1e-7)
     inner = int(min(10_000, max(1, min_time / one)))
     samples = []
     for _ in range(max(1, int(repeats))):
         t0 = time.perf_counter()
-        _repeat(flat, arr.shape[0], cols, s, t, args, inner)
+        K.repeat_search(flat, arr.shape[0], cols, s, t, args, inner)
         samples.append((time.perf_counter() - t0) / inner)
     return float(np.median(samples))

@@ -33,8 +33,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
+# Numba's on-disk cache keys a function on its own source file only: a jitted caller in
+# another module keeps a stale compiled copy of a kernel changed here. So every jitted
+# function that calls best_first lives in this file.
 #: One place for JIT options. No fastmath: the kernels compare floats for equality
 #: (stale heap entries) and against inf.
 JIT = dict(cache=True, nogil=True)
@@ -535,3 +538,45 @@ def best_first(
         reopened,
         tr[:ntr].copy(),
     )
+
+
+@njit(parallel=True, **JIT)
+def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, out_i, out_f):
+    """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel; write
+    (status, moves, expanded, generated, pushes, reopened) to ``out_i`` and
+    (cost, length) to ``out_f``. ``args`` are best_first's arguments after ``goal``."""
+    (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
+     v_scale, v_upd, cmp_f, reopen) = args
+    for q in prange(starts.shape[0]):
+        gi = grid_of[q]
+        nr = rows[gi]
+        nc = cols[gi]
+        blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
+        res = best_first(
+            blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
+            goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen,
+            False,
+        )
+        out_i[q, 0] = res[0]
+        out_i[q, 1] = res[1].shape[0] - 1
+        out_i[q, 2] = res[4]
+        out_i[q, 3] = res[5]
+        out_i[q, 4] = res[6]
+        out_i[q, 5] = res[7]
+        out_f[q, 0] = res[2]
+        out_f[q, 1] = res[3]
+
+
+@njit(**JIT)
+def repeat_search(blocked, rows, cols, start, goal, args, times):
+    """Run one query ``times`` times (for timing); returns the last expansion count."""
+    (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
+     v_scale, v_upd, cmp_f, reopen) = args
+    last = 0
+    for _ in range(times):
+        res = best_first(
+            blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
+            tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, False,
+        )
+        last = res[4]
+    return last

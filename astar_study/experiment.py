@@ -1,0 +1,415 @@
+"""The experiment runner: instances x algorithms -> one tidy DataFrame.
+
+Every number a notebook shows comes from :func:`run_experiment` (or from the thesis's own
+tables in :mod:`astar_study.paper`), is written to ``data/results/`` and summarized by
+:func:`summarize`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+import pandas as pd
+import scipy.stats
+
+from .batch import search_many, time_query
+from .conventions import PRESETS, Conventions, as_conventions
+from .errors import AlgorithmError, AstarStudyError
+from .grids import DATA_DIR, random_free_cell, random_grid
+from .search import SPECIAL, algorithm_codes, as_cell, as_grid, search
+
+RESULTS_DIR = DATA_DIR / "results"
+
+#: Result columns, in order, after the instance's own metadata columns.
+COLUMNS = [
+    "instance", "algorithm", "algorithm_name", "conventions", "found", "cost", "moves",
+    "length", "expanded", "generated", "pushes", "reopened", "optimum", "suboptimality",
+    "time_s",
+]
+
+
+@dataclass(frozen=True)
+class Instance:
+    """One query: a grid with start and goal, and metadata that becomes columns.
+
+    Attributes
+    ----------
+    name : str
+    grid : ndarray of bool, shape (rows, cols)
+    start, goal : tuple of int
+        0-based (row, col).
+    meta : dict
+        E.g. ``{"test": 3, "seed": 17, "density": 0.22}``; one column per key.
+    """
+
+    name: str
+    grid: np.ndarray
+    start: tuple
+    goal: tuple
+    meta: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class AlgorithmSpec:
+    """An algorithm with its options, under a label used as the ``algorithm`` column."""
+
+    label: str
+    algorithm: str
+    weight: float = 1.0
+    options: dict = field(default_factory=dict)
+
+
+def as_spec(spec) -> AlgorithmSpec:
+    """Accept ``"astar"``, an :class:`AlgorithmSpec`, or a dict
+    ``{"algorithm": ..., "label": ..., "weight": ..., **options}``; validate it."""
+    if isinstance(spec, AlgorithmSpec):
+        out = spec
+    elif isinstance(spec, str):
+        out = AlgorithmSpec(spec, spec)
+    elif isinstance(spec, dict):
+        d = dict(spec)
+        if "algorithm" not in d:
+            raise AlgorithmError(f"algorithm spec {spec!r} needs an 'algorithm' key")
+        name = d.pop("algorithm")
+        label = d.pop("label", name)
+        weight = d.pop("weight", 1.0)
+        out = AlgorithmSpec(str(label), name, weight, d)
+    else:
+        raise AlgorithmError(f"cannot read an algorithm from {spec!r}; pass a name or a dict")
+    algorithm_codes(out.algorithm, out.weight, **out.options)  # validates or raises
+    return out
+
+
+def conventions_label(conv: Conventions) -> str:
+    """The preset name of ``conv``, or a compact description of a custom one."""
+    for name, preset in PRESETS.items():
+        if conv == preset:
+            return name
+    return (f"{conv.connectivity}c/{conv.step_cost}/{conv.heuristic}/{conv.corner_cutting}/"
+            f"{conv.goal_test}/{conv.tie_break}")
+
+
+def random_instances(
+    shape,
+    density: float,
+    seeds: Iterable[int],
+    start=None,
+    goal=None,
+    conventions="thesis",
+    solvable: bool = True,
+    random_endpoints: bool = False,
+    name: str = "random",
+    **meta,
+) -> list[Instance]:
+    """Seeded random maps of one size and density as instances.
+
+    With ``random_endpoints=True`` start and goal are drawn (from the same seed) among the
+    free cells of each map; ``solvable`` then redraws the endpoints, not the map, until
+    they are connected (at most 100 times, then the map is redrawn with the next seed
+    offset). Otherwise ``start``/``goal`` (default: the corners) are kept free and the map
+    is redrawn until solvable (:func:`astar_study.random_grid`).
+    """
+    conv = as_conventions(conventions)
+    out = []
+    for seed in seeds:
+        if not random_endpoints:
+            m = random_grid(shape, density, int(seed), start, goal, solvable, conv)
+            out.append(Instance(f"{name}-{seed}", m.grid, m.start, m.goal,
+                                dict(meta, seed=int(seed), density=density, rows=shape[0],
+                                     cols=shape[1], draws=m.draws)))
+            continue
+        rng = np.random.default_rng([int(seed), 7])
+        for attempt in range(1000):
+            m = random_grid(shape, density, int(seed) * 1000 + attempt, (0, 0), (0, 0))
+            grid = m.grid.copy()
+            grid[0, 0] = rng.random() < density  # (0, 0) was kept free by random_grid
+            if grid.all():
+                continue
+            for _ in range(100):
+                s = random_free_cell(grid, rng)
+                t = random_free_cell(grid, rng)
+                if not solvable or search(grid, s, t, "bfs", conv).found:
+                    break
+            else:
+                continue
+            out.append(Instance(f"{name}-{seed}", grid, s, t,
+                                dict(meta, seed=int(seed), density=density, rows=shape[0],
+                                     cols=shape[1], draws=attempt + 1)))
+            break
+        else:
+            raise AstarStudyError(f"no map with connected random endpoints at density {density}")
+    return out
+
+
+def _chunk_rows(chunk: Sequence[Instance], specs, conv, repeats, timing, optimum):
+    """Run every spec on a chunk of instances; a list of row dicts (picklable work unit)."""
+    grids = [as_grid(i.grid) for i in chunk]
+    starts = [as_cell(i.start, g, "start") for i, g in zip(chunk, grids)]
+    goals = [as_cell(i.goal, g, "goal") for i, g in zip(chunk, grids)]
+    n = len(chunk)
+    if optimum:
+        opt = search_many(grids, starts, goals, "dijkstra", conv.replace(goal_test="expand"))
+        best = opt.cost
+    else:
+        best = np.full(n, np.nan)
+    label = conventions_label(conv)
+    rows = []
+    for spec in specs:
+        if spec.algorithm in SPECIAL:
+            res = [search(g, s, t, spec.algorithm, conv) for g, s, t in zip(grids, starts, goals)]
+            cols = {k: np.array([getattr(r, k) for r in res]) for k in
+                    ("found", "cost", "moves", "length", "expanded", "generated", "pushes",
+                     "reopened")}
+        else:
+            b = search_many(grids, starts, goals, spec.algorithm, conv, spec.weight,
+                            **spec.options)
+            cols = {k: getattr(b, k) for k in ("found", "cost", "moves", "length", "expanded",
+                                               "generated", "pushes", "reopened")}
+        for q, inst in enumerate(chunk):
+            t = math.nan
+            if timing:
+                if spec.algorithm in SPECIAL:
+                    samples = []
+                    for _ in range(max(1, repeats)):
+                        t0 = time.perf_counter()
+                        search(grids[q], starts[q], goals[q], spec.algorithm, conv)
+                        samples.append(time.perf_counter() - t0)
+                    t = float(np.median(samples))
+                else:
+                    t = time_query(grids[q], starts[q], goals[q], spec.algorithm, conv,
+                                   spec.weight, repeats=repeats, **spec.options)
+            cost = float(cols["cost"][q])
+            row = dict(inst.meta)
+            row.update(
+                instance=inst.name, algorithm=spec.label, algorithm_name=spec.algorithm,
+                conventions=label, found=bool(cols["found"][q]), cost=cost,
+                moves=int(cols["moves"][q]), length=float(cols["length"][q]),
+                expanded=int(cols["expanded"][q]), generated=int(cols["generated"][q]),
+                pushes=int(cols["pushes"][q]), reopened=int(cols["reopened"][q]),
+                optimum=float(best[q]),
+                suboptimality=cost / best[q] - 1.0 if best[q] > 0 else
+                (0.0 if cost == best[q] else math.nan),
+                time_s=t,
+            )
+            rows.append(row)
+    return rows
+
+
+def run_experiment(
+    instances: Sequence[Instance],
+    algorithms,
+    conventions="thesis",
+    repeats: int = 5,
+    timing: bool = True,
+    optimum: bool = True,
+    executor=None,
+    chunk_size: int = 64,
+    progress: bool = True,
+    out: str | os.PathLike | None = None,
+) -> pd.DataFrame:
+    """Run algorithms on instances; one row per instance x algorithm.
+
+    Parameters
+    ----------
+    instances : sequence of Instance
+        Objects with ``grid``, ``start``, ``goal`` (and optionally ``name``, ``meta``), e.g.
+        from :func:`random_instances`, or :class:`~astar_study.RandomGrid` values.
+    algorithms : sequence
+        Names, dicts or :class:`AlgorithmSpec` values (:func:`as_spec`).
+    conventions : str or Conventions
+    repeats : int
+        Timing repeats; ``time_s`` is their median, measured around the kernel
+        (:func:`astar_study.time_query`: the query is repeated inside one jitted call and
+        the time divided). jps / theta_star are timed around :func:`search` instead.
+    timing : bool
+        Measure ``time_s`` (nan otherwise).
+    optimum : bool
+        Compute ``optimum``: Dijkstra's cost under the same conventions with the goal
+        tested on expansion, i.e. the true optimum of the step costs; ``suboptimality``
+        is ``cost / optimum - 1``.
+    executor : concurrent.futures.Executor, optional
+        Run chunks of instances on it (e.g. a ProcessPoolExecutor or a Dask client's
+        ``get_executor()``); default in-process.
+    chunk_size : int
+        Instances per work unit (each unit is batched through :func:`search_many`).
+    progress : bool
+        A tqdm progress bar (if tqdm is installed).
+    out : str or path, optional
+        Write the table as CSV: a bare name goes to ``data/results/<name>.csv``. Written
+        to a temporary file and renamed, so an interrupted run never leaves half a file.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Metadata columns of the instances, then :data:`COLUMNS`. Deterministic apart from
+        ``time_s``.
+    """
+    conv = as_conventions(conventions)
+    specs = [as_spec(a) for a in algorithms]
+    if not specs:
+        raise AlgorithmError("no algorithms given")
+    labels = [s.label for s in specs]
+    if len(set(labels)) != len(labels):
+        raise AlgorithmError(f"algorithm labels must be unique, got {labels}")
+    insts = [_as_instance(i, k) for k, i in enumerate(instances)]
+    names = [i.name for i in insts]
+    if len(set(names)) != len(names):
+        raise AstarStudyError("instance names must be unique (they key the result rows)")
+    chunk_size = max(1, int(chunk_size))
+    chunks = [insts[i:i + chunk_size] for i in range(0, len(insts), chunk_size)]
+    bar = _progress(len(insts), progress)
+    results: list = [None] * len(chunks)
+    try:
+        if executor is None:
+            for k, chunk in enumerate(chunks):
+                results[k] = _chunk_rows(chunk, specs, conv, repeats, timing, optimum)
+                bar.update(len(chunk))
+        else:
+            from concurrent.futures import as_completed
+
+            futures = {executor.submit(_chunk_rows, chunk, specs, conv, repeats, timing,
+                                       optimum): k for k, chunk in enumerate(chunks)}
+            for fut in as_completed(futures):
+                k = futures[fut]
+                results[k] = fut.result()
+                bar.update(len(chunks[k]))
+    finally:
+        bar.close()
+    rows = [r for chunk in results for r in chunk]
+    # One order whatever the chunking: algorithms in the given order, then instances.
+    position = {inst.name: k for k, inst in enumerate(insts)}
+    rank = {label: k for k, label in enumerate(labels)}
+    rows.sort(key=lambda r: (rank[r["algorithm"]], position[r["instance"]]))
+    df = pd.DataFrame(rows)
+    if len(df):
+        meta = [c for c in df.columns if c not in COLUMNS]
+        df = df[meta + COLUMNS]
+    else:
+        df = pd.DataFrame(columns=COLUMNS)
+    if out is not None:
+        write_results(df, out)
+    return df
+
+
+def _as_instance(obj, k) -> Instance:
+    if isinstance(obj, Instance):
+        return obj
+    try:
+        return Instance(getattr(obj, "name", f"instance-{k}"), obj.grid, obj.start, obj.goal,
+                        dict(getattr(obj, "meta", {}) or {}))
+    except AttributeError:
+        raise AstarStudyError(
+            f"instance {k} ({type(obj).__name__}) has no grid/start/goal; use astar_study.Instance"
+        ) from None
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total, enabled):
+    if not enabled:
+        return _NoBar()
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, unit="instance", leave=False)
+
+
+def results_path(out) -> Path:
+    p = Path(out)
+    if p.parent == Path(".") and p.suffix == "":
+        p = RESULTS_DIR / f"{p.name}.csv"
+    return p
+
+
+def write_results(df: pd.DataFrame, out) -> Path:
+    """Write ``df`` as CSV atomically (temporary file in the same directory, then rename)."""
+    path = results_path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            df.to_csv(fh, index=False)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def summarize(
+    df: pd.DataFrame,
+    by=("algorithm",),
+    metrics=("time_s", "moves", "cost", "expanded", "generated", "pushes", "suboptimality"),
+    ci: float = 0.95,
+    method: str = "t",
+    n_boot: int = 2000,
+    seed: int = 0,
+) -> pd.DataFrame:
+    """Mean and confidence interval of each metric per group (long format).
+
+    Parameters
+    ----------
+    df : DataFrame from :func:`run_experiment`
+    by : sequence of str
+        Grouping columns.
+    metrics : sequence of str
+        Columns to summarize; rows with nan in a metric (e.g. not found) are left out of it.
+    ci : float
+        Confidence level.
+    method : {"t", "bootstrap"}
+        Student-t interval of the mean, or a percentile bootstrap (``n_boot`` resamples,
+        seeded) of the mean.
+
+    Returns
+    -------
+    DataFrame with columns ``*by, metric, n, mean, std, median, ci_low, ci_high``.
+    """
+    if method not in ("t", "bootstrap"):
+        raise AstarStudyError(f"method must be 't' or 'bootstrap', got {method!r}")
+    if not 0 < ci < 1:
+        raise AstarStudyError(f"ci must be in (0, 1), got {ci}")
+    by = list(by)
+    missing = [c for c in by + list(metrics) if c not in df.columns]
+    if missing:
+        raise AstarStudyError(f"columns {missing} not in the table; it has {list(df.columns)}")
+    rng = np.random.default_rng(seed)
+    out = []
+    for key, grp in df.groupby(by, sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        for m in metrics:
+            x = pd.to_numeric(grp[m], errors="coerce").to_numpy(dtype=float)
+            x = x[np.isfinite(x)]
+            n = len(x)
+            mean = float(x.mean()) if n else math.nan
+            std = float(x.std(ddof=1)) if n > 1 else math.nan
+            lo = hi = math.nan
+            if n > 1 and method == "t":
+                half = scipy.stats.t.ppf(0.5 + ci / 2, n - 1) * std / math.sqrt(n)
+                lo, hi = mean - half, mean + half
+            elif n > 1:
+                idx = rng.integers(0, n, size=(n_boot, n))
+                means = x[idx].mean(axis=1)
+                lo, hi = (float(v) for v in np.quantile(means, [(1 - ci) / 2, (1 + ci) / 2]))
+            elif n == 1:
+                lo = hi = mean
+            out.append(dict(zip(by, key), metric=m, n=n, mean=mean, std=std,
+                            median=float(np.median(x)) if n else math.nan,
+                            ci_low=lo, ci_high=hi))
+    return pd.DataFrame(out)

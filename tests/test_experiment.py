@@ -1,0 +1,172 @@
+"""search_many, time_query and the experiment runner."""
+
+import multiprocessing as mp
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import astar_study as ast
+
+ALGS = ["astar", "dijkstra", "bfs", "greedy", "weighted_astar", "improved_astar", "modified_astar"]
+
+
+@pytest.fixture(scope="module")
+def maps():
+    return [ast.random_grid((12 + i % 9, 15 + i % 7), 0.25, seed=i) for i in range(40)]
+
+
+@pytest.mark.parametrize("conv", ["thesis", "movingai"])
+@pytest.mark.parametrize("alg", ALGS)
+def test_search_many_equals_search(maps, alg, conv):
+    grids = [m.grid for m in maps]
+    starts = [m.start for m in maps]
+    goals = [m.goal for m in maps]
+    out = ast.search_many(grids, starts, goals, alg, conv, paths=True)
+    for q, m in enumerate(maps):
+        ref = ast.search(m.grid, m.start, m.goal, alg, conv)
+        assert out.found[q] == ref.found
+        for k in ("expanded", "generated", "pushes", "reopened", "moves"):
+            assert getattr(out, k)[q] == getattr(ref, k), k
+        if ref.found:
+            assert out.cost[q] == ref.cost and out.length[q] == ref.length
+            np.testing.assert_array_equal(out.paths[q], ref.path)
+        else:
+            assert np.isnan(out.cost[q]) and out.paths[q].shape == (0, 2)
+
+
+def test_search_many_shared_grid_and_threads():
+    import numba
+
+    m = ast.random_grid((64, 64), 0.2, seed=5)
+    rng = np.random.default_rng(0)
+    cells = [ast.random_free_cell(m.grid, rng) for _ in range(200)]
+    starts, goals = cells[:100], cells[100:]
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = ast.search_many(m.grid, starts, goals, "modified_astar", "thesis")
+    finally:
+        numba.set_num_threads(before)
+    many = ast.search_many(m.grid, starts, goals, "modified_astar", "thesis")
+    np.testing.assert_array_equal(one.expanded, many.expanded)
+    np.testing.assert_array_equal(one.cost, many.cost)
+
+
+def test_search_many_errors():
+    grid = np.zeros((4, 4), bool)
+    grid[1, 1] = True
+    with pytest.raises(ast.EndpointError, match="obstacle"):
+        ast.search_many(grid, [(0, 0), (1, 1)], [(3, 3), (3, 3)])
+    with pytest.raises(ast.EndpointError, match="outside"):
+        ast.search_many(grid, [(0, 0)], [(4, 0)])
+    with pytest.raises(ast.EndpointError, match="shape"):
+        ast.search_many(grid, [0, 0, 1], [(3, 3)])
+    with pytest.raises(ast.GridError, match="grids for"):
+        ast.search_many([grid, grid], [(0, 0)] * 3, [(3, 3)] * 3)
+    with pytest.raises(ast.AlgorithmError, match="unknown algorithm"):
+        ast.search_many(grid, [(0, 0)], [(3, 3)], "dfs")
+
+
+def test_time_query_positive():
+    m = ast.random_grid((20, 20), 0.1, seed=1)
+    t = ast.time_query(m.grid, m.start, m.goal, "astar", repeats=3)
+    assert 0 < t < 0.01
+
+
+@pytest.fixture(scope="module")
+def table():
+    insts = ast.random_instances((20, 20), 0.2, range(12), test=3)
+    algs = ["astar", {"algorithm": "modified_astar", "label": "mod_w2", "weight": 2.0},
+            "improved_astar"]
+    return insts, algs, ast.run_experiment(insts, algs, "thesis", repeats=2, progress=False)
+
+
+def test_run_experiment_table(table):
+    insts, algs, df = table
+    assert len(df) == len(insts) * len(algs)
+    assert list(df.columns[-len(ast.experiment.COLUMNS):]) == ast.experiment.COLUMNS
+    assert set(df["algorithm"]) == {"astar", "mod_w2", "improved_astar"}
+    assert (df["test"] == 3).all() and df["found"].all()
+    # optimum is Dijkstra's, checked independently here by BFS on unit steps
+    for inst in insts:
+        row = df[(df.instance == inst.name) & (df.algorithm == "astar")].iloc[0]
+        assert row.optimum == ast.search(inst.grid, inst.start, inst.goal, "bfs", "thesis").moves
+        assert row.cost >= row.optimum
+        assert row.suboptimality == pytest.approx(row.cost / row.optimum - 1)
+    assert (df["time_s"] > 0).all()
+
+
+def test_run_experiment_deterministic(table):
+    insts, algs, df = table
+    again = ast.run_experiment(insts, algs, "thesis", timing=False, progress=False)
+    cols = [c for c in df.columns if c != "time_s"]
+    pd.testing.assert_frame_equal(df[cols], again[cols])
+
+
+def test_run_experiment_executor_equals_in_process(table):
+    insts, algs, df = table
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as ex:
+        dist = ast.run_experiment(insts, algs, "thesis", timing=False, executor=ex,
+                                  chunk_size=5, progress=False)
+    cols = [c for c in df.columns if c != "time_s"]
+    pd.testing.assert_frame_equal(df[cols], dist[cols])
+
+
+def test_write_results_atomic(tmp_path, table):
+    df = table[2]
+    path = ast.write_results(df, tmp_path / "r.csv")
+    back = pd.read_csv(path)
+    assert len(back) == len(df)
+    assert [p.name for p in tmp_path.iterdir()] == ["r.csv"]
+
+    class Boom(Exception):
+        pass
+
+    class Bad(pd.DataFrame):
+        def to_csv(self, *a, **k):
+            raise Boom
+
+    with pytest.raises(Boom):
+        ast.write_results(Bad(df), tmp_path / "s.csv")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]  # no half file left
+
+
+def test_summarize_t_and_bootstrap():
+    df = pd.DataFrame({"algorithm": ["a"] * 50 + ["b"] * 50,
+                       "x": np.r_[np.arange(50.0), np.full(50, 3.0)]})
+    s = ast.summarize(df, metrics=["x"])
+    a = s[s.algorithm == "a"].iloc[0]
+    # t interval of the mean of 0..49: mean 24.5, sd 14.577, t(0.975, 49) = 2.0096
+    assert a["mean"] == 24.5
+    assert a.ci_high - a["mean"] == pytest.approx(2.009575 * 14.57738 / np.sqrt(50), rel=1e-5)
+    b = s[s.algorithm == "b"].iloc[0]
+    assert b.ci_low == b.ci_high == 3.0
+    boot = ast.summarize(df, metrics=["x"], method="bootstrap")
+    ab = boot[boot.algorithm == "a"].iloc[0]
+    assert ab.ci_low < 24.5 < ab.ci_high
+    with pytest.raises(ast.AstarStudyError, match="method"):
+        ast.summarize(df, metrics=["x"], method="exact")
+    with pytest.raises(ast.AstarStudyError, match="not in the table"):
+        ast.summarize(df, metrics=["y"])
+
+
+def test_runner_rejects_bad_specs():
+    insts = ast.random_instances((5, 5), 0.0, [0])
+    with pytest.raises(ast.AlgorithmError, match="unique"):
+        ast.run_experiment(insts, ["astar", "astar"], progress=False)
+    with pytest.raises(ast.AlgorithmError, match="algorithm"):
+        ast.run_experiment(insts, [{"label": "x"}], progress=False)
+    with pytest.raises(ast.AlgorithmError, match="weight"):
+        ast.run_experiment(insts, [{"algorithm": "astar", "weight": 2}], progress=False)
+
+
+def test_random_instances_random_endpoints():
+    insts = ast.random_instances((30, 30), 0.3, range(10), random_endpoints=True)
+    again = ast.random_instances((30, 30), 0.3, range(10), random_endpoints=True)
+    for a, b in zip(insts, again):
+        assert a.start == b.start and a.goal == b.goal
+        np.testing.assert_array_equal(a.grid, b.grid)
+        assert not a.grid[a.start] and not a.grid[a.goal]
+        assert ast.search(a.grid, a.start, a.goal, "bfs").found
