@@ -31,12 +31,17 @@ from .search import ALGORITHMS, SearchError, SearchResult, search
 
 __version__ = "0.1.0"
 
+from .notebook import fast_mode, figures_dir, results_dir, save_figure
 from . import paper  # noqa: E402  (the thesis's numbers as data)
 
 __all__ = [
     "AlgorithmSpec",
     "Instance",
     "paper",
+    "fast_mode",
+    "figures_dir",
+    "results_dir",
+    "save_figure",
     "random_instances",
     "run_experiment",
     "summarize",

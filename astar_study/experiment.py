@@ -22,10 +22,8 @@ import scipy.stats
 from .batch import search_many, time_query
 from .conventions import PRESETS, Conventions, as_conventions
 from .errors import AlgorithmError, AstarStudyError
-from .grids import DATA_DIR, random_free_cell, random_grid
+from .grids import random_free_cell, random_grid
 from .search import SPECIAL, algorithm_codes, as_cell, as_grid, search
-
-RESULTS_DIR = DATA_DIR / "results"
 
 #: Result columns, in order, after the instance's own metadata columns.
 COLUMNS = [
@@ -242,7 +240,8 @@ def run_experiment(
     progress : bool
         A tqdm progress bar (if tqdm is installed).
     out : str or path, optional
-        Write the table as CSV: a bare name goes to ``data/results/<name>.csv``. Written
+        Write the table as CSV: a bare name goes to ``data/results/<name>.csv``
+        (``reports/fast/results/`` in fast mode). Written
         to a temporary file and renamed, so an interrupted run never leaves half a file.
 
     Returns
@@ -329,9 +328,13 @@ def _progress(total, enabled):
 
 
 def results_path(out) -> Path:
+    """A bare name -> ``<results_dir>/<name>.csv`` (``data/results/``, or
+    ``reports/fast/results/`` in fast mode); any other path is used as given."""
     p = Path(out)
     if p.parent == Path(".") and p.suffix == "":
-        p = RESULTS_DIR / f"{p.name}.csv"
+        from .notebook import results_dir
+
+        p = results_dir() / f"{p.name}.csv"
     return p
 
 
