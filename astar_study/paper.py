@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .errors import AstarStudyError
+
 __all__ = [
     "THESIS_TO_PACKAGE",
     "METRICS",
@@ -219,7 +221,7 @@ def summary_claims() -> pd.DataFrame:
     df = _read_csv("summary_claims.csv")
     sign = df["direction"].map({"decreased": -1.0, "increased": 1.0})
     if sign.isna().any():
-        raise ValueError("summary_claims.csv: direction must be 'decreased' or 'increased'")
+        raise AstarStudyError("summary_claims.csv: direction must be 'decreased' or 'increased'")
     df["signed_percent"] = sign * df["percent"]
     return df
 
@@ -298,16 +300,16 @@ def _read_text_map(path: Path):
     """Parse a map of '.', '#', 'S', 'G' lines; return (grid, start, goal), 0-based."""
     lines = [ln.strip() for ln in path.read_text(encoding="utf-8").splitlines() if ln.strip()]
     if not lines or len({len(ln) for ln in lines}) != 1:
-        raise ValueError(f"{path}: every line must have the same number of characters")
+        raise AstarStudyError(f"{path}: every line must have the same number of characters")
     bad = set("".join(lines)) - set(".#SG")
     if bad:
-        raise ValueError(f"{path}: unexpected characters {sorted(bad)}; use . # S G only")
+        raise AstarStudyError(f"{path}: unexpected characters {sorted(bad)}; use . # S G only")
     chars = np.array([list(ln) for ln in lines])
     cells = {}
     for mark in "SG":
         found = np.argwhere(chars == mark)
         if len(found) != 1:
-            raise ValueError(f"{path}: expected exactly one {mark!r}, found {len(found)}")
+            raise AstarStudyError(f"{path}: expected exactly one {mark!r}, found {len(found)}")
         cells[mark] = (int(found[0][0]), int(found[0][1]))
     return chars == "#", cells["S"], cells["G"]
 
@@ -347,7 +349,7 @@ def fig46_map() -> dict:
     legible = grid.copy()
     for cell in _FIG46_GUESSED:
         if not grid[cell]:
-            raise ValueError(f"{path}: guessed obstacle {cell} (0-based) is not '#' in the map")
+            raise AstarStudyError(f"{path}: guessed obstacle {cell} (0-based) is not '#' in the map")
         legible[cell] = False
     return dict(grid=grid, start=start, goal=goal, legible=legible)
 
@@ -356,7 +358,7 @@ def _thesis_names(algorithms: pd.Series) -> pd.Series:
     names = algorithms.astype(str).map(lambda a: _PACKAGE_TO_THESIS.get(a, a))
     unknown = sorted(set(names) - set(THESIS_TO_PACKAGE))
     if unknown:
-        raise ValueError(
+        raise AstarStudyError(
             f"unknown algorithm names {unknown}; use {sorted(THESIS_TO_PACKAGE)} or "
             f"{sorted(_PACKAGE_TO_THESIS)}"
         )
@@ -410,27 +412,27 @@ def recompute_summary(
     methods = [method] if isinstance(method, str) else list(method)
     for m in methods:
         if m not in SUMMARY_METHODS:
-            raise ValueError(f"unknown method {m!r}; choose from {list(SUMMARY_METHODS)}")
+            raise AstarStudyError(f"unknown method {m!r}; choose from {list(SUMMARY_METHODS)}")
     by = [by] if isinstance(by, str) else list(by)
     alg_col = "package_algorithm" if "package_algorithm" in wide_df else "algorithm"
     missing = [c for c in [*by, alg_col] if c not in wide_df]
     if missing:
-        raise ValueError(f"wide_df lacks the columns {missing}")
+        raise AstarStudyError(f"wide_df lacks the columns {missing}")
     metrics = [m for m in METRICS if m in wide_df]
     if not metrics:
-        raise ValueError(f"wide_df has none of the metric columns {list(METRICS)}")
+        raise AstarStudyError(f"wide_df has none of the metric columns {list(METRICS)}")
 
     df = wide_df[[*by, alg_col, *metrics]].copy()
     df["_alg"] = _thesis_names(df[alg_col])
     dup = df.duplicated([*by, "_alg"])
     if dup.any():
-        raise ValueError(
+        raise AstarStudyError(
             f"{int(dup.sum())} rows repeat a ({', '.join(by)}, algorithm) key; "
             "pass the columns that make each comparison unit unique as `by`"
         )
     mod = df[df["_alg"] == "modified"].set_index(by)[metrics]
     if mod.empty:
-        raise ValueError("wide_df has no rows of the modified algorithm")
+        raise AstarStudyError("wide_df has no rows of the modified algorithm")
 
     rows = []
     for m in methods:

@@ -1,0 +1,172 @@
+"""Chapter 5 of the thesis on many seeded maps: instances, runs, tables in its layout.
+
+The thesis gives, per test, only the size, start, goal and obstacle density of one map it
+does not publish; so each test is rebuilt as many seeded random maps with exactly those
+parameters, solvable under the conventions, and reported as a distribution.
+
+References
+----------
+Thesis, Chapter 5 (seven tests and the summary claims).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from . import paper
+from .experiment import Instance, random_instances, run_experiment, summarize
+
+#: The three algorithms of Chapter 5, in the thesis's column order, as package names.
+ALGORITHMS = ("improved_astar", "modified_astar", "astar")
+
+#: Our metrics shown against each thesis metric. "Path length" is shown as moves and as
+#: moves - 1 (every printed length fits the latter; see data/paper/README.md).
+METRIC_ROWS = (
+    ("time_s", "time_s", "time (s), kernel-timed"),
+    ("path_length", "moves", "path length = moves"),
+    ("path_length", "moves_minus_1", "path length = moves - 1"),
+    ("traversed", "expanded", "traversed = expanded"),
+    ("traversed", "generated", "traversed = generated"),
+    ("traversed", "pushes", "traversed = pushes"),
+)
+
+
+def instances(n_maps: int, seed0: int = 0, conventions="thesis") -> list[Instance]:
+    """``n_maps`` seeded random maps per Chapter 5 test (size, start, goal, density as
+    printed, 0-based), solvable under ``conventions``; metadata ``test``, ``seed``."""
+    tests = paper.chapter5_wide().drop_duplicates("test")
+    out = []
+    for t in tests.itertuples():
+        seeds = range(seed0 + 1000 * t.test, seed0 + 1000 * t.test + n_maps)
+        out += random_instances(
+            (int(t.rows), int(t.cols)), float(t.density), seeds,
+            start=(int(t.start_row), int(t.start_col)), goal=(int(t.goal_row), int(t.goal_col)),
+            conventions=conventions, name=f"test{t.test}", test=int(t.test),
+        )
+    return out
+
+
+#: References run beside the three: how much an uninformed search touches.
+REFERENCES = ("dijkstra",)
+
+
+def run(n_maps: int, conventions="thesis", repeats: int = 5, progress: bool = True,
+        out: str | None = None, references=REFERENCES, **options) -> pd.DataFrame:
+    """Run the three Chapter 5 algorithms (and ``references``) on :func:`instances`; the
+    runner's table plus ``moves_minus_1`` and ``free_cells`` columns."""
+    insts = instances(n_maps, conventions=conventions)
+    df = run_experiment(insts, list(ALGORITHMS) + list(references), conventions,
+                        repeats=repeats, progress=progress, out=None, **options)
+    df["moves_minus_1"] = np.where(df["found"], df["moves"] - 1, np.nan)
+    free = {i.name: int((~i.grid).sum()) for i in insts}
+    df["free_cells"] = df["instance"].map(free)
+    if out is not None:
+        from .experiment import write_results
+
+        write_results(df, out)
+    return df
+
+
+def table(df: pd.DataFrame, test: int, ci: float = 0.95) -> pd.DataFrame:
+    """One test in the thesis's layout: a row per metric reading, per algorithm the
+    thesis's value, our mean and the ``ci`` confidence interval of the mean."""
+    thesis = paper.chapter5_wide().query("test == @test").set_index("package_algorithm")
+    sub = df[df["test"] == test]
+    summ = summarize(sub, by=("algorithm",), metrics=[m for _, m, _ in METRIC_ROWS], ci=ci)
+    summ = summ.set_index(["algorithm", "metric"])
+    rows = []
+    for thesis_metric, ours, label in METRIC_ROWS:
+        row = {"metric": label}
+        for alg in ALGORITHMS:
+            s = summ.loc[(alg, ours)]
+            name = paper._PACKAGE_TO_THESIS[alg]
+            row[(name, "thesis")] = thesis.loc[alg, thesis_metric]
+            row[(name, "ours mean")] = s["mean"]
+            row[(name, f"ours {int(ci * 100)}% CI")] = f"[{s.ci_low:.4g}, {s.ci_high:.4g}]"
+        rows.append(row)
+    out = pd.DataFrame(rows).set_index("metric")
+    out.columns = pd.MultiIndex.from_tuples(out.columns)
+    return out
+
+
+def per_map_wide(df: pd.DataFrame, traversed: str = "expanded",
+                 path_length: str = "moves") -> pd.DataFrame:
+    """Our runs shaped like :func:`astar_study.paper.chapter5_wide` (one row per test x
+    seed x algorithm, columns ``time_s``, ``path_length``, ``traversed``), for
+    :func:`astar_study.paper.recompute_summary` with ``by=("test", "seed")``."""
+    wide = df.loc[df["algorithm"].isin(ALGORITHMS),
+                  ["test", "seed", "algorithm", "time_s", path_length, traversed]].copy()
+    wide = wide.rename(columns={"algorithm": "package_algorithm", path_length: "path_length",
+                                traversed: "traversed"})
+    return wide
+
+
+def summary_comparison(df: pd.DataFrame, traversed: str = "expanded") -> pd.DataFrame:
+    """The thesis's six summary claims beside the same quantities recomputed from the
+    thesis's tables and from our runs (mean of per-map ratios, and for path length also
+    the mean difference in moves)."""
+    claims = paper.summary_claims()
+    ours = paper.recompute_summary(per_map_wide(df, traversed), ["mean_of_ratios",
+                                   "mean_difference"], by=("test", "seed"))
+    theirs = paper.recompute_summary(paper.chapter5_wide(), ["mean_of_ratios",
+                                     "mean_difference"])
+    theirs_fixed = paper.recompute_summary(paper.chapter5_wide(corrected=True),
+                                           ["mean_of_ratios", "mean_difference"])
+    key = ["quantity", "baseline", "method"]
+    merged = (theirs.rename(columns={"value": "thesis tables"})[key + ["thesis tables"]]
+              .merge(theirs_fixed.rename(columns={"value": "thesis tables, typos fixed"})[
+                  key + ["thesis tables, typos fixed"]], on=key)
+              .merge(ours.rename(columns={"value": "ours", "n": "our pairs"})[
+                  key + ["ours", "our pairs"]], on=key))
+    claimed = claims[["quantity", "baseline", "signed_percent"]].rename(
+        columns={"signed_percent": "claimed"})
+    return claimed.merge(merged, on=["quantity", "baseline"], how="right")
+
+
+def plot_traversed(df: pd.DataFrame, ax=None):
+    """Per test: the thesis's traversed counts beside our expanded and generated means
+    (95 % CI bars), with Dijkstra's expansions and the number of free cells for scale;
+    log scale. Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    thesis = paper.chapter5_wide().set_index(["test", "package_algorithm"])["traversed"]
+    summ = summarize(df, by=("test", "algorithm"), metrics=("expanded", "generated",
+                                                            "free_cells"))
+    summ = summ.set_index(["test", "algorithm", "metric"])
+    tests = sorted(df["test"].unique())
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(12, 4.5))
+    else:
+        fig = ax.figure
+    colors = {"improved_astar": "tab:blue", "modified_astar": "tab:orange", "astar": "tab:green"}
+    width = 0.09
+    for k, alg in enumerate(ALGORITHMS):
+        for j, (kind, marker) in enumerate((("thesis", "s"), ("expanded", "o"),
+                                            ("generated", "^"))):
+            x = np.arange(len(tests)) + (k * 3 + j - 4) * width
+            if kind == "thesis":
+                y = [thesis.loc[(t, alg)] for t in tests]
+                ax.scatter(x, y, marker=marker, color=colors[alg], edgecolor="k", zorder=3,
+                           label=f"{alg}: thesis 'traversed'")
+            else:
+                rows = [summ.loc[(t, alg, kind)] for t in tests]
+                y = np.array([r["mean"] for r in rows])
+                err = np.array([[r["mean"] - r.ci_low, r.ci_high - r["mean"]] for r in rows]).T
+                ax.errorbar(x, y, yerr=err, fmt=marker, color=colors[alg], mfc="white",
+                            label=f"{alg}: ours, {kind}")
+    if "dijkstra" in set(df["algorithm"]):
+        y = [summ.loc[(t, "dijkstra", "expanded")]["mean"] for t in tests]
+        ax.scatter(np.arange(len(tests)) + 5 * width, y, marker="x", color="k",
+                   label="dijkstra: ours, expanded")
+    y = [summ.loc[(t, ALGORITHMS[0], "free_cells")]["mean"] for t in tests]
+    ax.scatter(np.arange(len(tests)) + 5 * width, y, marker="_", s=300, color="grey",
+               label="free cells of the map")
+    ax.set_yscale("log")
+    ax.set_xticks(np.arange(len(tests)), [f"Test {t}" for t in tests])
+    ax.set_ylabel("cells")
+    ax.set_title("Chapter 5 'traversed' cells: thesis (one map) vs ours (mean, 95% CI "
+                 "over seeded maps), THESIS conventions")
+    ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.1))
+    ax.grid(axis="y", alpha=0.3)
+    return fig

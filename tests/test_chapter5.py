@@ -1,0 +1,46 @@
+"""Chapter 5 reproduction: instances follow the thesis's parameters; tables are shaped."""
+
+import numpy as np
+import pytest
+
+import astar_study as ast
+from astar_study import chapter5 as c5
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return c5.run(3, repeats=1, progress=False)
+
+
+def test_instances_follow_the_thesis():
+    insts = c5.instances(2)
+    wide = ast.paper.chapter5_wide().drop_duplicates("test").set_index("test")
+    assert len(insts) == 14
+    for inst in insts:
+        t = wide.loc[inst.meta["test"]]
+        assert inst.grid.shape == (t.rows, t.cols)
+        assert inst.start == (t.start_row, t.start_col) and inst.goal == (t.goal_row, t.goal_col)
+        assert inst.grid.sum() == round(t.density * t.rows * t.cols)
+        assert ast.reachable(inst.grid, inst.start, inst.goal, "thesis")
+
+
+def test_table_layout(runs):
+    tab = c5.table(runs, 4)
+    assert tab.shape == (len(c5.METRIC_ROWS), 9)
+    assert tab.loc["path length = moves", ("modified", "thesis")] == 17
+    sub = runs[(runs.test == 4) & (runs.algorithm == "astar")]
+    assert tab.loc["traversed = expanded", ("astar", "ours mean")] == pytest.approx(
+        sub.expanded.mean())
+    assert (runs.moves_minus_1 == runs.moves - 1).all()
+
+
+def test_summary_comparison(runs):
+    comp = c5.summary_comparison(runs)
+    row = comp.query("quantity == 'path_length' and baseline == 'previous_improved' "
+                     "and method == 'mean_difference'").iloc[0]
+    assert row["thesis tables"] == pytest.approx(1 / 7)
+    assert row["claimed"] == pytest.approx(0.1428)
+    assert row["our pairs"] == 21
+    ours = runs.pivot_table(index="instance", columns="algorithm", values="moves")
+    assert row["ours"] == pytest.approx((ours.modified_astar - ours.improved_astar).mean())
+    assert np.isfinite(comp["ours"]).all()
