@@ -27,6 +27,7 @@ from .experiment import (
 )
 from .grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
 from .movingai import read_map, read_scen
+from .scenarios import run_scenarios
 from .search import ALGORITHMS, SearchError, SearchResult, search
 
 __version__ = "0.1.0"
@@ -44,6 +45,7 @@ __all__ = [
     "save_figure",
     "random_instances",
     "run_experiment",
+    "run_scenarios",
     "summarize",
     "write_results",
     "ALGORITHMS",

@@ -148,15 +148,26 @@ def random_instances(
 
 def _chunk_rows(chunk: Sequence[Instance], specs, conv, repeats, timing, optimum):
     """Run every spec on a chunk of instances; a list of row dicts (picklable work unit)."""
-    grids = [as_grid(i.grid) for i in chunk]
+    # Instances that share one grid object (scenarios of one map) share it in the batch.
+    unique, index, seen = [], [], {}
+    for inst in chunk:
+        key = id(inst.grid)
+        if key not in seen:
+            seen[key] = len(unique)
+            unique.append(as_grid(inst.grid))
+        index.append(seen[key])
+    grids = [unique[k] for k in index]
     starts = [as_cell(i.start, g, "start") for i, g in zip(chunk, grids)]
     goals = [as_cell(i.goal, g, "goal") for i, g in zip(chunk, grids)]
     n = len(chunk)
-    if optimum:
-        opt = search_many(grids, starts, goals, "dijkstra", conv.replace(goal_test="expand"))
+    if optimum is True:
+        opt = search_many(unique, starts, goals, "dijkstra", conv.replace(goal_test="expand"),
+                          grid_index=index)
         best = opt.cost
-    else:
+    elif optimum is False:
         best = np.full(n, np.nan)
+    else:  # the name of a metadata entry that holds a known optimum (a scenario's)
+        best = np.array([float(i.meta[optimum]) for i in chunk])
     label = conventions_label(conv)
     rows = []
     for spec in specs:
@@ -166,8 +177,8 @@ def _chunk_rows(chunk: Sequence[Instance], specs, conv, repeats, timing, optimum
                     ("found", "cost", "moves", "length", "expanded", "generated", "pushes",
                      "reopened")}
         else:
-            b = search_many(grids, starts, goals, spec.algorithm, conv, spec.weight,
-                            **spec.options)
+            b = search_many(unique, starts, goals, spec.algorithm, conv, spec.weight,
+                            grid_index=index, **spec.options)
             cols = {k: getattr(b, k) for k in ("found", "cost", "moves", "length", "expanded",
                                                "generated", "pushes", "reopened")}
         for q, inst in enumerate(chunk):
@@ -206,7 +217,7 @@ def run_experiment(
     conventions="thesis",
     repeats: int = 5,
     timing: bool = True,
-    optimum: bool = True,
+    optimum=True,
     executor=None,
     chunk_size: int = 64,
     progress: bool = True,
@@ -228,10 +239,11 @@ def run_experiment(
         the time divided). jps / theta_star are timed around :func:`search` instead.
     timing : bool
         Measure ``time_s`` (nan otherwise).
-    optimum : bool
-        Compute ``optimum``: Dijkstra's cost under the same conventions with the goal
-        tested on expansion, i.e. the true optimum of the step costs; ``suboptimality``
-        is ``cost / optimum - 1``.
+    optimum : bool or str
+        True: compute ``optimum`` as Dijkstra's cost under the same conventions with the
+        goal tested on expansion, i.e. the true optimum of the step costs. A string: take
+        it from that key of each instance's ``meta`` (a scenario's optimal length).
+        ``suboptimality`` is ``cost / optimum - 1``.
     executor : concurrent.futures.Executor, optional
         Run chunks of instances on it (e.g. a ProcessPoolExecutor or a Dask client's
         ``get_executor()``); default in-process.
