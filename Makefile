@@ -7,7 +7,15 @@ BIN := $(VENV)/bin
 # Numba's on-disk cache; CI points this at a throwaway directory (.ci/run).
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
 
-.PHONY: test reproduce bench soak clean
+.PHONY: test reproduce bench soak clean numba-cache
+
+# Numba's cache keys a function on its own file only, so a kernel in jps.py that inlines
+# helpers of kernels.py would keep a stale copy after kernels.py changes: drop the whole
+# cache whenever any package source is newer than it.
+numba-cache:
+	@stamp="$(NUMBA_CACHE_DIR)/.stamp"; \
+	if [ ! -f "$$stamp" ] || [ -n "$$(find astar_study -name '*.py' -newer "$$stamp")" ]; then \
+		rm -rf "$(NUMBA_CACHE_DIR)"; mkdir -p "$(NUMBA_CACHE_DIR)"; touch "$$stamp"; fi
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -22,12 +30,12 @@ $(VENV)/.installed-reproduce: pyproject.toml | $(BIN)/python
 	touch $@
 
 # Unit tests, then every notebook in fast mode under nbmake.
-test: $(VENV)/.installed-test
+test: $(VENV)/.installed-test numba-cache
 	$(BIN)/python -m pytest -q
 	ASTAR_STUDY_FAST=1 $(BIN)/python -m pytest -q --nbmake --nbmake-timeout=900 notebooks/
 
 # The package's main job: every notebook with full parameters (see README).
-reproduce: $(VENV)/.installed-reproduce
+reproduce: $(VENV)/.installed-reproduce numba-cache
 	$(BIN)/python -m astar_study.reproduce
 
 clean:

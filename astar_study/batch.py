@@ -218,8 +218,9 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     K.repeat_search(flat, arr.shape[0], cols, s, t, args, 1)
     one = max(time.perf_counter() - t0, 1e-7)
     inner = int(min(10_000, max(1, min_time / one)))
-    samples = []
-    for _ in range(max(1, int(repeats))):
+    # A query slower than min_time is its own sample: the calibration run counts.
+    samples = [one] if inner == 1 else []
+    for _ in range(max(1, int(repeats)) - len(samples)):
         t0 = time.perf_counter()
         K.repeat_search(flat, arr.shape[0], cols, s, t, args, inner)
         samples.append((time.perf_counter() - t0) / inner)

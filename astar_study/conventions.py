@@ -16,6 +16,8 @@ import dataclasses
 from dataclasses import dataclass
 from enum import IntEnum
 
+import numpy as np
+
 from .errors import ConventionError
 
 
@@ -99,10 +101,11 @@ class Conventions:
     tie_break: str = "fifo"
 
     def __post_init__(self):
-        if self.connectivity not in (4, 8) or isinstance(self.connectivity, bool):
-            raise ConventionError(
-                f"connectivity must be 4 or 8, got {self.connectivity!r}"
-            )
+        c = self.connectivity
+        if isinstance(c, bool) or not isinstance(c, (int, float, np.integer, np.floating)) \
+                or c not in (4, 8):
+            raise ConventionError(f"connectivity must be 4 or 8, got {c!r}")
+        object.__setattr__(self, "connectivity", int(c))  # a plain int, hashable, exact
         for field, enum in _ENUMS.items():
             value = getattr(self, field)
             if not isinstance(value, str) or value.lower() not in _names(enum):

@@ -113,9 +113,12 @@ def random_grid(
     (88, (0, 0), (19, 19))
     """
     try:
-        rows, cols = (int(v) for v in shape)
-    except (TypeError, ValueError):
-        raise GridError(f"shape must be (rows, cols), got {shape!r}") from None
+        rows, cols = shape
+        if any(isinstance(v, (bool, np.bool_)) or int(v) != v for v in (rows, cols)):
+            raise TypeError
+        rows, cols = int(rows), int(cols)
+    except (TypeError, ValueError, OverflowError):
+        raise GridError(f"shape must be (rows, cols), got {shape!r}; use two integers") from None
     if rows <= 0 or cols <= 0:
         raise GridError(f"shape must be positive, got {(rows, cols)}")
     try:
@@ -126,6 +129,12 @@ def random_grid(
         raise AstarStudyError(f"density must be in [0, 1], got {density}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise AstarStudyError(f"seed must be an integer, got {seed!r}")
+    if seed < 0:
+        raise AstarStudyError(f"seed must be >= 0 (numpy's generators take no negative "
+                              f"seeds), got {seed}")
+    if isinstance(max_draws, bool) or not isinstance(max_draws, (int, np.integer)) \
+            or max_draws < 1:
+        raise AstarStudyError(f"max_draws must be a positive integer, got {max_draws!r}")
     conv = as_conventions(conventions)
     empty = np.zeros((rows, cols), dtype=bool)
     s = as_cell((0, 0) if start is None else start, empty, "start")

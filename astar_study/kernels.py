@@ -261,6 +261,11 @@ def _search_loop(
             ntr += 1
         if goal_test == 1 and x == goal:
             status = FOUND
+            if trace_on:
+                _record(tr, ntr, EV_GOAL, x, parent[x], gx, hx, 0.0, vcell[x], f)
+                if parent[x] >= 0:
+                    tr[ntr, 5] = heuristic(h_kind, parent[x] // cols, parent[x] % cols, gr, gc)
+                ntr += 1
             break
 
         # Modified A*: the optimal child P and this expansion's penalty V (thesis §4.5).

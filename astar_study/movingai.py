@@ -196,13 +196,17 @@ def read_scen(path, grid: np.ndarray | None = None, map_name: str | None = None)
                 f"{path}: scenarios name map {wrong.iloc[0]!r}, not {os.path.basename(str(map_name))!r}"
             )
     if grid is not None:
-        _check_against_grid(df, np.asarray(grid, dtype=bool), path)
+        from .search import as_grid
+
+        _check_against_grid(df, as_grid(grid), path)
     df["start"] = list(zip(df["start_row"], df["start_col"]))
     df["goal"] = list(zip(df["goal_row"], df["goal_col"]))
     return df
 
 
 def _check_against_grid(df: pd.DataFrame, grid: np.ndarray, path) -> None:
+    if df.empty:
+        return
     rows, cols = grid.shape
     size = df[["map_height", "map_width"]].drop_duplicates()
     bad = size[(size["map_height"] != rows) | (size["map_width"] != cols)]

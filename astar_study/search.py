@@ -23,11 +23,12 @@ ALGORITHMS = (
     "modified_astar",
     "jps",
     "theta_star",
+    "lazy_theta_star",
 )
 
 #: Algorithms with kernels of their own (literature issue): name -> module of the package
 #: whose ``run(algorithm, grid, start, goal, conventions, trace)`` returns a SearchResult.
-SPECIAL = {"jps": "jps", "theta_star": "theta"}
+SPECIAL = {"jps": "jps", "theta_star": "theta", "lazy_theta_star": "theta"}
 
 #: Algorithms that take ``weight``; the others require weight = 1.
 WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")
@@ -123,7 +124,7 @@ def as_cell(cell, grid: np.ndarray, name: str) -> tuple[int, int]:
         if int(r) != r or int(c) != c:
             raise TypeError
         r, c = int(r), int(c)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise EndpointError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
     rows, cols = grid.shape
     if not (0 <= r < rows and 0 <= c < cols):
@@ -159,11 +160,11 @@ def algorithm_codes(
             f"weight={weight} does not apply to {algorithm!r}; it is a parameter of "
             f"{list(WEIGHTED)}"
         )
-    if optimal_child not in OPTIMAL_CHILD:
+    if not isinstance(optimal_child, str) or optimal_child not in OPTIMAL_CHILD:
         raise AlgorithmError(
             f"unknown optimal_child {optimal_child!r}; choose one of {list(OPTIMAL_CHILD)}"
         )
-    if compare not in COMPARE:
+    if not isinstance(compare, str) or compare not in COMPARE:
         raise AlgorithmError(f"unknown compare {compare!r}; choose 'g' or 'f'")
     try:
         penalty_scale = float(penalty_scale)

@@ -1,0 +1,570 @@
+"""Jump Point Search: optimal 8-connected search that expands only jump points.
+
+JPS (Harabor and Grastien 2011) is A* on a pruned graph: from a cell reached in direction
+d, only the *natural* neighbours (those no other optimal path reaches more cheaply without
+passing the cell) and the *forced* ones (those an obstacle makes reachable only through
+the cell) are kept, and instead of generating a neighbour the search *jumps* along d until
+it meets a cell with a forced neighbour, the goal, or (moving diagonally) a cell from which
+a straight jump finds one. Only those jump points enter the open list; the cells passed on
+the way are *scanned*. The result is optimal: its cost equals A*'s on every instance.
+
+Two rule sets, chosen by ``conventions.corner_cutting``:
+
+``"never"`` (the Moving AI benchmark; Harabor and Grastien 2014)
+    A diagonal step needs both orthogonal cells it passes free. Diagonal moves have no
+    forced neighbours. Moving straight, a cell is a jump point when a side cell is free
+    and the side cell of the previous cell is blocked (the obstacle has just ended): the
+    side cell (and the diagonal ahead of it) can be reached optimally only from here.
+``"allowed"`` and ``"if_one_free"`` (the original 2011 rules)
+    Diagonal steps may cut corners (into any free cell, or only if at least one of the two
+    orthogonal cells is free). Moving straight, a cell is a jump point when a side cell is
+    blocked and the diagonal ahead of it is free; moving diagonally, when a cell behind
+    (orthogonal to the move) is blocked and the diagonal beyond it is free. Every move the
+    pruned set proposes is still checked against the corner rule.
+
+Supported conventions: ``connectivity=8``, ``step_cost="octile"``, ``goal_test="expand"``
+(JPS must close the goal to be optimal; ``"generate"`` raises rather than being silently
+reinterpreted), any admissible heuristic (``"octile"``, ``"euclidean"``, ``"chebyshev"``,
+``"zero"``; ``"manhattan"`` overestimates diagonals and would cost optimality, so it
+raises), any tie rule (applied to jump points as the A* kernel applies it to cells).
+
+Counts: ``expanded`` = jump points closed; ``generated`` = distinct jump points ever put in
+the open list (start included); ``pushes`` = all insertions; ``reopened`` = 0 (with a
+consistent heuristic no closed jump point is improved; none is reopened); ``scanned`` =
+cells stepped onto by the jumps, counted every time a jump passes them (repeated scans of
+the same cell included), jump points themselves included. ``path`` is the full
+cell-by-cell path: the jump points with the straight or diagonal runs between them filled
+in, so consecutive cells are adjacent and ``cost`` is the recomputed octile cost.
+
+``trace=True`` records push, update and pop events of jump points (``V`` and, for the
+start, ``h_parent`` are 0).
+
+References
+----------
+D. Harabor and A. Grastien, "Online Graph Pruning for Pathfinding on Grid Maps", AAAI 2011;
+D. Harabor and A. Grastien, "Improving Jump Point Search", ICAPS 2014 (no corner cutting).
+
+Examples
+--------
+>>> import numpy as np, astar_study as ast
+>>> grid = np.zeros((5, 5), bool); grid[1, 1:4] = True
+>>> res = ast.search(grid, (0, 0), (4, 4), "jps", "movingai")
+>>> res.found, res.moves, round(res.cost, 3)
+(True, 6, 6.828)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import kernels as K
+from .conventions import Conventions
+from .errors import AlgorithmError
+from .kernels import (
+    JIT,
+    _grow,
+    _grow_rows,
+    _heap_pop,
+    _heap_push,
+    _record,
+    corner_ok,
+    heuristic,
+    path_metrics,
+)
+
+#: What JPS supports (besides connectivity 8 and octile steps); named in the errors.
+HEURISTICS = ("octile", "euclidean", "chebyshev", "zero")
+CORNER_RULES = ("never", "allowed", "if_one_free")
+
+
+@njit(inline="always")
+def _free(blocked, rows, cols, r, c):
+    """In the grid and not an obstacle (outside the grid counts as blocked)."""
+    return 0 <= r < rows and 0 <= c < cols and not blocked[r * cols + c]
+
+
+@njit(inline="always")
+def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
+    """Whether the single move (r, c) -> (r + dr, c + dc) is legal."""
+    if not _free(blocked, rows, cols, r + dr, c + dc):
+        return False
+    return corner_ok(blocked, cols, r, c, dr, dc, corner)
+
+
+@njit(**JIT)
+def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
+    """Jump from (r, c) along the row in direction dc (+1 or -1).
+
+    Returns (jump point or -1, cells scanned). The first step's legality is checked here.
+    The scan works on flat cell ids, with no helper calls: a call per cell cost ~10x.
+    """
+    scanned = 0
+    up = r > 0
+    down = r < rows - 1
+    cell = r * cols + c
+    while True:
+        c += dc
+        if c < 0 or c >= cols:
+            return -1, scanned
+        cell += dc
+        if blocked[cell]:
+            return -1, scanned
+        scanned += 1
+        if cell == goal:
+            return cell, scanned
+        if corner == 2:
+            # No corner cutting: forced when a side cell is free and the side cell of the
+            # previous cell is blocked (the previous cell could not step diagonally into it).
+            if up and not blocked[cell - cols] and blocked[cell - cols - dc]:
+                return cell, scanned
+            if down and not blocked[cell + cols] and blocked[cell + cols - dc]:
+                return cell, scanned
+        elif 0 <= c + dc < cols:
+            # Corner cutting (2011 rules): forced when a side cell is blocked and the
+            # diagonal ahead of it is free.
+            if up and blocked[cell - cols] and not blocked[cell - cols + dc]:
+                return cell, scanned
+            if down and blocked[cell + cols] and not blocked[cell + cols + dc]:
+                return cell, scanned
+
+
+@njit(**JIT)
+def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
+    """Jump from (r, c) along the column in direction dr; as :func:`_jump_horizontal`."""
+    scanned = 0
+    left = c > 0
+    right = c < cols - 1
+    step = dr * cols
+    cell = r * cols + c
+    while True:
+        r += dr
+        if r < 0 or r >= rows:
+            return -1, scanned
+        cell += step
+        if blocked[cell]:
+            return -1, scanned
+        scanned += 1
+        if cell == goal:
+            return cell, scanned
+        if corner == 2:
+            if left and not blocked[cell - 1] and blocked[cell - 1 - step]:
+                return cell, scanned
+            if right and not blocked[cell + 1] and blocked[cell + 1 - step]:
+                return cell, scanned
+        elif 0 <= r + dr < rows:
+            if left and blocked[cell - 1] and not blocked[cell - 1 + step]:
+                return cell, scanned
+            if right and blocked[cell + 1] and not blocked[cell + 1 + step]:
+                return cell, scanned
+
+
+@njit(**JIT)
+def _jump_diagonal(blocked, rows, cols, r, c, dr, dc, goal, corner):
+    """Jump from (r, c) along the diagonal (dr, dc); the first step is legal (caller).
+
+    Returns (jump point or -1, cells scanned, the straight jumps' scans included).
+    """
+    scanned = 0
+    step = dr * cols
+    cell = r * cols + c
+    while True:
+        r += dr
+        c += dc
+        cell += step + dc
+        scanned += 1
+        if cell == goal:
+            return cell, scanned
+        if corner != 2:
+            # 2011 rules: a blocked cell behind, orthogonal to the move, with a free
+            # diagonal beyond it.
+            if 0 <= c - dc < cols and 0 <= r + dr < rows:
+                if blocked[cell - dc] and not blocked[cell + step - dc]:
+                    return cell, scanned
+            if 0 <= r - dr < rows and 0 <= c + dc < cols:
+                if blocked[cell - step] and not blocked[cell - step + dc]:
+                    return cell, scanned
+        jp, k = _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner)
+        scanned += k
+        if jp >= 0:
+            return cell, scanned
+        jp, k = _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner)
+        scanned += k
+        if jp >= 0:
+            return cell, scanned
+        # The next diagonal step: in the grid, free, and past its corner.
+        if r + dr < 0 or r + dr >= rows or c + dc < 0 or c + dc >= cols:
+            return -1, scanned
+        if blocked[cell + step + dc]:
+            return -1, scanned
+        a = blocked[cell + step]
+        b = blocked[cell + dc]
+        if (corner == 2 and (a or b)) or (corner == 1 and a and b):
+            return -1, scanned
+
+
+@njit(inline="always")
+def _sign(v):
+    if v > 0:
+        return 1
+    if v < 0:
+        return -1
+    return 0
+
+
+@njit(**JIT)
+def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, out_dc):
+    """The pruned directions from (r, c) reached in direction (pdr, pdc) ((0, 0) for the
+    start), written to out_dr / out_dc; returns their number. Illegal first moves are
+    dropped here."""
+    n = 0
+    if pdr == 0 and pdc == 0:
+        for k in range(8):
+            dr = K.DR8[k]
+            dc = K.DC8[k]
+            if _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
+                out_dr[n] = dr
+                out_dc[n] = dc
+                n += 1
+        return n
+    # Candidates, written to out_* first (at most 5: natural ones, then forced ones),
+    # then filtered in place by the legality of their first move.
+    cand_dr = out_dr
+    cand_dc = out_dc
+    m = 0
+    if pdr != 0 and pdc != 0:
+        cand_dr[0], cand_dc[0] = pdr, 0
+        cand_dr[1], cand_dc[1] = 0, pdc
+        cand_dr[2], cand_dc[2] = pdr, pdc
+        m = 3
+        if corner != 2:
+            if not _free(blocked, rows, cols, r, c - pdc):
+                cand_dr[m], cand_dc[m] = pdr, -pdc
+                m += 1
+            if not _free(blocked, rows, cols, r - pdr, c):
+                cand_dr[m], cand_dc[m] = -pdr, pdc
+                m += 1
+    else:
+        cand_dr[0], cand_dc[0] = pdr, pdc
+        m = 1
+        for s in (-1, 1):
+            if pdr == 0:
+                side_r, side_c = r + s, c  # the side cell
+                behind_r, behind_c = r + s, c - pdc  # the side cell of the previous cell
+                odr, odc = s, 0
+            else:
+                side_r, side_c = r, c + s
+                behind_r, behind_c = r - pdr, c + s
+                odr, odc = 0, s
+            if corner == 2:
+                if _free(blocked, rows, cols, side_r, side_c) and not _free(
+                    blocked, rows, cols, behind_r, behind_c
+                ):
+                    cand_dr[m], cand_dc[m] = odr, odc
+                    m += 1
+                    cand_dr[m], cand_dc[m] = pdr + odr, pdc + odc
+                    m += 1
+            else:
+                if not _free(blocked, rows, cols, side_r, side_c):
+                    cand_dr[m], cand_dc[m] = pdr + odr, pdc + odc
+                    m += 1
+    for k in range(m):
+        dr = cand_dr[k]
+        dc = cand_dc[k]
+        if _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
+            out_dr[n] = dr
+            out_dc[n] = dc
+            n += 1
+    return n
+
+
+@njit(**JIT)
+def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
+              g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+    """The search loop of :func:`jps_kernel`, resumable (the pattern of
+    :func:`astar_study.kernels._search_loop`).
+
+    Runs until the goal is closed or the open list is empty (returns False, ``cnt[7]``
+    = 1 if found), or until the heap or the trace could overflow in the next expansion
+    (returns True: the caller grows them and calls again). ``cnt`` = (size, seq,
+    expanded, generated, pushes, scanned, trace rows, found).
+    """
+    gr = goal // cols
+    gc = goal % cols
+    size = cnt[0]
+    seq = cnt[1]
+    expanded = cnt[2]
+    generated = cnt[3]
+    pushes = cnt[4]
+    scanned = cnt[5]
+    ntr = cnt[6]
+    found = 0
+    more = False
+    seq_sign = -1 if tie_break == 1 else 1
+    out_dr = np.empty(8, dtype=np.int64)
+    out_dc = np.empty(8, dtype=np.int64)
+    while size > 0:
+        # An expansion pushes at most 8 jump points and records at most 9 events.
+        if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
+            more = True
+            break
+        f, x = _heap_pop(hf, ht, hs, hc, size)
+        size -= 1
+        if state[x] == 2 or f != fval[x]:
+            continue  # stale
+        state[x] = 2
+        expanded += 1
+        xr = x // cols
+        xc = x % cols
+        gx = g[x]
+        hx = heuristic(h_kind, xr, xc, gr, gc)
+        px = parent[x]
+        if trace_on:
+            hpx = heuristic(h_kind, px // cols, px % cols, gr, gc) if px >= 0 else 0.0
+            _record(tr, ntr, K.EV_POP, x, px, gx, hx, hpx, 0.0, f)
+            ntr += 1
+        if x == goal:
+            found = 1
+            break
+        if px >= 0:
+            pdr = _sign(xr - px // cols)
+            pdc = _sign(xc - px % cols)
+        else:
+            pdr = 0
+            pdc = 0
+        nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner, out_dr, out_dc)
+        for k in range(nd):
+            dr = out_dr[k]
+            dc = out_dc[k]
+            if dr != 0 and dc != 0:
+                y, steps = _jump_diagonal(blocked, rows, cols, xr, xc, dr, dc, goal, corner)
+            elif dr == 0:
+                y, steps = _jump_horizontal(blocked, rows, cols, xr, xc, dc, goal, corner)
+            else:
+                y, steps = _jump_vertical(blocked, rows, cols, xr, xc, dr, goal, corner)
+            scanned += steps
+            if y < 0:
+                continue
+            sy = state[y]
+            if sy == 2:
+                continue
+            yr = y // cols
+            yc = y % cols
+            # Along a straight or diagonal run the octile distance is the cost.
+            gy = gx + heuristic(3, xr, xc, yr, yc)
+            if sy == 1 and gy >= g[y]:
+                continue
+            hy = heuristic(h_kind, yr, yc, gr, gc)
+            fy = gy + hy
+            if sy == 0:
+                generated += 1
+                kind = K.EV_PUSH
+            else:
+                kind = K.EV_UPDATE
+            g[y] = gy
+            parent[y] = x
+            fval[y] = fy
+            state[y] = 1
+            if trace_on:
+                _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
+                ntr += 1
+            if tie_break == 2:
+                tie = -gy
+            elif tie_break == 3:
+                tie = hy
+            else:
+                tie = 0.0
+            _heap_push(hf, ht, hs, hc, size, fy, tie, seq_sign * seq, y)
+            size += 1
+            seq += 1
+            pushes += 1
+    cnt[0] = size
+    cnt[1] = seq
+    cnt[2] = expanded
+    cnt[3] = generated
+    cnt[4] = pushes
+    cnt[5] = scanned
+    cnt[6] = ntr
+    cnt[7] = found
+    return more
+
+
+@njit(**JIT)
+def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on):
+    """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape (rows * cols,)
+        C-order obstacle map, True = obstacle.
+    rows, cols : int
+    start, goal : int
+        Flat cell ids, free and in the grid.
+    h_kind, corner, tie_break : int
+        :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
+    trace_on : bool
+
+    Returns
+    -------
+    found : bool
+    path : ndarray of int64
+        Flat cell ids of the full cell-by-cell path, start first; empty unless found.
+    cost, length : float
+    expanded, generated, pushes, scanned : int
+    trace : ndarray of float64, shape (events, 8)
+    """
+    n = rows * cols
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int64)
+    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    cap = 1024  # jump points are few: the open list stays far smaller than A*'s
+    hf = np.empty(cap, dtype=np.float64)
+    ht = np.empty(cap, dtype=np.float64)
+    hs = np.empty(cap, dtype=np.int64)
+    hc = np.empty(cap, dtype=np.int32)
+    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
+
+    h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
+    g[start] = 0.0
+    parent[start] = -1
+    fval[start] = h0
+    state[start] = 1
+    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
+    # size, seq, expanded, generated, pushes, scanned, trace rows, found
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
+    if trace_on:
+        _record(tr, 0, K.EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
+        cnt[6] = 1
+    while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
+                    g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+        # Out of room: grow here, outside the hot loop, then resume.
+        if cnt[0] + 8 > hf.shape[0]:
+            hf = _grow(hf, 2 * hf.shape[0])
+            ht = _grow(ht, 2 * ht.shape[0])
+            hs = _grow(hs, 2 * hs.shape[0])
+            hc = _grow(hc, 2 * hc.shape[0])
+        if trace_on and cnt[6] + 9 > tr.shape[0]:
+            tr = _grow_rows(tr)
+    found = cnt[7] == 1
+
+    path = np.empty(0, dtype=np.int64)
+    cost = 0.0
+    length = 0.0
+    if found:
+        # Cells on the runs between consecutive jump points, start included.
+        count = 1
+        cur = goal
+        while cur != start:
+            p = parent[cur]
+            count += max(abs(cur // cols - p // cols), abs(cur % cols - p % cols))
+            cur = p
+        path = np.empty(count, dtype=np.int64)
+        i = count - 1
+        cur = goal
+        path[i] = cur
+        while cur != start:
+            p = parent[cur]
+            dr = _sign(p // cols - cur // cols)
+            dc = _sign(p % cols - cur % cols)
+            r = cur // cols
+            c = cur % cols
+            while r * cols + c != p:
+                r += dr
+                c += dc
+                i -= 1
+                path[i] = r * cols + c
+            cur = p
+        cost, length = path_metrics(path, cols, 1)
+    return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy())
+
+
+def check_conventions(conv: Conventions) -> None:
+    """Raise :class:`AlgorithmError` unless JPS supports ``conv``."""
+    supported = (
+        "JPS supports connectivity=8, step_cost='octile', goal_test='expand', heuristic in "
+        f"{list(HEURISTICS)}, corner_cutting in {list(CORNER_RULES)} and any tie_break "
+        "(astar_study.MOVINGAI is such a setting)"
+    )
+    if conv.connectivity != 8:
+        raise AlgorithmError(
+            f"jps: connectivity {conv.connectivity} is not supported (jump points are "
+            f"defined on 8-connected grids); {supported}"
+        )
+    if conv.step_cost != "octile":
+        raise AlgorithmError(
+            f"jps: step_cost {conv.step_cost!r} is not supported (the pruning rules assume "
+            f"a diagonal costs sqrt(2)); {supported}"
+        )
+    if conv.heuristic not in HEURISTICS:
+        raise AlgorithmError(
+            f"jps: heuristic {conv.heuristic!r} is not admissible with diagonal moves, so "
+            f"JPS would lose optimality; {supported}"
+        )
+    if conv.goal_test != "expand":
+        raise AlgorithmError(
+            f"jps: goal_test {conv.goal_test!r} is not supported (JPS is optimal only when "
+            f"it stops on expanding the goal); {supported}"
+        )
+    if conv.corner_cutting not in CORNER_RULES:  # all current rules; kept for new ones
+        raise AlgorithmError(f"jps: corner_cutting {conv.corner_cutting!r}; {supported}")
+
+
+def run(algorithm, grid, start, goal, conventions, trace):
+    """Run JPS on a validated grid and endpoints (called by :func:`astar_study.search`).
+
+    Parameters
+    ----------
+    algorithm : str
+        ``"jps"``.
+    grid : ndarray of bool, shape (rows, cols)
+        C-contiguous obstacle map (validated by the caller).
+    start, goal : tuple of int
+        Validated (row, col) free cells.
+    conventions : Conventions
+    trace : bool
+
+    Returns
+    -------
+    SearchResult
+        With ``scanned`` set (see the module docstring for every count).
+
+    Raises
+    ------
+    AlgorithmError
+        Conventions JPS does not support (see :func:`check_conventions`).
+    """
+    from .search import SearchResult, trace_frame
+
+    check_conventions(conventions)
+    _, _, h_kind, corner, _, tie = conventions.codes()
+    rows, cols = grid.shape
+    found, flat, cost, length, expanded, generated, pushes, scanned, tr = jps_kernel(
+        grid.reshape(-1),
+        rows,
+        cols,
+        start[0] * cols + start[1],
+        goal[0] * cols + goal[1],
+        h_kind,
+        corner,
+        tie,
+        bool(trace),
+    )
+    path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
+    return SearchResult(
+        found=bool(found),
+        path=path,
+        cost=float(cost) if found else math.nan,
+        moves=int(len(flat) - 1) if found else -1,
+        length=float(length) if found else math.nan,
+        expanded=int(expanded),
+        generated=int(generated),
+        pushes=int(pushes),
+        reopened=0,
+        trace=trace_frame(tr, cols) if trace else None,
+        algorithm=algorithm,
+        conventions=conventions,
+        scanned=int(scanned),
+    )

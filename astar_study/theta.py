@@ -1,0 +1,439 @@
+"""Theta* and Lazy Theta*: any-angle paths between cell centres.
+
+Basic Theta* (Nash, Daniel, Koenig and Felner 2007) is A* on the 8-connected grid whose
+update step tries to give a neighbour ``y`` of the expanded cell ``x`` the parent of ``x``
+directly, when ``parent(x)`` sees ``y``: paths are chains of straight segments between
+cell centres, not of grid moves. Lazy Theta* (Nash, Koenig and Tovey 2010) assumes the
+line of sight when it updates ``y`` and checks it only when ``y`` is expanded; if the
+check fails, ``y`` takes the best closed neighbour as its parent instead. Neither is
+optimal among any-angle paths, but with the Euclidean heuristic Theta*'s paths are never
+longer than the optimal 8-connected grid path.
+
+Line of sight (``corner_cutting`` decides the corner case)
+---------------------------------------------------------
+Cell ``(r, c)`` is the closed unit square centred on ``(r, c)``; a segment joins two cell
+centres. It has line of sight when
+
+1. it meets the interior of no obstacle cell, and
+2. at every grid corner it passes exactly through, the two cells beside the segment
+   (the two of the four cells at that corner that it does not cross) obey the corner
+   rule: ``"never"``: both free; ``"if_one_free"``: not both blocked; ``"allowed"``:
+   no condition (it may squeeze between two diagonally touching obstacles).
+
+A segment between cell centres never runs along a cell edge (edges lie on half-integer
+lines, a segment with a constant row or column lies on an integer line), so it can touch
+an obstacle without entering it only at corner points, and rule 2 is the whole corner
+question. With ``"never"`` the two rules together say: the segment does not touch any
+obstacle cell at all, not even at a corner. For a single diagonal move the rule is exactly
+the grid's corner rule (:func:`astar_study.kernels.corner_ok`), so every grid move is a
+visible segment and the search's neighbours are the grid's legal moves. The check walks
+the cells the segment crosses in exact integer arithmetic (no floating point).
+
+Supported conventions: ``connectivity=8``, ``step_cost="octile"`` (a one-cell move costs
+its Euclidean length, 1 or sqrt(2); every segment costs its Euclidean length),
+``goal_test="expand"``, any ``corner_cutting``, any ``tie_break``. The heuristic is always
+the Euclidean distance, the one of the papers and the only consistent one among the
+package's that is not weaker: ``conventions.heuristic`` is not used (octile and Manhattan
+overestimate straight-line paths), and the result's ``conventions`` records
+``heuristic="euclidean"``.
+
+Result: ``path`` holds the turning points, start and goal included (consecutive points may
+be far apart); ``moves`` is the number of segments; ``length`` is the Euclidean length
+and ``cost`` equals it; ``expanded``, ``generated`` and ``pushes`` count cells as in A*;
+``reopened`` is 0 (closed cells are never updated, as in the papers); ``scanned`` is -1.
+``trace=True`` records push, update and pop events (``h_parent`` is h of the entry's
+parent, ``V`` is 0).
+
+References
+----------
+A. Nash, K. Daniel, S. Koenig and A. Felner, "Theta*: Any-Angle Path Planning on Grids",
+AAAI 2007; A. Nash, S. Koenig and C. Tovey, "Lazy Theta*: Any-Angle Path Planning and
+Path Length Analysis in 3D", AAAI 2010.
+
+Examples
+--------
+>>> import numpy as np, astar_study as ast
+>>> grid = np.zeros((5, 5), bool); grid[1, 1:4] = True
+>>> res = ast.search(grid, (0, 0), (4, 4), "theta_star", "movingai")
+>>> res.path.tolist(), round(res.length, 3)  # A*'s octile optimum is 6.828
+([[0, 0], [2, 0], [4, 4]], 6.472)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import kernels as K
+from .conventions import Conventions
+from .errors import AlgorithmError
+from .kernels import (
+    JIT,
+    _grow,
+    _grow_rows,
+    _heap_pop,
+    _heap_push,
+    _record,
+    corner_ok,
+    heuristic,
+    step_cost,
+)
+
+EUCLIDEAN = 2  # Heuristic.EUCLIDEAN
+
+
+@njit(**JIT)
+def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
+    """Whether the segment between the centres of (r0, c0) and (r1, c1) is visible.
+
+    Both cells are in the grid and free (the caller's job). The rule is the module's:
+    no obstacle interior crossed; at each grid corner passed exactly, the two cells beside
+    the segment obey ``corner`` (0 allowed, 1 if one free, 2 never).
+
+    The walk: the segment crosses the row boundaries at t = (2i + 1) / (2 |dr|) and the
+    column boundaries at t = (2j + 1) / (2 |dc|); comparing (2i + 1) |dc| with
+    (2j + 1) |dr| orders the crossings exactly, equality being a corner.
+    """
+    dr = r1 - r0
+    dc = c1 - c0
+    sr = 1 if dr > 0 else -1
+    sc = 1 if dc > 0 else -1
+    ar = abs(dr)
+    ac = abs(dc)
+    r = r0
+    c = c0
+    i = 0
+    j = 0
+    while i < ar or j < ac:
+        if i < ar and (j >= ac or (2 * i + 1) * ac < (2 * j + 1) * ar):
+            r += sr
+            i += 1
+        elif j < ac and (i >= ar or (2 * j + 1) * ar < (2 * i + 1) * ac):
+            c += sc
+            j += 1
+        else:  # through the corner shared by (r, c), (r + sr, c), (r, c + sc), (r+sr, c+sc)
+            a = blocked[(r + sr) * cols + c]
+            b = blocked[r * cols + c + sc]
+            if corner == 2 and (a or b):
+                return False
+            if corner == 1 and a and b:
+                return False
+            r += sr
+            c += sc
+            i += 1
+            j += 1
+        if blocked[r * cols + c]:
+            return False
+    return True
+
+
+@njit(inline="always")
+def _dist(a, b, cols):
+    dr = a // cols - b // cols
+    dc = a % cols - b % cols
+    return math.sqrt(float(dr * dr + dc * dc))
+
+
+@njit(**JIT)
+def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
+                g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+    """The search loop of :func:`theta_kernel`, resumable (the pattern of
+    :func:`astar_study.kernels._search_loop`): returns True when the heap or the trace
+    could overflow in the next expansion, for the caller to grow them and call again.
+    ``cnt`` = (size, seq, expanded, generated, pushes, line-of-sight checks, trace rows,
+    found).
+    """
+    gr = goal // cols
+    gc = goal % cols
+    size = cnt[0]
+    seq = cnt[1]
+    expanded = cnt[2]
+    generated = cnt[3]
+    pushes = cnt[4]
+    checks = cnt[5]
+    ntr = cnt[6]
+    found = 0
+    more = False
+    seq_sign = -1 if tie_break == 1 else 1
+    while size > 0:
+        if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
+            more = True
+            break
+        f, x = _heap_pop(hf, ht, hs, hc, size)
+        size -= 1
+        if state[x] == 2 or f != fval[x]:
+            continue  # stale
+        xr = x // cols
+        xc = x % cols
+        if lazy and parent[x] != x:
+            p = parent[x]
+            checks += 1
+            if not line_of_sight(blocked, cols, p // cols, p % cols, xr, xc, corner):
+                # SetVertex: the assumed parent is not visible; take the best closed
+                # neighbour (one exists: the cell whose expansion updated x).
+                best = np.inf
+                best_p = -1
+                for k in range(8):
+                    dr = K.DR8[k]
+                    dc = K.DC8[k]
+                    yr = xr + dr
+                    yc = xc + dc
+                    if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                        continue
+                    y = yr * cols + yc
+                    if blocked[y] or state[y] != 2:
+                        continue
+                    if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                        continue
+                    val = g[y] + step_cost(1, dr, dc)
+                    if val < best:
+                        best = val
+                        best_p = y
+                g[x] = best
+                parent[x] = best_p
+        state[x] = 2
+        expanded += 1
+        gx = g[x]
+        hx = heuristic(EUCLIDEAN, xr, xc, gr, gc)
+        px = parent[x]
+        if trace_on:
+            hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
+            _record(tr, ntr, K.EV_POP, x, px if px != x else -1, gx, hx, hpx, 0.0, f)
+            ntr += 1
+        if x == goal:
+            found = 1
+            break
+        pr = px // cols
+        pc = px % cols
+        gp = g[px]
+        for k in range(8):
+            dr = K.DR8[k]
+            dc = K.DC8[k]
+            yr = xr + dr
+            yc = xc + dc
+            if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                continue
+            y = yr * cols + yc
+            if blocked[y] or state[y] == 2:
+                continue
+            if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                continue
+            # Path 2 (through parent(x)) if it sees y (Lazy Theta*: assumed), else path 1.
+            via_parent = False
+            if px != x:
+                if lazy:
+                    via_parent = True
+                else:
+                    checks += 1
+                    via_parent = line_of_sight(blocked, cols, pr, pc, yr, yc, corner)
+            if via_parent:
+                ddr = yr - pr
+                ddc = yc - pc
+                gy = gp + math.sqrt(float(ddr * ddr + ddc * ddc))
+                py = px
+            else:
+                gy = gx + step_cost(1, dr, dc)
+                py = x
+            sy = state[y]
+            if sy == 1 and gy >= g[y]:
+                continue
+            hy = heuristic(EUCLIDEAN, yr, yc, gr, gc)
+            fy = gy + hy
+            if sy == 0:
+                generated += 1
+                kind = K.EV_PUSH
+            else:
+                kind = K.EV_UPDATE
+            g[y] = gy
+            parent[y] = py
+            fval[y] = fy
+            state[y] = 1
+            if trace_on:
+                hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
+                _record(tr, ntr, kind, y, py, gy, hy, hpy, 0.0, fy)
+                ntr += 1
+            if tie_break == 2:
+                tie = -gy
+            elif tie_break == 3:
+                tie = hy
+            else:
+                tie = 0.0
+            _heap_push(hf, ht, hs, hc, size, fy, tie, seq_sign * seq, y)
+            size += 1
+            seq += 1
+            pushes += 1
+    cnt[0] = size
+    cnt[1] = seq
+    cnt[2] = expanded
+    cnt[3] = generated
+    cnt[4] = pushes
+    cnt[5] = checks
+    cnt[6] = ntr
+    cnt[7] = found
+    return more
+
+
+@njit(**JIT)
+def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on):
+    """Basic Theta* (``lazy`` False) or Lazy Theta* on a flat grid, Euclidean h.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape (rows * cols,)
+        C-order obstacle map, True = obstacle.
+    rows, cols : int
+    start, goal : int
+        Flat cell ids, free and in the grid.
+    corner, tie_break : int
+        ``CornerRule`` and ``TieBreak`` codes.
+    lazy : bool
+    trace_on : bool
+
+    Returns
+    -------
+    found : bool
+    path : ndarray of int64
+        Flat ids of the turning points, start first; empty unless found.
+    length : float
+        Euclidean length of the path.
+    expanded, generated, pushes, checks : int
+        ``checks``: line-of-sight tests made.
+    trace : ndarray of float64, shape (events, 8)
+    """
+    n = rows * cols
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int64)
+    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    cap = max(1024, n // 8)
+    hf = np.empty(cap, dtype=np.float64)
+    ht = np.empty(cap, dtype=np.float64)
+    hs = np.empty(cap, dtype=np.int64)
+    hc = np.empty(cap, dtype=np.int32)
+    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
+
+    h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
+    g[start] = 0.0
+    parent[start] = start  # the papers' convention: the start is its own parent
+    fval[start] = h0
+    state[start] = 1
+    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
+    # size, seq, expanded, generated, pushes, line-of-sight checks, trace rows, found
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
+    if trace_on:
+        _record(tr, 0, K.EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
+        cnt[6] = 1
+    while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
+                      g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+        # Out of room: grow here, outside the hot loop, then resume.
+        if cnt[0] + 8 > hf.shape[0]:
+            hf = _grow(hf, 2 * hf.shape[0])
+            ht = _grow(ht, 2 * ht.shape[0])
+            hs = _grow(hs, 2 * hs.shape[0])
+            hc = _grow(hc, 2 * hc.shape[0])
+        if trace_on and cnt[6] + 9 > tr.shape[0]:
+            tr = _grow_rows(tr)
+    found = cnt[7] == 1
+
+    path = np.empty(0, dtype=np.int64)
+    length = 0.0
+    if found:
+        count = 1
+        cur = goal
+        while cur != start:
+            cur = parent[cur]
+            count += 1
+        path = np.empty(count, dtype=np.int64)
+        cur = goal
+        for i in range(count - 1, -1, -1):
+            path[i] = cur
+            cur = parent[cur]
+        for i in range(1, count):
+            length += _dist(path[i - 1], path[i], cols)
+    return found, path, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy()
+
+
+def check_conventions(conv: Conventions, algorithm: str = "theta_star") -> None:
+    """Raise :class:`AlgorithmError` unless Theta* supports ``conv``."""
+    supported = (
+        f"{algorithm} supports connectivity=8, step_cost='octile', goal_test='expand', any "
+        "corner_cutting and tie_break, and always uses the Euclidean heuristic "
+        "(astar_study.MOVINGAI is such a setting)"
+    )
+    if conv.connectivity != 8:
+        raise AlgorithmError(
+            f"{algorithm}: connectivity {conv.connectivity} is not supported (any-angle "
+            f"search grows from 8-connected moves); {supported}"
+        )
+    if conv.step_cost != "octile":
+        raise AlgorithmError(
+            f"{algorithm}: step_cost {conv.step_cost!r} is not supported (segments cost their "
+            f"Euclidean length, so a diagonal move costs sqrt(2)); {supported}"
+        )
+    if conv.goal_test != "expand":
+        raise AlgorithmError(
+            f"{algorithm}: goal_test {conv.goal_test!r} is not supported (Theta* stops when "
+            f"it expands the goal); {supported}"
+        )
+
+
+def run(algorithm, grid, start, goal, conventions, trace):
+    """Run Theta* (``"theta_star"``) or Lazy Theta* (``"lazy_theta_star"``) on a validated
+    grid and endpoints (called by :func:`astar_study.search`).
+
+    Parameters
+    ----------
+    algorithm : {"theta_star", "lazy_theta_star"}
+    grid : ndarray of bool, shape (rows, cols)
+        C-contiguous obstacle map (validated by the caller).
+    start, goal : tuple of int
+        Validated (row, col) free cells.
+    conventions : Conventions
+    trace : bool
+
+    Returns
+    -------
+    SearchResult
+        ``path`` of turning points; ``cost == length`` (Euclidean). See the module
+        docstring.
+
+    Raises
+    ------
+    AlgorithmError
+        Conventions Theta* does not support (see :func:`check_conventions`).
+    """
+    from .search import SearchResult, trace_frame
+
+    if algorithm not in ("theta_star", "lazy_theta_star"):
+        raise AlgorithmError(f"theta.run: unknown algorithm {algorithm!r}")
+    check_conventions(conventions, algorithm)
+    _, _, _, corner, _, tie = conventions.codes()
+    rows, cols = grid.shape
+    found, flat, length, expanded, generated, pushes, _, tr = theta_kernel(
+        grid.reshape(-1),
+        rows,
+        cols,
+        start[0] * cols + start[1],
+        goal[0] * cols + goal[1],
+        corner,
+        tie,
+        algorithm == "lazy_theta_star",
+        bool(trace),
+    )
+    path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
+    return SearchResult(
+        found=bool(found),
+        path=path,
+        cost=float(length) if found else math.nan,
+        moves=int(len(flat) - 1) if found else -1,
+        length=float(length) if found else math.nan,
+        expanded=int(expanded),
+        generated=int(generated),
+        pushes=int(pushes),
+        reopened=0,
+        trace=trace_frame(tr, cols) if trace else None,
+        algorithm=algorithm,
+        conventions=conventions.replace(heuristic="euclidean"),
+    )

@@ -1,0 +1,395 @@
+"""Theta* and Lazy Theta*: any-angle paths, checked with an independent visibility test.
+
+The line-of-sight rule (astar_study/theta.py): a segment between two cell centres may not
+meet the interior of an obstacle cell, and at a grid corner it passes exactly through, the
+two cells beside it obey the corner rule ("never": both free, "if_one_free": not both
+blocked, "allowed": anything). The checker here does not walk cells as the kernel does:
+it clips the segment against every obstacle square of its bounding box in exact integer
+arithmetic, and finds the corner points it passes by divisibility. For "never" a third
+form, "the segment touches no obstacle square at all, boundary included", must agree.
+
+References: Nash, Daniel, Koenig and Felner, AAAI 2007; Nash, Koenig and Tovey, AAAI 2010.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import astar_study as ast
+from astar_study.theta import line_of_sight
+
+MOVINGAI = ast.MOVINGAI
+CORNERS = ("never", "allowed", "if_one_free")
+CORNER_CODE = {"allowed": 0, "if_one_free": 1, "never": 2}
+THETAS = ("theta_star", "lazy_theta_star")
+MAPS = ("8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")  # besides arena
+
+
+# --- the independent visibility check ----------------------------------------------------
+
+
+def _clip_hits(grid, a, b, closed):
+    """Obstacle cells whose square (open, or closed if ``closed``) the segment a-b meets.
+
+    In doubled coordinates the segment is 2a + t * 2d, t in [0, 1], and the square of
+    cell (R, C) is (2R - 1, 2R + 1) x (2C - 1, 2C + 1). Per axis the square gives a
+    t-interval (lo / den, hi / den) with den > 0; the segment meets the square when every
+    lower bound (those and 0) is below every upper bound (those and 1), compared by
+    cross-multiplication of integers.
+    """
+    (r0, c0), (r1, c1) = a, b
+    rlo, rhi = min(r0, r1), max(r0, r1)
+    clo, chi = min(c0, c1), max(c0, c1)
+    rs, cs = np.nonzero(grid[rlo : rhi + 1, clo : chi + 1])
+    R = rs.astype(np.int64) + rlo
+    C = cs.astype(np.int64) + clo
+    ok = np.ones(len(R), bool)
+    bounds = []  # (lo, hi, den) per axis that moves
+    for P, p0, d in ((R, r0, r1 - r0), (C, c0, c1 - c0)):
+        if d == 0:  # the axis stays at p0: inside the open strip only if P == p0
+            ok &= (np.abs(P - p0) <= 1) if closed else (P == p0)
+            continue
+        s = 1 if d > 0 else -1
+        lo = s * (2 * P - 2 * p0) - 1
+        hi = s * (2 * P - 2 * p0) + 1
+        bounds.append((lo, hi, 2 * abs(d)))
+    less = np.less_equal if closed else np.less
+    for lo, hi, den in bounds:
+        ok &= less(lo, den)  # lo / den < 1
+        ok &= less(0, hi)  # 0 < hi / den
+    if len(bounds) == 2:
+        (lo1, hi1, d1), (lo2, hi2, d2) = bounds
+        ok &= less(lo1 * d2, hi2 * d1)
+        ok &= less(lo2 * d1, hi1 * d2)
+    return list(zip(R[ok].tolist(), C[ok].tolist()))
+
+
+def _corner_sides(a, b):
+    """For each grid corner the segment passes exactly through, its two side cells."""
+    (r0, c0), (r1, c1) = a, b
+    dr, dc = r1 - r0, c1 - c0
+    if dr == 0 or dc == 0:
+        return []
+    sr, sc = (1 if dr > 0 else -1), (1 if dc > 0 else -1)
+    out = []
+    for k in range(abs(dr)):
+        # The k-th row boundary: doubled row 2 r0 + sr (2k + 1), at t = (2k + 1) / (2|dr|).
+        num = (2 * k + 1) * dc
+        if num % abs(dr):
+            continue
+        col2 = 2 * c0 + num // abs(dr)  # doubled column at that t
+        if col2 % 2 == 0:
+            continue  # a cell centre's column: the crossing is in an edge's middle
+        row2 = 2 * r0 + sr * (2 * k + 1)
+        out.append((((row2 - sr) // 2, (col2 + sc) // 2), ((row2 + sr) // 2, (col2 - sc) // 2)))
+    return out
+
+
+def visible(grid, a, b, corner):
+    """The documented line-of-sight rule, computed independently of the kernel."""
+    if _clip_hits(grid, a, b, closed=False):
+        return False
+    for s1, s2 in _corner_sides(a, b):
+        x, y = bool(grid[s1]), bool(grid[s2])
+        if corner == "never" and (x or y):
+            return False
+        if corner == "if_one_free" and x and y:
+            return False
+    if corner == "never":
+        # With no corner cutting the rule is: the segment touches no obstacle at all.
+        assert not _clip_hits(grid, a, b, closed=True), (a, b)
+    return True
+
+
+def dense_sample_hits(grid, a, b, per_unit=64):
+    """A crude third opinion: does a sampled point of the segment lie inside an obstacle?
+
+    Points on a cell boundary (within 1e-9) are not inside any cell and are skipped.
+    """
+    (r0, c0), (r1, c1) = a, b
+    n = max(2, int(per_unit * math.hypot(r1 - r0, c1 - c0)))
+    t = (np.arange(n) + 0.5) / n
+    rr = r0 + t * (r1 - r0)
+    cc = c0 + t * (c1 - c0)
+    # x - round(x) lies in [-0.5, 0.5]; +-0.5 is a cell boundary.
+    inside = (np.abs(np.abs(rr - np.round(rr)) - 0.5) > 1e-9) & (
+        np.abs(np.abs(cc - np.round(cc)) - 0.5) > 1e-9
+    )
+    ri, ci = np.round(rr[inside]).astype(int), np.round(cc[inside]).astype(int)
+    return bool(grid[ri, ci].any())
+
+
+# --- checks of a result ------------------------------------------------------------------
+
+
+def check_theta(grid, s, t, conv, algorithm="theta_star", optimum=None):
+    res = ast.search(grid, s, t, algorithm, conv)
+    if optimum is None:
+        ref = ast.search(grid, s, t, "astar", conv)
+        optimum = ref.cost if ref.found else math.inf
+    assert res.found == math.isfinite(optimum)
+    assert res.reopened == 0 and res.expanded <= res.generated <= res.pushes
+    assert res.conventions.heuristic == "euclidean"
+    if not res.found:
+        assert res.path.shape == (0, 2) and math.isnan(res.length) and res.moves == -1
+        return res, optimum
+    path = [tuple(int(v) for v in p) for p in res.path]
+    assert path[0] == s and path[-1] == t and res.moves == len(path) - 1
+    assert len(set(path)) == len(path), "a turning point repeats"
+    for p in path:
+        assert not grid[p]
+    length = math.fsum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(path, path[1:]))
+    assert math.isclose(res.length, length, rel_tol=1e-12, abs_tol=1e-12)
+    assert res.cost == res.length
+    assert res.length >= math.hypot(t[0] - s[0], t[1] - s[1]) - 1e-9
+    corner = conv.corner_cutting
+    for a, b in zip(path, path[1:]):
+        assert visible(grid, a, b, corner), f"segment {a} -> {b} has no line of sight"
+        assert not dense_sample_hits(grid, a, b)
+    return res, optimum
+
+
+def random_instance(rng, max_side=48, max_density=0.4):
+    rows, cols = (int(v) for v in rng.integers(1, max_side + 1, 2))
+    grid = rng.random((rows, cols)) < rng.uniform(0.0, max_density)
+    free = np.argwhere(~grid)
+    if len(free) == 0:
+        grid[0, 0] = False
+        free = np.argwhere(~grid)
+    s, t = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
+    return grid, s, t
+
+
+# --- the checker itself, and the kernel's line of sight ----------------------------------
+
+
+def test_checker_on_hand_cases():
+    g = np.zeros((3, 3), bool)
+    g[0, 1] = g[1, 0] = True  # two obstacles touching diagonally at corner (0.5, 0.5)
+    assert not visible(g, (0, 0), (1, 1), "never")
+    assert not visible(g, (0, 0), (1, 1), "if_one_free")
+    assert visible(g, (0, 0), (1, 1), "allowed")
+    g[1, 0] = False  # one obstacle at the corner
+    assert visible(g, (0, 0), (1, 1), "if_one_free") and not visible(g, (0, 0), (1, 1), "never")
+    # (0, 0) -> (2, 1) crosses (0.5, 0.25)...: it enters cell (1, 0) and (1, 1), no corner.
+    h = np.zeros((3, 3), bool)
+    h[1, 0] = True
+    assert not visible(h, (0, 0), (2, 1), "allowed")
+    h[1, 0], h[1, 1] = False, True
+    assert not visible(h, (0, 0), (2, 1), "allowed")
+    h[1, 1], h[0, 1] = False, True  # beside the segment, not crossed
+    assert visible(h, (0, 0), (2, 1), "never")
+
+
+@pytest.mark.parametrize("corner", CORNERS)
+def test_kernel_line_of_sight_matches_checker(corner):
+    rng = np.random.default_rng(CORNER_CODE[corner] + 31)
+    seen = {True: 0, False: 0}
+    for _ in range(3000):
+        grid, a, b = random_instance(rng, max_side=24, max_density=0.3)
+        want = visible(grid, a, b, corner)
+        got = line_of_sight(grid.reshape(-1), grid.shape[1], a[0], a[1], b[0], b[1],
+                            CORNER_CODE[corner])
+        assert got == want, (corner, a, b, got, want)
+        seen[want] += 1
+    assert min(seen.values()) > 300  # both answers well exercised
+
+
+def test_single_moves_see_exactly_the_grid_corner_rule():
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        grid = rng.random((3, 3)) < 0.5
+        grid[1, 1] = False
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                if (dr, dc) == (0, 0) or grid[1 + dr, 1 + dc]:
+                    continue
+                a, b = bool(grid[1 + dr, 1]), bool(grid[1, 1 + dc])
+                diag = dr != 0 and dc != 0
+                want = {"allowed": True, "if_one_free": not (diag and a and b),
+                        "never": not (diag and (a or b))}
+                for corner in CORNERS:
+                    assert visible(grid, (1, 1), (1 + dr, 1 + dc), corner) == want[corner]
+
+
+# --- Theta* on random grids ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("corner", CORNERS)
+def test_theta_star_random_grids(corner):
+    rng = np.random.default_rng(CORNER_CODE[corner] + 41)
+    conv = MOVINGAI.replace(corner_cutting=corner)
+    found = shorter = 0
+    for _ in range(700):
+        grid, s, t = random_instance(rng)
+        res, optimum = check_theta(grid, s, t, conv)
+        if res.found:
+            found += 1
+            # Never longer than the optimal 8-connected path (Euclidean h is consistent).
+            assert res.length <= optimum + 1e-9, (s, t, res.length, optimum)
+            shorter += res.length < optimum - 1e-9
+    assert found > 250 and shorter > found // 3
+
+
+@pytest.mark.parametrize("corner", CORNERS)
+def test_lazy_theta_star_random_grids(corner):
+    """Lazy Theta* paths are valid; unlike Theta*'s they may exceed the grid optimum
+    (a cell whose assumed parent is invisible is closed with a corrected, larger g), but
+    rarely and on average they are shorter."""
+    rng = np.random.default_rng(CORNER_CODE[corner] + 51)
+    conv = MOVINGAI.replace(corner_cutting=corner)
+    found = over = 0
+    ratio = []
+    for _ in range(700):
+        grid, s, t = random_instance(rng)
+        res, optimum = check_theta(grid, s, t, conv, "lazy_theta_star")
+        if res.found and optimum > 0:
+            found += 1
+            over += res.length > optimum + 1e-9
+            ratio.append(res.length / optimum)
+    assert found > 250 and over <= 0.03 * found and np.mean(ratio) < 1.0
+
+
+@given(
+    rows=st.integers(1, 20),
+    cols=st.integers(1, 20),
+    density=st.floats(0.0, 0.45),
+    seed=st.integers(0, 2**32 - 1),
+    corner=st.sampled_from(CORNERS),
+)
+def test_hypothesis_theta_star(rows, cols, density, seed, corner):
+    rng = np.random.default_rng(seed)
+    grid = rng.random((rows, cols)) < density
+    free = np.argwhere(~grid)
+    if len(free) == 0:
+        return
+    s, t = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
+    conv = MOVINGAI.replace(corner_cutting=corner)
+    res, optimum = check_theta(grid, s, t, conv)
+    if res.found:
+        assert res.length <= optimum + 1e-9
+    check_theta(grid, s, t, conv, "lazy_theta_star", optimum=optimum)
+
+
+def test_open_grid_gives_one_segment_and_docstring_example():
+    g = np.zeros((30, 40), bool)
+    for alg in THETAS:
+        res = ast.search(g, (2, 3), (27, 38), alg, "movingai")
+        assert res.path.tolist() == [[2, 3], [27, 38]] and res.moves == 1
+        assert math.isclose(res.length, math.hypot(25, 35))
+    grid = np.zeros((5, 5), bool)
+    grid[1, 1:4] = True
+    res = ast.search(grid, (0, 0), (4, 4), "theta_star", "movingai")
+    assert res.path.tolist() == [[0, 0], [2, 0], [4, 4]]
+    assert math.isclose(res.length, 2 + math.hypot(2, 4))  # A*: 4 + 2 sqrt(2) = 6.83
+
+
+def test_squeeze_follows_corner_rule():
+    # The straight line (0,0) -> (2,2) passes the corners (0.5, 0.5) and (1.5, 1.5);
+    # the obstacles (0,1), (1,0) touch at the first.
+    grid = np.zeros((3, 3), bool)
+    grid[0, 1] = grid[1, 0] = True
+    allowed = ast.search(
+        grid, (0, 0), (2, 2), "theta_star", MOVINGAI.replace(corner_cutting="allowed")
+    )
+    assert allowed.path.tolist() == [[0, 0], [2, 2]]
+    for corner in ("never", "if_one_free"):
+        conv = MOVINGAI.replace(corner_cutting=corner)
+        res = ast.search(grid, (0, 0), (2, 2), "theta_star", conv)
+        assert not res.found
+
+
+def test_start_equals_goal_and_unreachable():
+    for alg in THETAS:
+        res = ast.search(np.zeros((1, 1), bool), (0, 0), (0, 0), alg, "movingai")
+        assert res.found and res.path.tolist() == [[0, 0]] and res.length == 0 and res.moves == 0
+        wall = np.zeros((5, 5), bool)
+        wall[2, :] = True
+        res = ast.search(wall, (0, 0), (4, 4), alg, "movingai")
+        assert not res.found and res.path.shape == (0, 2) and math.isnan(res.cost)
+
+
+def test_trace_agrees_with_counts():
+    rng = np.random.default_rng(8)
+    for alg in THETAS:
+        for _ in range(30):
+            grid, s, t = random_instance(rng, max_side=20, max_density=0.3)
+            res = ast.search(grid, s, t, alg, "movingai", trace=True)
+            kinds = res.trace["event"].value_counts().to_dict()
+            assert kinds.get("push", 0) == res.generated
+            assert kinds.get("push", 0) + kinds.get("update", 0) == res.pushes
+            assert kinds.get("pop", 0) == res.expanded
+            plain = ast.search(grid, s, t, alg, "movingai")
+            assert plain.trace is None and plain.path.tolist() == res.path.tolist()
+
+
+# --- bad conventions ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("algorithm", THETAS)
+@pytest.mark.parametrize(
+    "changes, words",
+    [
+        (dict(connectivity=4), ["connectivity 4", "connectivity=8"]),
+        (dict(step_cost="unit"), ["step_cost 'unit'", "step_cost='octile'"]),
+        (dict(goal_test="generate"), ["goal_test 'generate'", "goal_test='expand'"]),
+    ],
+)
+def test_unsupported_conventions_raise(algorithm, changes, words):
+    with pytest.raises(ast.AlgorithmError) as info:
+        ast.search(np.zeros((4, 4), bool), (0, 0), (3, 3), algorithm, MOVINGAI.replace(**changes))
+    for word in [algorithm] + words:
+        assert word in str(info.value), (word, str(info.value))
+
+
+def test_heuristic_is_always_euclidean():
+    grid = np.zeros((6, 6), bool)
+    grid[2, 1:5] = True
+    ref = ast.search(grid, (0, 0), (5, 5), "theta_star", MOVINGAI.replace(heuristic="euclidean"))
+    for h in ("manhattan", "octile", "zero", "chebyshev"):
+        res = ast.search(grid, (0, 0), (5, 5), "theta_star", MOVINGAI.replace(heuristic=h))
+        assert res.path.tolist() == ref.path.tolist() and res.expanded == ref.expanded
+        assert res.conventions.heuristic == "euclidean"
+    with pytest.raises(ast.AlgorithmError, match="weight"):
+        ast.search(grid, (0, 0), (5, 5), "theta_star", "movingai", weight=1.5)
+
+
+# --- Moving AI benchmark -----------------------------------------------------------------
+
+
+def load(name):
+    grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
+    scen = ast.read_scen(ast.data_path(f"movingai/{name}.map.scen"), grid)
+    return grid, scen
+
+
+def spread(scen, k):
+    scen = scen.sort_values("bucket", kind="stable").reset_index(drop=True)
+    idx = np.unique(np.linspace(0, len(scen) - 1, k).round().astype(int))
+    return scen.iloc[idx]
+
+
+@pytest.mark.parametrize("name, k", [("arena", 160)] + [(m, 40) for m in MAPS])
+def test_movingai_scenarios(name, k):
+    grid, scen = load(name)
+    picked = spread(scen, k)
+    shorter = 0
+    for sc in picked.itertuples():
+        astar = ast.search(grid, sc.start, sc.goal, "astar", MOVINGAI)
+        assert math.isclose(astar.cost, sc.optimal_length, rel_tol=1e-5)
+        res, _ = check_theta(grid, sc.start, sc.goal, MOVINGAI, optimum=astar.cost)
+        assert res.length <= astar.cost + 1e-9, (sc.Index, res.length, astar.cost)
+        shorter += res.length < astar.cost - 1e-9
+        lazy, _ = check_theta(grid, sc.start, sc.goal, MOVINGAI, "lazy_theta_star",
+                              optimum=astar.cost)
+        assert lazy.length <= 1.01 * astar.cost
+    if name == "maze512-1-0":
+        # Corridors one cell wide and no corner cutting: no diagonal move, no shortcut.
+        assert shorter == 0
+    else:
+        assert shorter >= len(picked) // 2
