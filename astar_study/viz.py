@@ -614,11 +614,11 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
                 if not len(x):
                     continue
                 colour = palette[k % len(palette)]
-                prefix = "our" if name is None else f"{name}: our"
+                prefix = "ours" if name is None else f"ours ({by}={name})"
                 ax.hist(x, bins=edges, color=colour, alpha=0.75 if by else 1.0,
                         edgecolor="white", lw=0.3)
                 ax.axvline(x.mean(), color=colour if by else "black", lw=1.2,
-                           label=f"{prefix} mean {x.mean():.1f}")
+                           label=f"{prefix}: mean {x.mean():.1f}")
             thesis = thesis_counts.get(alg)
             if thesis is not None:
                 ax.axvline(thesis, color=COLORS["goal"], ls="--", lw=1.5,
