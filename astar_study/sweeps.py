@@ -790,6 +790,8 @@ def headline_table(df: pd.DataFrame, by=("conventions", "size", "algorithm"),
     rel = relative_to(sub, baseline, metrics=("expanded", "time_s"))
     metrics = [f"expanded_vs_{baseline}", f"time_s_vs_{baseline}", "suboptimality"]
     s = summarize(rel, by=list(by), metrics=metrics, method=method)
+    # float noise (an optimal octile path summed in another order: 1e-17) is not a finding
+    s[["mean", "ci_low", "ci_high"]] = s[["mean", "ci_low", "ci_high"]].round(12)
     wide = s.pivot_table(index=list(by), columns="metric", values="mean", sort=False)[metrics]
     for m in metrics:
         part = s[s["metric"] == m].set_index(list(by))
@@ -971,7 +973,8 @@ def astar_reference(instances: Sequence[Instance],
     th = _thesis_traversed()
     th = th[th["algorithm"] == "astar"].set_index("test")["value"]
     tests = np.array([i.meta["test"] for i in insts])
-    free = pd.Series([float((~np.asarray(i.grid, bool)).sum()) for i in insts]).groupby(tests).mean()
+    free = pd.Series([float((~np.asarray(i.grid, bool)).sum()) for i in insts])
+    free = free.groupby(tests).mean()
     rows = [dict(test=int(t), candidate="free cells", count="free cells", mean=float(v))
             for t, v in free.items()]
     for label, alg, conv in candidates:
