@@ -4,7 +4,7 @@ Profiles (select with ``HYPOTHESIS_PROFILE=name``; "ci" is the default):
 
 - ``ci``: deadline off (the first call of a Numba kernel compiles it, about 10 s, once per
   process; a cached compile still takes a second to load), example counts sized so that
-  the whole suite runs in about 3 minutes on a 2-core machine, derandomized so that CI is
+  these test files run in about 1.5 minutes on a 2-core machine (20 s of it compiling), derandomized so that CI is
   reproducible run to run.
 - ``dev``: fewer examples, for a quick edit-test loop.
 - ``thorough``: 10x the examples, randomized, for a soak by hand.
@@ -33,7 +33,7 @@ _common = dict(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
     print_blob=True,
 )
-settings.register_profile("ci", max_examples=100, derandomize=True, **_common)
+settings.register_profile("ci", max_examples=300, derandomize=True, **_common)
 settings.register_profile("dev", max_examples=25, **_common)
 settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

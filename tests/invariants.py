@@ -155,14 +155,9 @@ def check_trace(res):
     assert kinds.get("push", 0) == res.generated, "one 'push' event per generated cell"
     assert kinds.get("pop", 0) == res.expanded, "one 'pop' event per expansion"
     assert kinds.get("reopen", 0) == res.reopened
-    # A found search logs at most one 'goal' row, a failed one none. (Whether goal_test=
-    # "expand" logs it too is pinned once, in test_search.py::test_trace_has_a_goal_event,
-    # so that one missing row does not fail every trace test.)
-    assert kinds.get("goal", 0) <= (1 if res.found else 0), (
+    assert kinds.get("goal", 0) == (1 if res.found else 0), (
         f"{kinds.get('goal', 0)} 'goal' events for found={res.found}"
     )
-    if res.found and res.conventions.goal_test == "generate":
-        assert kinds.get("goal", 0) == 1, "goal_test='generate' found the goal: no 'goal' row"
     first_push = tr[tr["event"] == "push"]
     assert not first_push.duplicated(["row", "col"]).any(), "a cell was 'push'ed twice"
     f_want = tr["f"].to_numpy()

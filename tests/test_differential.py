@@ -309,9 +309,7 @@ def compare_with_reference(grid, start, goal, conv, algorithm, kw, events=True):
     want = (ref["expanded"], ref["generated"], ref["pushes"], ref["reopened"])
     assert got == want, f"(expanded, generated, pushes, reopened) {got} != reference {want}"
     if events:
-        # 'goal' rows are compared in test_search.py (test_trace_has_a_goal_event)
-        mine = [e for e in kernel_events(res.trace) if e[0] != "goal"]
-        theirs = [e for e in ref["events"] if e[0] != "goal"]
+        mine, theirs = kernel_events(res.trace), ref["events"]
         for i, (a, b) in enumerate(zip(mine, theirs)):
             assert a == b, f"event {i}: kernel {a} != reference {b}"
         assert len(mine) == len(theirs)
@@ -328,8 +326,8 @@ def test_counts_and_trace_equal_reference(algorithm, data, case, conv):
 
 
 def test_counts_equal_reference_seeded():
-    """300 more instances, up to 40 x 40, every algorithm, options drawn per seed."""
-    for seed in range(300):
+    """500 more instances, up to 40 x 40, every algorithm, options drawn per seed."""
+    for seed in range(500):
         (grid, start, goal), rng = seeded_instance(50_000 + seed, max_side=40)
         conv = ast.Conventions(
             connectivity=int(rng.choice([4, 8])),

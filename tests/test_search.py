@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import astar_study as ast
@@ -22,7 +22,6 @@ import astar_study as ast
 from conftest import (
     CORE_ALGORITHMS,
     THESIS_VARIANTS,
-    WEIGHTED,
     algorithm_options,
     conventions,
     grid_cases,
@@ -481,6 +480,37 @@ def test_grid_dtypes_and_layouts_give_the_same_result():
     for name, g in variants.items():
         res = ast.search(g, start, goal, "modified_astar", "thesis", trace=True)
         assert digest(res) == want, name
+
+
+def test_public_inputs_never_add_a_kernel_specialisation():
+    """Every input variant is normalised before the kernel, so the kernel keeps one
+    compiled signature per process (each new one costs seconds of JIT): read-only grids
+    (np.load(mmap_mode='r'), setflags), numpy scalars for endpoints and options,
+    float connectivity, truthy non-bool flags."""
+    from astar_study import kernels
+
+    kernel = getattr(kernels, "best_first", None)
+    if kernel is None or not hasattr(kernel, "signatures"):
+        pytest.skip("no best_first dispatcher to inspect")
+    grid, start, goal = make_grid(12, 12, 0.2, 6, (0, 0), (11, 11))
+    ast.search(grid, start, goal, "astar", "thesis")
+    ast.search(grid, start, goal, "modified_astar", "thesis", trace=True)
+    before = [str(s) for s in kernel.signatures]
+    readonly = grid.copy()
+    readonly.setflags(write=False)
+    calls = [
+        lambda: ast.search(readonly, start, goal, "astar", "thesis"),
+        lambda: ast.search(grid.astype(np.int8), (np.int32(0), np.int64(0)), (np.uint16(11), 11)),
+        lambda: ast.search(np.asfortranarray(grid), start, goal, "astar", ast.MOVINGAI),
+        lambda: ast.search(grid, start, goal, "weighted_astar", ast.Conventions(connectivity=8.0),
+                           weight=np.float32(1.5)),
+        lambda: ast.search(grid, start, goal, "modified_astar", "thesis", trace=1, reopen=0,
+                           penalty_on_update=1, penalty_scale=np.int64(2), weight=2),
+    ]
+    for i, call in enumerate(calls):
+        call()
+        after = [str(s) for s in kernel.signatures]
+        assert after == before, f"call {i} compiled a new specialisation: {after[len(before):]}"
 
 
 def test_search_does_not_mutate_its_input():

@@ -235,7 +235,7 @@ def test_modified_astar_penalty_on_the_example(example):
 def test_thesis_example_data_file_agrees_if_present():
     """data/paper/worked_example.csv (transcribed by the reproduction issue) holds the same
     numbers as this file, when it exists."""
-    pd = pytest.importorskip("pandas")
+    import pandas as pd
     try:
         path = ast.data_path("paper", "worked_example.csv")
     except FileNotFoundError:
