@@ -64,6 +64,7 @@ from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
 from .kernels import (
+    push_entry,
     JIT,
     _grow,
     _grow_rows,
@@ -302,7 +303,6 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
     ntr = cnt[6]
     found = 0
     more = False
-    seq_sign = -1 if tie_break == 1 else 1
     out_dr = np.empty(8, dtype=np.int64)
     out_dc = np.empty(8, dtype=np.int64)
     while size > 0:
@@ -370,13 +370,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             if trace_on:
                 _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
                 ntr += 1
-            if tie_break == 2:
-                tie = -gy
-            elif tie_break == 3:
-                tie = hy
-            else:
-                tie = 0.0
-            _heap_push(hf, ht, hs, hc, size, fy, tie, seq_sign * seq, y)
+            push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
             size += 1
             seq += 1
             pushes += 1

@@ -171,6 +171,19 @@ def _heap_pop(hf, ht, hs, hc, size):
     return f, cell
 
 
+@njit(inline="always")
+def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
+    """Push an open-list entry with the tie key of ``tie_break`` (a TieBreak code):
+    FIFO by sequence number, LIFO by its negation, larger g or smaller h first."""
+    if tie_break == 2:
+        tie = -g
+    elif tie_break == 3:
+        tie = h
+    else:
+        tie = 0.0
+    _heap_push(hf, ht, hs, hc, size, f, tie, -seq if tie_break == 1 else seq, cell)
+
+
 @njit(**JIT)
 def _grow(a, n):
     b = np.empty(n, dtype=a.dtype)
@@ -237,7 +250,6 @@ def _search_loop(
     ntr = cnt[6]
     status = NOT_FOUND
     more = False
-    seq_sign = -1 if tie_break == 1 else 1  # LIFO: later pushes sort first
     while size > 0 and status == NOT_FOUND:
         if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
             more = True
@@ -349,13 +361,7 @@ def _search_loop(
                 vcell[y] = vy
                 _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
                 ntr += 1
-            if tie_break == 2:
-                tie = -gy
-            elif tie_break == 3:
-                tie = hy
-            else:
-                tie = 0.0
-            _heap_push(hf, ht, hs, hc, size, fy, tie, seq_sign * seq, y)
+            push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
             size += 1
             seq += 1
             pushes += 1

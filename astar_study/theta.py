@@ -70,6 +70,7 @@ from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
 from .kernels import (
+    push_entry,
     JIT,
     _grow,
     _grow_rows,
@@ -156,7 +157,6 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
     ntr = cnt[6]
     found = 0
     more = False
-    seq_sign = -1 if tie_break == 1 else 1
     while size > 0:
         if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
             more = True
@@ -254,13 +254,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
                 hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
                 _record(tr, ntr, kind, y, py, gy, hy, hpy, 0.0, fy)
                 ntr += 1
-            if tie_break == 2:
-                tie = -gy
-            elif tie_break == 3:
-                tie = hy
-            else:
-                tie = 0.0
-            _heap_push(hf, ht, hs, hc, size, fy, tie, seq_sign * seq, y)
+            push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
             size += 1
             seq += 1
             pushes += 1
