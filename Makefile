@@ -22,7 +22,7 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[dev,notebooks]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,notebooks,distributed]"
 	touch $@
 
 $(VENV)/.installed-reproduce: pyproject.toml | $(BIN)/python
@@ -37,6 +37,15 @@ test: $(VENV)/.installed-test numba-cache
 # The package's main job: every notebook with full parameters (see README).
 reproduce: $(VENV)/.installed-reproduce numba-cache
 	$(BIN)/python -m astar_study.reproduce
+
+# Speed against the peers (pyastar2d, python-pathfinding, networkx, scipy, scikit-image).
+# Installs nothing itself: first `.venv/bin/pip install -e ".[bench]"`.
+bench: numba-cache
+	$(BIN)/python -m astar_study.bench
+
+# Load test, not in the default run: a million queries through search_many.
+soak: $(VENV)/.installed-test numba-cache
+	$(BIN)/python -m pytest -q -m soak tests/
 
 clean:
 	rm -rf $(VENV) .numba_cache reports .pytest_cache .hypothesis

@@ -104,7 +104,7 @@ def read_map(path) -> np.ndarray:
         got = lines[3] if len(lines) > 3 else "end of file"
         raise MapFormatError(f"{path}: line 4 should be 'map', got {got!r}")
     body = lines[4:]
-    while body and body[-1] == "":  # trailing newline(s)
+    while body and body[-1].strip() == "":  # trailing newline(s) or blank lines
         body.pop()
     if len(body) != height:
         raise MapFormatError(

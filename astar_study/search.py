@@ -104,7 +104,9 @@ def as_grid(grid) -> np.ndarray:
     if arr.size == 0:
         raise GridError(f"grid is empty (shape {arr.shape}); it needs at least one cell")
     if arr.dtype == bool:
-        return np.ascontiguousarray(arr)
+        # A read-only array (np.load(mmap_mode="r"), setflags) is another Numba type and
+        # would compile the kernel again (about 6 s): copy it instead.
+        return np.array(arr, order="C") if not arr.flags.writeable else np.ascontiguousarray(arr)
     if arr.dtype.kind not in "biuf":
         raise GridError(
             f"grid dtype {arr.dtype} is not convertible to bool; pass numbers or bools "
@@ -118,6 +120,8 @@ def as_grid(grid) -> np.ndarray:
 def as_cell(cell, grid: np.ndarray, name: str) -> tuple[int, int]:
     """Validate a (row, col) cell: two integers, inside the grid, not an obstacle."""
     try:
+        if isinstance(cell, (set, frozenset, dict, str, bytes)):
+            raise TypeError  # unordered or not a pair of numbers
         r, c = cell
         if isinstance(r, (bool, np.bool_)) or isinstance(c, (bool, np.bool_)):
             raise TypeError
@@ -150,6 +154,8 @@ def algorithm_codes(
     if not isinstance(algorithm, str) or algorithm not in ALGORITHMS:
         raise AlgorithmError(f"unknown algorithm {algorithm!r}; choose one of {list(ALGORITHMS)}")
     try:
+        if isinstance(weight, (bool, np.bool_, str, bytes)):
+            raise TypeError
         weight = float(weight)
     except (TypeError, ValueError):
         raise AlgorithmError(f"weight must be a number, got {weight!r}") from None

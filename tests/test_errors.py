@@ -549,3 +549,23 @@ def test_many_bad_inputs_in_one_process():
     res = ast.search(GRID, (0, 0), (2, 3), "astar", "movingai")
     # (0,0) -> (0,1) -> (0,2) -> (1,3) -> (2,3): the diagonals past (1,1) are cut corners
     assert res.found and res.cost == pytest.approx(3 + math.sqrt(2))
+
+
+@pytest.mark.parametrize("weight", [True, "2", b"1"])
+def test_weight_must_be_a_number_not_bool_or_text(weight):
+    grid = np.zeros((3, 3), bool)
+    with pytest.raises(ast.AlgorithmError, match="weight must be a number"):
+        ast.search(grid, (0, 0), (2, 2), "weighted_astar", weight=weight)
+
+
+@pytest.mark.parametrize("cell", [{0, 1}, {"r": 0, "c": 1}, "01"])
+def test_endpoint_must_be_an_ordered_pair(cell):
+    grid = np.zeros((3, 3), bool)
+    with pytest.raises(ast.EndpointError, match="pair of integers"):
+        ast.search(grid, cell, (2, 2))
+
+
+def test_map_with_trailing_blank_lines(tmp_path):
+    p = tmp_path / "m.map"
+    p.write_text("type octile\nheight 2\nwidth 3\nmap\n..@\n...\n   \n\n")
+    assert ast.read_map(p).tolist() == [[False, False, True], [False, False, False]]
