@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass
 from typing import Optional
 
+import numba
 import numpy as np
 from . import kernels as K
 from .conventions import as_conventions
@@ -25,7 +26,8 @@ class BatchResult:
     """Per-query arrays of a :func:`search_many` call (length = number of queries).
 
     ``cost``, ``length`` are nan and ``moves`` is -1 where nothing was found; ``paths`` is
-    a list of (k, 2) arrays when asked for, else None.
+    a list of (k, 2) arrays when asked for, else None; ``cycle`` flags the queries whose
+    parent pointers formed a cycle (only with ``compare="f"`` and ``on_cycle="flag"``).
     """
 
     found: np.ndarray
@@ -37,6 +39,7 @@ class BatchResult:
     pushes: np.ndarray
     reopened: np.ndarray
     paths: Optional[list] = None
+    cycle: Optional[np.ndarray] = None
 
     def __len__(self) -> int:
         return len(self.found)
@@ -89,7 +92,8 @@ def _pack(grids_or_grid, n_queries, grid_index):
     return grids, flat, offsets, rows, cols, grid_of
 
 
-def _cells(points, name, grids, grid_of):
+def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
+    """Validate (row, col) cells per query, vectorized; flat cell ids within each grid."""
     arr = np.asarray(points)
     if arr.ndim == 1 and arr.shape == (2,):
         arr = np.broadcast_to(arr, (len(grid_of), 2))
@@ -99,15 +103,21 @@ def _cells(points, name, grids, grid_of):
         if arr.dtype.kind != "f" or not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
             raise EndpointError(f"{name} must hold integer (row, col) cells")
     arr = arr.astype(np.int64)
-    flat = np.empty(len(arr), dtype=np.int64)
-    for q, (r, c) in enumerate(arr):
-        g = grids[grid_of[q]]
-        if not (0 <= r < g.shape[0] and 0 <= c < g.shape[1]):
-            raise EndpointError(f"{name}[{q}] = {(int(r), int(c))} is outside its grid of shape {g.shape}")
-        if g[r, c]:
-            raise EndpointError(f"{name}[{q}] = {(int(r), int(c))} is an obstacle; choose a free cell")
-        flat[q] = r * g.shape[1] + c
-    return flat
+    if len(arr) != len(grid_of):
+        raise EndpointError(f"{len(arr)} {name} for {len(grid_of)} queries")
+    r, c = arr[:, 0], arr[:, 1]
+    nr, nc = rows[grid_of], cols[grid_of]
+    outside = (r < 0) | (r >= nr) | (c < 0) | (c >= nc)
+    if outside.any():
+        q = int(np.argmax(outside))
+        raise EndpointError(f"{name}[{q}] = {(int(r[q]), int(c[q]))} is outside its grid of "
+                            f"shape {grids[grid_of[q]].shape}")
+    cell = r * nc + c
+    blocked = flat[offsets[grid_of] + cell]
+    if blocked.any():
+        q = int(np.argmax(blocked))
+        raise EndpointError(f"{name}[{q}] = {(int(r[q]), int(c[q]))} is an obstacle; choose a free cell")
+    return cell
 
 
 def search_many(
@@ -120,6 +130,7 @@ def search_many(
     *,
     grid_index=None,
     paths: bool = False,
+    on_cycle: str = "raise",
     **options,
 ) -> BatchResult:
     """Run many independent queries in one jitted, parallel call.
@@ -134,6 +145,9 @@ def search_many(
     algorithm, conventions, weight, **options
         As for :func:`astar_study.search` (not ``jps`` or ``theta_star``).
     grid_index : array_like of int, optional
+    on_cycle : {"raise", "flag"}
+        A parent cycle (possible only with ``compare="f"``) raises SearchError, or is
+        flagged in ``cycle`` (found False, counts kept: the search itself finished).
     paths : bool
         Also return every path. Paths are read back by re-running each found query
         serially, so they cost about one more search per query.
@@ -158,18 +172,21 @@ def search_many(
     else:  # one (row, col) pair for every grid
         n = len(grids_or_grid) if isinstance(grids_or_grid, (list, tuple)) else 1
     grids, flat, offsets, rows, cols, grid_of = _pack(grids_or_grid, n, grid_index)
-    s = _cells(starts, "starts", grids, grid_of)
-    t = _cells(goals, "goals", grids, grid_of)
-    if len(s) != len(t):
-        raise EndpointError(f"{len(s)} starts but {len(t)} goals")
+    s = _cells(starts, "starts", grids, grid_of, flat, offsets, rows, cols)
+    t = _cells(goals, "goals", grids, grid_of, flat, offsets, rows, cols)
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        K.batch_search(flat, offsets, rows, cols, grid_of, s, t, args, out_i, out_f)
-    if np.any(out_i[:, 0] == K.PARENT_CYCLE):
+        # A few blocks per thread balance uneven queries; each block reuses one workspace.
+        chunks = min(len(s), 4 * numba.get_num_threads())
+        K.batch_search(flat, offsets, rows, cols, grid_of, s, t, args, chunks, out_i, out_f)
+    if on_cycle not in ("raise", "flag"):
+        raise AlgorithmError(f"on_cycle must be 'raise' or 'flag', got {on_cycle!r}")
+    cycle = out_i[:, 0] == K.PARENT_CYCLE
+    if on_cycle == "raise" and cycle.any():
         from .search import SearchError
 
-        q = int(np.argmax(out_i[:, 0] == K.PARENT_CYCLE))
+        q = int(np.argmax(cycle))
         raise SearchError(f"query {q}: parent pointers form a cycle (compare='f'); use compare='g'")
     found = out_i[:, 0] == K.FOUND
     path_list = None
@@ -179,7 +196,7 @@ def search_many(
         path_list = []
         for q in range(len(s)):
             g = grids[grid_of[q]]
-            if not found[q]:
+            if not found[q]:  # not found, or a flagged cycle
                 path_list.append(np.empty((0, 2), np.int64))
                 continue
             r = search(g, divmod(int(s[q]), g.shape[1]), divmod(int(t[q]), g.shape[1]),
@@ -195,6 +212,7 @@ def search_many(
         pushes=out_i[:, 4].copy(),
         reopened=out_i[:, 5].copy(),
         paths=path_list,
+        cycle=cycle,
     )
 
 

@@ -17,12 +17,12 @@ from typing import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
-import scipy.stats
 
 from .batch import search_many, time_query
 from .conventions import PRESETS, Conventions, as_conventions
 from .errors import AlgorithmError, AstarStudyError
 from .grids import random_free_cell, random_grid
+from .notebook import make_readable
 from .search import SPECIAL, algorithm_codes, as_cell, as_grid, search
 
 #: Result columns, in order, after the instance's own metadata columns.
@@ -358,6 +358,7 @@ def write_results(df: pd.DataFrame, out) -> Path:
     try:
         with os.fdopen(fd, "w", newline="") as fh:
             df.to_csv(fh, index=False)
+        make_readable(tmp)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -416,6 +417,8 @@ def summarize(
             std = float(x.std(ddof=1)) if n > 1 else math.nan
             lo = hi = math.nan
             if n > 1 and method == "t":
+                import scipy.stats  # lazily: it costs about 1 s of import time
+
                 half = scipy.stats.t.ppf(0.5 + ci / 2, n - 1) * std / math.sqrt(n)
                 lo, hi = mean - half, mean + half
             elif n > 1:

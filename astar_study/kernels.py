@@ -212,24 +212,66 @@ def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     tr[n, 7] = f
 
 
+@njit(inline="always")
+def _add_step(dr, dc, acc):
+    # acc = (straight moves, diagonal moves, Euclidean length of longer segments)
+    dr = abs(dr)
+    dc = abs(dc)
+    if dr + dc == 1:
+        acc[0] += 1.0
+    elif dr == 1 and dc == 1:
+        acc[1] += 1.0
+    elif dr + dc > 0:
+        acc[2] += math.sqrt(float(dr * dr + dc * dc))
+
+
+@njit(inline="always")
+def _cost_length(acc, cost_kind):
+    # Moves are counted and multiplied once, so the cost does not depend on the order of
+    # summation: a path read forwards (search) or backwards (batch) gives the same bits.
+    diag = SQRT2 if cost_kind == 1 else 1.0
+    return acc[0] + diag * acc[1] + acc[2], acc[0] + SQRT2 * acc[1] + acc[2]
+
+
 @njit(**JIT)
 def path_metrics(path, cols, cost_kind):
-    """(cost, euclidean length) of a path of flat cell ids, recomputed step by step."""
-    cost = 0.0
-    length = 0.0
+    """(cost, Euclidean length) of a path of flat cell ids.
+
+    Neighbour steps are counted (straight and diagonal) and costed once at the end;
+    longer segments (any-angle paths) add their Euclidean length to both.
+    """
+    acc = np.zeros(3)
     for i in range(1, path.shape[0]):
-        dr = abs(path[i] // cols - path[i - 1] // cols)
-        dc = abs(path[i] % cols - path[i - 1] % cols)
-        cost += step_cost(cost_kind, dr, dc)
-        length += math.sqrt(float(dr * dr + dc * dc))
-    return cost, length
+        _add_step(path[i] // cols - path[i - 1] // cols, path[i] % cols - path[i - 1] % cols,
+                  acc)
+    return _cost_length(acc, cost_kind)
+
+
+@njit(**JIT)
+def walk_back(parent, start, goal, n, cols, cost_kind):
+    """Follow parent pointers from ``goal`` to ``start`` without allocating a path.
+
+    Returns (cells on the path, cost, length); cells is ``n + 1`` when the pointers form a
+    cycle (possible only with compare on f).
+    """
+    acc = np.zeros(3)
+    count = 1
+    cur = goal
+    while cur != start and count <= n:
+        prev = parent[cur]
+        _add_step(cur // cols - prev // cols, cur % cols - prev % cols, acc)
+        cur = prev
+        count += 1
+    cost, length = _cost_length(acc, cost_kind)
+    return count, cost, length
 
 
 @njit(**JIT)
 def _search_loop(
     blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, state, vcell, hf, ht, hs, hc, tr, cnt,
+    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, hf, ht, hs,
+    hc, tr, cnt,
 ):
     """The search loop of :func:`best_first`, resumable.
 
@@ -237,6 +279,8 @@ def _search_loop(
     False), or until the heap or the trace could overflow in the next expansion (returns
     True: the caller grows them and calls again). The state lives in the arrays and in
     ``cnt`` = (size, seq, expanded, generated, pushes, reopened, trace rows, status).
+    A cell is open when ``mark`` holds ``open_s``, closed when it holds ``closed_s``, and
+    unseen otherwise: a workspace reused across queries is never cleared, only re-stamped.
     """
     nnb = dr_tab.shape[0]
     gr = goal // cols
@@ -256,9 +300,9 @@ def _search_loop(
             break
         f, x = _heap_pop(hf, ht, hs, hc, size)
         size -= 1
-        if state[x] == 2 or f != fval[x]:
+        if mark[x] == closed_s or f != fval[x]:
             continue  # stale entry: the cell was closed or improved since
-        state[x] = 2
+        mark[x] = closed_s
         expanded += 1
         xr = x // cols
         xc = x % cols
@@ -297,7 +341,7 @@ def _search_loop(
                 y = yr * cols + yc
                 ok = (
                     not blocked[y]
-                    and state[y] != 2
+                    and mark[y] != closed_s
                     and corner_ok(blocked, cols, xr, xc, dr, dc, corner)
                 )
                 if child_rule != 3 and not ok:
@@ -331,7 +375,8 @@ def _search_loop(
             gy = gx + sc_
             hy = heuristic(h_kind, yr, yc, gr, gc)
             base = g_coef * gy + weight * (hy + hp_coef * hx)
-            sy = state[y]
+            my = mark[y]
+            sy = 1 if my == open_s else (2 if my == closed_s else 0)
             if sy == 0:
                 vy = v if y != p_child else 0.0
                 fy = base + vy
@@ -356,7 +401,7 @@ def _search_loop(
             g[y] = gy
             parent[y] = x
             fval[y] = fy
-            state[y] = 1
+            mark[y] = open_s
             if trace_on:
                 vcell[y] = vy
                 _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
@@ -381,6 +426,80 @@ def _search_loop(
     cnt[6] = ntr
     cnt[7] = status
     return more
+
+
+@njit(**JIT)
+def run_query(
+    blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner, goal_test,
+    tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale, v_on_update,
+    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell,
+    hf, ht, hs, hc, tr,
+):
+    """One search in a caller-owned workspace (see :func:`best_first` for the options).
+
+    ``g, fval, parent, mark`` hold at least ``rows * cols`` cells; ``mark`` is never
+    cleared: a query stamps its open and closed cells with ``open_s`` and ``closed_s``,
+    which must differ from every value a previous query left. The heap arrays and the
+    trace may be replaced by larger ones, so they are returned.
+
+    Returns
+    -------
+    (status, expanded, generated, pushes, reopened, trace rows, hf, ht, hs, hc, tr)
+    """
+    gr = goal // cols
+    gc = goal % cols
+    if connectivity == 8:
+        dr_tab = DR8
+        dc_tab = DC8
+    else:
+        dr_tab = DR4
+        dc_tab = DC4
+    h_start = heuristic(h_kind, start // cols, start % cols, gr, gc)
+    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
+    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
+    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
+
+    g[start] = 0.0
+    parent[start] = -1
+    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
+    fval[start] = f0
+    mark[start] = open_s
+    if trace_on:
+        vcell[start] = 0.0
+    _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
+    # size, seq, expanded, generated, pushes, reopened, trace rows, status
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND], dtype=np.int64)
+    if trace_on:
+        _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+        cnt[6] = 1
+    if start == goal:
+        cnt[7] = FOUND
+        if trace_on:
+            _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+            cnt[6] = 2
+
+    while cnt[7] == NOT_FOUND and cnt[0] > 0:
+        more = _search_loop(
+            blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
+            goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
+            v_unit, v_on_update, compare_f, reopen, trace_on,
+            g, fval, parent, mark, open_s, closed_s, vcell, hf, ht, hs, hc, tr, cnt,
+        )
+        if more:  # out of room: grow here, outside the hot loop, then resume
+            if cnt[0] + dr_tab.shape[0] > hf.shape[0]:
+                hf = _grow(hf, 2 * hf.shape[0])
+                ht = _grow(ht, 2 * ht.shape[0])
+                hs = _grow(hs, 2 * hs.shape[0])
+                hc = _grow(hc, 2 * hc.shape[0])
+            if trace_on and cnt[6] + dr_tab.shape[0] + 2 > tr.shape[0]:
+                tr = _grow_rows(tr)
+    return cnt[7], cnt[2], cnt[3], cnt[4], cnt[5], cnt[6], hf, ht, hs, hc, tr
+
+
+@njit(**JIT)
+def _heap_arrays(cap):
+    return (np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
+            np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int32))
 
 
 @njit(**JIT)
@@ -452,92 +571,36 @@ def best_first(
         Only filled when ``trace_on``.
     """
     n = rows * cols
-    gr = goal // cols
-    gc = goal % cols
-    if connectivity == 8:
-        dr_tab = DR8
-        dc_tab = DC8
-    else:
-        dr_tab = DR4
-        dc_tab = DC4
-
     g = np.empty(n, dtype=np.float64)
     fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
     parent = np.empty(n, dtype=np.int32)
-    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    mark = np.zeros(n, dtype=np.int32)  # 1 open, 2 closed, 0 unseen
     vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
-
-    cap = max(1024, n // 8)
-    hf = np.empty(cap, dtype=np.float64)
-    ht = np.empty(cap, dtype=np.float64)
-    hs = np.empty(cap, dtype=np.int64)
-    hc = np.empty(cap, dtype=np.int32)
+    hf, ht, hs, hc = _heap_arrays(max(1024, n // 8))
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-
-    h_start = heuristic(h_kind, start // cols, start % cols, gr, gc)
-    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
-    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
-    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
-
-    g[start] = 0.0
-    parent[start] = -1
-    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
-    fval[start] = f0
-    state[start] = 1
-    _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
-    # size, seq, expanded, generated, pushes, reopened, trace rows, status
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND], dtype=np.int64)
-    if trace_on:
-        _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-        cnt[6] = 1
-    if start == goal:
-        cnt[7] = FOUND
-        if trace_on:
-            _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-            cnt[6] = 2
-
-    while cnt[7] == NOT_FOUND and cnt[0] > 0:
-        more = _search_loop(
-            blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
-            goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
-            v_unit, v_on_update, compare_f, reopen, trace_on,
-            g, fval, parent, state, vcell, hf, ht, hs, hc, tr, cnt,
-        )
-        if more:  # out of room: grow here, outside the hot loop, then resume
-            if cnt[0] + dr_tab.shape[0] > hf.shape[0]:
-                hf = _grow(hf, 2 * hf.shape[0])
-                ht = _grow(ht, 2 * ht.shape[0])
-                hs = _grow(hs, 2 * hs.shape[0])
-                hc = _grow(hc, 2 * hc.shape[0])
-            if trace_on and cnt[6] + dr_tab.shape[0] + 2 > tr.shape[0]:
-                tr = _grow_rows(tr)
-    status = cnt[7]
-    expanded = cnt[2]
-    generated = cnt[3]
-    pushes = cnt[4]
-    reopened = cnt[5]
-    ntr = cnt[6]
-
+    status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
+        blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
+        goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
+        v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, 1, 2, vcell,
+        hf, ht, hs, hc, tr,
+    )
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
     length = 0.0
     if status == FOUND:
-        # Walk the parents back. With compare on g they form a tree (g strictly drops
-        # along every pointer); with compare on f a cycle is possible and reported.
-        count = 1
-        cur = goal
-        while cur != start and count <= n:
-            cur = parent[cur]
-            count += 1
+        # With compare on g the parents form a tree (g strictly drops along every
+        # pointer); with compare on f a cycle is possible and reported.
+        count, cost, length = walk_back(parent, start, goal, n, cols, cost_kind)
         if count > n:
             status = PARENT_CYCLE
+            cost = 0.0
+            length = 0.0
         else:
             path = np.empty(count, dtype=np.int64)
             cur = goal
             for i in range(count - 1, -1, -1):
                 path[i] = cur
                 cur = parent[cur]
-            cost, length = path_metrics(path, cols, cost_kind)
     return (
         status,
         path,
@@ -552,30 +615,72 @@ def best_first(
 
 
 @njit(parallel=True, **JIT)
-def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, out_i, out_f):
-    """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel; write
-    (status, moves, expanded, generated, pushes, reopened) to ``out_i`` and
-    (cost, length) to ``out_f``. ``args`` are best_first's arguments after ``goal``."""
+def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks,
+                 out_i, out_f):
+    """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
+
+    Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each; a
+    block allocates one workspace for its largest grid and reuses it for every query,
+    re-stamping instead of clearing (per-query allocation made two threads no faster
+    than one in a measured run: the allocator's shared counters). Writes (status, moves,
+    expanded, generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``.
+    ``args`` are best_first's arguments after ``goal``, without ``trace_on``.
+    """
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
-    for q in prange(starts.shape[0]):
-        gi = grid_of[q]
-        nr = rows[gi]
-        nc = cols[gi]
-        blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
-        res = best_first(
-            blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
-            goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen,
-            False,
-        )
-        out_i[q, 0] = res[0]
-        out_i[q, 1] = res[1].shape[0] - 1
-        out_i[q, 2] = res[4]
-        out_i[q, 3] = res[5]
-        out_i[q, 4] = res[6]
-        out_i[q, 5] = res[7]
-        out_f[q, 0] = res[2]
-        out_f[q, 1] = res[3]
+    nq = starts.shape[0]
+    for c in prange(chunks):
+        lo = c * nq // chunks
+        hi = (c + 1) * nq // chunks
+        if lo >= hi:
+            continue
+        n = 0
+        for q in range(lo, hi):
+            n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
+        g = np.empty(n, dtype=np.float64)
+        fval = np.empty(n, dtype=np.float64)
+        parent = np.empty(n, dtype=np.int32)
+        mark = np.zeros(n, dtype=np.int32)
+        vcell = np.zeros(1, dtype=np.float64)
+        hf, ht, hs, hc = _heap_arrays(max(1024, n // 8))
+        tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
+        stamp = 0
+        for q in range(lo, hi):
+            if stamp > 2_000_000_000:  # int32 stamps: start over before they wrap
+                mark[:] = 0
+                stamp = 0
+            gi = grid_of[q]
+            nr = rows[gi]
+            nc = cols[gi]
+            blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
+            status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = \
+                run_query(
+                    blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
+                    goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
+                    reopen, False, g, fval, parent, mark, stamp + 1, stamp + 2, vcell,
+                    hf, ht, hs, hc, tr,
+                )
+            stamp += 2
+            moves = -1
+            cost = 0.0
+            length = 0.0
+            if status == FOUND:
+                count, cost, length = walk_back(parent, starts[q], goals[q], nr * nc, nc,
+                                                cost_kind)
+                if count > nr * nc:
+                    status = PARENT_CYCLE
+                    cost = 0.0
+                    length = 0.0
+                else:
+                    moves = count - 1
+            out_i[q, 0] = status
+            out_i[q, 1] = moves
+            out_i[q, 2] = expanded
+            out_i[q, 3] = generated
+            out_i[q, 4] = pushes
+            out_i[q, 5] = reopened
+            out_f[q, 0] = cost
+            out_f[q, 1] = length
 
 
 @njit(**JIT)

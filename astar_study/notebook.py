@@ -34,6 +34,13 @@ def figures_dir() -> Path:
     return p
 
 
+def make_readable(path) -> None:
+    """Give a ``tempfile.mkstemp`` file (owner-only) the usual umask permissions."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 def save_figure(fig, name: str, dpi: int = 130) -> Path:
     """Save a matplotlib figure as ``<figures_dir>/<name>.png`` (temporary file, then
     rename: an interrupted run never leaves a broken image)."""
@@ -42,6 +49,7 @@ def save_figure(fig, name: str, dpi: int = 130) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        make_readable(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

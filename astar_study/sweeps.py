@@ -33,9 +33,8 @@ import numpy as np
 import pandas as pd
 import scipy.stats
 
-from . import kernels as K
 from . import paper
-from .batch import _cells, _kernel_args, _pack, search_many
+from .batch import search_many
 from .conventions import THESIS, Conventions, as_conventions
 from .errors import AstarStudyError, UnsolvableError
 from .experiment import (
@@ -1011,28 +1010,13 @@ def _truthy(v) -> bool:
 
 
 def _counts(grids, starts, goals, algorithm, conv, weight=1.0, **options):
-    """Counts of a batch, cycles included: ``search_many`` raises on a parent cycle
-    (compare="f"), but the search itself finished and its counts are valid; only the path
-    cannot be read back. So call the batch kernel directly and flag those queries."""
-    conv, args = _kernel_args(algorithm, conv, weight, options)
-    gl, flat, offsets, rows, cols, grid_of = _pack(list(grids), len(grids), None)
-    s = _cells(starts, "starts", gl, grid_of)
-    t = _cells(goals, "goals", gl, grid_of)
-    out_i = np.zeros((len(s), 6), dtype=np.int64)
-    out_f = np.zeros((len(s), 2), dtype=np.float64)
-    K.batch_search(flat, offsets, rows, cols, grid_of, s, t, args, out_i, out_f)
-    status = out_i[:, 0]
-    found = status == K.FOUND
-    return dict(
-        found=found,
-        cycle=status == K.PARENT_CYCLE,
-        moves=np.where(found, out_i[:, 1], -1),
-        cost=np.where(found, out_f[:, 0], np.nan),
-        expanded=out_i[:, 2].copy(),
-        generated=out_i[:, 3].copy(),
-        pushes=out_i[:, 4].copy(),
-        reopened=out_i[:, 5].copy(),
-    )
+    """Counts of a batch, cycles included: a parent cycle (compare="f") leaves valid
+    counts, only the path cannot be read back, so such queries are flagged, not raised."""
+    b = search_many(list(grids), starts, goals, algorithm, conv, weight, on_cycle="flag",
+                    **options)
+    found = b.found
+    return dict(found=found, cycle=b.cycle, moves=b.moves, cost=b.cost, expanded=b.expanded,
+                generated=b.generated, pushes=b.pushes, reopened=b.reopened)
 
 
 def ambiguity_grid(
