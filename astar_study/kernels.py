@@ -373,10 +373,12 @@ def _search_loop(
                 continue
             sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
             gy = gx + sc_
-            hy = heuristic(h_kind, yr, yc, gr, gc)
-            base = g_coef * gy + weight * (hy + hp_coef * hx)
             my = mark[y]
             sy = 1 if my == open_s else (2 if my == closed_s else 0)
+            if sy != 0 and not compare_f and not gy < g[y]:
+                continue  # the common rejection, decided before computing h
+            hy = heuristic(h_kind, yr, yc, gr, gc)
+            base = g_coef * gy + weight * (hy + hp_coef * hx)
             if sy == 0:
                 vy = v if y != p_child else 0.0
                 fy = base + vy
