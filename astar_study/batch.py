@@ -16,7 +16,7 @@ import numpy as np
 from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
-from .search import SPECIAL, algorithm_codes, as_grid, kernel_conventions
+from .search import SPECIAL, algorithm_codes, as_grid, kernel_args
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
 
@@ -51,18 +51,7 @@ def _kernel_args(algorithm, conventions, weight, options):
         raise AlgorithmError(
             f"{algorithm!r} has its own kernel and is not batched; call search() per query"
         )
-    codes = algorithm_codes(algorithm, weight, **options)
-    return conv, kernel_conventions(algorithm, conv) + (
-        codes["priority_unit"],
-        codes["g_coef"],
-        codes["weight"],
-        codes["hp_coef"],
-        codes["child_rule"],
-        codes["v_scale"],
-        codes["v_on_update"],
-        codes["compare_f"],
-        codes["reopen"],
-    )
+    return conv, kernel_args(algorithm, conv, algorithm_codes(algorithm, weight, **options))
 
 
 def _pack(grids_or_grid, n_queries, grid_index):

@@ -488,20 +488,30 @@ def run_query(
             g, fval, parent, mark, open_s, closed_s, vcell, hf, ht, hs, hc, tr, cnt,
         )
         if more:  # out of room: grow here, outside the hot loop, then resume
-            if cnt[0] + dr_tab.shape[0] > hf.shape[0]:
-                hf = _grow(hf, 2 * hf.shape[0])
-                ht = _grow(ht, 2 * ht.shape[0])
-                hs = _grow(hs, 2 * hs.shape[0])
-                hc = _grow(hc, 2 * hc.shape[0])
-            if trace_on and cnt[6] + dr_tab.shape[0] + 2 > tr.shape[0]:
-                tr = _grow_rows(tr)
+            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
+                                           dr_tab.shape[0], trace_on)
     return cnt[7], cnt[2], cnt[3], cnt[4], cnt[5], cnt[6], hf, ht, hs, hc, tr
 
 
 @njit(**JIT)
-def _heap_arrays(cap):
+def heap_arrays(cap):
+    """An empty open list of capacity ``cap``: f, tie key, sequence number, cell."""
     return (np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
             np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int32))
+
+
+@njit(**JIT)
+def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
+    """Double the heap if ``room`` more entries might not fit, and the trace if
+    ``room + 2`` more rows might not; called between resumable loops, never inside."""
+    if size + room > hf.shape[0]:
+        hf = _grow(hf, 2 * hf.shape[0])
+        ht = _grow(ht, 2 * ht.shape[0])
+        hs = _grow(hs, 2 * hs.shape[0])
+        hc = _grow(hc, 2 * hc.shape[0])
+    if trace_on and ntr + room + 2 > tr.shape[0]:
+        tr = _grow_rows(tr)
+    return hf, ht, hs, hc, tr
 
 
 @njit(**JIT)
@@ -578,7 +588,7 @@ def best_first(
     parent = np.empty(n, dtype=np.int32)
     mark = np.zeros(n, dtype=np.int32)  # 1 open, 2 closed, 0 unseen
     vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
-    hf, ht, hs, hc = _heap_arrays(max(1024, n // 8))
+    hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
         blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
@@ -644,7 +654,7 @@ def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks
         parent = np.empty(n, dtype=np.int32)
         mark = np.zeros(n, dtype=np.int32)
         vcell = np.zeros(1, dtype=np.float64)
-        hf, ht, hs, hc = _heap_arrays(max(1024, n // 8))
+        hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
         tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
         stamp = 0
         for q in range(lo, hi):

@@ -210,6 +210,21 @@ def kernel_conventions(algorithm: str, conv: Conventions) -> tuple:
     return connectivity, cost_kind, h_kind, corner, goal_test, tie
 
 
+def kernel_args(algorithm: str, conv: Conventions, codes: dict) -> tuple:
+    """``best_first``'s arguments after ``goal`` and before ``trace_on``."""
+    return kernel_conventions(algorithm, conv) + (
+        codes["priority_unit"],
+        codes["g_coef"],
+        codes["weight"],
+        codes["hp_coef"],
+        codes["child_rule"],
+        codes["v_scale"],
+        codes["v_on_update"],
+        codes["compare_f"],
+        codes["reopen"],
+    )
+
+
 def search(
     grid,
     start,
@@ -302,16 +317,7 @@ def search(
         cols,
         s[0] * cols + s[1],
         t[0] * cols + t[1],
-        *kernel_conventions(algorithm, conv),
-        codes["priority_unit"],
-        codes["g_coef"],
-        codes["weight"],
-        codes["hp_coef"],
-        codes["child_rule"],
-        codes["v_scale"],
-        codes["v_on_update"],
-        codes["compare_f"],
-        codes["reopen"],
+        *kernel_args(algorithm, conv, codes),
         bool(trace),
     )
     return _result(out, cols, algorithm, conv, trace)

@@ -70,10 +70,10 @@ from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
 from .kernels import (
+    heap_arrays,
+    make_room,
     push_entry,
     JIT,
-    _grow,
-    _grow_rows,
     _heap_pop,
     _heap_push,
     _record,
@@ -302,10 +302,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     parent = np.empty(n, dtype=np.int64)
     state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
     cap = max(1024, n // 8)
-    hf = np.empty(cap, dtype=np.float64)
-    ht = np.empty(cap, dtype=np.float64)
-    hs = np.empty(cap, dtype=np.int64)
-    hc = np.empty(cap, dtype=np.int32)
+    hf, ht, hs, hc = heap_arrays(cap)
     tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
 
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
@@ -322,13 +319,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
                       g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.
-        if cnt[0] + 8 > hf.shape[0]:
-            hf = _grow(hf, 2 * hf.shape[0])
-            ht = _grow(ht, 2 * ht.shape[0])
-            hs = _grow(hs, 2 * hs.shape[0])
-            hc = _grow(hc, 2 * hc.shape[0])
-        if trace_on and cnt[6] + 9 > tr.shape[0]:
-            tr = _grow_rows(tr)
+        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], 8, trace_on)
     found = cnt[7] == 1
 
     path = np.empty(0, dtype=np.int64)
