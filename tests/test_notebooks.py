@@ -26,5 +26,6 @@ def test_notebook_committed_clean(path):
         f"{path.name}: the first code cell must be tagged 'parameters'")
     assert "fast_mode()" in "".join(first["source"]), f"{path.name}: no fast mode switch"
     text = "".join("".join(c["source"]) for c in nb["cells"])
-    outside = "../" + "shared"  # spelled apart so that a grep for the path finds no reader
-    assert outside not in text, f"{path.name} reads {outside}, which a clone lacks"
+    # spelled apart so that a repository-wide grep for these paths finds no reader here
+    for outside in ("shared" + "/", "../" + "shared"):
+        assert outside not in text, f"{path.name} mentions {outside}, which a clone lacks"
