@@ -252,7 +252,10 @@ def search(
         ``"astar"``, ``"dijkstra"``, ``"bfs"``, ``"greedy"`` (f = h), ``"weighted_astar"``
         (f = g + w h), ``"improved_astar"`` (the thesis's "previous improved",
         f = g + w (h(n) + h(parent))) or ``"modified_astar"`` (the thesis's own: improved
-        plus the penalty V on every new child but the optimal one).
+        plus the penalty V on every new child but the optimal one); also ``"jps"`` (Jump
+        Point Search, 8-connected octile costs, goal on expansion), ``"theta_star"`` and
+        ``"lazy_theta_star"`` (any-angle; ``path`` holds the turning points), each with
+        a kernel of its own (``astar_study.jps``, ``astar_study.theta``).
     conventions : str or Conventions
         ``"thesis"``, ``"movingai"`` or a :class:`Conventions` value.
     weight : float
