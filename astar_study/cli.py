@@ -40,8 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "optimum.")
     s.add_argument("map")
     s.add_argument("scen")
-    s.add_argument("--algorithm", "-a", action="append", choices=ALGORITHMS,
-                   help="repeatable; default astar")
+    s.add_argument("--algorithm", "-a", action="extend", nargs="+", choices=ALGORITHMS,
+                   help="one or more (the flag may repeat); default astar")
     s.add_argument("--buckets", type=int, nargs="+", help="only these buckets")
     s.add_argument("--limit", type=int, help="at most N scenarios, spread over the buckets")
     s.add_argument("--conventions", default="movingai", choices=["thesis", "movingai"])

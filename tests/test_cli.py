@@ -20,7 +20,7 @@ def cli(*args, cwd=None):
 
 def test_scen_summary_and_csv(tmp_path):
     out = tmp_path / "arena.csv"
-    r = cli("scen", ARENA, ARENA_SCEN, "-a", "astar", "-a", "modified_astar", "--limit", "40",
+    r = cli("scen", ARENA, ARENA_SCEN, "--algorithm", "astar", "modified_astar", "--limit", "40",
             "--csv", str(out))
     assert r.returncode == 0, r.stderr
     assert "astar" in r.stdout and "matches_optimal" in r.stdout
@@ -39,6 +39,12 @@ def test_scen_exits_1_when_an_optimal_algorithm_misses(tmp_path):
     r = cli("scen", ARENA, str(bad))
     assert r.returncode == 1
     assert "missed the optimum" in r.stderr
+
+
+def test_scen_repeated_flag():
+    r = cli("scen", ARENA, ARENA_SCEN, "-a", "astar", "-a", "jps", "--limit", "10")
+    assert r.returncode == 0, r.stderr
+    assert "jps" in r.stdout and "astar" in r.stdout
 
 
 def test_search_show():
