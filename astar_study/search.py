@@ -42,7 +42,14 @@ EVENTS = {K.EV_PUSH: "push", K.EV_UPDATE: "update", K.EV_POP: "pop", K.EV_REOPEN
 
 
 class SearchError(RuntimeError):
-    """The search itself went wrong (not an input error); see the message."""
+    """The search itself went wrong (not an input error); see the message.
+
+    ``trace`` holds the event log up to the failure when the search was traced, else None.
+    """
+
+    def __init__(self, message: str, trace=None):
+        super().__init__(message)
+        self.trace = trace
 
 
 @dataclass(frozen=True)
@@ -332,7 +339,8 @@ def _result(out, cols, algorithm, conv, trace) -> SearchResult:
         raise SearchError(
             f"{algorithm}: the parent pointers form a cycle, so no path can be read back. "
             "This happens only with compare='f' (the literal reading), where an entry can "
-            "be 'improved' by a longer route; use compare='g'."
+            "be 'improved' by a longer route; use compare='g'.",
+            trace=trace_frame(tr, cols) if trace else None,
         )
     found = status == K.FOUND
     path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)

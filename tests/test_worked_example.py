@@ -251,3 +251,21 @@ def test_thesis_example_data_file_agrees_if_present():
             for r in rows.itertuples()
         )
         assert got == sorted(table)
+
+
+def test_parent_cycle_keeps_the_partial_trace():
+    """compare='f' with re-opening cycles on the §4.3 example itself; the error carries
+    the event log up to the failure, with the re-open that made the cycle."""
+    import astar_study as ast
+
+    grid = np.zeros((5, 5), bool)
+    for r, c in [(1, 3), (2, 2), (3, 3)]:
+        grid[r - 1, c - 1] = True
+    with pytest.raises(ast.SearchError, match="cycle") as info:
+        ast.search(grid, (1, 0), (4, 2), "improved_astar", "thesis", trace=True, compare="f")
+    tr = info.value.trace
+    assert tr is not None and (tr["event"] == "reopen").any()
+    assert tr["event"].iloc[-1] == "goal"
+    with pytest.raises(ast.SearchError) as info:
+        ast.search(grid, (1, 0), (4, 2), "improved_astar", "thesis", compare="f")
+    assert info.value.trace is None
