@@ -96,53 +96,20 @@ def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
 
 
 @njit(**JIT)
-def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
-    """Jump from (r, c) along the row in direction dc (+1 or -1).
+def _jump_straight(blocked, pos, limit, d, cell, step, side, has_lo, has_hi, goal, corner):
+    """Jump from flat ``cell`` along one axis: ``pos`` is its coordinate on that axis
+    (0 <= pos < limit), ``d`` the direction (+1 or -1) and ``step`` the matching flat
+    offset; the two side cells are at ``cell -/+ side`` and exist when ``has_lo`` /
+    ``has_hi``. Rows: side = cols; columns: side = 1.
 
     Returns (jump point or -1, cells scanned). The first step's legality is checked here.
-    The scan works on flat cell ids, with no helper calls: a call per cell cost ~10x.
+    The scan works on flat cell ids, with no helper calls per cell: a call per cell cost
+    ~10x.
     """
     scanned = 0
-    up = r > 0
-    down = r < rows - 1
-    cell = r * cols + c
     while True:
-        c += dc
-        if c < 0 or c >= cols:
-            return -1, scanned
-        cell += dc
-        if blocked[cell]:
-            return -1, scanned
-        scanned += 1
-        if cell == goal:
-            return cell, scanned
-        if corner == 2:
-            # No corner cutting: forced when a side cell is free and the side cell of the
-            # previous cell is blocked (the previous cell could not step diagonally into it).
-            if up and not blocked[cell - cols] and blocked[cell - cols - dc]:
-                return cell, scanned
-            if down and not blocked[cell + cols] and blocked[cell + cols - dc]:
-                return cell, scanned
-        elif 0 <= c + dc < cols:
-            # Corner cutting (2011 rules): forced when a side cell is blocked and the
-            # diagonal ahead of it is free.
-            if up and blocked[cell - cols] and not blocked[cell - cols + dc]:
-                return cell, scanned
-            if down and blocked[cell + cols] and not blocked[cell + cols + dc]:
-                return cell, scanned
-
-
-@njit(**JIT)
-def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
-    """Jump from (r, c) along the column in direction dr; as :func:`_jump_horizontal`."""
-    scanned = 0
-    left = c > 0
-    right = c < cols - 1
-    step = dr * cols
-    cell = r * cols + c
-    while True:
-        r += dr
-        if r < 0 or r >= rows:
+        pos += d
+        if pos < 0 or pos >= limit:
             return -1, scanned
         cell += step
         if blocked[cell]:
@@ -150,16 +117,36 @@ def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
         scanned += 1
         if cell == goal:
             return cell, scanned
+        lo = cell - side
+        hi = cell + side
         if corner == 2:
-            if left and not blocked[cell - 1] and blocked[cell - 1 - step]:
+            # No corner cutting: forced when a side cell is free and the side cell of the
+            # previous cell is blocked (the previous cell could not step diagonally into it).
+            if has_lo and not blocked[lo] and blocked[lo - step]:
                 return cell, scanned
-            if right and not blocked[cell + 1] and blocked[cell + 1 - step]:
+            if has_hi and not blocked[hi] and blocked[hi - step]:
                 return cell, scanned
-        elif 0 <= r + dr < rows:
-            if left and blocked[cell - 1] and not blocked[cell - 1 + step]:
+        elif 0 <= pos + d < limit:
+            # Corner cutting (2011 rules): forced when a side cell is blocked and the
+            # diagonal ahead of it is free.
+            if has_lo and blocked[lo] and not blocked[lo + step]:
                 return cell, scanned
-            if right and blocked[cell + 1] and not blocked[cell + 1 + step]:
+            if has_hi and blocked[hi] and not blocked[hi + step]:
                 return cell, scanned
+
+
+@njit(inline="always")
+def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
+    """Jump from (r, c) along the row in direction dc (+1 or -1); see _jump_straight."""
+    return _jump_straight(blocked, c, cols, dc, r * cols + c, dc, cols, r > 0,
+                          r < rows - 1, goal, corner)
+
+
+@njit(inline="always")
+def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
+    """Jump from (r, c) along the column in direction dr (+1 or -1); see _jump_straight."""
+    return _jump_straight(blocked, r, rows, dr, r * cols + c, dr * cols, 1, c > 0,
+                          c < cols - 1, goal, corner)
 
 
 @njit(**JIT)
