@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 import astar_study as ast
 from invariants import check_result
 from reference import scipy_cost
+from movingai_cases import load, spread
 
 MOVINGAI = ast.MOVINGAI
 CORNERS = ("never", "allowed", "if_one_free")
@@ -223,19 +224,6 @@ def test_thesis_conventions_raise_and_weight_is_rejected():
 
 
 # --- Moving AI benchmark -----------------------------------------------------------------
-
-
-def load(name):
-    grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
-    scen = ast.read_scen(ast.data_path(f"movingai/{name}.map.scen"), grid)
-    return grid, scen
-
-
-def spread(scen, k):
-    """k scenarios evenly spaced over the file sorted by bucket (short to long)."""
-    scen = scen.sort_values("bucket", kind="stable").reset_index(drop=True)
-    idx = np.unique(np.linspace(0, len(scen) - 1, k).round().astype(int))
-    return scen.iloc[idx]
 
 
 def run_scenarios(grid, scen):

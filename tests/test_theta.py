@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 import astar_study as ast
 from astar_study.theta import line_of_sight
+from movingai_cases import load, spread
 
 MOVINGAI = ast.MOVINGAI
 CORNERS = ("never", "allowed", "if_one_free")
@@ -360,18 +361,6 @@ def test_heuristic_is_always_euclidean():
 
 
 # --- Moving AI benchmark -----------------------------------------------------------------
-
-
-def load(name):
-    grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
-    scen = ast.read_scen(ast.data_path(f"movingai/{name}.map.scen"), grid)
-    return grid, scen
-
-
-def spread(scen, k):
-    scen = scen.sort_values("bucket", kind="stable").reset_index(drop=True)
-    idx = np.unique(np.linspace(0, len(scen) - 1, k).round().astype(int))
-    return scen.iloc[idx]
 
 
 @pytest.mark.parametrize("name, k", [("arena", 160)] + [(m, 40) for m in MAPS])
