@@ -71,6 +71,7 @@ from typing import Callable, Optional
 import numpy as np
 
 import astar_study as ast
+from astar_study.notebook import atomic_file
 from .conventions import MOVINGAI, Conventions
 from .notebook import ROOT
 
@@ -939,19 +940,9 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
 
 def write_atomic(path: Path, text: str) -> Path:
     """Write ``text`` to ``path`` through a temporary file in the same directory."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; the results are for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    with atomic_file(path) as tmp:
+        Path(tmp).write_text(text)
+    return Path(path)
 
 
 def _csv(rows: list) -> str:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,7 +21,7 @@ from .batch import search_many, time_query
 from .conventions import PRESETS, Conventions, as_conventions
 from .errors import AlgorithmError, AstarStudyError
 from .grids import random_free_cell, random_grid
-from .notebook import make_readable
+from .notebook import atomic_file
 from .search import SPECIAL, algorithm_codes, as_cell, as_grid, search
 
 #: Result columns, in order, after the instance's own metadata columns.
@@ -353,19 +352,8 @@ def results_path(out) -> Path:
 def write_results(df: pd.DataFrame, out) -> Path:
     """Write ``df`` as CSV atomically (temporary file in the same directory, then rename)."""
     path = results_path(out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            df.to_csv(fh, index=False)
-        make_readable(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_file(path) as tmp:
+        df.to_csv(tmp, index=False)
     return path
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -41,18 +42,28 @@ def make_readable(path) -> None:
     os.chmod(path, 0o666 & ~mask)
 
 
-def save_figure(fig, name: str, dpi: int = 130) -> Path:
-    """Save a matplotlib figure as ``<figures_dir>/<name>.png`` (temporary file, then
-    rename: an interrupted run never leaves a broken image)."""
-    path = figures_dir() / f"{name}.png"
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp.png", dir=path.parent)
+@contextmanager
+def atomic_file(path, suffix: str = ".tmp"):
+    """Yield a temporary file name beside ``path``; on success it is made readable
+    (mkstemp makes it owner-only) and renamed onto ``path``, on any error removed. An
+    interrupted run never leaves half a file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=suffix, dir=path.parent)
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        yield tmp
         make_readable(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def save_figure(fig, name: str, dpi: int = 130) -> Path:
+    """Save a matplotlib figure as ``<figures_dir>/<name>.png`` atomically."""
+    path = figures_dir() / f"{name}.png"
+    with atomic_file(path, suffix=".tmp.png") as tmp:  # the suffix tells savefig the format
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     return path
