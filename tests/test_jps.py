@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 import astar_study as ast
 from invariants import check_result
 from reference import scipy_cost
-from movingai_cases import load, spread
+import cases
+from cases import load, spread
 
 MOVINGAI = ast.MOVINGAI
 CORNERS = ("never", "allowed", "if_one_free")
@@ -26,14 +27,7 @@ SPREAD = 200  # scenarios per map beyond arena, spread evenly over the buckets
 
 
 def random_instance(rng, max_side=64, max_density=0.5):
-    rows, cols = (int(v) for v in rng.integers(1, max_side + 1, 2))
-    grid = rng.random((rows, cols)) < rng.uniform(0.0, max_density)
-    free = np.argwhere(~grid)
-    if len(free) == 0:
-        grid[0, 0] = False
-        free = np.argwhere(~grid)
-    s, t = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
-    return grid, s, t
+    return cases.random_instance(rng, max_side, max_density)
 
 
 def check_jps(grid, s, t, conv, astar=None):

@@ -22,7 +22,8 @@ from hypothesis import strategies as st
 
 import astar_study as ast
 from astar_study.theta import line_of_sight
-from movingai_cases import load, spread
+import cases
+from cases import load, spread
 
 MOVINGAI = ast.MOVINGAI
 CORNERS = ("never", "allowed", "if_one_free")
@@ -156,14 +157,7 @@ def check_theta(grid, s, t, conv, algorithm="theta_star", optimum=None):
 
 
 def random_instance(rng, max_side=48, max_density=0.4):
-    rows, cols = (int(v) for v in rng.integers(1, max_side + 1, 2))
-    grid = rng.random((rows, cols)) < rng.uniform(0.0, max_density)
-    free = np.argwhere(~grid)
-    if len(free) == 0:
-        grid[0, 0] = False
-        free = np.argwhere(~grid)
-    s, t = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
-    return grid, s, t
+    return cases.random_instance(rng, max_side, max_density)
 
 
 # --- the checker itself, and the kernel's line of sight ----------------------------------

@@ -1,0 +1,31 @@
+"""Test cases shared by the JPS and Theta* tests: random grids and Moving AI scenarios."""
+
+import numpy as np
+
+import astar_study as ast
+
+
+def load(name):
+    """A map of data/movingai and its scenarios (checked against the map)."""
+    grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
+    scen = ast.read_scen(ast.data_path(f"movingai/{name}.map.scen"), grid)
+    return grid, scen
+
+
+def spread(scen, k):
+    """k scenarios evenly spaced over the file sorted by bucket (short to long)."""
+    scen = scen.sort_values("bucket", kind="stable").reset_index(drop=True)
+    idx = np.unique(np.linspace(0, len(scen) - 1, k).round().astype(int))
+    return scen.iloc[idx]
+
+
+def random_instance(rng, max_side, max_density):
+    """A random grid (side 1..max_side, density 0..max_density) with two free endpoints."""
+    rows, cols = (int(v) for v in rng.integers(1, max_side + 1, 2))
+    grid = rng.random((rows, cols)) < rng.uniform(0.0, max_density)
+    free = np.argwhere(~grid)
+    if len(free) == 0:
+        grid[0, 0] = False
+        free = np.argwhere(~grid)
+    s, t = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
+    return grid, s, t
