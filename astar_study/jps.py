@@ -81,13 +81,13 @@ HEURISTICS = ("octile", "euclidean", "chebyshev", "zero")
 CORNER_RULES = ("never", "allowed", "if_one_free")
 
 
-@njit(inline="always")
+@njit(**K.JIT)
 def _free(blocked, rows, cols, r, c):
     """In the grid and not an obstacle (outside the grid counts as blocked)."""
     return 0 <= r < rows and 0 <= c < cols and not blocked[r * cols + c]
 
 
-@njit(inline="always")
+@njit(**K.JIT)
 def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
     """Whether the single move (r, c) -> (r + dr, c + dc) is legal."""
     if not _free(blocked, rows, cols, r + dr, c + dc):
@@ -135,14 +135,14 @@ def _jump_straight(blocked, pos, limit, d, cell, step, side, has_lo, has_hi, goa
                 return cell, scanned
 
 
-@njit(inline="always")
+@njit(**K.JIT)
 def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
     """Jump from (r, c) along the row in direction dc (+1 or -1); see _jump_straight."""
     return _jump_straight(blocked, c, cols, dc, r * cols + c, dc, cols, r > 0,
                           r < rows - 1, goal, corner)
 
 
-@njit(inline="always")
+@njit(**K.JIT)
 def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
     """Jump from (r, c) along the column in direction dr (+1 or -1); see _jump_straight."""
     return _jump_straight(blocked, r, rows, dr, r * cols + c, dr * cols, 1, c > 0,
@@ -193,7 +193,7 @@ def _jump_diagonal(blocked, rows, cols, r, c, dr, dc, goal, corner):
             return -1, scanned
 
 
-@njit(inline="always")
+@njit(**K.JIT)
 def _sign(v):
     if v > 0:
         return 1

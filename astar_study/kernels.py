@@ -51,6 +51,12 @@ DC8 = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
 DR4 = np.array([-1, 0, 0, 1], dtype=np.int64)
 DC4 = np.array([0, -1, 1, 0], dtype=np.int64)
 
+# Numba compiles a callee once per argument-type signature, and a literal argument (1,
+# False) is its own type (Literal[int](1)), so a literal where another caller passes a
+# variable compiles the whole search loop again (3 s each, measured). Callers pass
+# np.int64(...) stamps and this typed False instead of literals.
+NO_TRACE = np.bool_(False)
+
 # Status codes returned by the core.
 NOT_FOUND = 0
 FOUND = 1
@@ -67,7 +73,7 @@ CHILD_MIN_F = 2  # smallest f (before V) among the same
 CHILD_MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable
 
 
-@njit(inline="always")
+@njit(**JIT)
 def heuristic(kind, r, c, gr, gc):
     """h of cell (r, c) towards goal (gr, gc); ``kind`` is a :class:`Heuristic` code."""
     dr = abs(r - gr)
@@ -84,7 +90,7 @@ def heuristic(kind, r, c, gr, gc):
     return 0.0
 
 
-@njit(inline="always")
+@njit(**JIT)
 def corner_ok(blocked, cols, r, c, dr, dc, corner):
     """Whether the move (r, c) -> (r+dr, c+dc) may pass its corner.
 
@@ -101,7 +107,7 @@ def corner_ok(blocked, cols, r, c, dr, dc, corner):
     return not (a or b)
 
 
-@njit(inline="always")
+@njit(**JIT)
 def step_cost(kind, dr, dc):
     """Cost of one move; ``kind`` 0 unit, 1 octile."""
     if kind == 1 and dr != 0 and dc != 0:
@@ -186,21 +192,26 @@ def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
     _heap_push(hf, ht, hs, hc, size, f, tie, -seq if tie_break == 1 else seq, cell)
 
 
+# The copies below are loops, not ``b[:m] = a``: a slice assignment compiles Numba's
+# shape-mismatch error path (string formatting), 4.5 s of a cold start in a measured run.
 @njit(**JIT)
 def _grow(a, n):
     b = np.empty(n, dtype=a.dtype)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):
+        b[i] = a[i]
     return b
 
 
 @njit(**JIT)
 def _grow_rows(a):
     b = np.empty((2 * a.shape[0], a.shape[1]), dtype=a.dtype)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
     return b
 
 
-@njit(inline="always")
+@njit(**JIT)
 def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     # The caller guarantees room (see _search_loop); nothing grows here, so that no array
     # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).
@@ -214,7 +225,7 @@ def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     tr[n, 7] = f
 
 
-@njit(inline="always")
+@njit(**JIT)
 def _add_step(dr, dc, acc):
     # acc = (straight moves, diagonal moves, Euclidean length of longer segments)
     dr = abs(dr)
@@ -227,7 +238,7 @@ def _add_step(dr, dc, acc):
         acc[2] += math.sqrt(float(dr * dr + dc * dc))
 
 
-@njit(inline="always")
+@njit(**JIT)
 def _cost_length(acc, cost_kind):
     # Moves are counted and multiplied once, so the cost does not depend on the order of
     # summation: a path read forwards (search) or backwards (batch) gives the same bits.
@@ -595,8 +606,8 @@ def best_first(
     status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
         blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
         goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
-        v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, 1, 2, vcell,
-        hf, ht, hs, hc, tr,
+        v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, np.int64(1),
+        np.int64(2), vcell, hf, ht, hs, hc, tr,
     )
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
@@ -633,68 +644,79 @@ def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks
                  out_i, out_f):
     """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
 
-    Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each; a
-    block allocates one workspace for its largest grid and reuses it for every query,
-    re-stamping instead of clearing (per-query allocation made two threads no faster
-    than one in a measured run: the allocator's shared counters). Writes (status, moves,
-    expanded, generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``.
-    ``args`` are best_first's arguments after ``goal``, without ``trace_on``.
+    Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each
+    (:func:`batch_block`). Writes (status, moves, expanded, generated, pushes, reopened)
+    to ``out_i`` and (cost, length) to ``out_f``. ``args`` are best_first's arguments
+    after ``goal``, without ``trace_on``.
     """
+    nq = starts.shape[0]
+    # The loop body is one call: Numba's parfor passes analyse everything inside a
+    # prange body, and with the block inline they took 3.8 s of a cold start.
+    for c in prange(chunks):
+        batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args,
+                    c * nq // chunks, (c + 1) * nq // chunks, out_i, out_f)
+
+
+@njit(**JIT)
+def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
+                out_i, out_f):
+    """Queries ``lo`` to ``hi - 1`` of :func:`batch_search`, one after another.
+
+    The block allocates one workspace for its largest grid and reuses it for every query,
+    re-stamping instead of clearing (per-query allocation made two threads no faster
+    than one in a measured run: the allocator's shared counters).
+    """
+    if lo >= hi:
+        return
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
-    nq = starts.shape[0]
-    for c in prange(chunks):
-        lo = c * nq // chunks
-        hi = (c + 1) * nq // chunks
-        if lo >= hi:
-            continue
-        n = 0
-        for q in range(lo, hi):
-            n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
-        g = np.empty(n, dtype=np.float64)
-        fval = np.empty(n, dtype=np.float64)
-        parent = np.empty(n, dtype=np.int32)
-        mark = np.zeros(n, dtype=np.int32)
-        vcell = np.zeros(1, dtype=np.float64)
-        hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
-        tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
-        stamp = 0
-        for q in range(lo, hi):
-            if stamp > 2_000_000_000:  # int32 stamps: start over before they wrap
-                mark[:] = 0
-                stamp = 0
-            gi = grid_of[q]
-            nr = rows[gi]
-            nc = cols[gi]
-            blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
-            status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = \
-                run_query(
-                    blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
-                    goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
-                    reopen, False, g, fval, parent, mark, stamp + 1, stamp + 2, vcell,
-                    hf, ht, hs, hc, tr,
-                )
-            stamp += 2
-            moves = -1
-            cost = 0.0
-            length = 0.0
-            if status == FOUND:
-                count, cost, length = walk_back(parent, starts[q], goals[q], nr * nc, nc,
-                                                cost_kind)
-                if count > nr * nc:
-                    status = PARENT_CYCLE
-                    cost = 0.0
-                    length = 0.0
-                else:
-                    moves = count - 1
-            out_i[q, 0] = status
-            out_i[q, 1] = moves
-            out_i[q, 2] = expanded
-            out_i[q, 3] = generated
-            out_i[q, 4] = pushes
-            out_i[q, 5] = reopened
-            out_f[q, 0] = cost
-            out_f[q, 1] = length
+    n = 0
+    for q in range(lo, hi):
+        n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int32)
+    mark = np.zeros(n, dtype=np.int32)
+    vcell = np.zeros(1, dtype=np.float64)
+    hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
+    tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
+    stamp = 0
+    for q in range(lo, hi):
+        if stamp > 2_000_000_000:  # int32 stamps: start over before they wrap
+            mark[:] = 0
+            stamp = 0
+        gi = grid_of[q]
+        nr = rows[gi]
+        nc = cols[gi]
+        blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
+        status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = \
+            run_query(
+                blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
+                goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
+                reopen, NO_TRACE, g, fval, parent, mark, stamp + 1, stamp + 2, vcell,
+                hf, ht, hs, hc, tr,
+            )
+        stamp += 2
+        moves = -1
+        cost = 0.0
+        length = 0.0
+        if status == FOUND:
+            count, cost, length = walk_back(parent, starts[q], goals[q], nr * nc, nc,
+                                            cost_kind)
+            if count > nr * nc:
+                status = PARENT_CYCLE
+                cost = 0.0
+                length = 0.0
+            else:
+                moves = count - 1
+        out_i[q, 0] = status
+        out_i[q, 1] = moves
+        out_i[q, 2] = expanded
+        out_i[q, 3] = generated
+        out_i[q, 4] = pushes
+        out_i[q, 5] = reopened
+        out_f[q, 0] = cost
+        out_f[q, 1] = length
 
 
 @njit(**JIT)
@@ -706,7 +728,7 @@ def repeat_search(blocked, rows, cols, start, goal, args, times):
     for _ in range(times):
         res = best_first(
             blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
-            tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, False,
+            tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, NO_TRACE,
         )
         last = res[4]
     return last

@@ -130,7 +130,7 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
     return True
 
 
-@njit(inline="always")
+@njit(**K.JIT)
 def _dist(a, b, cols):
     dr = a // cols - b // cols
     dc = a % cols - b % cols
