@@ -145,7 +145,7 @@ def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
 @njit(**K.JIT)
 def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
     """Jump from (r, c) along the column in direction dr (+1 or -1); see _jump_straight."""
-    return _jump_straight(blocked, r, rows, dr, r * cols + c, dr * cols, 1, c > 0,
+    return _jump_straight(blocked, r, rows, dr, r * cols + c, dr * cols, np.int64(1), c > 0,
                           c < cols - 1, goal, corner)
 
 
@@ -340,7 +340,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             yr = y // cols
             yc = y % cols
             # Along a straight or diagonal run the octile distance is the cost.
-            gy = gx + heuristic(3, xr, xc, yr, yc)
+            gy = gx + heuristic(np.int64(3), xr, xc, yr, yc)  # octile; typed (K.NO_TRACE)
             if sy == 1 and gy >= g[y]:
                 continue
             hy = heuristic(h_kind, yr, yc, gr, gc)
@@ -401,7 +401,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     fval = np.empty(n, dtype=np.float64)
     parent = np.empty(n, dtype=np.int64)
     state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
-    cap = 1024  # jump points are few: the open list stays far smaller than A*'s
+    cap = np.int64(1024)  # jump points are few: the open list stays far smaller than A*'s
     hf, ht, hs, hc = heap_arrays(cap)
     tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
 
@@ -419,7 +419,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
                     g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.
-        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], 8, trace_on)
+        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
+                                       trace_on)
     found = cnt[7] == 1
 
     path = np.empty(0, dtype=np.int64)
@@ -449,7 +450,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
                 i -= 1
                 path[i] = r * cols + c
             cur = p
-        cost, length = path_metrics(path, cols, 1)
+        cost, length = path_metrics(path, cols, np.int64(1))
     return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy())
 
 

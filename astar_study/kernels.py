@@ -53,8 +53,9 @@ DC4 = np.array([0, -1, 1, 0], dtype=np.int64)
 
 # Numba compiles a callee once per argument-type signature, and a literal argument (1,
 # False) is its own type (Literal[int](1)), so a literal where another caller passes a
-# variable compiles the whole search loop again (3 s each, measured). Callers pass
-# np.int64(...) stamps and this typed False instead of literals.
+# variable compiles the callee again (the whole search loop: 3 s, measured). Calls
+# between jitted functions therefore pass np.int64(...) or this typed False, never a
+# literal (a global np.int64 is typed int64, not literal).
 NO_TRACE = np.bool_(False)
 
 # Status codes returned by the core.
@@ -211,7 +212,7 @@ def _grow_rows(a):
     return b
 
 
-@njit(**JIT)
+@njit(inline="always")  # trace only; inlined, so literal kinds compile no copies
 def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     # The caller guarantees room (see _search_loop); nothing grows here, so that no array
     # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).

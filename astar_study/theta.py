@@ -82,7 +82,7 @@ from .kernels import (
     step_cost,
 )
 
-EUCLIDEAN = 2  # Heuristic.EUCLIDEAN
+EUCLIDEAN = np.int64(2)  # Heuristic.EUCLIDEAN (typed, not a literal: see K.NO_TRACE)
 
 
 @njit(**JIT)
@@ -187,7 +187,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
                         continue
                     if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
                         continue
-                    val = g[y] + step_cost(1, dr, dc)
+                    val = g[y] + step_cost(np.int64(1), dr, dc)
                     if val < best:
                         best = val
                         best_p = y
@@ -234,7 +234,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
                 gy = gp + math.sqrt(float(ddr * ddr + ddc * ddc))
                 py = px
             else:
-                gy = gx + step_cost(1, dr, dc)
+                gy = gx + step_cost(np.int64(1), dr, dc)
                 py = x
             sy = state[y]
             if sy == 1 and gy >= g[y]:
@@ -319,7 +319,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
                       g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.
-        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], 8, trace_on)
+        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
+                                       trace_on)
     found = cnt[7] == 1
 
     path = np.empty(0, dtype=np.int64)
