@@ -213,6 +213,12 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     is repeated ``inner`` times inside one jitted call (``inner`` chosen so that a call
     lasts at least ``min_time``) and the call's time divided by ``inner``; the median
     over ``repeats`` such calls is returned. Python and validation overhead are excluded.
+
+    This is a best case: repeated back to back, one query is learned by the caches and the
+    branch predictor. On 200 different 20 x 20 maps (MOVINGAI A*, 127 expansions each)
+    it gave 12.7 us per query, while the same 200 queries run one after another in
+    ``search_many`` took 25 us each, and 12.8 us when each was repeated 50 times in a
+    row (``python -m astar_study.bench --batch``). Compare times from one method only.
     """
     arr = as_grid(grid)
     conv, args = _kernel_args(algorithm, conventions, weight, options)

@@ -99,6 +99,8 @@ TARGET_SCIPY = 5.0  # scipy dijkstra's time / ours
 TARGET_BYTES_PER_CELL = 40.0  # peak RSS of one 4096 x 4096 search, beyond the grid
 TARGET_COLD_S = 20.0
 TARGET_WARM_S = 2.0
+TARGET_THREAD_SPEEDUP = 1.8  # search_many on 2 threads over the same call on 1
+TARGET_OVERHEAD_US = 2.0  # search_many's time per query beyond the kernel's, 20 x 20
 
 
 # --------------------------------------------------------------------------- instances
@@ -756,6 +758,105 @@ def measure_startup(warm_runs: int = 3) -> dict:
                 code=STARTUP_CODE)
 
 
+# --------------------------------------------------------------------------- batch
+
+
+def _seeded_queries(size: int, count: int, density: float = 0.2, seed0: int = 0) -> tuple:
+    """``count`` solvable MOVINGAI instances on their own random ``size`` x ``size`` maps,
+    corner to corner: (grids, starts, goals)."""
+    maps = [ast.random_grid((size, size), density, seed0 + i, solvable=True,
+                            conventions="movingai") for i in range(count)]
+    return ([m.grid for m in maps], np.array([m.start for m in maps]),
+            np.array([m.goal for m in maps]))
+
+
+def _timed(fn, repeats: int) -> float:
+    """Median wall seconds of ``repeats`` calls of ``fn``."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 256,
+                  scaling_queries: int = 64, repeats: int = 5) -> dict:
+    """``search_many`` against its targets: thread scaling and per-query overhead.
+
+    Overhead: ``overhead_maps`` 20 x 20 maps (MOVINGAI A*, corner to corner), the list
+    repeated ``tile`` times, one grid per query, on one thread: ``search_many``'s time
+    per query minus that of the jitted batch alone on the same packed queries (the
+    kernel's own time; packing, validation and result arrays are the difference). The
+    mean ``time_query`` of the same maps is reported beside it: one query repeated
+    inside one call, a best case (its branches are learned by the predictor).
+    Scaling: ``scaling_queries`` queries on their own ``scaling_size`` maps, with
+    ``numba.set_num_threads(1)`` then 2, interleaved, median of ``repeats``; through
+    ``search_many`` and through the jitted batch alone.
+    """
+    import numba
+
+    from . import batch as B
+    from . import kernels as K
+
+    conv, args = B._kernel_args("astar", "movingai", 1.0, {})
+
+    def packed(grids, starts, goals):
+        _, flat, offsets, rows, cols, grid_of = B._pack(grids, len(grids), None)
+        s_cells = starts[:, 0] * cols[grid_of] + starts[:, 1]
+        t_cells = goals[:, 0] * cols[grid_of] + goals[:, 1]
+
+        def run(threads):
+            out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
+            out_f = np.zeros((len(s_cells), 2), dtype=np.float64)
+            K.batch_search(flat, offsets, rows, cols, grid_of, s_cells, t_cells, args,
+                           min(len(s_cells), 4 * threads), out_i, out_f)
+        return run
+
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        grids, starts, goals = _seeded_queries(20, overhead_maps)
+        repeat_us = statistics.fmean(
+            ast.time_query(g, tuple(s), tuple(t), "astar", "movingai")
+            for g, s, t in zip(grids, starts, goals)) * 1e6
+        grids = grids * tile
+        starts, goals = np.tile(starts, (tile, 1)), np.tile(goals, (tile, 1))
+        nq = len(grids)
+        jitted = packed(grids, starts, goals)
+        ast.search_many(grids[:2], starts[:2], goals[:2], "astar", "movingai")
+        jitted(1)
+        api, jit = [], []
+        for _ in range(repeats):
+            api.append(_timed(lambda: ast.search_many(grids, starts, goals, "astar",
+                                                      "movingai"), 1) / nq * 1e6)
+            jit.append(_timed(lambda: jitted(1), 1) / nq * 1e6)
+        api_us, jit_us = statistics.median(api), statistics.median(jit)
+        overhead = dict(maps=overhead_maps, tile=tile, queries=nq, search_many_us=api_us,
+                        kernel_us=jit_us, overhead_us=api_us - jit_us,
+                        time_query_us=repeat_us)
+
+        grids, starts, goals = _seeded_queries(scaling_size, scaling_queries, seed0=1000)
+        jitted = packed(grids, starts, goals)
+        times = {("api", 1): [], ("api", 2): [], ("jit", 1): [], ("jit", 2): []}
+        for _ in range(repeats):
+            for threads in (1, 2):
+                numba.set_num_threads(threads)
+                times[("api", threads)].append(_timed(lambda: ast.search_many(
+                    grids, starts, goals, "astar", "movingai"), 1))
+                times[("jit", threads)].append(_timed(lambda: jitted(threads), 1))
+    finally:
+        numba.set_num_threads(before)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    scaling = dict(size=scaling_size, queries=scaling_queries, repeats=repeats,
+                   api_1_s=med[("api", 1)], api_2_s=med[("api", 2)],
+                   jit_1_s=med[("jit", 1)], jit_2_s=med[("jit", 2)],
+                   api_speedup=med[("api", 1)] / med[("api", 2)],
+                   jit_speedup=med[("jit", 1)] / med[("jit", 2)])
+    return dict(overhead=overhead, scaling=scaling,
+                target_speedup=TARGET_THREAD_SPEEDUP, target_overhead_us=TARGET_OVERHEAD_US)
+
+
 # --------------------------------------------------------------------------- output
 
 
@@ -870,8 +971,9 @@ def target_rows(rows: list) -> list:
 
 
 def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
-                    startup: Optional[dict], args_line: str) -> str:
-    """bench.md: machine header, the table, the targets, memory and start-up."""
+                    startup: Optional[dict], args_line: str,
+                    batch: Optional[dict] = None) -> str:
+    """bench.md: machine header, the table, the targets, memory, batch and start-up."""
     parts = [
         "# Speed against the peers",
         "",
@@ -919,6 +1021,31 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
             "", "Measured in a fresh process: the map loaded from a `.npy` file, a warm-up "
                 "search on an 8 x 8 grid, then the baseline, then the search; bytes per "
                 "cell beyond the grid itself."]
+    if batch:
+        o, sc = batch["overhead"], batch["scaling"]
+        parts += ["", "## Batch (`search_many`)", "", markdown_table([
+            dict(what=f"2 threads vs 1, `search_many`, {sc['queries']} queries on "
+                      f"{sc['size']} x {sc['size']} maps", v=sc["api_speedup"],
+                 unit="x", target=f">= {batch['target_speedup']:g}",
+                 met=sc["api_speedup"] >= batch["target_speedup"]),
+            dict(what="2 threads vs 1, the jitted batch alone (no packing or validation)",
+                 v=sc["jit_speedup"], unit="x", target=f">= {batch['target_speedup']:g}",
+                 met=sc["jit_speedup"] >= batch["target_speedup"]),
+            dict(what=f"overhead per query, 20 x 20 maps, one thread ({o['queries']} "
+                      f"queries: {o['search_many_us']:.2f} us each through search_many, "
+                      f"{o['kernel_us']:.2f} us in the jitted batch alone)",
+                 v=o["overhead_us"],
+                 unit="us", target=f"< {batch['target_overhead_us']:g} us",
+                 met=o["overhead_us"] < batch["target_overhead_us"]),
+        ], [("what", "measure"), ("v", "value"), ("unit", "unit"), ("target", "target"),
+            ("met", "met")]),
+            "", f"Medians of {sc['repeats']} interleaved runs (1 thread, then 2); "
+                f"seconds per call: search_many {sc['api_1_s']:.3f} / {sc['api_2_s']:.3f},"
+                f" jitted batch {sc['jit_1_s']:.3f} / {sc['jit_2_s']:.3f}. For the "
+                f"record, `time_query` on the same 20 x 20 maps gives "
+                f"{o['time_query_us']:.2f} us per query: it repeats one query inside one "
+                "call, so caches and the branch predictor learn it; distinct queries "
+                "take longer, and that is what a sweep runs."]
     if startup:
         parts += ["", "## Start-up", "", markdown_table([
             dict(what="empty NUMBA_CACHE_DIR (cold)", s=startup["cold_s"],
@@ -987,7 +1114,10 @@ def parse_args(argv=None):
     ap.add_argument("--memory-size", type=int, default=4096)
     ap.add_argument("--startup", action="store_true",
                     help="import + first search of every kernel, cold and warm cache")
-    ap.add_argument("--all", action="store_true", help="the table, --memory and --startup")
+    ap.add_argument("--batch", action="store_true",
+                    help="search_many: 2 threads vs 1, and per-query overhead on 20 x 20")
+    ap.add_argument("--all", action="store_true",
+                    help="the table, --memory, --batch and --startup")
     args = ap.parse_args(argv)
     if args.quick:
         args.sizes, args.densities, args.queries = [32, 64], [0.2], 2
@@ -995,8 +1125,9 @@ def parse_args(argv=None):
     if args.out is None:
         base = ROOT / "reports" / "fast" / "results" if args.quick else ROOT / "data" / "results"
         args.out = base / "bench.md"
-    args.table = args.all or not (args.memory or args.startup)
+    args.table = args.all or not (args.memory or args.startup or args.batch)
     args.memory = args.memory or args.all
+    args.batch = args.batch or args.all
     args.startup = args.startup or args.all
     return args
 
@@ -1042,6 +1173,12 @@ def main(argv=None) -> int:
         memory = measure_memory(args.memory_size)
         memory["date"] = info["date"]
         write_atomic(Path(f"{stem}_memory.json"), json.dumps(memory, indent=1) + "\n")
+    batch = _read_json(Path(f"{stem}_batch.json"))
+    if args.batch:
+        batch = measure_batch(**(dict(overhead_maps=20, tile=5, scaling_queries=8,
+                                      repeats=2) if args.quick else {}))
+        batch["date"] = info["date"]
+        write_atomic(Path(f"{stem}_batch.json"), json.dumps(batch, indent=1) + "\n")
     startup = _read_json(Path(f"{stem}_startup.json"))
     if args.startup:
         startup = measure_startup()
@@ -1049,7 +1186,7 @@ def main(argv=None) -> int:
         write_atomic(Path(f"{stem}_startup.json"), json.dumps(startup, indent=1) + "\n")
     argv_line = "" if argv is None and len(sys.argv) <= 1 else " " + " ".join(
         sys.argv[1:] if argv is None else argv)
-    md = render_markdown(info, rows, memory, startup, argv_line)
+    md = render_markdown(info, rows, memory, startup, argv_line, batch)
     write_atomic(out_md, md)
     print(md)
     print(f"written: {out_md}", file=sys.stderr)

@@ -156,3 +156,26 @@ def test_a_disagreement_is_loud_and_fails_the_command(tmp_path, monkeypatch, cap
     err = capsys.readouterr().err
     assert "!!! COST DISAGREEMENT" in err and "wrong peer" in err
     assert "**NO**" in (tmp_path / "bench.md").read_text()
+
+
+def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
+    import numba
+
+    before = numba.get_num_threads()
+    res = bench.measure_batch(overhead_maps=3, tile=2, scaling_size=16, scaling_queries=4,
+                              repeats=1)
+    assert numba.get_num_threads() == before
+    o, s = res["overhead"], res["scaling"]
+    assert o["queries"] == 6
+    assert o["overhead_us"] == pytest.approx(o["search_many_us"] - o["kernel_us"])
+    assert all(math.isfinite(v) and v > 0 for v in
+               (o["kernel_us"], o["time_query_us"], s["api_1_s"], s["jit_2_s"]))
+    md = bench.render_markdown(bench.machine_info(), None, None, None, "", res)
+    assert "## Batch (`search_many`)" in md and "2 threads vs 1" in md
+
+
+def test_seeded_queries_are_solvable_corner_to_corner():
+    grids, starts, goals = bench._seeded_queries(10, 3)
+    assert len(grids) == 3 and starts.shape == goals.shape == (3, 2)
+    out = ast.search_many(grids, starts, goals, "astar", "movingai")
+    assert out.found.all()
