@@ -24,8 +24,13 @@ modified_astar      1       w       1        V on every new child but the optima
 ==================  ======  ======  =======  ===========================================
 
 The open list is a binary heap of parallel arrays with lazy deletion: an improved entry is
-pushed anew, and a popped entry whose f differs from its cell's current value, or whose
-cell is closed, is stale and skipped.
+pushed anew, and a popped entry that is not its cell's latest, or whose cell is closed, is
+stale and skipped. Which entry is the latest: where every improvement strictly lowers f
+(g_coef > 0, no h(parent) term, no V; reopenings included), the one whose f is the
+cell's current f; otherwise (greedy, improved and modified A*) a cell's f can come back to
+an older entry's value (an f-test then popped that entry in the latest one's place, out of
+tie order), so the latest entry's sequence key is kept (``live[cell]``). Keeping it
+always cost 6-12 % on 256 and 1024 maps (A/B).
 """
 
 from __future__ import annotations
@@ -155,14 +160,17 @@ def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
 
 @njit(inline="always")
 def _heap_pop(hf, ht, hs, hc, size):
-    """Remove the top (returned as (f, cell)); ``size`` is the size before the pop."""
+    """Remove the top (returned as (f, cell)); ``size`` is the size before the pop. The
+    top's sequence key is left in slot ``size - 1``, now outside the heap."""
     f = hf[0]
     cell = hc[0]
+    key = hs[0]
     last = size - 1
     hf[0] = hf[last]
     ht[0] = ht[last]
     hs[0] = hs[last]
     hc[0] = hc[last]
+    hs[last] = key
     i = 0
     while True:
         left = 2 * i + 1
@@ -183,14 +191,17 @@ def _heap_pop(hf, ht, hs, hc, size):
 @njit(inline="always")
 def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
     """Push an open-list entry with the tie key of ``tie_break`` (a TieBreak code):
-    FIFO by sequence number, LIFO by its negation, larger g or smaller h first."""
+    FIFO by sequence number, LIFO by its negation, larger g or smaller h first. Returns
+    the sequence key stored (``seq`` or ``-seq``)."""
     if tie_break == 2:
         tie = -g
     elif tie_break == 3:
         tie = h
     else:
         tie = 0.0
-    _heap_push(hf, ht, hs, hc, size, f, tie, -seq if tie_break == 1 else seq, cell)
+    key = -seq if tie_break == 1 else seq
+    _heap_push(hf, ht, hs, hc, size, f, tie, key, cell)
+    return key
 
 
 # The copies below are loops, not ``b[:m] = a``: a slice assignment compiles Numba's
@@ -281,11 +292,28 @@ def walk_back(parent, start, goal, n, cols, cost_kind):
 
 
 @njit(**JIT)
+def stale_by_f(g_coef, hp_coef, child_rule):
+    """Whether f tells stale heap entries exactly: every improvement strictly lowers f
+    (module docstring). Distinct path costs differ by far more than an ulp of f (sums of
+    1 and sqrt 2), so the rounded f drops too. Otherwise ``live`` must hold every cell."""
+    return g_coef > 0.0 and hp_coef == 0.0 and child_rule == 0
+
+
+@njit(**JIT)
+def live_keys(n, g_coef, hp_coef, child_rule):
+    """The ``live`` array: the sequence key of each open cell's latest heap entry, for
+    ``n`` cells, or a 1-cell stand-in when :func:`stale_by_f` (an unused ``n``-cell array
+    still cost 12 % on 256 x 256 maps, A/B: the allocation). int32: a search pushes fewer
+    than 2**31 entries (its heap alone would take 60 GB)."""
+    return np.empty(1 if stale_by_f(g_coef, hp_coef, child_rule) else n, dtype=np.int32)
+
+
+@njit(**JIT)
 def _search_loop(
     blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, hf, ht, hs,
-    hc, tr, cnt,
+    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, live, hf,
+    ht, hs, hc, tr, cnt,
 ):
     """The search loop of :func:`best_first`, resumable.
 
@@ -297,6 +325,7 @@ def _search_loop(
     unseen otherwise: a workspace reused across queries is never cleared, only re-stamped.
     """
     nnb = dr_tab.shape[0]
+    by_f = stale_by_f(g_coef, hp_coef, child_rule)
     gr = goal // cols
     gc = goal % cols
     size = cnt[0]
@@ -314,8 +343,13 @@ def _search_loop(
             break
         f, x = _heap_pop(hf, ht, hs, hc, size)
         size -= 1
-        if mark[x] == closed_s or f != fval[x]:
-            continue  # stale entry: the cell was closed or improved since
+        if mark[x] == closed_s:
+            continue  # stale entry: the cell was closed since
+        if by_f:
+            if f != fval[x]:
+                continue  # stale entry: the cell was improved since
+        elif hs[size] != live[x]:  # the popped entry's key (_heap_pop leaves it there)
+            continue
         mark[x] = closed_s
         expanded += 1
         xr = x // cols
@@ -422,7 +456,9 @@ def _search_loop(
                 vcell[y] = vy
                 _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
                 ntr += 1
-            push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+            key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+            if not by_f:
+                live[y] = key
             size += 1
             seq += 1
             pushes += 1
@@ -448,12 +484,12 @@ def _search_loop(
 def run_query(
     blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell,
+    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, live,
     hf, ht, hs, hc, tr,
 ):
     """One search in a caller-owned workspace (see :func:`best_first` for the options).
 
-    ``g, fval, parent, mark`` hold at least ``rows * cols`` cells; ``mark`` is never
+    ``g, fval, parent, mark, live`` hold at least ``rows * cols`` cells; ``mark`` is never
     cleared: a query stamps its open and closed cells with ``open_s`` and ``closed_s``,
     which must differ from every value a previous query left. The heap arrays and the
     trace may be replaced by larger ones, so they are returned.
@@ -483,6 +519,8 @@ def run_query(
     if trace_on:
         vcell[start] = 0.0
     _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
+    if not stale_by_f(g_coef, hp_coef, child_rule):
+        live[start] = 0  # else live is a 1-cell stand-in (live_keys)
     # size, seq, expanded, generated, pushes, reopened, trace rows, status
     cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND], dtype=np.int64)
     if trace_on:
@@ -499,7 +537,7 @@ def run_query(
             blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
             goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
             v_unit, v_on_update, compare_f, reopen, trace_on,
-            g, fval, parent, mark, open_s, closed_s, vcell, hf, ht, hs, hc, tr, cnt,
+            g, fval, parent, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr, cnt,
         )
         if more:  # out of room: grow here, outside the hot loop, then resume
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
@@ -602,13 +640,14 @@ def best_first(
     parent = np.empty(n, dtype=np.int32)
     mark = np.zeros(n, dtype=np.int32)  # 1 open, 2 closed, 0 unseen
     vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
+    live = live_keys(n, g_coef, hp_coef, child_rule)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
         blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
         goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
         v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, np.int64(1),
-        np.int64(2), vcell, hf, ht, hs, hc, tr,
+        np.int64(2), vcell, live, hf, ht, hs, hc, tr,
     )
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
@@ -679,6 +718,7 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
     parent = np.empty(n, dtype=np.int32)
     mark = np.zeros(n, dtype=np.int32)
     vcell = np.zeros(1, dtype=np.float64)
+    live = live_keys(n, g_coef, hp, child)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
     stamp = 0
@@ -694,7 +734,7 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
             run_query(
                 blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
                 goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
-                reopen, NO_TRACE, g, fval, parent, mark, stamp + 1, stamp + 2, vcell,
+                reopen, NO_TRACE, g, fval, parent, mark, stamp + 1, stamp + 2, vcell, live,
                 hf, ht, hs, hc, tr,
             )
         stamp += 2

@@ -217,8 +217,9 @@ def reachable_from_distances(dist):
 #   f(Y) = g_coef * g(Y) + weight * (h(Y) + hp_coef * h(X)) + V      (X = Y's parent)
 #   start: f = weight * h(start); neighbours in row-major order of the 3 x 3 block;
 #   open list ordered by (f, tie key, push sequence): fifo (seq), lifo (-seq),
-#   larger_g (-g, then seq), smaller_h (h, then seq); an entry is stale when its cell is
-#   closed or its f is no longer the cell's current f (lazy deletion);
+#   larger_g (-g, then seq), smaller_h (h, then seq); an improved open cell's entry is
+#   replaced (here: a new entry, the old one skipped when popped, told by its sequence
+#   number: a cell's f can come back to an old entry's value, so f does not tell);
 #   V (modified A*) = penalty_scale * rows * cols * h(X) / h(start) (0 if h(start) = 0),
 #   added to every child newly opened except the optimal child P.
 
@@ -286,6 +287,7 @@ def best_first_reference(
         return 1.0 if unit_priority else move_cost(dr, dc, conventions.step_cost)
 
     g, fval, parent, state, vcell = {}, {}, {}, {}, {}  # state: 1 open, 2 closed
+    live = {}  # cell -> sequence number of its current open-list entry
     heap, events = [], []
     counter = {"seq": 0, "pushes": 0}
 
@@ -298,7 +300,8 @@ def best_first_reference(
             key = (f, 0.0, -counter["seq"])
         else:
             key = (f, 0.0, counter["seq"])
-        heapq.heappush(heap, key + (cell,))
+        heapq.heappush(heap, key + (counter["seq"], cell))
+        live[cell] = counter["seq"]
         counter["seq"] += 1
         counter["pushes"] += 1
 
@@ -315,8 +318,8 @@ def best_first_reference(
     if found:
         events.append(("goal", start, None, 0.0, h_start, 0.0, 0.0, fval[start]))
     while heap and not found:
-        f, _, _, x = heapq.heappop(heap)
-        if state[x] == 2 or f != fval[x]:
+        f, _, _, seq, x = heapq.heappop(heap)
+        if state[x] == 2 or seq != live[x]:
             continue
         state[x] = 2
         expanded += 1
