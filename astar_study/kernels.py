@@ -122,70 +122,77 @@ def step_cost(kind, dr, dc):
 
 
 @njit(inline="always")
-def _before(hf, ht, hs, i, j):
+def _before(fi, ti, si, fj, tj, sj):
     # Heap order: smaller f, then smaller tie key, then smaller sequence number.
-    if hf[i] != hf[j]:
-        return hf[i] < hf[j]
-    if ht[i] != ht[j]:
-        return ht[i] < ht[j]
-    return hs[i] < hs[j]
+    if fi != fj:
+        return fi < fj
+    if ti != tj:
+        return ti < tj
+    return si < sj
 
 
 @njit(inline="always")
-def _swap(hf, ht, hs, hc, i, j):
-    hf[i], hf[j] = hf[j], hf[i]
-    ht[i], ht[j] = ht[j], ht[i]
-    hs[i], hs[j] = hs[j], hs[i]
-    hc[i], hc[j] = hc[j], hc[i]
+def _before_flat(fi, ti, si, fj, tj, sj):
+    # _before without branches, for the choice between two children: that choice is a
+    # coin flip for the branch predictor (benchmarks/open_list.py).
+    return (fi < fj) | ((fi == fj) & ((ti < tj) | ((ti == tj) & (si < sj))))
 
 
-# Inlined into the search loops: as calls they cost 10 % of the search (A/B, 215 vs
-# 193 ns per expansion on 64 x 64 maps), with no longer compile.
+# Both sifts move a hole and write the moving entry once. Inlined into the search loops:
+# as calls they cost 10 % of the search (A/B, 215 vs 193 ns per expansion on 64 x 64).
 @njit(inline="always")
 def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
     """Insert at position ``size`` (capacity is the caller's job) and sift up."""
     i = size
+    while i > 0:
+        up = (i - 1) >> 1
+        if not _before(f, tie, seq, hf[up], ht[up], hs[up]):
+            break
+        hf[i] = hf[up]
+        ht[i] = ht[up]
+        hs[i] = hs[up]
+        hc[i] = hc[up]
+        i = up
     hf[i] = f
     ht[i] = tie
     hs[i] = seq
     hc[i] = cell
-    while i > 0:
-        parent = (i - 1) >> 1
-        if _before(hf, ht, hs, i, parent):
-            _swap(hf, ht, hs, hc, i, parent)
-            i = parent
-        else:
-            break
 
 
 @njit(inline="always")
 def _heap_pop(hf, ht, hs, hc, size):
     """Remove the top (returned as (f, cell)); ``size`` is the size before the pop. The
     top's sequence key is left in slot ``size - 1``, now outside the heap."""
-    f = hf[0]
-    cell = hc[0]
+    top_f = hf[0]
+    top_cell = hc[0]
     key = hs[0]
     last = size - 1
-    hf[0] = hf[last]
-    ht[0] = ht[last]
-    hs[0] = hs[last]
-    hc[0] = hc[last]
+    f = hf[last]
+    tie = ht[last]
+    seq = hs[last]
+    cell = hc[last]
     hs[last] = key
     i = 0
     while True:
-        left = 2 * i + 1
-        if left >= last:
+        best = 2 * i + 1
+        if best >= last:
             break
-        best = left
-        right = left + 1
-        if right < last and _before(hf, ht, hs, right, left):
-            best = right
-        if _before(hf, ht, hs, best, i):
-            _swap(hf, ht, hs, hc, i, best)
-            i = best
-        else:
+        if best + 1 < last:
+            r = best + 1
+            best += np.int64(_before_flat(hf[r], ht[r], hs[r], hf[best], ht[best], hs[best]))
+        if not _before(hf[best], ht[best], hs[best], f, tie, seq):
             break
-    return f, cell
+        hf[i] = hf[best]
+        ht[i] = ht[best]
+        hs[i] = hs[best]
+        hc[i] = hc[best]
+        i = best
+    if last > 0:
+        hf[i] = f
+        ht[i] = tie
+        hs[i] = seq
+        hc[i] = cell
+    return top_f, top_cell
 
 
 @njit(inline="always")
