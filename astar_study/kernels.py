@@ -161,17 +161,14 @@ def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
 
 @njit(inline="always")
 def _heap_pop(hf, ht, hs, hc, size):
-    """Remove the top (returned as (f, cell)); ``size`` is the size before the pop. The
-    top's sequence key is left in slot ``size - 1``, now outside the heap."""
+    """Remove the top (returned as (f, cell)); ``size`` is the size before the pop."""
     top_f = hf[0]
     top_cell = hc[0]
-    key = hs[0]
     last = size - 1
     f = hf[last]
     tie = ht[last]
     seq = hs[last]
     cell = hc[last]
-    hs[last] = key
     i = 0
     while True:
         best = 2 * i + 1
@@ -187,11 +184,10 @@ def _heap_pop(hf, ht, hs, hc, size):
         hs[i] = hs[best]
         hc[i] = hc[best]
         i = best
-    if last > 0:
-        hf[i] = f
-        ht[i] = tie
-        hs[i] = seq
-        hc[i] = cell
+    hf[i] = f  # with size 1 this rewrites slot 0, now outside the heap
+    ht[i] = tie
+    hs[i] = seq
+    hc[i] = cell
     return top_f, top_cell
 
 
@@ -348,6 +344,7 @@ def _search_loop(
         if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
             more = True
             break
+        key = hs[0]  # the top's sequence key (for the live test)
         f, x = _heap_pop(hf, ht, hs, hc, size)
         size -= 1
         if mark[x] == closed_s:
@@ -355,7 +352,7 @@ def _search_loop(
         if by_f:
             if f != fval[x]:
                 continue  # stale entry: the cell was improved since
-        elif hs[size] != live[x]:  # the popped entry's key (_heap_pop leaves it there)
+        elif key != live[x]:
             continue
         mark[x] = closed_s
         expanded += 1

@@ -157,38 +157,45 @@ def _floyd_pop(hf, ht, hs, hc, size):
     return top
 
 
-@njit
-def replay(ops, cap, reps, variant):
-    """Replay ``ops`` ``reps`` times; returns a checksum of the pop order.
-    variant: 0 package heap, 1 hole sifts, 2 hole + branch-free, 3 Floyd, 4 4-ary."""
-    hf, ht, hs, hc = K.heap_arrays(cap)
-    check = 0.0
-    for _ in range(reps):
-        size = 0
-        seq = 0
-        for i in range(ops.shape[0]):
-            if ops[i, 0] == 0.0:
-                if variant == 0:
-                    K._heap_push(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i)
+def make_replay(variant):
+    """A replay function for one variant (a constant of its own compiled function, so that
+    the variants do not share one function's code layout and registers): it replays
+    ``ops`` ``reps`` times and returns a checksum of the pop order. Variants: 0 the
+    package's heap, 1 hole sifts, 2 hole + branch-free child choice, 3 Floyd, 4 4-ary."""
+    arity = 4 if variant == 4 else 2
+    branchfree = variant == 2
+
+    @njit
+    def replay(ops, cap, reps):
+        hf, ht, hs, hc = K.heap_arrays(cap)
+        check = 0.0
+        for _ in range(reps):
+            size = 0
+            seq = 0
+            for i in range(ops.shape[0]):
+                if ops[i, 0] == 0.0:
+                    if variant == 0:
+                        K._heap_push(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i)
+                    else:
+                        _hole_up(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i, arity)
+                    size += 1
+                    seq += 1
                 else:
-                    _hole_up(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i,
-                             4 if variant == 4 else 2)
-                size += 1
-                seq += 1
-            else:
-                if variant == 0:
-                    f, x = K._heap_pop(hf, ht, hs, hc, size)
-                    check += f * x
-                elif variant == 3:
-                    check += _floyd_pop(hf, ht, hs, hc, size)
-                else:
-                    check += _hole_pop(hf, ht, hs, hc, size, 4 if variant == 4 else 2,
-                                       variant == 2)
-                size -= 1
-    return check
+                    if variant == 0:
+                        f, x = K._heap_pop(hf, ht, hs, hc, size)
+                        check += f * x
+                    elif variant == 3:
+                        check += _floyd_pop(hf, ht, hs, hc, size)
+                    else:
+                        check += _hole_pop(hf, ht, hs, hc, size, arity, branchfree)
+                    size -= 1
+        return check
+
+    return replay
 
 
 VARIANTS = ("package heap", "hole sifts", "hole + branch-free", "Floyd pop", "4-ary")
+REPLAYS = [make_replay(v) for v in range(len(VARIANTS))]
 
 
 # --------------------------------------------------------------------------- 3. buckets
@@ -335,9 +342,9 @@ def main(argv=None) -> None:
         search_ns = ast.time_query(m.grid, m.start, m.goal, "astar", "movingai") * 1e9
         reps = max(1, 2_000_000 // len(ops))
         per_op, checks = [], []
-        for v in range(len(VARIANTS)):
-            replay(ops, biggest + 8, 1, v)
-            t, check = _best_of(lambda: replay(ops, biggest + 8, reps, v), 3)
+        for replay in REPLAYS:
+            replay(ops, biggest + 8, 1)
+            t, check = _best_of(lambda: replay(ops, biggest + 8, reps), 3)
             per_op.append(t / reps / len(ops) * 1e9)
             checks.append(check)
         pops = int((ops[:, 0] == 1.0).sum())
