@@ -23,7 +23,9 @@ improved_astar      1       w       1        0
 modified_astar      1       w       1        V on every new child but the optimal one
 ==================  ======  ======  =======  ===========================================
 
-The open list is a binary heap of parallel arrays with lazy deletion: an improved entry is
+The open list is a bucket queue where every priority is an integer that never drops
+(:func:`bucket_ok`), else a binary heap of parallel arrays with lazy deletion; both pop
+in the same (f, tie key, sequence) order. In the heap, an improved entry is
 pushed anew, and a popped entry that is not its cell's latest, or whose cell is closed, is
 stale and skipped. Which entry is the latest: where every improvement strictly lowers f
 (g_coef > 0, no h(parent) term, no V; reopenings included), the one whose f is the
@@ -311,21 +313,131 @@ def live_keys(n, g_coef, hp_coef, child_rule):
     return np.empty(1 if stale_by_f(g_coef, hp_coef, child_rule) else n, dtype=np.int32)
 
 
+#: Levels of the bucket queue's ring: while level F is expanded every live entry has
+#: f in [F, F + 2] (bucket_ok), so 4 levels never mix two values of f.
+RING = 4
+
+
+@njit(**JIT)
+def bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp_coef,
+              child_rule):
+    """Whether the open list can be a bucket queue, with the heap's exact pop order.
+
+    It can when every priority is an integer and a move changes it by 0, 1 or 2: unit
+    steps in the priority, f = g + h, and h zero, Chebyshev on 8 neighbours or Manhattan
+    on 4 (each changes by at most 1 per move, so f never drops). Then a ring of RING
+    levels of f, each split by h (the larger_g / smaller_h ties: at one f, smaller h is
+    larger g) into FIFO lists (stacks for LIFO), pops in (f, tie key, sequence) order.
+    pyastar2d's rule, BFS and unit-cost Dijkstra qualify; octile costs and THESIS's
+    Manhattan on 8 neighbours do not. On pyastar2d's rule with larger_g ties, A* took
+    1.8-2.2x less time per expansion than with the heap (A/B, distinct queries on 64 to
+    1024 maps); 2.3-3.3x in a bare A* (benchmarks/open_list.py).
+    """
+    unit = priority_unit or cost_kind == 0
+    h_ok = h_kind == 0 or (h_kind == 4 and connectivity == 8) or (
+        h_kind == 1 and connectivity == 4)
+    return (unit and h_ok and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0
+            and child_rule == 0)
+
+
+@njit(**JIT)
+def bucket_arrays(rows, cols):
+    """Heads and tails of the bucket queue's lists (RING levels x (rows + cols + 1) values
+    of h, an upper bound of h + 1), and per level the entry count and the smallest h that
+    may be non-empty."""
+    nh = rows + cols + 1
+    return (np.empty(RING * nh, dtype=np.int32), np.empty(RING * nh, dtype=np.int32),
+            np.empty(RING, dtype=np.int64), np.empty(RING, dtype=np.int64))
+
+
+@njit(**JIT)
+def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
+                   h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
+                   v_unit, mark, closed_s):
+    """The modified A*'s optimal child P of (xr, xc) and the expansion's penalty V
+    (thesis §4.5): (V, P's cell, -1 if none). A call, not part of the search loop: it
+    runs only for modified_astar, and out of the loop it compiles faster."""
+    v = v_unit * hx
+    p_child = -1
+    best = np.inf
+    usable = False
+    for k in range(dr_tab.shape[0]):
+        dr = dr_tab[k]
+        dc = dc_tab[k]
+        yr = xr + dr
+        yc = xc + dc
+        if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+            continue
+        y = yr * cols + yc
+        ok = (
+            not blocked[y]
+            and mark[y] != closed_s
+            and corner_ok(blocked, cols, xr, xc, dr, dc, corner)
+        )
+        if child_rule != 3 and not ok:
+            continue
+        hy = heuristic(h_kind, yr, yc, gr, gc)
+        if child_rule == 2:
+            sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
+            val = g_coef * (gx + sc_) + weight * (hy + hp_coef * hx)
+        else:
+            val = hy
+        if val < best:  # strict: the first in neighbour order wins ties
+            best = val
+            p_child = y
+            usable = ok
+    if child_rule == 3 and not usable:
+        # "if it finds an obstacle then it will try to expand the other cells with
+        # previous priority" (thesis §4.4): no penalty this expansion.
+        v = 0.0
+    return v, p_child
+
+
+@njit(**JIT)
+def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bmin):
+    """Make entry ``e`` for ``cell`` with integer priority ``f``: its level's list for h
+    (``by_h``, the larger_g / smaller_h ties) or its only list, at the end (FIFO) or the
+    front (``lifo``). For the start entry; the search loop writes the same steps (and the
+    pop) in place: through inlined helpers it ran at half the speed (A/B, 64-1024 maps)."""
+    lv = f % RING
+    b = h if by_h else 0
+    hc[e] = cell
+    hs[e] = -1
+    i = lv * nh + b
+    if lifo:
+        hs[e] = bhead[i]
+        bhead[i] = e
+    elif btail[i] < 0:
+        bhead[i] = e
+        btail[i] = e
+    else:
+        hs[btail[i]] = e
+        btail[i] = e
+    bcount[lv] += 1
+    bmin[lv] = min(bmin[lv], b)
+
+
 @njit(**JIT)
 def _search_loop(
     blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
     compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, live, hf,
-    ht, hs, hc, tr, cnt,
+    ht, hs, hc, tr, cnt, bucket, bhead, btail, bcount, bmin,
 ):
     """The search loop of :func:`best_first`, resumable.
 
     Runs until the goal is found or the open list is empty (``cnt[7]`` is set; returns
     False), or until the heap or the trace could overflow in the next expansion (returns
     True: the caller grows them and calls again). The state lives in the arrays and in
-    ``cnt`` = (size, seq, expanded, generated, pushes, reopened, trace rows, status).
-    A cell is open when ``mark`` holds ``open_s``, closed when it holds ``closed_s``, and
-    unseen otherwise: a workspace reused across queries is never cleared, only re-stamped.
+    ``cnt`` = (size, seq, expanded, generated, pushes, reopened, trace rows, status,
+    live entries, level). A cell is open when ``mark`` holds ``open_s``, closed when it
+    holds ``closed_s``, and unseen otherwise: a workspace reused across queries is never
+    cleared, only re-stamped.
+
+    With ``bucket`` (:func:`bucket_ok`) the open list is the bucket queue: entry ``e``'s
+    cell is ``hc[e]`` and its successor in its list ``hs[e]``; ``size`` counts the
+    entries ever made (the heap arrays' room check still applies), ``cnt[8]`` the live
+    ones and ``cnt[9]`` the level being expanded.
     """
     nnb = dr_tab.shape[0]
     by_f = stale_by_f(g_coef, hp_coef, child_rule)
@@ -338,15 +450,40 @@ def _search_loop(
     pushes = cnt[4]
     reopened = cnt[5]
     ntr = cnt[6]
+    in_queue = cnt[8]
+    level = cnt[9]
+    nh = rows + cols + 1
+    by_h = tie_break == 2 or tie_break == 3
     status = NOT_FOUND
     more = False
-    while size > 0 and status == NOT_FOUND:
+    while (in_queue > 0 if bucket else size > 0) and status == NOT_FOUND:
         if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
             more = True
             break
-        key = hs[0]  # the top's sequence key (for the live test)
-        f, x = _heap_pop(hf, ht, hs, hc, size)
-        size -= 1
+        if bucket:  # the next entry of the bucket queue (_bucket_push says why in place)
+            key = 0
+            lv = level % RING
+            while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
+                level += 1
+                lv = level % RING
+            b = bmin[lv]
+            while bhead[lv * nh + b] < 0:
+                b += 1
+            bmin[lv] = b
+            e = bhead[lv * nh + b]
+            bhead[lv * nh + b] = hs[e]
+            if hs[e] < 0:
+                btail[lv * nh + b] = -1
+            bcount[lv] -= 1
+            if bcount[lv] == 0:
+                bmin[lv] = nh
+            in_queue -= 1
+            x = hc[e]
+            f = float(level)
+        else:
+            key = hs[0]  # the top's sequence key (for the live test)
+            f, x = _heap_pop(hf, ht, hs, hc, size)
+            size -= 1
         if mark[x] == closed_s:
             continue  # stale entry: the cell was closed since
         if by_f:
@@ -380,38 +517,10 @@ def _search_loop(
         v = 0.0
         p_child = -1
         if child_rule != 0:
-            v = v_unit * hx
-            best = np.inf
-            usable = False
-            for k in range(nnb):
-                dr = dr_tab[k]
-                dc = dc_tab[k]
-                yr = xr + dr
-                yc = xc + dc
-                if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
-                    continue
-                y = yr * cols + yc
-                ok = (
-                    not blocked[y]
-                    and mark[y] != closed_s
-                    and corner_ok(blocked, cols, xr, xc, dr, dc, corner)
-                )
-                if child_rule != 3 and not ok:
-                    continue
-                hy = heuristic(h_kind, yr, yc, gr, gc)
-                if child_rule == 2:
-                    sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
-                    val = g_coef * (gx + sc_) + weight * (hy + hp_coef * hx)
-                else:
-                    val = hy
-                if val < best:  # strict: the first in neighbour order wins ties
-                    best = val
-                    p_child = y
-                    usable = ok
-            if child_rule == 3 and not usable:
-                # "if it finds an obstacle then it will try to expand the other cells
-                # with previous priority" (thesis §4.4): no penalty this expansion.
-                v = 0.0
+            v, p_child = _optimal_child(
+                blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
+                h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
+                mark, closed_s)
 
         for k in range(nnb):
             dr = dr_tab[k]
@@ -460,9 +569,28 @@ def _search_loop(
                 vcell[y] = vy
                 _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
                 ntr += 1
-            key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
-            if not by_f:
-                live[y] = key
+            if bucket:  # as _bucket_push; f and h are integers here (bucket_ok)
+                lv = np.int64(fy) % RING
+                b = np.int64(hy) if by_h else 0
+                hc[size] = y
+                hs[size] = -1
+                i = lv * nh + b
+                if tie_break == 1:  # LIFO: a stack
+                    hs[size] = bhead[i]
+                    bhead[i] = size
+                elif btail[i] < 0:
+                    bhead[i] = size
+                    btail[i] = size
+                else:
+                    hs[btail[i]] = size
+                    btail[i] = size
+                bcount[lv] += 1
+                bmin[lv] = min(bmin[lv], b)
+                in_queue += 1
+            else:
+                key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+                if not by_f:
+                    live[y] = key
             size += 1
             seq += 1
             pushes += 1
@@ -481,6 +609,8 @@ def _search_loop(
     cnt[5] = reopened
     cnt[6] = ntr
     cnt[7] = status
+    cnt[8] = in_queue
+    cnt[9] = level
     return more
 
 
@@ -489,11 +619,14 @@ def run_query(
     blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale, v_on_update,
     compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, live,
-    hf, ht, hs, hc, tr,
+    hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
 ):
     """One search in a caller-owned workspace (see :func:`best_first` for the options).
 
-    ``g, fval, parent, mark, live`` hold at least ``rows * cols`` cells; ``mark`` is never
+    The open list is the bucket queue where :func:`bucket_ok` allows it (``bhead,
+    btail, bcount, bmin`` from :func:`bucket_arrays` for at least this grid's rows and
+    cols), else the heap. ``g, fval, parent, mark, live`` hold at least ``rows * cols``
+    cells; ``mark`` is never
     cleared: a query stamps its open and closed cells with ``open_s`` and ``closed_s``,
     which must differ from every value a previous query left. The heap arrays and the
     trace may be replaced by larger ones, so they are returned.
@@ -522,11 +655,28 @@ def run_query(
     mark[start] = open_s
     if trace_on:
         vcell[start] = 0.0
-    _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
+    bucket = bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight,
+                       hp_coef, child_rule)
+    level = 0
+    if bucket:
+        nh = rows + cols + 1
+        for i in range(RING * nh):  # loops, not slice fills (see _grow)
+            bhead[i] = -1
+            btail[i] = -1
+        for i in range(RING):
+            bcount[i] = 0
+            bmin[i] = nh
+        level = np.int64(f0)
+        _bucket_push(np.int64(0), start, level, np.int64(h_start),
+                     tie_break == 2 or tie_break == 3, tie_break == 1, nh, hs, hc, bhead,
+                     btail, bcount, bmin)
+    else:
+        _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
     if not stale_by_f(g_coef, hp_coef, child_rule):
         live[start] = 0  # else live is a 1-cell stand-in (live_keys)
-    # size, seq, expanded, generated, pushes, reopened, trace rows, status
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND], dtype=np.int64)
+    # size, seq, expanded, generated, pushes, reopened, trace rows, status, live entries
+    # in the bucket queue, its level
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level], dtype=np.int64)
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
         cnt[6] = 1
@@ -536,12 +686,13 @@ def run_query(
             _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
             cnt[6] = 2
 
-    while cnt[7] == NOT_FOUND and cnt[0] > 0:
+    while cnt[7] == NOT_FOUND and (cnt[8] > 0 if bucket else cnt[0] > 0):
         more = _search_loop(
             blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
             goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
             v_unit, v_on_update, compare_f, reopen, trace_on,
             g, fval, parent, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr, cnt,
+            bucket, bhead, btail, bcount, bmin,
         )
         if more:  # out of room: grow here, outside the hot loop, then resume
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
@@ -645,13 +796,14 @@ def best_first(
     mark = np.zeros(n, dtype=np.int32)  # 1 open, 2 closed, 0 unseen
     vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
     live = live_keys(n, g_coef, hp_coef, child_rule)
+    bhead, btail, bcount, bmin = bucket_arrays(rows, cols)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
         blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
         goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
         v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, np.int64(1),
-        np.int64(2), vcell, live, hf, ht, hs, hc, tr,
+        np.int64(2), vcell, live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
     )
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
@@ -714,15 +866,18 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
         return
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
-    n = 0
+    n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
+    span = np.int64(0)  # largest rows + cols, for the bucket arrays
     for q in range(lo, hi):
         n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
+        span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
     g = np.empty(n, dtype=np.float64)
     fval = np.empty(n, dtype=np.float64)
     parent = np.empty(n, dtype=np.int32)
     mark = np.zeros(n, dtype=np.int32)
     vcell = np.zeros(1, dtype=np.float64)
     live = live_keys(n, g_coef, hp, child)
+    bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
     stamp = 0
@@ -739,7 +894,7 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
                 blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
                 goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
                 reopen, NO_TRACE, g, fval, parent, mark, stamp + 1, stamp + 2, vcell, live,
-                hf, ht, hs, hc, tr,
+                hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
             )
         stamp += 2
         moves = -1
