@@ -761,13 +761,10 @@ def measure_startup(warm_runs: int = 3) -> dict:
 # --------------------------------------------------------------------------- batch
 
 
-def _seeded_queries(size: int, count: int, density: float = 0.2, seed0: int = 0) -> tuple:
-    """``count`` solvable MOVINGAI instances on their own random ``size`` x ``size`` maps,
-    corner to corner: (grids, starts, goals)."""
-    maps = [ast.random_grid((size, size), density, seed0 + i, solvable=True,
-                            conventions="movingai") for i in range(count)]
-    return ([m.grid for m in maps], np.array([m.start for m in maps]),
-            np.array([m.goal for m in maps]))
+def _query_arrays(instances) -> tuple:
+    """(grids, starts, goals) of ``make_instances`` output, for ``search_many``."""
+    return ([i.grid for i in instances], np.array([i.start for i in instances]),
+            np.array([i.goal for i in instances]))
 
 
 def _timed(fn, repeats: int) -> float:
@@ -784,7 +781,8 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                   scaling_queries: int = 64, repeats: int = 5) -> dict:
     """``search_many`` against its targets: thread scaling and per-query overhead.
 
-    Overhead: ``overhead_maps`` 20 x 20 maps (MOVINGAI A*, corner to corner), the list
+    The maps are the table's seeded instances (``make_instances``, 20 % obstacles,
+    corner to corner, MOVINGAI A*). Overhead: ``overhead_maps`` 20 x 20 maps, the list
     repeated ``tile`` times, one grid per query, on one thread: ``search_many``'s time
     per query minus that of the jitted batch alone on the same packed queries (the
     kernel's own time; packing, validation and result arrays are the difference). The
@@ -799,7 +797,7 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     from . import batch as B
     from . import kernels as K
 
-    conv, args = B._kernel_args("astar", "movingai", 1.0, {})
+    _, args = B._kernel_args("astar", "movingai", 1.0, {})
 
     def packed(grids, starts, goals):
         _, flat, offsets, rows, cols, grid_of = B._pack(grids, len(grids), None)
@@ -816,7 +814,8 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     before = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        grids, starts, goals = _seeded_queries(20, overhead_maps)
+        grids, starts, goals = _query_arrays(make_instances(20, 0.2, overhead_maps,
+                                                            "movingai"))
         repeat_us = statistics.fmean(
             ast.time_query(g, tuple(s), tuple(t), "astar", "movingai")
             for g, s, t in zip(grids, starts, goals)) * 1e6
@@ -836,7 +835,8 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                         kernel_us=jit_us, overhead_us=api_us - jit_us,
                         time_query_us=repeat_us)
 
-        grids, starts, goals = _seeded_queries(scaling_size, scaling_queries, seed0=1000)
+        grids, starts, goals = _query_arrays(make_instances(scaling_size, 0.2,
+                                                            scaling_queries, "movingai"))
         jitted = packed(grids, starts, goals)
         times = {("api", 1): [], ("api", 2): [], ("jit", 1): [], ("jit", 2): []}
         for _ in range(repeats):

@@ -174,8 +174,11 @@ def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
     assert "## Batch (`search_many`)" in md and "2 threads vs 1" in md
 
 
-def test_seeded_queries_are_solvable_corner_to_corner():
-    grids, starts, goals = bench._seeded_queries(10, 3)
-    assert len(grids) == 3 and starts.shape == goals.shape == (3, 2)
-    out = ast.search_many(grids, starts, goals, "astar", "movingai")
-    assert out.found.all()
+
+def test_query_arrays_keep_the_instances_in_order():
+    insts = bench.make_instances(10, 0.2, 3, "movingai")
+    grids, starts, goals = bench._query_arrays(insts)
+    assert [g is i.grid for g, i in zip(grids, insts)] == [True] * 3
+    assert starts.tolist() == [list(i.start) for i in insts]
+    assert goals.tolist() == [list(i.goal) for i in insts]
+    assert ast.search_many(grids, starts, goals, "astar", "movingai").found.all()
