@@ -64,15 +64,14 @@ from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
 from .kernels import (
-    heap_arrays,
     make_room,
     push_entry,
     JIT,
     _heap_pop,
-    _heap_push,
     _record,
     corner_ok,
     heuristic,
+    state_search_start,
     path_metrics,
 )
 
@@ -396,26 +395,10 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     expanded, generated, pushes, scanned : int
     trace : ndarray of float64, shape (events, 8)
     """
-    n = rows * cols
-    g = np.empty(n, dtype=np.float64)
-    fval = np.empty(n, dtype=np.float64)
-    parent = np.empty(n, dtype=np.int64)
-    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
-    cap = np.int64(1024)  # jump points are few: the open list stays far smaller than A*'s
-    hf, ht, hs, hc = heap_arrays(cap)
-    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
-
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    g[start] = 0.0
-    parent[start] = -1
-    fval[start] = h0
-    state[start] = 1
-    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
-    # size, seq, expanded, generated, pushes, scanned, trace rows, found
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
-    if trace_on:
-        _record(tr, 0, K.EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
-        cnt[6] = 1
+    # Jump points are few: the open list stays far smaller than A*'s. cnt[5]: scanned.
+    g, fval, parent, state, hf, ht, hs, hc, tr, cnt = state_search_start(
+        rows * cols, start, h0, np.int64(-1), np.int64(1024), tie_break, trace_on)
     while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
                     g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.

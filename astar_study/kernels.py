@@ -709,6 +709,31 @@ def heap_arrays(cap):
 
 
 @njit(**JIT)
+def state_search_start(n, start, h0, start_parent, cap, tie_break, trace_on):
+    """Workspace and first entry of the searches that keep a state array (JPS, Theta*):
+    (g, fval, parent, state, hf, ht, hs, hc, tr, cnt). ``state`` is 0 unseen, 1 open,
+    2 closed; the start is open with g = 0, f = ``h0`` and parent ``start_parent``;
+    ``cnt`` = (size, seq, expanded, generated, pushes, the kernel's own count, trace
+    rows, found), with the start's push recorded in the trace when ``trace_on``."""
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int64)
+    state = np.zeros(n, dtype=np.uint8)
+    hf, ht, hs, hc = heap_arrays(cap)
+    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+    g[start] = 0.0
+    parent[start] = start_parent
+    fval[start] = h0
+    state[start] = 1
+    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
+    if trace_on:
+        _record(tr, 0, EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
+        cnt[6] = 1
+    return g, fval, parent, state, hf, ht, hs, hc, tr, cnt
+
+
+@njit(**JIT)
 def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     """Double the heap if ``room`` more entries might not fit, and the trace if
     ``room + 2`` more rows might not; called between resumable loops, never inside."""

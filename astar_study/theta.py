@@ -70,15 +70,14 @@ from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
 from .kernels import (
-    heap_arrays,
     make_room,
     push_entry,
     JIT,
     _heap_pop,
-    _heap_push,
     _record,
     corner_ok,
     heuristic,
+    state_search_start,
     step_cost,
 )
 
@@ -296,26 +295,10 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
         ``checks``: line-of-sight tests made.
     trace : ndarray of float64, shape (events, 8)
     """
-    n = rows * cols
-    g = np.empty(n, dtype=np.float64)
-    fval = np.empty(n, dtype=np.float64)
-    parent = np.empty(n, dtype=np.int64)
-    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
-    cap = max(1024, n // 8)
-    hf, ht, hs, hc = heap_arrays(cap)
-    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
-
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
-    g[start] = 0.0
-    parent[start] = start  # the papers' convention: the start is its own parent
-    fval[start] = h0
-    state[start] = 1
-    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
-    # size, seq, expanded, generated, pushes, line-of-sight checks, trace rows, found
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
-    if trace_on:
-        _record(tr, 0, K.EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
-        cnt[6] = 1
+    # The papers' convention: the start is its own parent. cnt[5]: line-of-sight checks.
+    g, fval, parent, state, hf, ht, hs, hc, tr, cnt = state_search_start(
+        rows * cols, start, h0, start, max(1024, rows * cols // 8), tie_break, trace_on)
     while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
                       g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.
