@@ -22,10 +22,10 @@ TIE_BREAKS = ("fifo", "lifo", "larger_g", "smaller_h")
 BUCKET_RULES = [(8, "unit", "chebyshev"), (4, "unit", "manhattan"), (8, "unit", "zero")]
 
 
-def uses_bucket(algorithm, conv, **options):
-    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, 1.0, **options))
-    conn, cost_kind, h_kind, _, _, _, unit, g_coef, weight, hp, child = args[:11]
-    return bool(K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, weight, hp, child))
+def uses_bucket(algorithm, conv, weight=1.0):
+    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
+    conn, cost_kind, h_kind, _, _, _, unit, g_coef, w, hp, child = args[:11]
+    return bool(K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child))
 
 
 def test_bucket_ok_only_where_priorities_are_integers_that_never_drop():
@@ -41,9 +41,7 @@ def test_bucket_ok_only_where_priorities_are_integers_that_never_drop():
     assert not uses_bucket("improved_astar", pyastar2d)
     assert not uses_bucket("modified_astar", pyastar2d)
     assert not uses_bucket("greedy", pyastar2d)
-    args = kernel_args("weighted_astar", pyastar2d, algorithm_codes("weighted_astar", 2.0))
-    assert not K.bucket_ok(args[0], args[1], args[2], args[6], args[7], args[8], args[9],
-                           args[10])
+    assert not uses_bucket("weighted_astar", pyastar2d, weight=2.0)
 
 
 @pytest.mark.parametrize("tie", TIE_BREAKS)
