@@ -274,7 +274,7 @@ def run_experiment(
         raise AstarStudyError("instance names must be unique (they key the result rows)")
     chunk_size = max(1, int(chunk_size))
     chunks = [insts[i:i + chunk_size] for i in range(0, len(insts), chunk_size)]
-    bar = _progress(len(insts), progress)
+    bar = progress_bar(len(insts), progress)
     results: list = [None] * len(chunks)
     try:
         if executor is None:
@@ -328,14 +328,16 @@ class _NoBar:
         pass
 
 
-def _progress(total, enabled):
+def progress_bar(total, enabled, unit="instance"):
+    """A tqdm bar of ``total`` steps, or a silent stand-in when not ``enabled`` or when
+    tqdm is not installed (the runners and the sweeps share it)."""
     if not enabled:
         return _NoBar()
     try:
         from tqdm.auto import tqdm
     except ImportError:
         return _NoBar()
-    return tqdm(total=total, unit="instance", leave=False)
+    return tqdm(total=total, unit=unit, leave=False)
 
 
 def results_path(out) -> Path:

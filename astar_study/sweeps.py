@@ -40,6 +40,7 @@ from .errors import AstarStudyError, UnsolvableError
 from .experiment import (
     Instance,
     conventions_label,
+    progress_bar,
     random_instances,
     run_experiment,
     summarize,
@@ -299,7 +300,7 @@ def density_sweep(
         raise AstarStudyError(f"conventions must differ, got {labels}")
     draws = {(shape, d): draw_pairs(shape, d, n_pairs, seed) for shape in shapes for d in dens}
     cells = [(c, shape, d) for c in convs for shape in shapes for d in dens]
-    bar = _bar(len(cells), progress)
+    bar = progress_bar(len(cells), progress, unit="it")
     frames = []
     try:
         for conv, shape, d in cells:
@@ -356,24 +357,6 @@ def _label_of(spec) -> str:
     if isinstance(spec, dict):
         return str(spec.get("label", spec.get("algorithm")))
     return str(getattr(spec, "label", spec))
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def _bar(total, enabled):
-    if not enabled:
-        return _NoBar()
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:
-        return _NoBar()
-    return tqdm(total=total, leave=False)
 
 
 def wilson_interval(successes: int, n: int, ci: float = 0.95) -> tuple[float, float]:
@@ -1071,7 +1054,7 @@ def ambiguity_grid(
     meta = pd.DataFrame([dict(i.meta, instance=i.name) for i in insts])
     outer = list(itertools.product(goal_test, tie_break, compare, reopen))
     inner = list(itertools.product(optimal_child, penalty_on_update))
-    bar = _bar(len(outer), progress)
+    bar = progress_bar(len(outer), progress, unit="it")
     frames = []
     try:
         for gt, tb, cmp_, ro in outer:
