@@ -63,6 +63,7 @@ from numba import njit
 from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
+from .workspace import workspace
 from .kernels import (
     make_room,
     push_entry,
@@ -269,14 +270,15 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
 
 @njit(**JIT)
 def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-              g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+              g, fval, parent, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
     """The search loop of :func:`jps_kernel`, resumable (the pattern of
     :func:`astar_study.kernels._search_loop`).
 
     Runs until the goal is closed or the open list is empty (returns False, ``cnt[7]``
     = 1 if found), or until the heap or the trace could overflow in the next expansion
     (returns True: the caller grows them and calls again). ``cnt`` = (size, seq,
-    expanded, generated, pushes, scanned, trace rows, found).
+    expanded, generated, pushes, scanned, trace rows, found). A cell is open when
+    ``mark`` holds ``open_s``, closed when it holds ``closed_s``, else unseen.
     """
     gr = goal // cols
     gc = goal % cols
@@ -298,9 +300,9 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             break
         f, x = _heap_pop(hf, ht, hs, hc, size)
         size -= 1
-        if state[x] == 2 or f != fval[x]:
+        if mark[x] == closed_s or f != fval[x]:
             continue  # stale
-        state[x] = 2
+        mark[x] = closed_s
         expanded += 1
         xr = x // cols
         xc = x % cols
@@ -333,9 +335,10 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             scanned += steps
             if y < 0:
                 continue
-            sy = state[y]
-            if sy == 2:
+            my = mark[y]
+            if my == closed_s:
                 continue
+            sy = 1 if my == open_s else 0
             yr = y // cols
             yc = y % cols
             # Along a straight or diagonal run the octile distance is the cost.
@@ -352,7 +355,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             g[y] = gy
             parent[y] = x
             fval[y] = fy
-            state[y] = 1
+            mark[y] = open_s
             if trace_on:
                 _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
                 ntr += 1
@@ -372,7 +375,8 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
 
 
 @njit(**JIT)
-def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on):
+def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
+               fval, parent, mark, base, hf, ht, hs, hc):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters
@@ -385,6 +389,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     h_kind, corner, tie_break : int
         :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
     trace_on : bool
+    g, fval, parent, mark, base, hf, ht, hs, hc
+        A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
 
     Returns
     -------
@@ -394,13 +400,15 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     cost, length : float
     expanded, generated, pushes, scanned : int
     trace : ndarray of float64, shape (events, 8)
+    hf, ht, hs, hc : ndarray
+        The heap arrays, grown if needed.
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    # Jump points are few: the open list stays far smaller than A*'s. cnt[5]: scanned.
-    g, fval, parent, state, hf, ht, hs, hc, tr, cnt = state_search_start(
-        rows * cols, start, h0, np.int64(-1), np.int64(1024), tie_break, trace_on)
+    # cnt[5]: scanned.
+    tr, cnt = state_search_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
+                                 hf, ht, hs, hc, tie_break, trace_on)
     while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-                    g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+                    g, fval, parent, mark, base + 1, base + 2, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.
         hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
                                        trace_on)
@@ -434,7 +442,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
                 path[i] = r * cols + c
             cur = p
         cost, length = path_metrics(path, cols, np.int64(1))
-    return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy())
+    return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy(),
+            hf, ht, hs, hc)
 
 
 def check_conventions(conv: Conventions) -> None:
@@ -497,7 +506,8 @@ def run(algorithm, grid, start, goal, conventions, trace):
     check_conventions(conventions)
     _, _, h_kind, corner, _, tie = conventions.codes()
     rows, cols = grid.shape
-    found, flat, cost, length, expanded, generated, pushes, scanned, tr = jps_kernel(
+    ws = workspace(rows * cols, rows + cols)
+    found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
         grid.reshape(-1),
         rows,
         cols,
@@ -507,7 +517,9 @@ def run(algorithm, grid, start, goal, conventions, trace):
         corner,
         tie,
         bool(trace),
+        *ws.state_args(ws.take()),
     )
+    ws.keep_heap(*heap)
     path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
     return SearchResult(
         found=bool(found),

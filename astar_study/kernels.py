@@ -304,15 +304,6 @@ def stale_by_f(g_coef, hp_coef, child_rule):
     return g_coef > 0.0 and hp_coef == 0.0 and child_rule == 0
 
 
-@njit(**JIT)
-def live_keys(n, g_coef, hp_coef, child_rule):
-    """The ``live`` array: the sequence key of each open cell's latest heap entry, for
-    ``n`` cells, or a 1-cell stand-in when :func:`stale_by_f` (an unused ``n``-cell array
-    still cost 12 % on 256 x 256 maps, A/B: the allocation). int32: a search pushes fewer
-    than 2**31 entries (its heap alone would take 60 GB)."""
-    return np.empty(1 if stale_by_f(g_coef, hp_coef, child_rule) else n, dtype=np.int32)
-
-
 #: Levels of the bucket queue's ring: while level F is expanded every live entry has
 #: f in [F, F + 2] (bucket_ok), so 4 levels never mix two values of f.
 RING = 4
@@ -674,7 +665,7 @@ def run_query(
     else:
         _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
     if not stale_by_f(g_coef, hp_coef, child_rule):
-        live[start] = 0  # else live is a 1-cell stand-in (live_keys)
+        live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
     # size, seq, expanded, generated, pushes, reopened, trace rows, status, live entries
     # in the bucket queue, its level
     cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level], dtype=np.int64)
@@ -709,28 +700,24 @@ def heap_arrays(cap):
 
 
 @njit(**JIT)
-def state_search_start(n, start, h0, start_parent, cap, tie_break, trace_on):
-    """Workspace and first entry of the searches that keep a state array (JPS, Theta*):
-    (g, fval, parent, state, hf, ht, hs, hc, tr, cnt). ``state`` is 0 unseen, 1 open,
-    2 closed; the start is open with g = 0, f = ``h0`` and parent ``start_parent``;
-    ``cnt`` = (size, seq, expanded, generated, pushes, the kernel's own count, trace
-    rows, found), with the start's push recorded in the trace when ``trace_on``."""
-    g = np.empty(n, dtype=np.float64)
-    fval = np.empty(n, dtype=np.float64)
-    parent = np.empty(n, dtype=np.int64)
-    state = np.zeros(n, dtype=np.uint8)
-    hf, ht, hs, hc = heap_arrays(cap)
+def state_search_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
+                       hc, tie_break, trace_on):
+    """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
+    (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):
+    the start is open with g = 0, f = ``h0`` and parent ``start_parent``. Returns (tr,
+    cnt), ``cnt`` = (size, seq, expanded, generated, pushes, the kernel's own count,
+    trace rows, found), with the start's push recorded in the trace when ``trace_on``."""
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     g[start] = 0.0
     parent[start] = start_parent
     fval[start] = h0
-    state[start] = 1
+    mark[start] = open_s
     _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
     cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
         cnt[6] = 1
-    return g, fval, parent, state, hf, ht, hs, hc, tr, cnt
+    return tr, cnt
 
 
 @njit(**JIT)
@@ -745,6 +732,44 @@ def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     if trace_on and ntr + room + 2 > tr.shape[0]:
         tr = _grow_rows(tr)
     return hf, ht, hs, hc, tr
+
+
+#: Largest stamp before a workspace's ``mark`` is cleared and stamps start over (int32).
+STAMP_LIMIT = 2_000_000_000
+
+
+@njit(**JIT)
+def workspace_arrays(n, span, with_live, with_vcell):
+    """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
+    cols is at most ``span``: (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead,
+    btail, bcount, bmin). ``live`` holds ``n`` cells only ``with_live`` (the algorithms
+    where not :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
+
+    Nothing but ``mark`` is initialised: a query reads only cells it stamped itself (see
+    :func:`_search_loop`). Reusing one workspace matters: a fresh one is fresh memory,
+    and its first touch costs a page fault per 4 KiB (1,400-5,300 faults per query on
+    512 x 512 and 1024 x 1024 maps, 7 ms of a 16 ms query, measured)."""
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
+    parent = np.empty(n, dtype=np.int32)
+    mark = np.zeros(n, dtype=np.int32)  # stamps: see _search_loop
+    vcell = np.zeros(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
+    live = np.empty(n if with_live else 1, dtype=np.int32)
+    bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
+    hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
+    return g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+
+
+@njit(**JIT)
+def restamp(mark, stamp):
+    """The stamp base of the next query on a workspace whose last base was ``stamp``:
+    the query stamps ``base + 1`` (open) and ``base + 2`` (closed). Before int32 stamps
+    could wrap, ``mark`` is cleared and stamps start over."""
+    if stamp > STAMP_LIMIT:
+        for i in range(mark.shape[0]):  # a loop, not a slice fill (see _grow)
+            mark[i] = 0
+        return np.int64(0)
+    return stamp + 2
 
 
 @njit(**JIT)
@@ -770,6 +795,21 @@ def best_first(
     compare_f,
     reopen,
     trace_on,
+    g,
+    fval,
+    parent,
+    mark,
+    base,
+    vcell,
+    live,
+    hf,
+    ht,
+    hs,
+    hc,
+    bhead,
+    btail,
+    bcount,
+    bmin,
 ):
     """Best-first search on a flat grid; every variant of the module table.
 
@@ -800,6 +840,12 @@ def best_first(
         Move an improved closed cell back to the open list (the thesis's pseudo-code).
     trace_on : bool
         Record every push, update, pop, reopen and goal event.
+    g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+        A workspace (:func:`workspace_arrays`) for at least this grid, with ``live`` and
+        ``vcell`` as this search needs them.
+    base : int
+        The stamp base (:func:`restamp`): the search stamps ``base + 1`` and ``base + 2``,
+        which no value left in ``mark`` may equal.
 
     Returns
     -------
@@ -814,22 +860,16 @@ def best_first(
         list, all insertions, and closed cells moved back to the open list.
     trace : ndarray of float64, shape (events, 8)
         Only filled when ``trace_on``.
+    hf, ht, hs, hc : ndarray
+        The heap arrays, grown if the search needed more room (keep them for the next).
     """
     n = rows * cols
-    g = np.empty(n, dtype=np.float64)
-    fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
-    parent = np.empty(n, dtype=np.int32)
-    mark = np.zeros(n, dtype=np.int32)  # 1 open, 2 closed, 0 unseen
-    vcell = np.zeros(n if trace_on else 1, dtype=np.float64)  # V of the entry (trace)
-    live = live_keys(n, g_coef, hp_coef, child_rule)
-    bhead, btail, bcount, bmin = bucket_arrays(rows, cols)
-    hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
         blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
         goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
-        v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, np.int64(1),
-        np.int64(2), vcell, live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
+        v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, base + 1,
+        base + 2, vcell, live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
     )
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
@@ -858,6 +898,10 @@ def best_first(
         pushes,
         reopened,
         tr[:ntr].copy(),
+        hf,
+        ht,
+        hs,
+        hc,
     )
 
 
@@ -897,20 +941,11 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
     for q in range(lo, hi):
         n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
         span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
-    g = np.empty(n, dtype=np.float64)
-    fval = np.empty(n, dtype=np.float64)
-    parent = np.empty(n, dtype=np.int32)
-    mark = np.zeros(n, dtype=np.int32)
-    vcell = np.zeros(1, dtype=np.float64)
-    live = live_keys(n, g_coef, hp, child)
-    bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
-    hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
+    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount,
+     bmin) = workspace_arrays(n, span, not stale_by_f(g_coef, hp, child), NO_TRACE)
     tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
-    stamp = 0
+    stamp = np.int64(0)
     for q in range(lo, hi):
-        if stamp > 2_000_000_000:  # int32 stamps: start over before they wrap
-            mark[:] = 0
-            stamp = 0
         gi = grid_of[q]
         nr = rows[gi]
         nc = cols[gi]
@@ -922,7 +957,7 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
                 reopen, NO_TRACE, g, fval, parent, mark, stamp + 1, stamp + 2, vcell, live,
                 hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
             )
-        stamp += 2
+        stamp = restamp(mark, stamp)
         moves = -1
         cost = 0.0
         length = 0.0
@@ -947,14 +982,23 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
 
 @njit(**JIT)
 def repeat_search(blocked, rows, cols, start, goal, args, times):
-    """Run one query ``times`` times (for timing); returns the last expansion count."""
+    """Run one query ``times`` times in one workspace (for timing, as :func:`search`
+    runs it: a reused workspace); returns the last expansion count."""
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
+    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount,
+     bmin) = workspace_arrays(rows * cols, rows + cols, not stale_by_f(g_coef, hp, child),
+                              NO_TRACE)
     last = 0
+    stamp = np.int64(0)
     for _ in range(times):
         res = best_first(
             blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
             tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, NO_TRACE,
+            g, fval, parent, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
+            bcount, bmin,
         )
+        hf, ht, hs, hc = res[9], res[10], res[11], res[12]
+        stamp = restamp(mark, stamp)
         last = res[4]
     return last

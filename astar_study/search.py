@@ -12,6 +12,7 @@ import pandas as pd
 from . import kernels as K
 from .conventions import Conventions, as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
+from .workspace import workspace
 
 ALGORITHMS = (
     "astar",
@@ -321,6 +322,8 @@ def search(
         module = importlib.import_module(f".{SPECIAL[algorithm]}", __package__)
         return module.run(algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
+    live = not K.stale_by_f(codes["g_coef"], codes["hp_coef"], codes["child_rule"])
+    ws = workspace(rows * cols, rows + cols, live=live, vcell=bool(trace))
     out = K.best_first(
         arr.reshape(-1),
         rows,
@@ -329,8 +332,10 @@ def search(
         t[0] * cols + t[1],
         *kernel_args(algorithm, conv, codes),
         bool(trace),
+        *ws.search_args(ws.take()),
     )
-    return _result(out, cols, algorithm, conv, trace)
+    ws.keep_heap(*out[9:])
+    return _result(out[:9], cols, algorithm, conv, trace)
 
 
 def _result(out, cols, algorithm, conv, trace) -> SearchResult:

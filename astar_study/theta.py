@@ -69,6 +69,7 @@ from numba import njit
 from . import kernels as K
 from .conventions import Conventions
 from .errors import AlgorithmError
+from .workspace import workspace
 from .kernels import (
     make_room,
     push_entry,
@@ -138,7 +139,7 @@ def _dist(a, b, cols):
 
 @njit(**JIT)
 def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
-                g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+                g, fval, parent, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
     """The search loop of :func:`theta_kernel`, resumable (the pattern of
     :func:`astar_study.kernels._search_loop`): returns True when the heap or the trace
     could overflow in the next expansion, for the caller to grow them and call again.
@@ -162,7 +163,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
             break
         f, x = _heap_pop(hf, ht, hs, hc, size)
         size -= 1
-        if state[x] == 2 or f != fval[x]:
+        if mark[x] == closed_s or f != fval[x]:
             continue  # stale
         xr = x // cols
         xc = x % cols
@@ -182,7 +183,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
                     if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
                         continue
                     y = yr * cols + yc
-                    if blocked[y] or state[y] != 2:
+                    if blocked[y] or mark[y] != closed_s:
                         continue
                     if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
                         continue
@@ -192,7 +193,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
                         best_p = y
                 g[x] = best
                 parent[x] = best_p
-        state[x] = 2
+        mark[x] = closed_s
         expanded += 1
         gx = g[x]
         hx = heuristic(EUCLIDEAN, xr, xc, gr, gc)
@@ -215,7 +216,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
             if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
                 continue
             y = yr * cols + yc
-            if blocked[y] or state[y] == 2:
+            if blocked[y] or mark[y] == closed_s:
                 continue
             if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
                 continue
@@ -235,7 +236,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
             else:
                 gy = gx + step_cost(np.int64(1), dr, dc)
                 py = x
-            sy = state[y]
+            sy = 1 if mark[y] == open_s else 0  # not closed (tested above)
             if sy == 1 and gy >= g[y]:
                 continue
             hy = heuristic(EUCLIDEAN, yr, yc, gr, gc)
@@ -248,7 +249,7 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
             g[y] = gy
             parent[y] = py
             fval[y] = fy
-            state[y] = 1
+            mark[y] = open_s
             if trace_on:
                 hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
                 _record(tr, ntr, kind, y, py, gy, hy, hpy, 0.0, fy)
@@ -269,7 +270,8 @@ def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace
 
 
 @njit(**JIT)
-def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on):
+def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on, g,
+                 fval, parent, mark, base, hf, ht, hs, hc):
     """Basic Theta* (``lazy`` False) or Lazy Theta* on a flat grid, Euclidean h.
 
     Parameters
@@ -283,6 +285,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
         ``CornerRule`` and ``TieBreak`` codes.
     lazy : bool
     trace_on : bool
+    g, fval, parent, mark, base, hf, ht, hs, hc
+        A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
 
     Returns
     -------
@@ -294,13 +298,15 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     expanded, generated, pushes, checks : int
         ``checks``: line-of-sight tests made.
     trace : ndarray of float64, shape (events, 8)
+    hf, ht, hs, hc : ndarray
+        The heap arrays, grown if needed.
     """
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
     # The papers' convention: the start is its own parent. cnt[5]: line-of-sight checks.
-    g, fval, parent, state, hf, ht, hs, hc, tr, cnt = state_search_start(
-        rows * cols, start, h0, start, max(1024, rows * cols // 8), tie_break, trace_on)
+    tr, cnt = state_search_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
+                                 hs, hc, tie_break, trace_on)
     while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
-                      g, fval, parent, state, hf, ht, hs, hc, tr, cnt):
+                      g, fval, parent, mark, base + 1, base + 2, hf, ht, hs, hc, tr, cnt):
         # Out of room: grow here, outside the hot loop, then resume.
         hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
                                        trace_on)
@@ -321,7 +327,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             cur = parent[cur]
         for i in range(1, count):
             length += _dist(path[i - 1], path[i], cols)
-    return found, path, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy()
+    return (found, path, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy(), hf, ht,
+            hs, hc)
 
 
 def check_conventions(conv: Conventions, algorithm: str = "theta_star") -> None:
@@ -380,7 +387,8 @@ def run(algorithm, grid, start, goal, conventions, trace):
     check_conventions(conventions, algorithm)
     _, _, _, corner, _, tie = conventions.codes()
     rows, cols = grid.shape
-    found, flat, length, expanded, generated, pushes, _, tr = theta_kernel(
+    ws = workspace(rows * cols, rows + cols)
+    found, flat, length, expanded, generated, pushes, _, tr, *heap = theta_kernel(
         grid.reshape(-1),
         rows,
         cols,
@@ -390,7 +398,9 @@ def run(algorithm, grid, start, goal, conventions, trace):
         tie,
         algorithm == "lazy_theta_star",
         bool(trace),
+        *ws.state_args(ws.take()),
     )
+    ws.keep_heap(*heap)
     path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
     return SearchResult(
         found=bool(found),

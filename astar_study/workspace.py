@@ -1,0 +1,97 @@
+"""Per-thread search workspaces: the arrays a search needs, kept from one call to the next.
+
+Every search needs g, f, parent and a mark per cell, plus its open list. Allocated anew
+for each call they are fresh memory, and touching fresh memory costs a page fault per
+4 KiB: 1,400 faults per JPS query on a 512 x 512 Moving AI map (a quarter of its 5.9 ms),
+4,600-5,300 per A* query on 1024 x 1024 maps (7 ms of a 16 ms query on pyastar2d's rule),
+measured with ``resource.getrusage``. So :func:`astar_study.search` keeps one workspace
+per thread and reuses it: cells are never cleared, only stamped (a query stamps its open
+and closed cells with two numbers no earlier query used; see
+:func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
+
+The cost is memory held between calls: about 24 bytes per cell of the largest grid
+searched (plus 4 for the modified, improved and greedy searches, 8 more after a traced
+one, and the open list), for grids of up to :data:`CACHE_CELLS` cells. Larger grids get a
+workspace of their own, freed after the search. :func:`release` drops the calling thread's
+workspace.
+"""
+
+from __future__ import annotations
+
+import threading
+
+from . import kernels as K
+
+#: Grids of up to this many cells (2048 x 2048) reuse their thread's workspace, which
+#: then holds about 100 MB; larger grids get a fresh workspace per search.
+CACHE_CELLS = 1 << 22
+
+_local = threading.local()
+
+
+class Workspace:
+    """The arrays of :func:`astar_study.kernels.workspace_arrays` and the stamp base of
+    the next query on them.
+
+    Parameters
+    ----------
+    n : int
+        Cells of the largest grid it serves.
+    span : int
+        Largest rows + cols it serves (the bucket queue's lists).
+    live, vcell : bool
+        Whether it holds the per-cell ``live`` keys (searches where stale entries are not
+        told by f) and the per-cell V of traces.
+    """
+
+    def __init__(self, n: int, span: int, live: bool, vcell: bool):
+        self.n, self.span, self.live, self.vcell = int(n), int(span), bool(live), bool(vcell)
+        self.arrays = list(K.workspace_arrays(self.n, self.span, self.live, self.vcell))
+        self.next_base = 0
+
+    def fits(self, n: int, span: int, live: bool, vcell: bool) -> bool:
+        """Whether it can serve a search of ``n`` cells and rows + cols ``span``."""
+        return (n <= self.n and span <= self.span and (self.live or not live)
+                and (self.vcell or not vcell))
+
+    def take(self) -> int:
+        """The stamp base for one query; the next call gives a fresh one."""
+        base = self.next_base
+        self.next_base = int(K.restamp(self.arrays[3], base))  # arrays[3] is mark
+        return base
+
+    def search_args(self, base: int) -> tuple:
+        """The workspace arguments of :func:`astar_study.kernels.best_first`."""
+        g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin = \
+            self.arrays
+        return (g, fval, parent, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
+                bcount, bmin)
+
+    def state_args(self, base: int) -> tuple:
+        """The workspace arguments of the JPS and Theta* kernels."""
+        g, fval, parent, mark = self.arrays[:4]
+        return (g, fval, parent, mark, base) + tuple(self.arrays[6:10])
+
+    def keep_heap(self, hf, ht, hs, hc) -> None:
+        """Keep the heap arrays a search returned (grown if it needed more room)."""
+        self.arrays[6:10] = [hf, ht, hs, hc]
+
+
+def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Workspace:
+    """The calling thread's workspace, grown if it cannot serve this search; a fresh,
+    uncached one when ``n`` exceeds :data:`CACHE_CELLS`."""
+    ws = getattr(_local, "ws", None)
+    if ws is not None and ws.fits(n, span, live, vcell):
+        return ws
+    if n > CACHE_CELLS:
+        return Workspace(n, span, live, vcell)
+    if ws is not None:  # grown to serve what the old one served too
+        n, span = max(n, ws.n), max(span, ws.span)
+        live, vcell = live or ws.live, vcell or ws.vcell
+    _local.ws = Workspace(n, span, live, vcell)
+    return _local.ws
+
+
+def release() -> None:
+    """Drop the calling thread's workspace (its memory is freed when no search uses it)."""
+    _local.ws = None

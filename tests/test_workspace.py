@@ -1,0 +1,168 @@
+"""The per-thread workspace (``astar_study.workspace``): a search in a reused workspace
+gives exactly, bit for bit, what it gives in a fresh one, whatever ran before it, on any
+grid size, across the stamp wrap, and in several threads at once."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+import astar_study as ast
+from astar_study import kernels as K
+from astar_study import workspace as W
+from cases import random_instance
+from invariants import digest
+
+# (algorithm, conventions, trace): each kernel and each workspace need (live keys for the
+# modified A*, per-cell V for traces)
+RUNS = [
+    ("astar", "movingai", False),
+    ("astar", "thesis", True),
+    ("modified_astar", "thesis", False),
+    ("greedy", "thesis", True),
+    ("bfs", "movingai", False),
+    ("astar", ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g"), False),
+    ("jps", "movingai", True),
+    ("theta_star", "movingai", False),
+    ("lazy_theta_star", "movingai", True),
+]
+
+
+def fresh(grid, start, goal, algorithm, conv, trace):
+    """The search in a new workspace (the old one is dropped first, then again after)."""
+    W.release()
+    try:
+        return ast.search(grid, start, goal, algorithm, conv, trace=trace)
+    finally:
+        W.release()
+
+
+def queries(seed, count, max_side=24):
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        grid, s, t = random_instance(rng, max_side, 0.4)
+        out.append((grid, s, t) + RUNS[i % len(RUNS)])
+    return out
+
+
+def test_reused_workspace_gives_the_fresh_result_bit_for_bit():
+    """Mixed sizes (the workspace grows and then serves smaller grids), kernels and
+    needs, one after another in one workspace, against each run in a fresh one."""
+    qs = queries(11, 120)
+    want = [digest(fresh(*q)) for q in qs]
+    W.release()
+    got = [digest(ast.search(g, s, t, a, c, trace=tr)) for g, s, t, a, c, tr in qs]
+    assert got == want
+    ws = W._local.ws
+    assert ws is not None and ws.n >= max(q[0].size for q in qs)
+
+
+def test_a_larger_grid_grows_the_workspace_and_smaller_ones_reuse_it():
+    W.release()
+    small = np.zeros((4, 5), bool)
+    ast.search(small, (0, 0), (3, 4), "astar", "movingai")
+    first = W._local.ws
+    assert (first.n, first.span) == (20, 9)
+    big = np.zeros((30, 7), bool)
+    ast.search(big, (0, 0), (29, 6), "astar", "movingai")
+    grown = W._local.ws
+    assert grown is not first and (grown.n, grown.span) == (210, 37)
+    ast.search(small, (0, 0), (3, 4), "modified_astar", "thesis", trace=True)
+    assert W._local.ws.live and W._local.ws.vcell and W._local.ws.n == 210
+    again = W._local.ws
+    ast.search(big, (0, 0), (29, 6), "jps", "movingai")
+    assert W._local.ws is again  # it serves every need it has served
+
+
+def test_stamps_wrap_without_changing_a_result(monkeypatch):
+    """Near the int32 limit the mark array is cleared and stamps start over; queries on
+    either side of the wrap equal fresh ones."""
+    qs = queries(5, 30, max_side=12)
+    want = [digest(fresh(*q)) for q in qs]
+    ws = W.workspace(12 * 12, 24, live=True, vcell=True)
+    # Marks as a first query (base 0, stamps 1 and 2) leaves them: after the wrap the
+    # stamps are 1 and 2 again, so a wrap that did not clear would read them as its own.
+    ws.arrays[3][:] = np.arange(ws.n) % 2 + 1
+    ws.next_base = K.STAMP_LIMIT - 10  # the wrap falls within the next few queries
+    got = [digest(ast.search(g, s, t, a, c, trace=tr)) for g, s, t, a, c, tr in qs]
+    assert got == want
+    assert W._local.ws is ws and ws.next_base < 100  # it wrapped and started over
+
+
+def test_restamp_clears_mark_only_at_the_limit():
+    mark = np.full(6, 7, dtype=np.int32)
+    assert K.restamp(mark, 40) == 42 and (mark == 7).all()
+    assert K.restamp(mark, K.STAMP_LIMIT + 1) == 0 and (mark == 0).all()
+
+
+def test_grids_above_the_cache_limit_get_their_own_workspace(monkeypatch):
+    W.release()
+    monkeypatch.setattr(W, "CACHE_CELLS", 100)
+    grid = np.zeros((20, 20), bool)
+    res = ast.search(grid, (0, 0), (19, 19), "astar", "movingai")
+    assert res.found and getattr(W._local, "ws", None) is None  # not kept
+    small = np.zeros((5, 5), bool)
+    ast.search(small, (0, 0), (4, 4), "astar", "movingai")
+    kept = W._local.ws
+    assert kept.n == 25
+    ast.search(grid, (0, 0), (19, 19), "astar", "movingai")
+    assert W._local.ws is kept  # the large search left the cached one alone
+
+
+def test_release_drops_the_workspace():
+    ast.search(np.zeros((3, 3), bool), (0, 0), (2, 2), "astar", "movingai")
+    assert W._local.ws is not None
+    W.release()
+    assert W._local.ws is None
+
+
+def test_threads_have_workspaces_of_their_own():
+    """Two threads searching at once (the kernels release the GIL) give the serial
+    results: neither sees the other's stamps."""
+    qs = queries(23, 60, max_side=40)
+    want = [digest(fresh(*q)) for q in qs]
+    got = [None] * len(qs)
+    seen = {}
+
+    def work(k):
+        for i in range(k, len(qs), 2):
+            g, s, t, a, c, tr = qs[i]
+            got[i] = digest(ast.search(g, s, t, a, c, trace=tr))
+        seen[k] = W._local.ws
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in (0, 1)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert got == want
+    assert seen[0] is not seen[1]
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "modified_astar"])
+def test_batch_and_timer_workspaces_agree_with_search(algorithm):
+    """``search_many`` blocks and the ``time_query`` loop reuse workspaces of their own
+    inside one jitted call; their counts equal ``search``'s, query by query."""
+    from astar_study.search import algorithm_codes, kernel_args
+
+    rng = np.random.default_rng(3)
+    grids, starts, goals = [], [], []
+    for _ in range(25):
+        g, s, t = random_instance(rng, 20, 0.3)
+        grids.append(g)
+        starts.append(s)
+        goals.append(t)
+    out = ast.search_many(grids, starts, goals, algorithm, "thesis")
+    args = kernel_args(algorithm, ast.THESIS, algorithm_codes(algorithm, 1.0))
+    for q in range(25):
+        res = ast.search(grids[q], starts[q], goals[q], algorithm, "thesis")
+        assert (out.found[q], out.expanded[q], out.generated[q], out.pushes[q]) == (
+            res.found, res.expanded, res.generated, res.pushes)
+        g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
+        cols = g.shape[1]
+        repeated = K.repeat_search(g.reshape(-1), g.shape[0], cols, sr * cols + sc,
+                                   tr * cols + tc, args, 3)
+        assert repeated == res.expanded
