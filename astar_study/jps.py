@@ -81,13 +81,13 @@ HEURISTICS = ("octile", "euclidean", "chebyshev", "zero")
 CORNER_RULES = ("never", "allowed", "if_one_free")
 
 
-@njit(**K.JIT)
+@njit(**K.INNER)
 def _free(blocked, rows, cols, r, c):
     """In the grid and not an obstacle (outside the grid counts as blocked)."""
     return 0 <= r < rows and 0 <= c < cols and not blocked[r * cols + c]
 
 
-@njit(**K.JIT)
+@njit(**K.INNER)
 def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
     """Whether the single move (r, c) -> (r + dr, c + dc) is legal."""
     if not _free(blocked, rows, cols, r + dr, c + dc):
@@ -95,7 +95,7 @@ def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
     return corner_ok(blocked, cols, r, c, dr, dc, corner)
 
 
-@njit(**JIT)
+@njit(**K.INNER)
 def _jump_straight(blocked, pos, limit, d, cell, step, side, has_lo, has_hi, goal, corner):
     """Jump from flat ``cell`` along one axis: ``pos`` is its coordinate on that axis
     (0 <= pos < limit), ``d`` the direction (+1 or -1) and ``step`` the matching flat
@@ -135,21 +135,21 @@ def _jump_straight(blocked, pos, limit, d, cell, step, side, has_lo, has_hi, goa
                 return cell, scanned
 
 
-@njit(**K.JIT)
+@njit(**K.INNER)
 def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
     """Jump from (r, c) along the row in direction dc (+1 or -1); see _jump_straight."""
     return _jump_straight(blocked, c, cols, dc, r * cols + c, dc, cols, r > 0,
                           r < rows - 1, goal, corner)
 
 
-@njit(**K.JIT)
+@njit(**K.INNER)
 def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
     """Jump from (r, c) along the column in direction dr (+1 or -1); see _jump_straight."""
     return _jump_straight(blocked, r, rows, dr, r * cols + c, dr * cols, np.int64(1), c > 0,
                           c < cols - 1, goal, corner)
 
 
-@njit(**JIT)
+@njit(**K.INNER)
 def _jump_diagonal(blocked, rows, cols, r, c, dr, dc, goal, corner):
     """Jump from (r, c) along the diagonal (dr, dc); the first step is legal (caller).
 
@@ -193,7 +193,7 @@ def _jump_diagonal(blocked, rows, cols, r, c, dr, dc, goal, corner):
             return -1, scanned
 
 
-@njit(**K.JIT)
+@njit(**K.INNER)
 def _sign(v):
     if v > 0:
         return 1
@@ -202,7 +202,7 @@ def _sign(v):
     return 0
 
 
-@njit(**JIT)
+@njit(**K.INNER)
 def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, out_dc):
     """The pruned directions from (r, c) reached in direction (pdr, pdc) ((0, 0) for the
     start), written to out_dr / out_dc; returns their number. Illegal first moves are
@@ -268,7 +268,7 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
     return n
 
 
-@njit(**JIT)
+@njit(**K.INNER)
 def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
               g, fval, parent, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
     """The search loop of :func:`jps_kernel`, resumable (the pattern of

@@ -48,6 +48,10 @@ from numba import njit, prange
 #: One place for JIT options. No fastmath: the kernels compare floats for equality
 #: (stale heap entries) and against inf.
 JIT = dict(cache=True, nogil=True)
+#: For functions called only from other jitted functions: no CPython wrapper (the code
+#: that converts Python arguments and results) is compiled for them. Calling one from
+#: Python raises.
+INNER = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 SQRT2 = math.sqrt(2.0)
 
@@ -211,7 +215,7 @@ def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
 
 # The copies below are loops, not ``b[:m] = a``: a slice assignment compiles Numba's
 # shape-mismatch error path (string formatting), 4.5 s of a cold start in a measured run.
-@njit(**JIT)
+@njit(**INNER)
 def _grow(a, n):
     b = np.empty(n, dtype=a.dtype)
     for i in range(a.shape[0]):
@@ -219,7 +223,7 @@ def _grow(a, n):
     return b
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _grow_rows(a):
     b = np.empty((2 * a.shape[0], a.shape[1]), dtype=a.dtype)
     for i in range(a.shape[0]):
@@ -242,7 +246,7 @@ def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     tr[n, 7] = f
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _add_step(dr, dc, acc):
     # acc = (straight moves, diagonal moves, Euclidean length of longer segments)
     dr = abs(dr)
@@ -255,7 +259,7 @@ def _add_step(dr, dc, acc):
         acc[2] += math.sqrt(float(dr * dr + dc * dc))
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _cost_length(acc, cost_kind):
     # Moves are counted and multiplied once, so the cost does not depend on the order of
     # summation: a path read forwards (search) or backwards (batch) gives the same bits.
@@ -263,7 +267,7 @@ def _cost_length(acc, cost_kind):
     return acc[0] + diag * acc[1] + acc[2], acc[0] + SQRT2 * acc[1] + acc[2]
 
 
-@njit(**JIT)
+@njit(**INNER)
 def path_metrics(path, cols, cost_kind):
     """(cost, Euclidean length) of a path of flat cell ids.
 
@@ -277,7 +281,7 @@ def path_metrics(path, cols, cost_kind):
     return _cost_length(acc, cost_kind)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def walk_back(parent, start, goal, n, cols, cost_kind):
     """Follow parent pointers from ``goal`` to ``start`` without allocating a path.
 
@@ -331,7 +335,7 @@ def bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp
             and child_rule == 0)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def bucket_arrays(rows, cols):
     """Heads and tails of the bucket queue's lists (RING levels x (rows + cols + 1) values
     of h, an upper bound of h + 1), and per level the entry count and the smallest h that
@@ -341,7 +345,7 @@ def bucket_arrays(rows, cols):
             np.empty(RING, dtype=np.int64), np.empty(RING, dtype=np.int64))
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
                    v_unit, mark, closed_s):
@@ -384,7 +388,7 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
     return v, p_child
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bmin):
     """Make entry ``e`` for ``cell`` with integer priority ``f``: its level's list for h
     (``by_h``, the larger_g / smaller_h ties) or its only list, at the end (FIFO) or the
@@ -409,7 +413,7 @@ def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bm
     bmin[lv] = min(bmin[lv], b)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _search_loop(
     blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
@@ -606,7 +610,7 @@ def _search_loop(
     return more
 
 
-@njit(**JIT)
+@njit(**INNER)
 def run_query(
     blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale, v_on_update,
@@ -692,14 +696,14 @@ def run_query(
     return cnt[7], cnt[2], cnt[3], cnt[4], cnt[5], cnt[6], hf, ht, hs, hc, tr
 
 
-@njit(**JIT)
+@njit(**INNER)
 def heap_arrays(cap):
     """An empty open list of capacity ``cap``: f, tie key, sequence number, cell."""
     return (np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
             np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int32))
 
 
-@njit(**JIT)
+@njit(**INNER)
 def state_search_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
                        hc, tie_break, trace_on):
     """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
@@ -720,7 +724,7 @@ def state_search_start(g, fval, parent, mark, open_s, start, h0, start_parent, h
     return tr, cnt
 
 
-@njit(**JIT)
+@njit(**INNER)
 def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     """Double the heap if ``room`` more entries might not fit, and the trace if
     ``room + 2`` more rows might not; called between resumable loops, never inside."""
@@ -923,7 +927,7 @@ def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks
                     c * nq // chunks, (c + 1) * nq // chunks, out_i, out_f)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
                 out_i, out_f):
     """Queries ``lo`` to ``hi - 1`` of :func:`batch_search`, one after another.

@@ -130,14 +130,14 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
     return True
 
 
-@njit(**K.JIT)
+@njit(**K.INNER)
 def _dist(a, b, cols):
     dr = a // cols - b // cols
     dc = a % cols - b % cols
     return math.sqrt(float(dr * dr + dc * dc))
 
 
-@njit(**JIT)
+@njit(**K.INNER)
 def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
                 g, fval, parent, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
     """The search loop of :func:`theta_kernel`, resumable (the pattern of
