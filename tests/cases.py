@@ -1,4 +1,4 @@
-"""Test cases shared by the JPS and Theta* tests: random grids and Moving AI scenarios."""
+"""Test cases shared by the tests: random grids and queries, Moving AI scenarios."""
 
 import numpy as np
 
@@ -29,3 +29,15 @@ def random_instance(rng, max_side, max_density):
         free = np.argwhere(~grid)
     s, t = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
     return grid, s, t
+
+
+def random_queries(rng, count, max_side, max_density):
+    """``count`` :func:`random_instance` draws as (grids, starts, goals) lists, for
+    ``search_many``."""
+    grids, starts, goals = [], [], []
+    for _ in range(count):
+        grid, s, t = random_instance(rng, max_side, max_density)
+        grids.append(grid)
+        starts.append(s)
+        goals.append(t)
+    return grids, starts, goals

@@ -14,7 +14,7 @@ import astar_study as ast
 import test_differential as td
 from astar_study import kernels as K
 from astar_study.search import algorithm_codes, kernel_args
-from cases import random_instance
+from cases import random_instance, random_queries
 
 TIE_BREAKS = ("fifo", "lifo", "larger_g", "smaller_h")
 
@@ -83,12 +83,7 @@ def test_long_search_grows_the_entry_pool():
 def test_search_many_equals_search_bit_for_bit():
     rng = np.random.default_rng(11)
     conv = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
-    grids, starts, goals = [], [], []
-    for _ in range(40):
-        grid, s, t = random_instance(rng, 40, 0.4)
-        grids.append(grid)
-        starts.append(s)
-        goals.append(t)
+    grids, starts, goals = random_queries(rng, 40, 40, 0.4)
     out = ast.search_many(grids, starts, goals, "astar", conv)
     for q, (grid, s, t) in enumerate(zip(grids, starts, goals)):
         r = ast.search(grid, s, t, "astar", conv)

@@ -12,7 +12,7 @@ import pytest
 import astar_study as ast
 from astar_study import kernels as K
 from astar_study import workspace as W
-from cases import random_instance
+from cases import random_instance, random_queries
 from invariants import digest
 
 # (algorithm, conventions, trace): each kernel and each workspace need (live keys for the
@@ -148,13 +148,7 @@ def test_batch_and_timer_workspaces_agree_with_search(algorithm):
     inside one jitted call; their counts equal ``search``'s, query by query."""
     from astar_study.search import algorithm_codes, kernel_args
 
-    rng = np.random.default_rng(3)
-    grids, starts, goals = [], [], []
-    for _ in range(25):
-        g, s, t = random_instance(rng, 20, 0.3)
-        grids.append(g)
-        starts.append(s)
-        goals.append(t)
+    grids, starts, goals = random_queries(np.random.default_rng(3), 25, 20, 0.3)
     out = ast.search_many(grids, starts, goals, algorithm, "thesis")
     args = kernel_args(algorithm, ast.THESIS, algorithm_codes(algorithm, 1.0))
     for q in range(25):
