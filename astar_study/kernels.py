@@ -749,21 +749,14 @@ def workspace_arrays(n, span, with_live, with_vcell):
     btail, bcount, bmin). ``live`` holds ``n`` cells only ``with_live`` (the algorithms
     where not :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
-    Only ``mark`` needs initialising (zeros; parent, beside it, gets them too): a query
-    reads only cells it stamped itself (see
+    Nothing but ``mark`` is initialised: a query reads only cells it stamped itself (see
     :func:`_search_loop`). Reusing one workspace matters: a fresh one is fresh memory,
     and its first touch costs a page fault per 4 KiB (1,400-5,300 faults per query on
     512 x 512 and 1024 x 1024 maps, 7 ms of a 16 ms query, measured)."""
-    # Interleaved: a cell's g and f share a 16-byte pair, its parent and mark an 8-byte
-    # one (strided views), so a neighbour's test and update touch 2 cache lines, not 4.
-    # On pyastar2d's rule at 1024 x 1024 an expansion took 122 instead of 149 ns (A/B,
-    # distinct queries); at 64 and 256, 0-4 % more (the arrays fit the caches there).
-    gf = np.empty((n, 2), dtype=np.float64)
-    g = gf[:, 0]
-    fval = gf[:, 1]  # value of the cell's current open entry
-    pm = np.zeros((n, 2), dtype=np.int32)
-    parent = pm[:, 0]
-    mark = pm[:, 1]  # stamps: see _search_loop
+    g = np.empty(n, dtype=np.float64)
+    fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
+    parent = np.empty(n, dtype=np.int32)
+    mark = np.zeros(n, dtype=np.int32)  # stamps: see _search_loop
     vcell = np.zeros(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
     live = np.empty(n if with_live else 1, dtype=np.int32)
     bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
