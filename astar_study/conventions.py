@@ -113,6 +113,15 @@ class Conventions:
                     f"unknown {field} {value!r}; choose one of {_names(enum)}"
                 )
             object.__setattr__(self, field, value.lower())
+        # The codes, once: search() asks for them on every call (5 us of enum lookups).
+        object.__setattr__(self, "_codes", (
+            self.connectivity,
+            int(StepCost[self.step_cost.upper()]),
+            int(Heuristic[self.heuristic.upper()]),
+            int(CornerRule[self.corner_cutting.upper()]),
+            int(GoalTest[self.goal_test.upper()]),
+            int(TieBreak[self.tie_break.upper()]),
+        ))
 
     def replace(self, **changes) -> "Conventions":
         """Return a copy with some fields changed (validated like the constructor)."""
@@ -124,14 +133,7 @@ class Conventions:
 
     def codes(self) -> tuple[int, int, int, int, int, int]:
         """The integer codes the kernels take, in the kernels' argument order."""
-        return (
-            self.connectivity,
-            int(StepCost[self.step_cost.upper()]),
-            int(Heuristic[self.heuristic.upper()]),
-            int(CornerRule[self.corner_cutting.upper()]),
-            int(GoalTest[self.goal_test.upper()]),
-            int(TieBreak[self.tie_break.upper()]),
-        )
+        return self._codes
 
 
 #: The thesis: 8 neighbours, unit steps, Manhattan h, corners cut, goal on generation.

@@ -501,7 +501,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     AlgorithmError
         Conventions JPS does not support (see :func:`check_conventions`).
     """
-    from .search import SearchResult, trace_frame
+    from .search import SearchResult, rows_cols, trace_frame
 
     check_conventions(conventions)
     _, _, h_kind, corner, _, tie = conventions.codes()
@@ -520,7 +520,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
         *ws.state_args(ws.take()),
     )
     ws.keep_heap(*heap)
-    path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
+    path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
     return SearchResult(
         found=bool(found),
         path=path,

@@ -380,7 +380,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     AlgorithmError
         Conventions Theta* does not support (see :func:`check_conventions`).
     """
-    from .search import SearchResult, trace_frame
+    from .search import SearchResult, rows_cols, trace_frame
 
     if algorithm not in ("theta_star", "lazy_theta_star"):
         raise AlgorithmError(f"theta.run: unknown algorithm {algorithm!r}")
@@ -401,7 +401,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
         *ws.state_args(ws.take()),
     )
     ws.keep_heap(*heap)
-    path = np.stack([flat // cols, flat % cols], axis=1) if found else np.empty((0, 2), np.int64)
+    path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
     return SearchResult(
         found=bool(found),
         path=path,

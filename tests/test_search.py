@@ -582,3 +582,36 @@ def test_same_results_across_processes():
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == here
+
+
+def test_convention_codes_follow_every_way_of_making_a_value():
+    """The codes are computed once per value (search asks for them on every call); a
+    replaced, copied or unpickled value has its own, equal to a fresh construction's."""
+    import copy
+    import pickle
+
+    fields = ("connectivity", "step_cost", "heuristic", "corner_cutting", "goal_test",
+              "tie_break")
+
+    def fresh(conv):
+        return ast.Conventions(**{f: getattr(conv, f) for f in fields}).codes()
+
+    moved = ast.THESIS.replace(connectivity=4, step_cost="octile", tie_break="lifo")
+    assert moved.codes() == (4, 1, 1, 0, 0, 1) == fresh(moved)
+    assert ast.THESIS.codes() == (8, 0, 1, 0, 0, 0)
+    for conv in (ast.MOVINGAI, moved):
+        for copied in (copy.copy(conv), copy.deepcopy(conv), pickle.loads(pickle.dumps(conv))):
+            assert copied == conv and copied.codes() == fresh(conv)
+
+
+def test_endpoint_fast_path_accepts_and_rejects_as_the_general_one():
+    grid = np.zeros((3, 4), bool)
+    grid[1, 2] = True
+    for cell in [(0, 0), [2, 3], (np.int64(2), 0), (1.0, 3)]:
+        res = ast.search(grid, cell, (2, 3), "astar", "movingai")
+        assert res.found and tuple(res.path[0]) == (int(cell[0]), int(cell[1]))
+    for bad, match in [((True, 0), "pair of integers"), ((0, 0.5), "pair of integers"),
+                       ((3, 0), "outside the grid"), ((-1, 0), "outside the grid"),
+                       ((1, 2), "obstacle"), ((0, 0, 0), "pair of integers")]:
+        with pytest.raises(ast.EndpointError, match=match):
+            ast.search(grid, bad, (2, 3), "astar", "movingai")
