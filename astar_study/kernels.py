@@ -758,6 +758,7 @@ def workspace_arrays(n, span, with_live, with_vcell):
     parent = np.empty(n, dtype=np.int32)
     mark = np.zeros(n, dtype=np.int32)  # stamps: see _search_loop
     vcell = np.zeros(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
+    # int32 keys: a search pushes fewer than 2**31 entries (its heap would take 60 GB).
     live = np.empty(n if with_live else 1, dtype=np.int32)
     bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
