@@ -72,7 +72,7 @@ from .kernels import (
     _record,
     corner_ok,
     heuristic,
-    state_search_start,
+    push_start,
     path_metrics,
 )
 
@@ -405,7 +405,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
     # cnt[5]: scanned.
-    tr, cnt = state_search_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
+    tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
                                  hf, ht, hs, hc, tie_break, trace_on)
     while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
                     g, fval, parent, mark, base + 1, base + 2, hf, ht, hs, hc, tr, cnt):

@@ -704,7 +704,7 @@ def heap_arrays(cap):
 
 
 @njit(**INNER)
-def state_search_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
+def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
                        hc, tie_break, trace_on):
     """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
     (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):

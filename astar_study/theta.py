@@ -78,7 +78,7 @@ from .kernels import (
     _record,
     corner_ok,
     heuristic,
-    state_search_start,
+    push_start,
     step_cost,
 )
 
@@ -303,7 +303,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     """
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
     # The papers' convention: the start is its own parent. cnt[5]: line-of-sight checks.
-    tr, cnt = state_search_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
+    tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
                                  hs, hc, tie_break, trace_on)
     while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
                       g, fval, parent, mark, base + 1, base + 2, hf, ht, hs, hc, tr, cnt):
