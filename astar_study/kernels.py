@@ -285,8 +285,9 @@ def path_metrics(path, cols, cost_kind):
 def walk_back(parent, start, goal, n, cols, cost_kind):
     """Follow parent pointers from ``goal`` to ``start`` without allocating a path.
 
-    Returns (cells on the path, cost, length); cells is ``n + 1`` when the pointers form a
-    cycle (possible only with compare on f).
+    Returns (status, cells on the path, cost, length): status ``FOUND``, or
+    ``PARENT_CYCLE`` with cost and length 0 when the pointers form a cycle (possible only
+    with compare on f; cells is then ``n + 1``).
     """
     acc = np.zeros(3)
     count = 1
@@ -296,8 +297,10 @@ def walk_back(parent, start, goal, n, cols, cost_kind):
         _add_step(cur // cols - prev // cols, cur % cols - prev % cols, acc)
         cur = prev
         count += 1
+    if count > n:
+        return PARENT_CYCLE, count, 0.0, 0.0
     cost, length = _cost_length(acc, cost_kind)
-    return count, cost, length
+    return FOUND, count, cost, length
 
 
 @njit(**JIT)
@@ -882,12 +885,8 @@ def best_first(
     if status == FOUND:
         # With compare on g the parents form a tree (g strictly drops along every
         # pointer); with compare on f a cycle is possible and reported.
-        count, cost, length = walk_back(parent, start, goal, n, cols, cost_kind)
-        if count > n:
-            status = PARENT_CYCLE
-            cost = 0.0
-            length = 0.0
-        else:
+        status, count, cost, length = walk_back(parent, start, goal, n, cols, cost_kind)
+        if status == FOUND:
             path = np.empty(count, dtype=np.int64)
             cur = goal
             for i in range(count - 1, -1, -1):
@@ -967,13 +966,9 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
         cost = 0.0
         length = 0.0
         if status == FOUND:
-            count, cost, length = walk_back(parent, starts[q], goals[q], nr * nc, nc,
-                                            cost_kind)
-            if count > nr * nc:
-                status = PARENT_CYCLE
-                cost = 0.0
-                length = 0.0
-            else:
+            status, count, cost, length = walk_back(parent, starts[q], goals[q], nr * nc,
+                                                    nc, cost_kind)
+            if status == FOUND:
                 moves = count - 1
         out_i[q, 0] = status
         out_i[q, 1] = moves
