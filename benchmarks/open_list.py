@@ -91,25 +91,15 @@ def record_ops(blocked, rows, cols, start, goal):
 # --------------------------------------------------------------------------- 2. variants
 
 
-@njit(inline="always")
-def _less(fi, ti, si, fj, tj, sj):
-    if fi != fj:
-        return fi < fj
-    if ti != tj:
-        return ti < tj
-    return si < sj
-
-
-@njit(inline="always")
-def _less_branchfree(fi, ti, si, fj, tj, sj):
-    return (fi < fj) | ((fi == fj) & ((ti < tj) | ((ti == tj) & (si < sj))))
+# The variants compare keys with the package's own comparisons (inlined): K._before,
+# with branches, and K._before_flat, without.
 
 
 @njit(inline="always")
 def _hole_up(hf, ht, hs, hc, i, f, t, s, c, arity):
     while i > 0:
         p = (i - 1) // arity
-        if not _less(f, t, s, hf[p], ht[p], hs[p]):
+        if not K._before(f, t, s, hf[p], ht[p], hs[p]):
             break
         hf[i], ht[i], hs[i], hc[i] = hf[p], ht[p], hs[p], hc[p]
         i = p
@@ -128,10 +118,11 @@ def _hole_pop(hf, ht, hs, hc, size, arity, branchfree):
             break
         for k in range(b + 1, min(b + arity, last)):
             if branchfree:
-                b += np.int64(_less_branchfree(hf[k], ht[k], hs[k], hf[b], ht[b], hs[b])) * (k - b)
-            elif _less(hf[k], ht[k], hs[k], hf[b], ht[b], hs[b]):
+                b += np.int64(K._before_flat(hf[k], ht[k], hs[k], hf[b], ht[b],
+                                             hs[b])) * (k - b)
+            elif K._before(hf[k], ht[k], hs[k], hf[b], ht[b], hs[b]):
                 b = k
-        if not _less(hf[b], ht[b], hs[b], f, t, s):
+        if not K._before(hf[b], ht[b], hs[b], f, t, s):
             break
         hf[i], ht[i], hs[i], hc[i] = hf[b], ht[b], hs[b], hc[b]
         i = b
@@ -148,7 +139,7 @@ def _floyd_pop(hf, ht, hs, hc, size):
         b = 2 * i + 1
         if b >= last:
             break
-        if b + 1 < last and _less(hf[b + 1], ht[b + 1], hs[b + 1], hf[b], ht[b], hs[b]):
+        if b + 1 < last and K._before(hf[b + 1], ht[b + 1], hs[b + 1], hf[b], ht[b], hs[b]):
             b += 1
         hf[i], ht[i], hs[i], hc[i] = hf[b], ht[b], hs[b], hc[b]
         i = b
