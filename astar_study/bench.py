@@ -74,6 +74,7 @@ import astar_study as ast
 from astar_study.notebook import atomic_file
 from .conventions import MOVINGAI, Conventions
 from .notebook import ROOT
+from .search import rows_cols
 
 SQRT2 = math.sqrt(2.0)
 #: Relative tolerance of the cost check (sums of sqrt 2 in different orders differ ~1e-15).
@@ -362,7 +363,7 @@ def _scipy_query(graph, inst, conv):
     while cells[-1] != s:
         cells.append(int(pred[cells[-1]]))
     cells = np.array(cells[::-1], dtype=np.int64)
-    return Outcome(path=np.stack([cells // cols, cells % cols], axis=1), cost=float(dist[t]))
+    return Outcome(path=rows_cols(cells, cols), cost=float(dist[t]))
 
 
 # networkx.
@@ -384,7 +385,7 @@ def _networkx_query(state, inst, conv):
     s = inst.start[0] * cols + inst.start[1]
     t = inst.goal[0] * cols + inst.goal[1]
     cells = np.array(nx.astar_path(g, s, t, heuristic=h, weight="weight"), dtype=np.int64)
-    return Outcome(path=np.stack([cells // cols, cells % cols], axis=1))
+    return Outcome(path=rows_cols(cells, cols))
 
 
 # python-pathfinding.
