@@ -801,9 +801,10 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     _, args = B._kernel_args("astar", "movingai", 1.0, {})
 
     def packed(grids, starts, goals):
-        _, flat, offsets, rows, cols, grid_of = B._pack(grids, len(grids), None)
-        s_cells = starts[:, 0] * cols[grid_of] + starts[:, 1]
-        t_cells = goals[:, 0] * cols[grid_of] + goals[:, 1]
+        grids, flat, offsets, rows, cols, grid_of = B._pack(grids, len(grids), None)
+        where = (grids, grid_of, flat, offsets, rows, cols)
+        s_cells = B._cells(starts, "starts", *where)
+        t_cells = B._cells(goals, "goals", *where)
 
         def run(threads):
             out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
