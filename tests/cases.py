@@ -41,3 +41,23 @@ def random_queries(rng, count, max_side, max_density):
         starts.append(s)
         goals.append(t)
     return grids, starts, goals
+
+
+def assert_batch_equals_search(out, grids, starts, goals, algorithm, conv):
+    """Query by query, the ``search_many`` result ``out`` equals ``search``'s: found, every
+    count, moves, cost and length bit for bit, and the paths when ``out`` has them.
+    Returns the ``search`` results."""
+    refs = []
+    for q, (grid, s, t) in enumerate(zip(grids, starts, goals)):
+        ref = ast.search(grid, s, t, algorithm, conv)
+        assert out.found[q] == ref.found
+        for k in ("expanded", "generated", "pushes", "reopened", "moves"):
+            assert getattr(out, k)[q] == getattr(ref, k), k
+        if ref.found:
+            assert out.cost[q] == ref.cost and out.length[q] == ref.length
+        else:
+            assert np.isnan(out.cost[q])
+        if out.paths is not None:
+            np.testing.assert_array_equal(out.paths[q], ref.path)  # (0, 2) if not found
+        refs.append(ref)
+    return refs

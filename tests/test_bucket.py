@@ -14,7 +14,7 @@ import astar_study as ast
 import test_differential as td
 from astar_study import kernels as K
 from astar_study.search import algorithm_codes, kernel_args
-from cases import random_instance, random_queries
+from cases import assert_batch_equals_search, random_instance, random_queries
 
 TIE_BREAKS = ("fifo", "lifo", "larger_g", "smaller_h")
 
@@ -85,10 +85,4 @@ def test_search_many_equals_search_bit_for_bit():
     conv = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
     grids, starts, goals = random_queries(rng, 40, 40, 0.4)
     out = ast.search_many(grids, starts, goals, "astar", conv)
-    for q, (grid, s, t) in enumerate(zip(grids, starts, goals)):
-        r = ast.search(grid, s, t, "astar", conv)
-        assert out.found[q] == r.found
-        assert (out.expanded[q], out.generated[q], out.pushes[q]) == (
-            r.expanded, r.generated, r.pushes)
-        if r.found:
-            assert out.cost[q] == r.cost and out.length[q] == r.length
+    assert_batch_equals_search(out, grids, starts, goals, "astar", conv)

@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 import astar_study as ast
+from cases import assert_batch_equals_search
 
 ALGS = ["astar", "dijkstra", "bfs", "greedy", "weighted_astar", "improved_astar", "modified_astar"]
 
@@ -24,16 +25,7 @@ def test_search_many_equals_search(maps, alg, conv):
     starts = [m.start for m in maps]
     goals = [m.goal for m in maps]
     out = ast.search_many(grids, starts, goals, alg, conv, paths=True)
-    for q, m in enumerate(maps):
-        ref = ast.search(m.grid, m.start, m.goal, alg, conv)
-        assert out.found[q] == ref.found
-        for k in ("expanded", "generated", "pushes", "reopened", "moves"):
-            assert getattr(out, k)[q] == getattr(ref, k), k
-        if ref.found:
-            assert out.cost[q] == ref.cost and out.length[q] == ref.length
-            np.testing.assert_array_equal(out.paths[q], ref.path)
-        else:
-            assert np.isnan(out.cost[q]) and out.paths[q].shape == (0, 2)
+    assert_batch_equals_search(out, grids, starts, goals, alg, conv)
 
 
 def test_search_many_shared_grid_and_threads():

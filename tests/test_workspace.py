@@ -12,7 +12,7 @@ import pytest
 import astar_study as ast
 from astar_study import kernels as K
 from astar_study import workspace as W
-from cases import random_instance, random_queries
+from cases import assert_batch_equals_search, random_instance, random_queries
 from invariants import digest
 
 # (algorithm, conventions, trace): each kernel and each workspace need (live keys for the
@@ -150,11 +150,9 @@ def test_batch_and_timer_workspaces_agree_with_search(algorithm):
 
     grids, starts, goals = random_queries(np.random.default_rng(3), 25, 20, 0.3)
     out = ast.search_many(grids, starts, goals, algorithm, "thesis")
+    refs = assert_batch_equals_search(out, grids, starts, goals, algorithm, "thesis")
     args = kernel_args(algorithm, ast.THESIS, algorithm_codes(algorithm, 1.0))
-    for q in range(25):
-        res = ast.search(grids[q], starts[q], goals[q], algorithm, "thesis")
-        assert (out.found[q], out.expanded[q], out.generated[q], out.pushes[q]) == (
-            res.found, res.expanded, res.generated, res.pushes)
+    for q, res in enumerate(refs):
         g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
         cols = g.shape[1]
         repeated = K.repeat_search(g.reshape(-1), g.shape[0], cols, sr * cols + sc,
