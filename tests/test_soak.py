@@ -2,8 +2,8 @@
 through ``search``, with memory sampled after every batch.
 
 Not in the default run (``-m soak`` only; pyproject's addopts deselect it): run it with
-``make soak`` or ``pytest -m soak tests/test_soak.py``. About 3 to 8 minutes on a
-2-core box (6.0, 7.6 and 2.7 measured). Smaller runs for a quick look: ``ASTAR_SOAK_BATCHES``
+``make soak`` or ``pytest -m soak tests/test_soak.py``. About 2 to 8 minutes on a
+2-core box (6.0, 7.6, 2.7 and 2.0 measured). Smaller runs for a quick look: ``ASTAR_SOAK_BATCHES``
 (batches of 10,000 ``search_many`` queries, default 100) and ``ASTAR_SOAK_SEARCHES``
 (``search`` calls, default 100,000).
 
