@@ -270,7 +270,7 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
 
 @njit(**K.INNER)
 def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-              g, fval, parent, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
+              g, fval, parent, ndiag, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
     """The search loop of :func:`jps_kernel`, resumable (the pattern of
     :func:`astar_study.kernels._search_loop`).
 
@@ -278,7 +278,9 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
     = 1 if found), or until the heap or the trace could overflow in the next expansion
     (returns True: the caller grows them and calls again). ``cnt`` = (size, seq,
     expanded, generated, pushes, scanned, trace rows, found). A cell is open when
-    ``mark`` holds ``open_s``, closed when it holds ``closed_s``, else unseen.
+    ``mark`` holds ``open_s``, closed when it holds ``closed_s``, else unseen. Costs are
+    kept as counts, as in the A* loop: ``ndiag[cell]`` holds the diagonal moves of
+    ``g[cell]``, and g and f are :func:`~astar_study.kernels.octile_value` of counts.
     """
     gr = goal // cols
     gc = goal % cols
@@ -293,6 +295,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
     more = False
     out_dr = np.empty(8, dtype=np.int64)
     out_dc = np.empty(8, dtype=np.int64)
+    exact_f = h_kind != 2  # f = g + h from counts (every heuristic but Euclidean)
     while size > 0:
         # An expansion pushes at most 8 jump points and records at most 9 events.
         if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
@@ -307,6 +310,8 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
         xr = x // cols
         xc = x % cols
         gx = g[x]
+        dx = np.int64(ndiag[x])
+        sx = K.unit_moves(gx, dx)
         hx = heuristic(h_kind, xr, xc, gr, gc)
         px = parent[x]
         if trace_on:
@@ -342,11 +347,16 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             yr = y // cols
             yc = y % cols
             # Along a straight or diagonal run the octile distance is the cost.
-            gy = gx + heuristic(np.int64(3), xr, xc, yr, yc)  # octile; typed (K.NO_TRACE)
+            js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)  # typed (K.NO_TRACE)
+            gy = K.octile_value(sx + js, dx + jd)
             if sy == 1 and gy >= g[y]:
                 continue
             hy = heuristic(h_kind, yr, yc, gr, gc)
-            fy = gy + hy
+            if exact_f:
+                hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
+                fy = K.octile_value(sx + js + hsy, dx + jd + hdy)
+            else:
+                fy = gy + hy
             if sy == 0:
                 generated += 1
                 kind = K.EV_PUSH
@@ -354,6 +364,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
                 kind = K.EV_UPDATE
             g[y] = gy
             parent[y] = x
+            ndiag[y] = dx + jd
             fval[y] = fy
             mark[y] = open_s
             if trace_on:
@@ -376,7 +387,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
 
 @njit(**JIT)
 def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
-               fval, parent, mark, base, hf, ht, hs, hc):
+               fval, parent, ndiag, mark, base, hf, ht, hs, hc):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters
@@ -389,7 +400,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     h_kind, corner, tie_break : int
         :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
     trace_on : bool
-    g, fval, parent, mark, base, hf, ht, hs, hc
+    g, fval, parent, ndiag, mark, base, hf, ht, hs, hc
         A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
 
     Returns
@@ -407,8 +418,10 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     # cnt[5]: scanned.
     tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
                                  hf, ht, hs, hc, tie_break, trace_on)
+    ndiag[start] = 0
     while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-                    g, fval, parent, mark, base + 1, base + 2, hf, ht, hs, hc, tr, cnt):
+                    g, fval, parent, ndiag, mark, base + 1, base + 2, hf, ht, hs, hc, tr,
+                    cnt):
         # Out of room: grow here, outside the hot loop, then resume.
         hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
                                        trace_on)
@@ -517,7 +530,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
         corner,
         tie,
         bool(trace),
-        *ws.state_args(ws.take()),
+        *ws.state_args(ws.take(), octile_counts=True),
     )
     ws.keep_heap(*heap)
     path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)

@@ -85,6 +85,23 @@ CHILD_MIN_F = 2  # smallest f (before V) among the same
 CHILD_MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable
 
 
+@njit(inline="always")
+def octile_value(straight, diagonal):
+    """The float of a cost of ``straight`` unit moves and ``diagonal`` sqrt 2 moves.
+
+    Every octile g, h and f is this one function of integer counts, never a running sum:
+    sums built move by move round differently along different paths (1 + r2 + r2 and
+    r2 + 1 + r2 differ in the last bit), which made A* reopen closed cells under the
+    consistent octile heuristic (470 reopenings in 306,137 expansions on a 1024 x 1024
+    map at 20 %, and in 95 % of the 8room scenarios) and let rounding, not the tie rule,
+    order equal f. With counts, equal costs are equal floats, and distinct ones keep their
+    exact order: two costs of at most M moves each differ by A + B sqrt 2 with |A|, |B|
+    <= M, which is 0 or at least 1 / |A - B sqrt 2| >= 1 / (2.5 M) (A**2 - 2 B**2 is a
+    nonzero integer), far above the rounding of either (about M * 1e-16).
+    """
+    return float(straight) + SQRT2 * float(diagonal)
+
+
 @njit(**JIT)
 def heuristic(kind, r, c, gr, gc):
     """h of cell (r, c) towards goal (gr, gc); ``kind`` is a :class:`Heuristic` code."""
@@ -96,10 +113,34 @@ def heuristic(kind, r, c, gr, gc):
         return math.sqrt(float(dr * dr + dc * dc))
     if kind == 3:  # octile
         lo = min(dr, dc)
-        return float(max(dr, dc) - lo) + SQRT2 * lo
+        return octile_value(max(dr, dc) - lo, lo)
     if kind == 4:  # chebyshev
         return float(max(dr, dc))
     return 0.0
+
+
+@njit(inline="always")
+def heuristic_counts(kind, r, c, gr, gc):
+    """:func:`heuristic` as (unit moves, diagonal moves), for every kind but Euclidean
+    (kind 2, not such a sum): ``octile_value`` of them is ``heuristic``'s value, bit for
+    bit (integers below 2**53 are exact floats)."""
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if kind == 1:
+        return dr + dc, np.int64(0)
+    if kind == 3:
+        lo = min(dr, dc)
+        return max(dr, dc) - lo, lo
+    if kind == 4:
+        return max(dr, dc), np.int64(0)
+    return np.int64(0), np.int64(0)
+
+
+@njit(inline="always")
+def unit_moves(g, diagonal):
+    """The unit moves of an octile cost ``g`` of ``diagonal`` sqrt 2 moves (g is
+    :func:`octile_value` of the counts, so the rounding error is far below 0.5)."""
+    return np.int64(math.floor(g - SQRT2 * float(diagonal) + 0.5))
 
 
 @njit(**JIT)
@@ -351,7 +392,7 @@ def bucket_arrays(rows, cols):
 @njit(**INNER)
 def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
-                   v_unit, mark, closed_s):
+                   v_unit, mark, closed_s, exact, sx, dx):
     """The modified A*'s optimal child P of (xr, xc) and the expansion's penalty V
     (thesis §4.5): (V, P's cell, -1 if none). A call, not part of the search loop: it
     runs only for modified_astar, and out of the loop it compiles faster."""
@@ -376,8 +417,12 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
             continue
         hy = heuristic(h_kind, yr, yc, gr, gc)
         if child_rule == 2:
-            sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
-            val = g_coef * (gx + sc_) + weight * (hy + hp_coef * hx)
+            if exact:  # as in _search_loop
+                dd = 1 if (dr != 0 and dc != 0) else 0
+                gy = octile_value(sx + 1 - dd, dx + dd)
+            else:
+                gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
+            val = g_coef * gy + weight * (hy + hp_coef * hx)
         else:
             val = hy
         if val < best:  # strict: the first in neighbour order wins ties
@@ -420,8 +465,8 @@ def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bm
 def _search_loop(
     blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, live, hf,
-    ht, hs, hc, tr, cnt, bucket, bhead, btail, bcount, bmin,
+    compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live,
+    hf, ht, hs, hc, tr, cnt, bucket, bhead, btail, bcount, bmin,
 ):
     """The search loop of :func:`best_first`, resumable.
 
@@ -437,6 +482,10 @@ def _search_loop(
     cell is ``hc[e]`` and its successor in its list ``hs[e]``; ``size`` counts the
     entries ever made (the heap arrays' room check still applies), ``cnt[8]`` the live
     ones and ``cnt[9]`` the level being expanded.
+
+    Octile costs (``exact``) are kept as counts: ``ndiag[cell]`` holds the diagonal moves
+    of ``g[cell]``, and every g (and f, where f = g + h with h a sum of moves) is
+    :func:`octile_value` of integer counts.
     """
     nnb = dr_tab.shape[0]
     by_f = stale_by_f(g_coef, hp_coef, child_rule)
@@ -453,6 +502,10 @@ def _search_loop(
     level = cnt[9]
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
+    exact = cost_kind == 1 and not priority_unit
+    exact_f = exact and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0 and h_kind != 2
+    sx = np.int64(0)  # unit and diagonal moves of g[x] (exact only)
+    dx = np.int64(0)
     status = NOT_FOUND
     more = False
     while (in_queue > 0 if bucket else size > 0) and status == NOT_FOUND:
@@ -496,6 +549,9 @@ def _search_loop(
         xc = x % cols
         hx = heuristic(h_kind, xr, xc, gr, gc)
         gx = g[x]
+        if exact:
+            dx = np.int64(ndiag[x])
+            sx = unit_moves(gx, dx)
         if trace_on:
             px = parent[x]
             hpx = 0.0
@@ -519,7 +575,7 @@ def _search_loop(
             v, p_child = _optimal_child(
                 blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                 h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
-                mark, closed_s)
+                mark, closed_s, exact, sx, dx)
 
         for k in range(nnb):
             dr = dr_tab[k]
@@ -531,14 +587,22 @@ def _search_loop(
             y = yr * cols + yc
             if blocked[y] or not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
                 continue
-            sc_ = 1.0 if priority_unit else step_cost(cost_kind, dr, dc)
-            gy = gx + sc_
+            dd = np.int64(0)  # diagonal moves this step adds (exact only)
+            if exact:
+                dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
+                gy = octile_value(sx + 1 - dd, dx + dd)
+            else:
+                gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
             my = mark[y]
             sy = 1 if my == open_s else (2 if my == closed_s else 0)
             if sy != 0 and not compare_f and not gy < g[y]:
                 continue  # the common rejection, decided before computing h
             hy = heuristic(h_kind, yr, yc, gr, gc)
-            base = g_coef * gy + weight * (hy + hp_coef * hx)
+            if exact_f:  # f = g + h from the counts of both
+                hsy, hdy = heuristic_counts(h_kind, yr, yc, gr, gc)
+                base = octile_value(sx + 1 - dd + hsy, dx + dd + hdy)
+            else:
+                base = g_coef * gy + weight * (hy + hp_coef * hx)
             if sy == 0:
                 vy = v if y != p_child else 0.0
                 fy = base + vy
@@ -562,6 +626,8 @@ def _search_loop(
                     kind = EV_UPDATE
             g[y] = gy
             parent[y] = x
+            if exact:
+                ndiag[y] = dx + dd
             fval[y] = fy
             mark[y] = open_s
             if trace_on:
@@ -617,14 +683,14 @@ def _search_loop(
 def run_query(
     blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, mark, open_s, closed_s, vcell, live,
-    hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
+    compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, open_s, closed_s, vcell,
+    live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
 ):
     """One search in a caller-owned workspace (see :func:`best_first` for the options).
 
     The open list is the bucket queue where :func:`bucket_ok` allows it (``bhead,
     btail, bcount, bmin`` from :func:`bucket_arrays` for at least this grid's rows and
-    cols), else the heap. ``g, fval, parent, mark, live`` hold at least ``rows * cols``
+    cols), else the heap. ``g, fval, parent, ndiag, mark, live`` hold at least ``rows * cols``
     cells; ``mark`` is never
     cleared: a query stamps its open and closed cells with ``open_s`` and ``closed_s``,
     which must differ from every value a previous query left. The heap arrays and the
@@ -649,6 +715,7 @@ def run_query(
 
     g[start] = 0.0
     parent[start] = -1
+    ndiag[start] = 0
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
     fval[start] = f0
     mark[start] = open_s
@@ -690,8 +757,8 @@ def run_query(
             blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
             goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
             v_unit, v_on_update, compare_f, reopen, trace_on,
-            g, fval, parent, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr, cnt,
-            bucket, bhead, btail, bcount, bmin,
+            g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr,
+            cnt, bucket, bhead, btail, bcount, bmin,
         )
         if more:  # out of room: grow here, outside the hot loop, then resume
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
@@ -749,7 +816,7 @@ STAMP_LIMIT = 2_000_000_000
 def workspace_arrays(n, span, with_live, with_vcell):
     """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
     cols is at most ``span``: (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead,
-    btail, bcount, bmin). ``live`` holds ``n`` cells only ``with_live`` (the algorithms
+    btail, bcount, bmin, ndiag), ``ndiag`` the diagonal moves of g under octile costs. ``live`` holds ``n`` cells only ``with_live`` (the algorithms
     where not :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
     Nothing but ``mark`` is initialised: a query reads only cells it stamped itself (see
@@ -765,7 +832,9 @@ def workspace_arrays(n, span, with_live, with_vcell):
     live = np.empty(n if with_live else 1, dtype=np.int32)
     bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
-    return g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+    ndiag = np.empty(n, dtype=np.int32)  # touched only by octile searches
+    return (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+            ndiag)
 
 
 @njit(**JIT)
@@ -806,6 +875,7 @@ def best_first(
     g,
     fval,
     parent,
+    ndiag,
     mark,
     base,
     vcell,
@@ -848,7 +918,7 @@ def best_first(
         Move an improved closed cell back to the open list (the thesis's pseudo-code).
     trace_on : bool
         Record every push, update, pop, reopen and goal event.
-    g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+    g, fval, parent, ndiag, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
         A workspace (:func:`workspace_arrays`) for at least this grid, with ``live`` and
         ``vcell`` as this search needs them.
     base : int
@@ -876,7 +946,7 @@ def best_first(
     status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
         blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
         goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
-        v_on_update, compare_f, reopen, trace_on, g, fval, parent, mark, base + 1,
+        v_on_update, compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, base + 1,
         base + 2, vcell, live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
     )
     path = np.empty(0, dtype=np.int64)
@@ -945,8 +1015,8 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
     for q in range(lo, hi):
         n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
         span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
-    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount,
-     bmin) = workspace_arrays(n, span, not stale_by_f(g_coef, hp, child), NO_TRACE)
+    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+     ndiag) = workspace_arrays(n, span, not stale_by_f(g_coef, hp, child), NO_TRACE)
     tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
     stamp = np.int64(0)
     for q in range(lo, hi):
@@ -958,7 +1028,8 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
             run_query(
                 blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
                 goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
-                reopen, NO_TRACE, g, fval, parent, mark, stamp + 1, stamp + 2, vcell, live,
+                reopen, NO_TRACE, g, fval, parent, ndiag, mark, stamp + 1, stamp + 2, vcell,
+                live,
                 hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
             )
         stamp = restamp(mark, stamp)
@@ -986,8 +1057,8 @@ def repeat_search(blocked, rows, cols, start, goal, args, times):
     runs it: a reused workspace); returns the last expansion count."""
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
-    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount,
-     bmin) = workspace_arrays(rows * cols, rows + cols, not stale_by_f(g_coef, hp, child),
+    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+     ndiag) = workspace_arrays(rows * cols, rows + cols, not stale_by_f(g_coef, hp, child),
                               NO_TRACE)
     last = 0
     stamp = np.int64(0)
@@ -995,7 +1066,7 @@ def repeat_search(blocked, rows, cols, start, goal, args, times):
         res = best_first(
             blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
             tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, NO_TRACE,
-            g, fval, parent, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
+            g, fval, parent, ndiag, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
             bcount, bmin,
         )
         hf, ht, hs, hc = res[9], res[10], res[11], res[12]

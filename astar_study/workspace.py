@@ -10,8 +10,8 @@ and closed cells with two numbers no earlier query used; see
 :func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
 
 The cost is memory held between calls: about 24 bytes per cell of the largest grid
-searched (plus 4 for the modified, improved and greedy searches, 8 more after a traced
-one, and the open list), for grids of up to :data:`CACHE_CELLS` cells. Larger grids get a
+searched (plus 4 after an octile-cost search, 4 for the modified, improved and greedy
+searches, 8 more after a traced one, and the open list), for grids of up to :data:`CACHE_CELLS` cells. Larger grids get a
 workspace of their own, freed after the search. :func:`release` drops the calling thread's
 workspace.
 """
@@ -62,15 +62,17 @@ class Workspace:
 
     def search_args(self, base: int) -> tuple:
         """The workspace arguments of :func:`astar_study.kernels.best_first`."""
-        g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin = \
-            self.arrays
-        return (g, fval, parent, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
-                bcount, bmin)
+        (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+         ndiag) = self.arrays
+        return (g, fval, parent, ndiag, mark, base, vcell, live, hf, ht, hs, hc, bhead,
+                btail, bcount, bmin)
 
-    def state_args(self, base: int) -> tuple:
-        """The workspace arguments of the JPS and Theta* kernels."""
+    def state_args(self, base: int, octile_counts: bool = False) -> tuple:
+        """The workspace arguments of the JPS (``octile_counts``: with the diagonal moves
+        of each g) and Theta* kernels."""
         g, fval, parent, mark = self.arrays[:4]
-        return (g, fval, parent, mark, base) + tuple(self.arrays[6:10])
+        counts = (self.arrays[14],) if octile_counts else ()
+        return (g, fval, parent) + counts + (mark, base) + tuple(self.arrays[6:10])
 
     def keep_heap(self, hf, ht, hs, hc) -> None:
         """Keep the heap arrays a search returned (grown if it needed more room)."""

@@ -235,6 +235,77 @@ ALGORITHM_TABLE = {
 }
 
 
+class Octile:
+    """An exact cost ``a + b sqrt 2`` (integers a, b), ordered exactly, with no float.
+
+    The kernels keep octile costs as move counts and compare their floats
+    (``kernels.octile_value``); the references order the exact values, so every test that
+    compares counts or traces with them also checks that the floats keep the exact order.
+    """
+
+    __slots__ = ("a", "b")
+
+    def __init__(self, a, b):
+        self.a, self.b = int(a), int(b)
+
+    def __add__(self, other):
+        return Octile(self.a + other.a, self.b + other.b)
+
+    def __neg__(self):
+        return Octile(-self.a, -self.b)
+
+    def _sign(self, other):
+        """Sign of self - other, exactly: of a + b sqrt 2 with integer a, b."""
+        a, b = self.a - other.a, self.b - other.b
+        if a >= 0 and b >= 0:
+            return int(a > 0 or b > 0)
+        if a <= 0 and b <= 0:
+            return -1
+        # Opposite signs: compare a**2 with 2 b**2 (never equal: sqrt 2 is irrational).
+        bigger_a = a * a > 2 * b * b
+        return (1 if bigger_a else -1) if a > 0 else (-1 if bigger_a else 1)
+
+    def __lt__(self, other):
+        return self._sign(other) < 0
+
+    def __le__(self, other):
+        return self._sign(other) <= 0
+
+    def __gt__(self, other):
+        return self._sign(other) > 0
+
+    def __ge__(self, other):
+        return self._sign(other) >= 0
+
+    def __eq__(self, other):
+        return isinstance(other, Octile) and (self.a, self.b) == (other.a, other.b)
+
+    def __hash__(self):
+        return hash((self.a, self.b))
+
+    def __float__(self):
+        # The kernels' one float of these counts (kernels.octile_value).
+        return float(self.a) + SQRT2 * float(self.b)
+
+    def __repr__(self):
+        return f"Octile({self.a}, {self.b})"
+
+
+def heuristic_octile(name, r, c, gr, gc):
+    """The heuristics that are sums of moves, as exact :class:`Octile` values."""
+    dr, dc = abs(r - gr), abs(c - gc)
+    if name == "manhattan":
+        return Octile(dr + dc, 0)
+    if name == "octile":
+        lo = min(dr, dc)
+        return Octile(max(dr, dc) - lo, lo)
+    if name == "chebyshev":
+        return Octile(max(dr, dc), 0)
+    if name == "zero":
+        return Octile(0, 0)
+    raise ValueError(f"heuristic {name!r} is not a sum of moves")
+
+
 def heuristic_value(name, r, c, gr, gc):
     dr, dc = abs(r - gr), abs(c - gc)
     if name == "manhattan":
@@ -280,11 +351,26 @@ def best_first_reference(
     gr, gc = goal
     nbrs = offsets(conventions.connectivity)
 
+    # Octile step costs are exact (Octile) values: g always, f and h where f = g + h with
+    # h a sum of moves; float() of them is what the kernels report.
+    exact = conventions.step_cost == "octile" and not unit_priority
+    exact_f = (exact and g_coef == 1.0 and w == 1.0 and hp_coef == 0.0 and not penalty
+               and hname != "euclidean")
+
     def h(cell):
+        if exact_f:
+            return heuristic_octile(hname, cell[0], cell[1], gr, gc)
         return heuristic_value(hname, cell[0], cell[1], gr, gc)
 
     def step(dr, dc):
+        if exact:
+            return Octile(0, 1) if (dr != 0 and dc != 0) else Octile(1, 0)
         return 1.0 if unit_priority else move_cost(dr, dc, conventions.step_cost)
+
+    def num(x):
+        return float(x)
+
+    zero_g = Octile(0, 0) if exact else 0.0
 
     g, fval, parent, state, vcell = {}, {}, {}, {}, {}  # state: 1 open, 2 closed
     live = {}  # cell -> sequence number of its current open-list entry
@@ -307,16 +393,16 @@ def best_first_reference(
 
     start, goal = tuple(start), tuple(goal)
     h_start = h(start)
-    v_unit = penalty_scale * rows * cols / h_start if h_start > 0.0 else 0.0
-    g[start], parent[start], state[start], vcell[start] = 0.0, None, 1, 0.0
-    fval[start] = w * h_start
-    push(start, fval[start], 0.0, h_start)
-    events.append(("push", start, None, 0.0, h_start, 0.0, 0.0, fval[start]))
+    v_unit = penalty_scale * rows * cols / float(h_start) if float(h_start) > 0.0 else 0.0
+    g[start], parent[start], state[start], vcell[start] = zero_g, None, 1, 0.0
+    fval[start] = h_start if exact_f else w * h_start
+    push(start, fval[start], zero_g, h_start)
+    events.append(("push", start, None, 0.0, num(h_start), 0.0, 0.0, num(fval[start])))
     expanded = reopened = 0
     generated = 1
     found = start == goal
     if found:
-        events.append(("goal", start, None, 0.0, h_start, 0.0, 0.0, fval[start]))
+        events.append(("goal", start, None, 0.0, num(h_start), 0.0, 0.0, num(fval[start])))
     while heap and not found:
         f, _, _, seq, x = heapq.heappop(heap)
         if state[x] == 2 or seq != live[x]:
@@ -325,14 +411,15 @@ def best_first_reference(
         expanded += 1
         hx, gx = h(x), g[x]
         px = parent[x]
-        events.append(("pop", x, px, gx, hx, 0.0 if px is None else h(px), vcell[x], f))
+        events.append(("pop", x, px, num(gx), num(hx), 0.0 if px is None else num(h(px)),
+                       vcell[x], num(f)))
         if conventions.goal_test == "expand" and x == goal:
             found = True
             events.append(("goal",) + events[-1][1:])
             break
         v, p_child = 0.0, None
         if penalty:
-            v = v_unit * hx
+            v = v_unit * float(hx)
             best, usable = math.inf, False
             for dr, dc in nbrs:
                 y = (x[0] + dr, x[1] + dc)
@@ -342,7 +429,7 @@ def best_first_reference(
                 if optimal_child != "min_h_any" and not ok:
                     continue
                 if optimal_child == "min_f":
-                    val = g_coef * (gx + step(dr, dc)) + w * (h(y) + hp_coef * hx)
+                    val = g_coef * num(gx + step(dr, dc)) + w * (h(y) + hp_coef * hx)
                 else:
                     val = h(y)
                 if val < best:
@@ -355,7 +442,7 @@ def best_first_reference(
             y = (x[0] + dr, x[1] + dc)
             gy = gx + step(dr, dc)
             hy = h(y)
-            base = g_coef * gy + w * (hy + hp_coef * hx)
+            base = gy + hy if exact_f else g_coef * num(gy) + w * (hy + hp_coef * hx)
             sy = state.get(y, 0)
             if sy == 0:
                 vy = v if y != p_child else 0.0
@@ -363,7 +450,8 @@ def best_first_reference(
                 generated += 1
             else:
                 vy = v if (penalty_on_update and y != p_child) else 0.0
-                better = (base + vy < fval[y]) if compare == "f" else (gy < g[y])
+                fy = base if exact_f else base + vy
+                better = (fy < fval[y]) if compare == "f" else (gy < g[y])
                 if not better:
                     continue
                 if sy == 2:
@@ -373,13 +461,13 @@ def best_first_reference(
                     kind = "reopen"
                 else:
                     kind = "update"
-            fy = base + vy
+            fy = base if exact_f else base + vy  # vy is 0 when exact_f (no penalty)
             g[y], parent[y], fval[y], state[y], vcell[y] = gy, x, fy, 1, vy
-            events.append((kind, y, x, gy, hy, hx, vy, fy))
+            events.append((kind, y, x, num(gy), num(hy), num(hx), vy, num(fy)))
             push(y, fy, gy, hy)
             if conventions.goal_test == "generate" and y == goal:
                 found = True
-                events.append(("goal", y, x, gy, hy, hx, vy, fy))
+                events.append(("goal", y, x, num(gy), num(hy), num(hx), vy, num(fy)))
                 break
     status, path = ("found" if found else "not_found"), []
     if found:
