@@ -136,6 +136,30 @@ def heuristic_counts(kind, r, c, gr, gc):
     return np.int64(0), np.int64(0)
 
 
+@njit(**JIT)
+def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
+    """Whether f (before V) is built from move counts: octile steps, a heuristic that is a
+    sum of moves (every kind but Euclidean) and whole coefficients g_coef, weight and
+    hp_coef (astar, dijkstra, greedy, and the weighted and improved A* with a whole w).
+    Then f = g_coef g + w (h + hp_coef h(parent)) is a + b sqrt 2 with integers a, b, and
+    :func:`priority_from_counts` gives it; otherwise f is that formula in floats."""
+    return (cost_kind == 1 and not priority_unit and h_kind != 2 and _whole(g_coef)
+            and _whole(weight) and _whole(hp_coef))
+
+
+@njit(inline="always")
+def _whole(x):
+    return 0.0 <= x <= 1e6 and x == math.floor(x)
+
+
+@njit(inline="always")
+def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx):
+    """f (before V) of a cell whose g is (``sg``, ``dg``) moves and h (``shy``, ``dhy``),
+    its parent's h (``shx``, ``dhx``), for whole coefficients ``gi``, ``wi``, ``pi``
+    (:func:`counts_priority`)."""
+    return octile_value(gi * sg + wi * (shy + pi * shx), gi * dg + wi * (dhy + pi * dhx))
+
+
 @njit(inline="always")
 def unit_moves(g, diagonal):
     """The unit moves of an octile cost ``g`` of ``diagonal`` sqrt 2 moves (g is
@@ -392,7 +416,7 @@ def bucket_arrays(rows, cols):
 @njit(**INNER)
 def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
-                   v_unit, mark, closed_s, exact, sx, dx):
+                   v_unit, mark, closed_s, exact, exact_f, sx, dx):
     """The modified A*'s optimal child P of (xr, xc) and the expansion's penalty V
     (thesis §4.5): (V, P's cell, -1 if none). A call, not part of the search loop: it
     runs only for modified_astar, and out of the loop it compiles faster."""
@@ -400,6 +424,10 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
     p_child = -1
     best = np.inf
     usable = False
+    gi = np.int64(g_coef) if exact_f else np.int64(0)  # as in _search_loop
+    wi = np.int64(weight) if exact_f else np.int64(0)
+    pi = np.int64(hp_coef) if exact_f else np.int64(0)
+    shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
     for k in range(dr_tab.shape[0]):
         dr = dr_tab[k]
         dc = dc_tab[k]
@@ -417,12 +445,17 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
             continue
         hy = heuristic(h_kind, yr, yc, gr, gc)
         if child_rule == 2:
-            if exact:  # as in _search_loop
-                dd = 1 if (dr != 0 and dc != 0) else 0
-                gy = octile_value(sx + 1 - dd, dx + dd)
+            dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
+            if exact_f:  # as in _search_loop
+                shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
+                val = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
+                                           dhx)
             else:
-                gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
-            val = g_coef * gy + weight * (hy + hp_coef * hx)
+                if exact:
+                    gy = octile_value(sx + 1 - dd, dx + dd)
+                else:
+                    gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
+                val = g_coef * gy + weight * (hy + hp_coef * hx)
         else:
             val = hy
         if val < best:  # strict: the first in neighbour order wins ties
@@ -484,7 +517,7 @@ def _search_loop(
     ones and ``cnt[9]`` the level being expanded.
 
     Octile costs (``exact``) are kept as counts: ``ndiag[cell]`` holds the diagonal moves
-    of ``g[cell]``, and every g (and f, where f = g + h with h a sum of moves) is
+    of ``g[cell]``; every g, and f where :func:`counts_priority` allows, is
     :func:`octile_value` of integer counts.
     """
     nnb = dr_tab.shape[0]
@@ -503,9 +536,14 @@ def _search_loop(
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
     exact = cost_kind == 1 and not priority_unit
-    exact_f = exact and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0 and h_kind != 2
+    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
+    gi = np.int64(g_coef) if exact_f else np.int64(0)  # whole when exact_f
+    wi = np.int64(weight) if exact_f else np.int64(0)
+    pi = np.int64(hp_coef) if exact_f else np.int64(0)
     sx = np.int64(0)  # unit and diagonal moves of g[x] (exact only)
     dx = np.int64(0)
+    shx = np.int64(0)  # and of h(x) (exact_f only)
+    dhx = np.int64(0)
     status = NOT_FOUND
     more = False
     while (in_queue > 0 if bucket else size > 0) and status == NOT_FOUND:
@@ -552,6 +590,8 @@ def _search_loop(
         if exact:
             dx = np.int64(ndiag[x])
             sx = unit_moves(gx, dx)
+        if exact_f:
+            shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
         if trace_on:
             px = parent[x]
             hpx = 0.0
@@ -575,7 +615,7 @@ def _search_loop(
             v, p_child = _optimal_child(
                 blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                 h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
-                mark, closed_s, exact, sx, dx)
+                mark, closed_s, exact, exact_f, sx, dx)
 
         for k in range(nnb):
             dr = dr_tab[k]
@@ -598,9 +638,10 @@ def _search_loop(
             if sy != 0 and not compare_f and not gy < g[y]:
                 continue  # the common rejection, decided before computing h
             hy = heuristic(h_kind, yr, yc, gr, gc)
-            if exact_f:  # f = g + h from the counts of both
-                hsy, hdy = heuristic_counts(h_kind, yr, yc, gr, gc)
-                base = octile_value(sx + 1 - dd + hsy, dx + dd + hdy)
+            if exact_f:  # f from the counts of g, h and h(parent)
+                shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
+                base = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
+                                            dhx)
             else:
                 base = g_coef * gy + weight * (hy + hp_coef * hx)
             if sy == 0:
@@ -717,6 +758,11 @@ def run_query(
     parent[start] = -1
     ndiag[start] = 0
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
+    if counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
+        sh0, dh0 = heuristic_counts(h_kind, start // cols, start % cols, gr, gc)
+        f0 = priority_from_counts(np.int64(g_coef), np.int64(weight), np.int64(hp_coef),
+                                  np.int64(0), np.int64(0), sh0, dh0, np.int64(0),
+                                  np.int64(0))
     fval[start] = f0
     mark[start] = open_s
     if trace_on:

@@ -254,6 +254,12 @@ class Octile:
     def __neg__(self):
         return Octile(-self.a, -self.b)
 
+    def __rmul__(self, k):
+        # by a whole number only (the coefficients where f is kept exact)
+        if float(k) != int(k):
+            raise ValueError(f"Octile times {k!r}: only whole numbers keep it exact")
+        return Octile(int(k) * self.a, int(k) * self.b)
+
     def _sign(self, other):
         """Sign of self - other, exactly: of a + b sqrt 2 with integer a, b."""
         a, b = self.a - other.a, self.b - other.b
@@ -351,11 +357,21 @@ def best_first_reference(
     gr, gc = goal
     nbrs = offsets(conventions.connectivity)
 
-    # Octile step costs are exact (Octile) values: g always, f and h where f = g + h with
-    # h a sum of moves; float() of them is what the kernels report.
+    # Octile step costs are exact (Octile) values: g always; h and f (before V) too where
+    # h is a sum of moves and g_coef, w and hp_coef are whole numbers; float() of them is
+    # what the kernels report. V is a float: with it, f = float(f before V) + V.
     exact = conventions.step_cost == "octile" and not unit_priority
-    exact_f = (exact and g_coef == 1.0 and w == 1.0 and hp_coef == 0.0 and not penalty
+
+    def whole(x):
+        return 0.0 <= x <= 1e6 and float(x).is_integer()
+
+    exact_f = (exact and whole(g_coef) and whole(w) and whole(hp_coef)
                and hname != "euclidean")
+
+    def f_of(base, vy):
+        if not exact_f:
+            return base + vy
+        return num(base) + vy if penalty else base
 
     def h(cell):
         if exact_f:
@@ -395,7 +411,7 @@ def best_first_reference(
     h_start = h(start)
     v_unit = penalty_scale * rows * cols / float(h_start) if float(h_start) > 0.0 else 0.0
     g[start], parent[start], state[start], vcell[start] = zero_g, None, 1, 0.0
-    fval[start] = h_start if exact_f else w * h_start
+    fval[start] = f_of(int(w) * h_start if exact_f else w * h_start, 0.0)
     push(start, fval[start], zero_g, h_start)
     events.append(("push", start, None, 0.0, num(h_start), 0.0, 0.0, num(fval[start])))
     expanded = reopened = 0
@@ -420,7 +436,7 @@ def best_first_reference(
         v, p_child = 0.0, None
         if penalty:
             v = v_unit * float(hx)
-            best, usable = math.inf, False
+            best, usable = None, False
             for dr, dc in nbrs:
                 y = (x[0] + dr, x[1] + dc)
                 if not (0 <= y[0] < rows and 0 <= y[1] < cols):
@@ -428,11 +444,14 @@ def best_first_reference(
                 ok = legal_move(cells, x[0], x[1], dr, dc, corner) and state.get(y) != 2
                 if optimal_child != "min_h_any" and not ok:
                     continue
-                if optimal_child == "min_f":
+                if optimal_child == "min_f" and exact_f:
+                    val = int(g_coef) * (gx + step(dr, dc)) + int(w) * (
+                        h(y) + int(hp_coef) * hx)
+                elif optimal_child == "min_f":
                     val = g_coef * num(gx + step(dr, dc)) + w * (h(y) + hp_coef * hx)
                 else:
                     val = h(y)
-                if val < best:
+                if best is None or val < best:
                     best, p_child, usable = val, y, ok
             if optimal_child == "min_h_any" and not usable:
                 v = 0.0
@@ -442,7 +461,10 @@ def best_first_reference(
             y = (x[0] + dr, x[1] + dc)
             gy = gx + step(dr, dc)
             hy = h(y)
-            base = gy + hy if exact_f else g_coef * num(gy) + w * (hy + hp_coef * hx)
+            if exact_f:
+                base = int(g_coef) * gy + int(w) * (hy + int(hp_coef) * hx)
+            else:
+                base = g_coef * num(gy) + w * (hy + hp_coef * hx)
             sy = state.get(y, 0)
             if sy == 0:
                 vy = v if y != p_child else 0.0
@@ -450,7 +472,7 @@ def best_first_reference(
                 generated += 1
             else:
                 vy = v if (penalty_on_update and y != p_child) else 0.0
-                fy = base if exact_f else base + vy
+                fy = f_of(base, vy)
                 better = (fy < fval[y]) if compare == "f" else (gy < g[y])
                 if not better:
                     continue
@@ -461,7 +483,7 @@ def best_first_reference(
                     kind = "reopen"
                 else:
                     kind = "update"
-            fy = base if exact_f else base + vy  # vy is 0 when exact_f (no penalty)
+            fy = f_of(base, vy)
             g[y], parent[y], fval[y], state[y], vcell[y] = gy, x, fy, 1, vy
             events.append((kind, y, x, num(gy), num(hy), num(hx), vy, num(fy)))
             push(y, fy, gy, hy)

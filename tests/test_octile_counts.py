@@ -111,6 +111,22 @@ def test_counts_equal_the_exact_reference_on_larger_maps(tie_break):
             assert ref["reopened"] == 0
 
 
+@pytest.mark.parametrize("algorithm, kw", [
+    ("weighted_astar", {"weight": 2.0}),
+    ("improved_astar", {}),
+    ("improved_astar", {"weight": 3.0, "compare": "f"}),
+    ("greedy", {}),
+    ("modified_astar", {"optimal_child": "min_f"}),
+    ("modified_astar", {}),
+])
+def test_whole_coefficients_keep_f_exact(algorithm, kw):
+    """With whole coefficients (g_coef, w, hp_coef) f before V is a + b sqrt 2 too and is
+    built from counts (kernels.counts_priority): the thesis's variants and weighted A*
+    under MOVINGAI equal the exact reference event for event."""
+    for m in seeded_maps(40, per=2):
+        compare_with_reference(m.grid, m.start, m.goal, MOVINGAI, algorithm, kw)
+
+
 def test_running_sums_depend_on_the_order_of_moves():
     """The premise: the same moves summed in another order give another float (for some
     small counts), while the counts give one."""
