@@ -85,7 +85,7 @@ CHILD_MIN_F = 2  # smallest f (before V) among the same
 CHILD_MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable
 
 
-@njit(inline="always")
+@njit(**INNER)
 def octile_value(straight, diagonal):
     """The float of a cost of ``straight`` unit moves and ``diagonal`` sqrt 2 moves.
 
@@ -102,7 +102,7 @@ def octile_value(straight, diagonal):
     return float(straight) + SQRT2 * float(diagonal)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def heuristic(kind, r, c, gr, gc):
     """h of cell (r, c) towards goal (gr, gc); ``kind`` is a :class:`Heuristic` code."""
     dr = abs(r - gr)
@@ -119,7 +119,7 @@ def heuristic(kind, r, c, gr, gc):
     return 0.0
 
 
-@njit(inline="always")
+@njit(**INNER)
 def heuristic_counts(kind, r, c, gr, gc):
     """:func:`heuristic` as (unit moves, diagonal moves), for every kind but Euclidean
     (kind 2, not such a sum): ``octile_value`` of them is ``heuristic``'s value, bit for
@@ -136,7 +136,7 @@ def heuristic_counts(kind, r, c, gr, gc):
     return np.int64(0), np.int64(0)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
     """Whether f (before V) is built from move counts: octile steps, a heuristic that is a
     sum of moves (every kind but Euclidean) and whole coefficients g_coef, weight and
@@ -147,12 +147,12 @@ def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
             and _whole(weight) and _whole(hp_coef))
 
 
-@njit(inline="always")
+@njit(**INNER)
 def _whole(x):
     return 0.0 <= x <= 1e6 and x == math.floor(x)
 
 
-@njit(inline="always")
+@njit(**INNER)
 def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx):
     """f (before V) of a cell whose g is (``sg``, ``dg``) moves and h (``shy``, ``dhy``),
     its parent's h (``shx``, ``dhx``), for whole coefficients ``gi``, ``wi``, ``pi``
@@ -160,14 +160,14 @@ def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx):
     return octile_value(gi * sg + wi * (shy + pi * shx), gi * dg + wi * (dhy + pi * dhx))
 
 
-@njit(inline="always")
+@njit(**INNER)
 def unit_moves(g, diagonal):
     """The unit moves of an octile cost ``g`` of ``diagonal`` sqrt 2 moves (g is
     :func:`octile_value` of the counts, so the rounding error is far below 0.5)."""
     return np.int64(math.floor(g - SQRT2 * float(diagonal) + 0.5))
 
 
-@njit(**JIT)
+@njit(**INNER)
 def corner_ok(blocked, cols, r, c, dr, dc, corner):
     """Whether the move (r, c) -> (r+dr, c+dc) may pass its corner.
 
@@ -184,7 +184,7 @@ def corner_ok(blocked, cols, r, c, dr, dc, corner):
     return not (a or b)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def step_cost(kind, dr, dc):
     """Cost of one move; ``kind`` 0 unit, 1 octile."""
     if kind == 1 and dr != 0 and dc != 0:

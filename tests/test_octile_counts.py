@@ -15,6 +15,8 @@ import math
 import numpy as np
 import pytest
 
+from numba import njit
+
 import astar_study as ast
 from astar_study import kernels as K
 
@@ -26,6 +28,15 @@ MOVINGAI = ast.MOVINGAI
 # is the smallest difference two octile costs of about p + q moves can have.
 PELL = [(3, 2), (17, 12), (99, 70), (577, 408), (3363, 2378), (19601, 13860),
         (114243, 80782)]
+
+
+@njit
+def octile_values(straight, diagonal):
+    """kernels.octile_value of each pair (it is callable from jitted code only)."""
+    out = np.empty(straight.shape[0])
+    for i in range(straight.shape[0]):
+        out[i] = K.octile_value(straight[i], diagonal[i])
+    return out
 
 
 def seeded_maps(side, densities=(0.1, 0.2, 0.3), per=4):
@@ -50,7 +61,7 @@ def test_octile_value_keeps_the_exact_order_of_costs():
     """Distinct costs give distinct floats in their exact order; equal costs equal floats."""
     side = 150
     a, b = np.meshgrid(np.arange(side), np.arange(side), indexing="ij")
-    values = np.array([K.octile_value(int(s), int(d)) for s, d in zip(a.ravel(), b.ravel())])
+    values = octile_values(a.ravel().astype(np.int64), b.ravel().astype(np.int64))
     assert len(np.unique(values)) == values.size
     order = np.argsort(values, kind="stable")
     pairs = list(zip(a.ravel()[order].tolist(), b.ravel()[order].tolist()))
@@ -59,8 +70,8 @@ def test_octile_value_keeps_the_exact_order_of_costs():
     # The nearest ties, far out: a cost of p more unit moves against q more diagonals.
     for base_s, base_d in [(0, 0), (5_000, 3_000), (400_000, 700_000)]:
         for p, q in PELL:
-            x = K.octile_value(base_s + p, base_d)
-            y = K.octile_value(base_s, base_d + q)
+            x, y = octile_values(np.array([base_s + p, base_s], np.int64),
+                                 np.array([base_d, base_d + q], np.int64))
             assert (x < y) == (Octile(base_s + p, base_d) < Octile(base_s, base_d + q))
             assert x != y
 
