@@ -137,14 +137,16 @@ def heuristic_counts(kind, r, c, gr, gc):
 
 
 @njit(**INNER)
-def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
-    """Whether f (before V) is built from move counts: octile steps, a heuristic that is a
-    sum of moves (every kind but Euclidean) and whole coefficients g_coef, weight and
-    hp_coef (astar, dijkstra, greedy, and the weighted and improved A* with a whole w).
-    Then f = g_coef g + w (h + hp_coef h(parent)) is a + b sqrt 2 with integers a, b, and
-    :func:`priority_from_counts` gives it; otherwise f is that formula in floats."""
-    return (cost_kind == 1 and not priority_unit and h_kind != 2 and _whole(g_coef)
-            and _whole(weight) and _whole(hp_coef))
+def counts_priority(h_kind, g_coef, weight, hp_coef):
+    """Whether f (before V) is built from move counts: a heuristic that is a sum of moves
+    (every kind but Euclidean) and whole coefficients g_coef, weight and hp_coef (astar,
+    dijkstra, greedy, and the weighted and improved A* with a whole w), under any step
+    cost (with unit steps g is a count of unit moves). Then f = g_coef g + w (h + hp_coef
+    h(parent)) is a + b sqrt 2 with integers a, b, and :func:`priority_from_counts` gives
+    it; otherwise f is that formula in floats. With unit steps and a heuristic of whole
+    values that formula gives the same floats; only the octile heuristic (a sqrt 2 term in
+    h) needs the counts there."""
+    return h_kind != 2 and _whole(g_coef) and _whole(weight) and _whole(hp_coef)
 
 
 @njit(**INNER)
@@ -445,7 +447,7 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
             continue
         hy = heuristic(h_kind, yr, yc, gr, gc)
         if child_rule == 2:
-            dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
+            dd = np.int64(1) if (exact and dr != 0 and dc != 0) else np.int64(0)
             if exact_f:  # as in _search_loop
                 shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                 val = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
@@ -536,11 +538,11 @@ def _search_loop(
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
     exact = cost_kind == 1 and not priority_unit
-    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
+    exact_f = counts_priority(h_kind, g_coef, weight, hp_coef)
     gi = np.int64(g_coef) if exact_f else np.int64(0)  # whole when exact_f
     wi = np.int64(weight) if exact_f else np.int64(0)
     pi = np.int64(hp_coef) if exact_f else np.int64(0)
-    sx = np.int64(0)  # unit and diagonal moves of g[x] (exact only)
+    sx = np.int64(0)  # unit and diagonal moves of g[x] (exact, or exact_f: unit steps)
     dx = np.int64(0)
     shx = np.int64(0)  # and of h(x) (exact_f only)
     dhx = np.int64(0)
@@ -590,6 +592,8 @@ def _search_loop(
         if exact:
             dx = np.int64(ndiag[x])
             sx = unit_moves(gx, dx)
+        elif exact_f:  # unit steps: g is a whole number of moves
+            sx = np.int64(gx)
         if exact_f:
             shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
         if trace_on:
@@ -758,7 +762,7 @@ def run_query(
     parent[start] = -1
     ndiag[start] = 0
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
-    if counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
+    if counts_priority(h_kind, g_coef, weight, hp_coef):
         sh0, dh0 = heuristic_counts(h_kind, start // cols, start % cols, gr, gc)
         f0 = priority_from_counts(np.int64(g_coef), np.int64(weight), np.int64(hp_coef),
                                   np.int64(0), np.int64(0), sh0, dh0, np.int64(0),

@@ -357,16 +357,16 @@ def best_first_reference(
     gr, gc = goal
     nbrs = offsets(conventions.connectivity)
 
-    # Octile step costs are exact (Octile) values: g always; h and f (before V) too where
-    # h is a sum of moves and g_coef, w and hp_coef are whole numbers; float() of them is
-    # what the kernels report. V is a float: with it, f = float(f before V) + V.
+    # Exact (Octile) values: g under octile steps; g, h and f (before V) wherever h is a
+    # sum of moves and g_coef, w and hp_coef are whole numbers, under any step cost;
+    # float() of them is what the kernels report. V is a float: with it, f = float(f
+    # before V) + V.
     exact = conventions.step_cost == "octile" and not unit_priority
 
     def whole(x):
         return 0.0 <= x <= 1e6 and float(x).is_integer()
 
-    exact_f = (exact and whole(g_coef) and whole(w) and whole(hp_coef)
-               and hname != "euclidean")
+    exact_f = whole(g_coef) and whole(w) and whole(hp_coef) and hname != "euclidean"
 
     def f_of(base, vy):
         if not exact_f:
@@ -381,12 +381,14 @@ def best_first_reference(
     def step(dr, dc):
         if exact:
             return Octile(0, 1) if (dr != 0 and dc != 0) else Octile(1, 0)
+        if exact_f:  # unit steps
+            return Octile(1, 0)
         return 1.0 if unit_priority else move_cost(dr, dc, conventions.step_cost)
 
     def num(x):
         return float(x)
 
-    zero_g = Octile(0, 0) if exact else 0.0
+    zero_g = Octile(0, 0) if (exact or exact_f) else 0.0
 
     g, fval, parent, state, vcell = {}, {}, {}, {}, {}  # state: 1 open, 2 closed
     live = {}  # cell -> sequence number of its current open-list entry

@@ -109,12 +109,17 @@ def test_references_on_hand_cases(rows, connectivity, step_cost, corner, want):
 
 
 def check_optimal(grid, start, goal, conv, algorithms=("astar", "dijkstra")):
+    """Optimal cost; and no cell reopened: every admissible setting here is consistent,
+    and with costs kept exact (move counts) a closed cell's g is already optimal. The
+    Euclidean heuristic is left out of that check: its f is a float sum of square roots."""
     opt = scipy_cost(grid, start, goal, conv)
     for algorithm in algorithms:
         res = ast.search(grid, start, goal, algorithm, conv)
         assert res.found == math.isfinite(opt), (algorithm, conv, start, goal)
         if res.found:
             assert close(res.cost, opt), (algorithm, conv, start, goal, res.cost, opt)
+        if conv.heuristic != "euclidean":
+            assert res.reopened == 0, (algorithm, conv, start, goal, res.reopened)
     return opt
 
 
