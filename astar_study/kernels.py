@@ -33,6 +33,11 @@ cell's current f; otherwise (greedy, improved and modified A*) a cell's f can co
 an older entry's value (an f-test then popped that entry in the latest one's place, out of
 tie order), so the latest entry's sequence key is kept (``live[cell]``). Keeping it
 always cost 6-12 % on 256 and 1024 maps (A/B).
+
+Octile costs are kept as move counts (unit and diagonal moves), and every g, h and, where
+:func:`counts_priority` allows, f is the one float :func:`octile_value` of its counts, so
+that rounding never decides a comparison of equal costs; keeping them cost 2-5 % per
+expansion on 1024 x 1024 maps (A/B).
 """
 
 from __future__ import annotations
