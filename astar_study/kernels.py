@@ -142,16 +142,19 @@ def heuristic_counts(kind, r, c, gr, gc):
 
 
 @njit(**INNER)
-def counts_priority(h_kind, g_coef, weight, hp_coef):
+def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
     """Whether f (before V) is built from move counts: a heuristic that is a sum of moves
     (every kind but Euclidean) and whole coefficients g_coef, weight and hp_coef (astar,
-    dijkstra, greedy, and the weighted and improved A* with a whole w), under any step
-    cost (with unit steps g is a count of unit moves). Then f = g_coef g + w (h + hp_coef
-    h(parent)) is a + b sqrt 2 with integers a, b, and :func:`priority_from_counts` gives
-    it; otherwise f is that formula in floats. With unit steps and a heuristic of whole
-    values that formula gives the same floats; only the octile heuristic (a sqrt 2 term in
-    h) needs the counts there."""
-    return h_kind != 2 and _whole(g_coef) and _whole(weight) and _whole(hp_coef)
+    dijkstra, greedy, and the weighted and improved A* with a whole w). Then f = g_coef g
+    + w (h + hp_coef h(parent)) is a + b sqrt 2 with integers a, b, and
+    :func:`priority_from_counts` gives it; otherwise f is that formula in floats.
+
+    Under unit steps (g a count of unit moves) only the octile heuristic needs the counts:
+    with whole h every term of the formula is a whole float, and the floats are the same
+    (doing the counts anyway cost 4-5 % per expansion on pyastar2d's rule, A/B)."""
+    octile_terms = (cost_kind == 1 and not priority_unit) or h_kind == 3
+    return (octile_terms and h_kind != 2 and _whole(g_coef) and _whole(weight)
+            and _whole(hp_coef))
 
 
 @njit(**INNER)
@@ -543,7 +546,7 @@ def _search_loop(
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
     exact = cost_kind == 1 and not priority_unit
-    exact_f = counts_priority(h_kind, g_coef, weight, hp_coef)
+    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
     gi = np.int64(g_coef) if exact_f else np.int64(0)  # whole when exact_f
     wi = np.int64(weight) if exact_f else np.int64(0)
     pi = np.int64(hp_coef) if exact_f else np.int64(0)
@@ -767,7 +770,7 @@ def run_query(
     parent[start] = -1
     ndiag[start] = 0
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
-    if counts_priority(h_kind, g_coef, weight, hp_coef):
+    if counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
         sh0, dh0 = heuristic_counts(h_kind, start // cols, start % cols, gr, gc)
         f0 = priority_from_counts(np.int64(g_coef), np.int64(weight), np.int64(hp_coef),
                                   np.int64(0), np.int64(0), sh0, dh0, np.int64(0),
