@@ -36,7 +36,7 @@ always cost 6-12 % on 256 and 1024 maps (A/B).
 
 Octile costs are kept as move counts (unit and diagonal moves), and every g, h and, where
 :func:`counts_priority` allows, f is the one float :func:`octile_value` of its counts, so
-that rounding never decides a comparison of equal costs; keeping them cost 2-5 % per
+that rounding never decides a comparison of equal costs; keeping them cost 2-6 % per
 expansion on 1024 x 1024 maps (A/B).
 """
 
