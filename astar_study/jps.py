@@ -295,7 +295,8 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
     more = False
     out_dr = np.empty(8, dtype=np.int64)
     out_dc = np.empty(8, dtype=np.int64)
-    exact_f = h_kind != 2  # f = g + h from counts (every heuristic but Euclidean)
+    # f = g + h from counts where the A* loop would build it so (not Euclidean h)
+    exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
     while size > 0:
         # An expansion pushes at most 8 jump points and records at most 9 events.
         if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):

@@ -110,25 +110,18 @@ def octile_value(straight, diagonal):
 @njit(**INNER)
 def heuristic(kind, r, c, gr, gc):
     """h of cell (r, c) towards goal (gr, gc); ``kind`` is a :class:`Heuristic` code."""
-    dr = abs(r - gr)
-    dc = abs(c - gc)
-    if kind == 1:  # manhattan
-        return float(dr + dc)
-    if kind == 2:  # euclidean
+    if kind == 2:  # euclidean, the one kind that is not a sum of moves
+        dr = abs(r - gr)
+        dc = abs(c - gc)
         return math.sqrt(float(dr * dr + dc * dc))
-    if kind == 3:  # octile
-        lo = min(dr, dc)
-        return octile_value(max(dr, dc) - lo, lo)
-    if kind == 4:  # chebyshev
-        return float(max(dr, dc))
-    return 0.0
+    straight, diagonal = heuristic_counts(kind, r, c, gr, gc)
+    return octile_value(straight, diagonal)
 
 
 @njit(**INNER)
 def heuristic_counts(kind, r, c, gr, gc):
-    """:func:`heuristic` as (unit moves, diagonal moves), for every kind but Euclidean
-    (kind 2, not such a sum): ``octile_value`` of them is ``heuristic``'s value, bit for
-    bit (integers below 2**53 are exact floats)."""
+    """The heuristics that are sums of moves (every kind but Euclidean, 2) as (unit moves,
+    diagonal moves); :func:`heuristic` is ``octile_value`` of them."""
     dr = abs(r - gr)
     dc = abs(c - gc)
     if kind == 1:
@@ -426,18 +419,16 @@ def bucket_arrays(rows, cols):
 @njit(**INNER)
 def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
-                   v_unit, mark, closed_s, exact, exact_f, sx, dx):
+                   v_unit, mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx):
     """The modified A*'s optimal child P of (xr, xc) and the expansion's penalty V
     (thesis §4.5): (V, P's cell, -1 if none). A call, not part of the search loop: it
-    runs only for modified_astar, and out of the loop it compiles faster."""
+    runs only for modified_astar, and out of the loop it compiles faster. ``exact``,
+    ``exact_f`` and the counts (``gi, wi, pi``, g's ``sx, dx``, h(x)'s ``shx, dhx``) are
+    the loop's, so that a min_f child's f is the one the loop computes."""
     v = v_unit * hx
     p_child = -1
     best = np.inf
     usable = False
-    gi = np.int64(g_coef) if exact_f else np.int64(0)  # as in _search_loop
-    wi = np.int64(weight) if exact_f else np.int64(0)
-    pi = np.int64(hp_coef) if exact_f else np.int64(0)
-    shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
     for k in range(dr_tab.shape[0]):
         dr = dr_tab[k]
         dc = dc_tab[k]
@@ -627,7 +618,7 @@ def _search_loop(
             v, p_child = _optimal_child(
                 blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                 h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
-                mark, closed_s, exact, exact_f, sx, dx)
+                mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx)
 
         for k in range(nnb):
             dr = dr_tab[k]
