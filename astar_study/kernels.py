@@ -412,8 +412,137 @@ def bucket_arrays(rows, cols):
     of h, an upper bound of h + 1), and per level the entry count and the smallest h that
     may be non-empty."""
     nh = rows + cols + 1
-    return (np.empty(RING * nh, dtype=np.int32), np.empty(RING * nh, dtype=np.int32),
+    m = max(RING * nh, LAYER_RING)  # the layered queue's ring uses them too
+    return (np.empty(m, dtype=np.int32), np.empty(m, dtype=np.int32),
             np.empty(RING, dtype=np.int64), np.empty(RING, dtype=np.int64))
+
+
+#: Buckets of the layered queue's ring, and buckets per unit of f: while layer F is
+#: expanded every queued f lies in [F, F + 2 sqrt 2] (layered_ok), inside the ring's
+#: span of LAYER_RING / LAYER_SCALE = 4, so the ring never wraps onto itself.
+LAYER_RING = 256
+LAYER_SCALE = 64.0
+
+
+@njit(**JIT)
+def layered_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp_coef,
+               child_rule, tie_break):
+    """Whether the open list can be the layered queue, with the heap's exact pop order.
+
+    It can when f = g + h is exact (integer counts, :func:`counts_priority`, or whole
+    numbers), h is consistent for the moves (so f never drops along a move, and no closed
+    cell is ever improved), and ties go to the larger g (``larger_g``, or ``smaller_h``,
+    the same order when f is equal and exact). MOVINGAI's A* and Dijkstra qualify.
+
+    The queue, in pop order, is the current layer (a list of entries, all at the f of
+    the cell being expanded, sorted by tie key and sequence) and then a ring of
+    buckets of f holding every entry with a larger f. Why the layer can be a list: a
+    child at its parent's f has a larger g than the parent, which was the smallest of
+    the whole queue, so the child comes before every queued entry and is put at the
+    front (among its siblings, in tie order); a layer's other entries were pushed from
+    smaller f, and are sorted once, when the ring hands the layer over. On MOVINGAI
+    1024 x 1024 maps at 20 %, 29 % of pushes stay in the layer, and layers average 60-70
+    entries.
+    """
+    unit = priority_unit or cost_kind == 0
+    if connectivity == 4:
+        consistent = h_kind != 2
+    elif unit:
+        consistent = h_kind == 0 or h_kind == 4
+    else:
+        consistent = h_kind == 0 or h_kind == 3 or h_kind == 4
+    exact = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef) or (
+        unit and h_kind != 2 and h_kind != 3)
+    return (consistent and exact and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0
+            and child_rule == 0 and (tie_break == 2 or tie_break == 3))
+
+
+@njit(**INNER)
+def _sort_layer(head, key, nxt):
+    """Sort the linked list from ``head`` (successors in ``nxt``) by ``key``, stably,
+    and return its new head: a bottom-up merge sort (S. Tatham's), in place, O(m log m).
+    The list comes in push order, so stability keeps the sequence order of equal keys."""
+    if head < 0:
+        return head
+    k = 1
+    while True:
+        p = head
+        head = -1
+        tail = -1
+        merges = 0
+        while p >= 0:
+            merges += 1
+            q = p
+            psize = 0
+            for _ in range(k):
+                psize += 1
+                q = nxt[q]
+                if q < 0:
+                    break
+            qsize = k
+            while psize > 0 or (qsize > 0 and q >= 0):
+                if psize == 0:
+                    e = q
+                    q = nxt[q]
+                    qsize -= 1
+                elif qsize == 0 or q < 0 or key[p] <= key[q]:
+                    e = p
+                    p = nxt[p]
+                    psize -= 1
+                else:
+                    e = q
+                    q = nxt[q]
+                    qsize -= 1
+                if tail < 0:
+                    head = e
+                else:
+                    nxt[tail] = e
+                tail = e
+            p = q
+        nxt[tail] = -1
+        if merges <= 1:
+            return head
+        k *= 2
+
+
+@njit(**INNER)
+def _next_layer(hf, ht, hs, bhead, btail, cb):
+    """Hand the ring's smallest f over as the new layer: every entry at that f, sorted by
+    tie key and sequence. Returns (head of the layer, entries in it, ring position)."""
+    while bhead[cb] < 0:  # fewer than LAYER_RING steps: the ring is not empty
+        cb = (cb + 1) & (LAYER_RING - 1)
+    e = bhead[cb]
+    fmin = hf[e]
+    while e >= 0:  # a bucket may hold several values of f
+        if hf[e] < fmin:
+            fmin = hf[e]
+        e = hs[e]
+    e = bhead[cb]
+    lh = -1  # the layer, then the bucket's rest, both kept in push order
+    lt = -1
+    rh = -1
+    rt = -1
+    m = 0
+    while e >= 0:
+        nx = hs[e]
+        hs[e] = -1
+        if hf[e] == fmin:
+            m += 1
+            if lt < 0:
+                lh = e
+            else:
+                hs[lt] = e
+            lt = e
+        else:
+            if rt < 0:
+                rh = e
+            else:
+                hs[rt] = e
+            rt = e
+        e = nx
+    bhead[cb] = rh
+    btail[cb] = rt
+    return _sort_layer(lh, ht, hs), m, cb
 
 
 @njit(**INNER)
@@ -500,7 +629,7 @@ def _search_loop(
     blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
     tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
     compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live,
-    hf, ht, hs, hc, tr, cnt, bucket, bhead, btail, bcount, bmin,
+    hf, ht, hs, hc, tr, cnt, bucket, layered, bhead, btail, bcount, bmin,
 ):
     """The search loop of :func:`best_first`, resumable.
 
@@ -516,6 +645,12 @@ def _search_loop(
     cell is ``hc[e]`` and its successor in its list ``hs[e]``; ``size`` counts the
     entries ever made (the heap arrays' room check still applies), ``cnt[8]`` the live
     ones and ``cnt[9]`` the level being expanded.
+
+    With ``layered`` (:func:`layered_ok`) it is the layered queue: entry ``e`` has f
+    ``hf[e]``, tie key ``ht[e]``, cell ``hc[e]`` and successor ``hs[e]`` in its list
+    (the layer, or a bucket of the ring ``bhead``, ``btail``); ``size`` and ``cnt[8]``
+    count as for the bucket queue, ``cnt[9]`` is the ring position and ``cnt[10]`` the
+    layer's head (-1: take the next layer from the ring).
 
     Octile costs (``exact``) are kept as counts: ``ndiag[cell]`` holds the diagonal moves
     of ``g[cell]``; every g, and f where :func:`counts_priority` allows, is
@@ -534,6 +669,8 @@ def _search_loop(
     ntr = cnt[6]
     in_queue = cnt[8]
     level = cnt[9]
+    lhead = cnt[10]
+    ng = 0  # children put in the layer by this expansion (layered)
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
     exact = cost_kind == 1 and not priority_unit
@@ -547,7 +684,7 @@ def _search_loop(
     dhx = np.int64(0)
     status = NOT_FOUND
     more = False
-    while (in_queue > 0 if bucket else size > 0) and status == NOT_FOUND:
+    while (in_queue > 0 if (bucket or layered) else size > 0) and status == NOT_FOUND:
         if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
             more = True
             break
@@ -571,6 +708,16 @@ def _search_loop(
             in_queue -= 1
             x = hc[e]
             f = float(level)
+        elif layered:  # the layer's front, or the next layer (layered_ok says why)
+            key = 0
+            if lhead < 0:
+                lhead, _, level = _next_layer(hf, ht, hs, bhead, btail, level)
+            e = lhead
+            lhead = hs[e]
+            in_queue -= 1
+            x = hc[e]
+            f = hf[e]
+            ng = 0
         else:
             key = hs[0]  # the top's sequence key (for the live test)
             f, x = _heap_pop(hf, ht, hs, hc, size)
@@ -696,6 +843,34 @@ def _search_loop(
                 bcount[lv] += 1
                 bmin[lv] = min(bmin[lv], b)
                 in_queue += 1
+            elif layered:
+                tie = -gy if tie_break == 2 else hy
+                hf[size] = fy
+                ht[size] = tie
+                hc[size] = y
+                if fy == f:  # into the layer, at the front, among its siblings in order
+                    prev = -1
+                    cur = lhead
+                    j = 0
+                    while j < ng and ht[cur] <= tie:
+                        prev = cur
+                        cur = hs[cur]
+                        j += 1
+                    hs[size] = cur
+                    if prev < 0:
+                        lhead = size
+                    else:
+                        hs[prev] = size
+                    ng += 1
+                else:  # into the ring, at the end of its bucket (push order)
+                    b = np.int64(fy * LAYER_SCALE) & (LAYER_RING - 1)
+                    hs[size] = -1
+                    if bhead[b] < 0:
+                        bhead[b] = size
+                    else:
+                        hs[btail[b]] = size
+                    btail[b] = size
+                in_queue += 1
             else:
                 key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
                 if not by_f:
@@ -720,6 +895,7 @@ def _search_loop(
     cnt[7] = status
     cnt[8] = in_queue
     cnt[9] = level
+    cnt[10] = lhead
     return more
 
 
@@ -772,8 +948,19 @@ def run_query(
         vcell[start] = 0.0
     bucket = bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight,
                        hp_coef, child_rule)
+    layered = not bucket and layered_ok(connectivity, cost_kind, h_kind, priority_unit,
+                                        g_coef, weight, hp_coef, child_rule, tie_break)
     level = 0
-    if bucket:
+    if layered:
+        for i in range(LAYER_RING):
+            bhead[i] = -1
+            btail[i] = -1
+        hf[0] = f0
+        ht[0] = 0.0
+        hc[0] = start
+        hs[0] = -1  # the start alone is the first layer (cnt[10] = 0)
+        level = np.int64(f0 * LAYER_SCALE) & (LAYER_RING - 1)
+    elif bucket:
         nh = rows + cols + 1
         for i in range(RING * nh):  # loops, not slice fills (see _grow)
             bhead[i] = -1
@@ -790,8 +977,8 @@ def run_query(
     if not stale_by_f(g_coef, hp_coef, child_rule):
         live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
     # size, seq, expanded, generated, pushes, reopened, trace rows, status, live entries
-    # in the bucket queue, its level
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level], dtype=np.int64)
+    # in the bucket or layered queue, its level or ring position, the layer's head
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level, 0], dtype=np.int64)
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
         cnt[6] = 1
@@ -801,13 +988,13 @@ def run_query(
             _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
             cnt[6] = 2
 
-    while cnt[7] == NOT_FOUND and (cnt[8] > 0 if bucket else cnt[0] > 0):
+    while cnt[7] == NOT_FOUND and (cnt[8] > 0 if (bucket or layered) else cnt[0] > 0):
         more = _search_loop(
             blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
             goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
             v_unit, v_on_update, compare_f, reopen, trace_on,
             g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr,
-            cnt, bucket, bhead, btail, bcount, bmin,
+            cnt, bucket, layered, bhead, btail, bcount, bmin,
         )
         if more:  # out of room: grow here, outside the hot loop, then resume
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
