@@ -900,109 +900,6 @@ def _search_loop(
 
 
 @njit(**INNER)
-def run_query(
-    blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner, goal_test,
-    tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, open_s, closed_s, vcell,
-    live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
-):
-    """One search in a caller-owned workspace (see :func:`best_first` for the options).
-
-    The open list is the bucket queue where :func:`bucket_ok` allows it (``bhead,
-    btail, bcount, bmin`` from :func:`bucket_arrays` for at least this grid's rows and
-    cols), else the heap. ``g, fval, parent, ndiag, mark, live`` hold at least ``rows * cols``
-    cells; ``mark`` is never
-    cleared: a query stamps its open and closed cells with ``open_s`` and ``closed_s``,
-    which must differ from every value a previous query left. The heap arrays and the
-    trace may be replaced by larger ones, so they are returned.
-
-    Returns
-    -------
-    (status, expanded, generated, pushes, reopened, trace rows, hf, ht, hs, hc, tr)
-    """
-    gr = goal // cols
-    gc = goal % cols
-    if connectivity == 8:
-        dr_tab = DR8
-        dc_tab = DC8
-    else:
-        dr_tab = DR4
-        dc_tab = DC4
-    h_start = heuristic(h_kind, start // cols, start % cols, gr, gc)
-    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
-    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
-    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
-
-    g[start] = 0.0
-    parent[start] = -1
-    ndiag[start] = 0
-    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
-    if counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
-        sh0, dh0 = heuristic_counts(h_kind, start // cols, start % cols, gr, gc)
-        f0 = priority_from_counts(np.int64(g_coef), np.int64(weight), np.int64(hp_coef),
-                                  np.int64(0), np.int64(0), sh0, dh0, np.int64(0),
-                                  np.int64(0))
-    fval[start] = f0
-    mark[start] = open_s
-    if trace_on:
-        vcell[start] = 0.0
-    bucket = bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight,
-                       hp_coef, child_rule)
-    layered = not bucket and layered_ok(connectivity, cost_kind, h_kind, priority_unit,
-                                        g_coef, weight, hp_coef, child_rule, tie_break)
-    level = 0
-    if layered:
-        for i in range(LAYER_RING):
-            bhead[i] = -1
-            btail[i] = -1
-        hf[0] = f0
-        ht[0] = 0.0
-        hc[0] = start
-        hs[0] = -1  # the start alone is the first layer (cnt[10] = 0)
-        level = np.int64(f0 * LAYER_SCALE) & (LAYER_RING - 1)
-    elif bucket:
-        nh = rows + cols + 1
-        for i in range(RING * nh):  # loops, not slice fills (see _grow)
-            bhead[i] = -1
-            btail[i] = -1
-        for i in range(RING):
-            bcount[i] = 0
-            bmin[i] = nh
-        level = np.int64(f0)
-        _bucket_push(np.int64(0), start, level, np.int64(h_start),
-                     tie_break == 2 or tie_break == 3, tie_break == 1, nh, hs, hc, bhead,
-                     btail, bcount, bmin)
-    else:
-        _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
-    if not stale_by_f(g_coef, hp_coef, child_rule):
-        live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
-    # size, seq, expanded, generated, pushes, reopened, trace rows, status, live entries
-    # in the bucket or layered queue, its level or ring position, the layer's head
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level, 0], dtype=np.int64)
-    if trace_on:
-        _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-        cnt[6] = 1
-    if start == goal:
-        cnt[7] = FOUND
-        if trace_on:
-            _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-            cnt[6] = 2
-
-    while cnt[7] == NOT_FOUND and (cnt[8] > 0 if (bucket or layered) else cnt[0] > 0):
-        more = _search_loop(
-            blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
-            goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
-            v_unit, v_on_update, compare_f, reopen, trace_on,
-            g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr,
-            cnt, bucket, layered, bhead, btail, bcount, bmin,
-        )
-        if more:  # out of room: grow here, outside the hot loop, then resume
-            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
-                                           dr_tab.shape[0], trace_on)
-    return cnt[7], cnt[2], cnt[3], cnt[4], cnt[5], cnt[6], hf, ht, hs, hc, tr
-
-
-@njit(**INNER)
 def heap_arrays(cap):
     """An empty open list of capacity ``cap``: f, tie key, sequence number, cell."""
     return (np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
@@ -1127,6 +1024,14 @@ def best_first(
 ):
     """Best-first search on a flat grid; every variant of the module table.
 
+    One query in a caller-owned workspace. The open list is the bucket queue where
+    :func:`bucket_ok` allows it, else the layered queue where :func:`layered_ok` does,
+    else the heap; all three pop in the same order. ``mark`` is never cleared: the query
+    stamps its open and closed cells with ``base + 1`` and ``base + 2``. The loop itself
+    is :func:`_search_loop`, one call level down: every jitted level re-optimises all the
+    code below it on a cold start (best_first over a run_query over the loop took 1.1 s
+    more than best_first over the loop, measured with Numba's compile events).
+
     Parameters
     ----------
     blocked : ndarray of bool, shape (rows * cols,)
@@ -1178,13 +1083,90 @@ def best_first(
         The heap arrays, grown if the search needed more room (keep them for the next).
     """
     n = rows * cols
+    open_s = base + 1
+    closed_s = base + 2
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-    status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = run_query(
-        blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind, corner,
-        goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_scale,
-        v_on_update, compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, base + 1,
-        base + 2, vcell, live, hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
-    )
+    gr = goal // cols
+    gc = goal % cols
+    if connectivity == 8:
+        dr_tab = DR8
+        dc_tab = DC8
+    else:
+        dr_tab = DR4
+        dc_tab = DC4
+    h_start = heuristic(h_kind, start // cols, start % cols, gr, gc)
+    # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
+    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
+    v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
+
+    g[start] = 0.0
+    parent[start] = -1
+    ndiag[start] = 0
+    f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
+    if counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
+        sh0, dh0 = heuristic_counts(h_kind, start // cols, start % cols, gr, gc)
+        f0 = priority_from_counts(np.int64(g_coef), np.int64(weight), np.int64(hp_coef),
+                                  np.int64(0), np.int64(0), sh0, dh0, np.int64(0),
+                                  np.int64(0))
+    fval[start] = f0
+    mark[start] = open_s
+    if trace_on:
+        vcell[start] = 0.0
+    bucket = bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight,
+                       hp_coef, child_rule)
+    layered = not bucket and layered_ok(connectivity, cost_kind, h_kind, priority_unit,
+                                        g_coef, weight, hp_coef, child_rule, tie_break)
+    level = 0
+    if layered:
+        for i in range(LAYER_RING):
+            bhead[i] = -1
+            btail[i] = -1
+        hf[0] = f0
+        ht[0] = 0.0
+        hc[0] = start
+        hs[0] = -1  # the start alone is the first layer (cnt[10] = 0)
+        level = np.int64(f0 * LAYER_SCALE) & (LAYER_RING - 1)
+    elif bucket:
+        nh = rows + cols + 1
+        for i in range(RING * nh):  # loops, not slice fills (see _grow)
+            bhead[i] = -1
+            btail[i] = -1
+        for i in range(RING):
+            bcount[i] = 0
+            bmin[i] = nh
+        level = np.int64(f0)
+        _bucket_push(np.int64(0), start, level, np.int64(h_start),
+                     tie_break == 2 or tie_break == 3, tie_break == 1, nh, hs, hc, bhead,
+                     btail, bcount, bmin)
+    else:
+        _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
+    if not stale_by_f(g_coef, hp_coef, child_rule):
+        live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
+    # size, seq, expanded, generated, pushes, reopened, trace rows, status, live entries
+    # in the bucket or layered queue, its level or ring position, the layer's head
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level, 0], dtype=np.int64)
+    if trace_on:
+        _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+        cnt[6] = 1
+    if start == goal:
+        cnt[7] = FOUND
+        if trace_on:
+            _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+            cnt[6] = 2
+
+    while cnt[7] == NOT_FOUND and (cnt[8] > 0 if (bucket or layered) else cnt[0] > 0):
+        more = _search_loop(
+            blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
+            goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
+            v_unit, v_on_update, compare_f, reopen, trace_on,
+            g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr,
+            cnt, bucket, layered, bhead, btail, bcount, bmin,
+        )
+        if more:  # out of room: grow here, outside the hot loop, then resume
+            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
+                                           dr_tab.shape[0], trace_on)
+    status = cnt[7]
+    expanded, generated, pushes, reopened, ntr = cnt[2], cnt[3], cnt[4], cnt[5], cnt[6]
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
     length = 0.0
@@ -1253,30 +1235,22 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
         span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
     (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
      ndiag) = workspace_arrays(n, span, not stale_by_f(g_coef, hp, child), NO_TRACE)
-    tr = np.empty((1, TRACE_COLUMNS), dtype=np.float64)
     stamp = np.int64(0)
     for q in range(lo, hi):
         gi = grid_of[q]
         nr = rows[gi]
         nc = cols[gi]
         blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
-        status, expanded, generated, pushes, reopened, ntr, hf, ht, hs, hc, tr = \
-            run_query(
-                blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
-                goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f,
-                reopen, NO_TRACE, g, fval, parent, ndiag, mark, stamp + 1, stamp + 2, vcell,
-                live,
-                hf, ht, hs, hc, tr, bhead, btail, bcount, bmin,
-            )
+        res = best_first(
+            blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
+            goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen,
+            NO_TRACE, g, fval, parent, ndiag, mark, stamp, vcell, live, hf, ht, hs, hc,
+            bhead, btail, bcount, bmin,
+        )
+        status, path, cost, length, expanded, generated, pushes, reopened = res[:8]
+        hf, ht, hs, hc = res[9], res[10], res[11], res[12]
         stamp = restamp(mark, stamp)
-        moves = -1
-        cost = 0.0
-        length = 0.0
-        if status == FOUND:
-            status, count, cost, length = walk_back(parent, starts[q], goals[q], nr * nc,
-                                                    nc, cost_kind)
-            if status == FOUND:
-                moves = count - 1
+        moves = path.shape[0] - 1 if status == FOUND else -1
         out_i[q, 0] = status
         out_i[q, 1] = moves
         out_i[q, 2] = expanded
