@@ -270,7 +270,8 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
 
 @njit(**K.INNER)
 def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-              g, fval, parent, ndiag, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
+              g, fval, parent, ndiag, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt,
+              layered, stack):
     """The search loop of :func:`jps_kernel`, resumable (the pattern of
     :func:`astar_study.kernels._search_loop`).
 
@@ -281,6 +282,14 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
     ``mark`` holds ``open_s``, closed when it holds ``closed_s``, else unseen. Costs are
     kept as counts, as in the A* loop: ``ndiag[cell]`` holds the diagonal moves of
     ``g[cell]``, and g and f are :func:`~astar_study.kernels.octile_value` of counts.
+
+    With ``layered`` (:func:`~astar_study.kernels.layered_ok`) a jump point at its
+    parent's f skips the heap: it comes before every queued entry (the argument of the
+    A* loop's layered queue), so the children at the expanded f go on ``stack``
+    (``cnt[8]`` entries, the smallest in tie order on top) and are popped before the
+    heap. Such an entry is never stale: under a consistent h no later expansion improves
+    a cell at the smallest f. A jump can raise f by twice its length, so the larger f
+    stay in the heap (the A* loop's ring of buckets needs a bounded rise).
     """
     gr = goal // cols
     gc = goal % cols
@@ -291,19 +300,27 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
     pushes = cnt[4]
     scanned = cnt[5]
     ntr = cnt[6]
+    sp = cnt[8]
     found = 0
     more = False
     out_dr = np.empty(8, dtype=np.int64)
     out_dc = np.empty(8, dtype=np.int64)
+    grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
+    grp_t = np.empty(8, dtype=np.float64)
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
     exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
-    while size > 0:
+    while size > 0 or sp > 0:
         # An expansion pushes at most 8 jump points and records at most 9 events.
         if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
             more = True
             break
-        f, x = _heap_pop(hf, ht, hs, hc, size)
-        size -= 1
+        if sp > 0:
+            sp -= 1
+            x = np.int64(stack[sp])
+            f = fval[x]
+        else:
+            f, x = _heap_pop(hf, ht, hs, hc, size)
+            size -= 1
         if mark[x] == closed_s or f != fval[x]:
             continue  # stale
         mark[x] = closed_s
@@ -329,6 +346,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             pdr = 0
             pdc = 0
         nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner, out_dr, out_dc)
+        ng = 0
         for k in range(nd):
             dr = out_dr[k]
             dc = out_dc[k]
@@ -371,10 +389,25 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
             if trace_on:
                 _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
                 ntr += 1
-            push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
-            size += 1
+            if layered and fy == f:
+                tie = -gy if tie_break == 2 else hy
+                j = ng
+                while j > 0 and grp_t[j - 1] > tie:  # stable: push order among equals
+                    grp_t[j] = grp_t[j - 1]
+                    grp_c[j] = grp_c[j - 1]
+                    j -= 1
+                grp_t[j] = tie
+                grp_c[j] = y
+                ng += 1
+            else:
+                push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+                size += 1
             seq += 1
             pushes += 1
+        for j in range(ng - 1, -1, -1):  # the first in tie order on top
+            stack[sp] = grp_c[j]
+            sp += 1
+    cnt[8] = sp
     cnt[0] = size
     cnt[1] = seq
     cnt[2] = expanded
@@ -388,7 +421,7 @@ def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace
 
 @njit(**JIT)
 def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
-               fval, parent, ndiag, mark, base, hf, ht, hs, hc):
+               fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters
@@ -403,6 +436,11 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     trace_on : bool
     g, fval, parent, ndiag, mark, base, hf, ht, hs, hc
         A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
+    stack : ndarray of int32, at least ``rows * cols``
+        The layer stack (:func:`_jps_loop`); the workspace's ``live`` array.
+    layered : bool
+        Put the jump points at their parent's f on the stack instead of the heap (the same
+        pop order; allowed where :func:`~astar_study.kernels.layered_ok` is true).
 
     Returns
     -------
@@ -422,7 +460,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     ndiag[start] = 0
     while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
                     g, fval, parent, ndiag, mark, base + 1, base + 2, hf, ht, hs, hc, tr,
-                    cnt):
+                    cnt, layered, stack):
         # Out of room: grow here, outside the hot loop, then resume.
         hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
                                        trace_on)
@@ -458,6 +496,12 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
         cost, length = path_metrics(path, cols, np.int64(1))
     return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy(),
             hf, ht, hs, hc)
+
+
+def layered_ok(h_kind: int, tie: int) -> bool:
+    """Whether JPS may use its layer stack under these heuristic and tie codes (octile
+    costs on 8 neighbours, the A* kernel's :func:`~astar_study.kernels.layered_ok`)."""
+    return bool(K.layered_ok(8, 1, h_kind, False, 1.0, 1.0, 0.0, 0, tie))
 
 
 def check_conventions(conv: Conventions) -> None:
@@ -520,7 +564,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     check_conventions(conventions)
     _, _, h_kind, corner, _, tie = conventions.codes()
     rows, cols = grid.shape
-    ws = workspace(rows * cols, rows + cols)
+    ws = workspace(rows * cols, rows + cols, live=True)  # live: the layer stack
     found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
         grid.reshape(-1),
         rows,
@@ -531,7 +575,8 @@ def run(algorithm, grid, start, goal, conventions, trace):
         corner,
         tie,
         bool(trace),
-        *ws.state_args(ws.take(), octile_counts=True),
+        *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
+        layered_ok(h_kind, tie),
     )
     ws.keep_heap(*heap)
     path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)

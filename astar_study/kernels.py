@@ -913,14 +913,15 @@ def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, h
     (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):
     the start is open with g = 0, f = ``h0`` and parent ``start_parent``. Returns (tr,
     cnt), ``cnt`` = (size, seq, expanded, generated, pushes, the kernel's own count,
-    trace rows, found), with the start's push recorded in the trace when ``trace_on``."""
+    trace rows, found, JPS's layer stack size), with the start's push recorded in the
+    trace when ``trace_on``."""
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     g[start] = 0.0
     parent[start] = start_parent
     fval[start] = h0
     mark[start] = open_s
     _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0], dtype=np.int64)
+    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0, 0], dtype=np.int64)  # [8]: JPS layer stack
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
         cnt[6] = 1

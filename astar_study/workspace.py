@@ -67,12 +67,15 @@ class Workspace:
         return (g, fval, parent, ndiag, mark, base, vcell, live, hf, ht, hs, hc, bhead,
                 btail, bcount, bmin)
 
-    def state_args(self, base: int, octile_counts: bool = False) -> tuple:
+    def state_args(self, base: int, octile_counts: bool = False,
+                   layer_stack: bool = False) -> tuple:
         """The workspace arguments of the JPS (``octile_counts``: with the diagonal moves
-        of each g) and Theta* kernels."""
+        of each g; ``layer_stack``: with the ``live`` array as its layer stack, so the
+        workspace must hold it) and Theta* kernels."""
         g, fval, parent, mark = self.arrays[:4]
         counts = (self.arrays[14],) if octile_counts else ()
-        return (g, fval, parent) + counts + (mark, base) + tuple(self.arrays[6:10])
+        stack = (self.arrays[5],) if layer_stack else ()
+        return (g, fval, parent) + counts + (mark, base) + tuple(self.arrays[6:10]) + stack
 
     def keep_heap(self, hf, ht, hs, hc) -> None:
         """Keep the heap arrays a search returned (grown if it needed more room)."""

@@ -1,0 +1,149 @@
+"""The layered queue (``kernels.layered_ok``): where A*, Dijkstra and JPS use it, and that
+it pops in the heap's exact (f, tie key, sequence) order.
+
+A* and Dijkstra are checked event for event against the plain-Python heapq reference
+(``tests/reference.py``), which knows nothing of layers; JPS, which has no such
+reference, against its own heap on the same queries (``jps_kernel(..., layered=False)``).
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+
+import astar_study as ast
+import test_differential as td
+from astar_study import jps
+from astar_study import kernels as K
+from astar_study.search import algorithm_codes, kernel_args
+from astar_study.workspace import Workspace
+from cases import assert_batch_equals_search, load, random_instance, random_queries, spread
+
+# (connectivity, step_cost, heuristic): rules where A* gets the layered queue with
+# larger_g or smaller_h ties (the bucket queue serves unit steps with integer h)
+LAYERED_RULES = [(8, "octile", "octile"), (8, "octile", "chebyshev"), (8, "octile", "zero"),
+                 (4, "octile", "manhattan"), (4, "unit", "octile")]
+
+
+def queue_of(algorithm, conv, weight=1.0):
+    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
+    conn, cost_kind, h_kind, _, _, tie, unit, g_coef, w, hp, child = args[:11]
+    if K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child):
+        return "bucket"
+    if K.layered_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child, tie):
+        return "layered"
+    return "heap"
+
+
+def test_layered_ok_only_where_f_is_exact_consistent_and_ties_go_to_larger_g():
+    assert queue_of("astar", ast.MOVINGAI) == "layered"
+    assert queue_of("dijkstra", ast.MOVINGAI) == "layered"
+    assert queue_of("astar", ast.MOVINGAI.replace(tie_break="smaller_h")) == "layered"
+    assert queue_of("astar", ast.MOVINGAI.replace(corner_cutting="allowed")) == "layered"
+    # FIFO / LIFO ties, Euclidean h (floats), Manhattan on 8 neighbours (f can drop),
+    # octile h with unit diagonals (inconsistent), h(parent) terms, V, weights, greedy
+    assert queue_of("astar", ast.MOVINGAI.replace(tie_break="fifo")) == "heap"
+    assert queue_of("astar", ast.MOVINGAI.replace(tie_break="lifo")) == "heap"
+    assert queue_of("astar", ast.MOVINGAI.replace(heuristic="euclidean")) == "heap"
+    assert queue_of("astar", ast.MOVINGAI.replace(heuristic="manhattan")) == "heap"
+    assert queue_of("astar", ast.Conventions(8, "unit", "octile", "allowed", "expand",
+                                             "larger_g")) == "heap"
+    for algorithm in ("improved_astar", "modified_astar", "greedy"):
+        assert queue_of(algorithm, ast.MOVINGAI) == "heap"
+    assert queue_of("weighted_astar", ast.MOVINGAI, weight=2.0) == "heap"
+    assert queue_of("astar", ast.THESIS) == "heap"  # Manhattan on 8 neighbours
+    # unit steps with integer h stay with the bucket queue
+    pyastar2d = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
+    assert queue_of("astar", pyastar2d) == "bucket"
+
+
+@pytest.mark.parametrize("tie", ["larger_g", "smaller_h"])
+@pytest.mark.parametrize("goal_test", ["generate", "expand"])
+@pytest.mark.parametrize("rule", LAYERED_RULES)
+def test_counts_and_traces_equal_the_reference(rule, goal_test, tie):
+    connectivity, step_cost, heuristic = rule
+    rng = np.random.default_rng(zlib.crc32(repr((rule, goal_test, tie)).encode()))
+    for corner in ("allowed", "if_one_free", "never"):
+        conv = ast.Conventions(connectivity, step_cost, heuristic, corner, goal_test, tie)
+        assert queue_of("astar", conv) == "layered"
+        for i in range(10):
+            grid, start, goal = random_instance(rng, 30, 0.45)
+            for algorithm in ("astar", "dijkstra"):
+                td.compare_with_reference(grid, start, goal, conv, algorithm,
+                                          {"reopen": bool(i % 2)}, events=i % 3 == 0)
+
+
+def test_long_search_grows_the_entry_pool_and_wraps_the_ring():
+    # An open 130 x 130 grid: f climbs from 0 to about 184 (the ring of 4 units of f
+    # wraps about 46 times) and the pool outgrows its first 2,112 entries.
+    grid = np.zeros((130, 130), bool)
+    grid[40:90, 60] = True
+    ref = td.compare_with_reference(grid, (0, 0), (129, 129), ast.MOVINGAI, "dijkstra", {},
+                                    events=False)
+    assert ref["pushes"] > 2112
+
+
+def test_unreachable_goal_and_start_on_goal():
+    grid = np.zeros((9, 9), bool)
+    grid[4, :] = True
+    td.compare_with_reference(grid, (0, 0), (8, 8), ast.MOVINGAI, "astar", {})
+    td.compare_with_reference(grid, (2, 2), (2, 2), ast.MOVINGAI, "astar", {})
+
+
+def test_search_many_equals_search_bit_for_bit():
+    rng = np.random.default_rng(12)
+    grids, starts, goals = random_queries(rng, 40, 40, 0.4)
+    out = ast.search_many(grids, starts, goals, "astar", ast.MOVINGAI)
+    assert_batch_equals_search(out, grids, starts, goals, "astar", ast.MOVINGAI)
+
+
+def jps_both(grid, s, t, conv):
+    """JPS's traced run with the layer stack and with the heap alone."""
+    _, _, h_kind, corner, _, tie = conv.codes()
+    rows, cols = grid.shape
+    out = []
+    for layered in (True, False):
+        ws = Workspace(rows * cols, rows + cols, True, True)
+        res = jps.jps_kernel(
+            np.ascontiguousarray(grid, dtype=np.bool_).reshape(-1), rows, cols,
+            s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
+            *ws.state_args(ws.take(), octile_counts=True, layer_stack=True), layered)
+        out.append(res[:9])
+    return out
+
+
+def assert_same_run(a, b):
+    assert a[0] == b[0]
+    np.testing.assert_array_equal(a[1], b[1])
+    assert a[2:8] == b[2:8]
+    np.testing.assert_array_equal(a[8], b[8])  # every event, in order
+
+
+@pytest.mark.parametrize("tie", ["larger_g", "smaller_h"])
+@pytest.mark.parametrize("heuristic", ["octile", "chebyshev", "zero"])
+def test_jps_layer_stack_pops_in_the_heap_order(heuristic, tie):
+    rng = np.random.default_rng(zlib.crc32(repr((heuristic, tie)).encode()))
+    for corner in ("never", "allowed", "if_one_free"):
+        conv = ast.MOVINGAI.replace(heuristic=heuristic, tie_break=tie,
+                                    corner_cutting=corner)
+        assert jps.layered_ok(conv.codes()[2], conv.codes()[5])
+        for _ in range(15):
+            grid, s, t = random_instance(rng, 48, 0.4)
+            with_stack, heap_only = jps_both(grid, s, t, conv)
+            assert_same_run(with_stack, heap_only)
+
+
+def test_jps_layer_stack_on_moving_ai_scenarios():
+    for name in ("8room_000", "Berlin_0_256"):
+        grid, scen = load(name)
+        for row in spread(scen, 6).itertuples():
+            s, t = (row.start_row, row.start_col), (row.goal_row, row.goal_col)
+            with_stack, heap_only = jps_both(grid, s, t, ast.MOVINGAI)
+            assert_same_run(with_stack, heap_only)
+
+
+def test_jps_heap_only_where_layers_are_not_allowed():
+    for h_kind, tie in ((3, 0), (3, 1), (2, 2), (1, 2)):  # fifo, lifo, euclidean, manhattan
+        assert not jps.layered_ok(h_kind, tie)
