@@ -268,63 +268,29 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
     return n
 
 
-@njit(**JIT)
-def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
-               fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
-    """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
+@njit(**K.INNER)
+def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
+              g, fval, parent, ndiag, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt,
+              layered, stack):
+    """The search loop of :func:`jps_kernel`, resumable (the pattern of
+    :func:`astar_study.kernels._search_loop`).
 
-    Parameters
-    ----------
-    blocked : ndarray of bool, shape (rows * cols,)
-        C-order obstacle map, True = obstacle.
-    rows, cols : int
-    start, goal : int
-        Flat cell ids, free and in the grid.
-    h_kind, corner, tie_break : int
-        :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
-    trace_on : bool
-    g, fval, parent, ndiag, mark, base, hf, ht, hs, hc
-        A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
-    stack : ndarray of int32, at least ``rows * cols``
-        The layer stack (below); the workspace's ``live`` array.
-    layered : bool
-        Put the jump points at their parent's f on the stack instead of the heap (the same
-        pop order; allowed where :func:`~astar_study.kernels.layered_ok` is true).
+    Runs until the goal is closed or the open list is empty (returns False, ``cnt[7]``
+    = 1 if found), or until the heap or the trace could overflow in the next expansion
+    (returns True: the caller grows them and calls again). ``cnt`` = (size, seq,
+    expanded, generated, pushes, scanned, trace rows, found). A cell is open when
+    ``mark`` holds ``open_s``, closed when it holds ``closed_s``, else unseen. Costs are
+    kept as counts, as in the A* loop: ``ndiag[cell]`` holds the diagonal moves of
+    ``g[cell]``, and g and f are :func:`~astar_study.kernels.octile_value` of counts.
 
-    Returns
-    -------
-    found : bool
-    path : ndarray of int64
-        Flat cell ids of the full cell-by-cell path, start first; empty unless found.
-    cost, length : float
-    expanded, generated, pushes, scanned : int
-    trace : ndarray of float64, shape (events, 8)
-    hf, ht, hs, hc : ndarray
-        The heap arrays, grown if needed.
-
-    Notes
-    -----
-    A cell is open when ``mark`` holds ``base + 1``, closed when it holds ``base + 2``,
-    else unseen. Costs are kept as counts, as in the A* loop: ``ndiag[cell]`` holds the
-    diagonal moves of ``g[cell]``, and g and f are
-    :func:`~astar_study.kernels.octile_value` of counts. The loop is in this function,
-    not one call down as in the A* kernel: every jitted level re-optimises all the code
-    below it on a cold start (0.4 s of JPS's first call, measured).
-
-    With ``layered`` a jump point at its parent's f skips the heap: it comes before every
-    queued entry (the argument of :func:`~astar_study.kernels.layered_ok`), so the
-    children at the expanded f go on ``stack`` (the smallest in tie order on top) and are
-    popped before the heap. Such an entry is never stale: under a consistent h no later
-    expansion improves a cell at the smallest f. A jump can raise f by twice its length,
-    so the larger f stay in the heap (the A* loop's ring of buckets needs a bounded rise).
+    With ``layered`` (:func:`~astar_study.kernels.layered_ok`) a jump point at its
+    parent's f skips the heap: it comes before every queued entry (the argument of the
+    A* loop's layered queue), so the children at the expanded f go on ``stack``
+    (``cnt[8]`` entries, the smallest in tie order on top) and are popped before the
+    heap. Such an entry is never stale: under a consistent h no later expansion improves
+    a cell at the smallest f. A jump can raise f by twice its length, so the larger f
+    stay in the heap (the A* loop's ring of buckets needs a bounded rise).
     """
-    h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    # cnt[5]: scanned.
-    tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
-                                 hf, ht, hs, hc, tie_break, trace_on)
-    ndiag[start] = 0
-    open_s = base + 1
-    closed_s = base + 2
     gr = goal // cols
     gc = goal % cols
     size = cnt[0]
@@ -334,8 +300,9 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     pushes = cnt[4]
     scanned = cnt[5]
     ntr = cnt[6]
-    sp = 0
+    sp = cnt[8]
     found = 0
+    more = False
     out_dr = np.empty(8, dtype=np.int64)
     out_dc = np.empty(8, dtype=np.int64)
     grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
@@ -345,8 +312,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     while size > 0 or sp > 0:
         # An expansion pushes at most 8 jump points and records at most 9 events.
         if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
-            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size, ntr, np.int64(8),
-                                           trace_on)
+            more = True
+            break
         if sp > 0:
             sp -= 1
             x = np.int64(stack[sp])
@@ -440,6 +407,64 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
         for j in range(ng - 1, -1, -1):  # the first in tie order on top
             stack[sp] = grp_c[j]
             sp += 1
+    cnt[8] = sp
+    cnt[0] = size
+    cnt[1] = seq
+    cnt[2] = expanded
+    cnt[3] = generated
+    cnt[4] = pushes
+    cnt[5] = scanned
+    cnt[6] = ntr
+    cnt[7] = found
+    return more
+
+
+@njit(**JIT)
+def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
+               fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
+    """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape (rows * cols,)
+        C-order obstacle map, True = obstacle.
+    rows, cols : int
+    start, goal : int
+        Flat cell ids, free and in the grid.
+    h_kind, corner, tie_break : int
+        :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
+    trace_on : bool
+    g, fval, parent, ndiag, mark, base, hf, ht, hs, hc
+        A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
+    stack : ndarray of int32, at least ``rows * cols``
+        The layer stack (:func:`_jps_loop`); the workspace's ``live`` array.
+    layered : bool
+        Put the jump points at their parent's f on the stack instead of the heap (the same
+        pop order; allowed where :func:`~astar_study.kernels.layered_ok` is true).
+
+    Returns
+    -------
+    found : bool
+    path : ndarray of int64
+        Flat cell ids of the full cell-by-cell path, start first; empty unless found.
+    cost, length : float
+    expanded, generated, pushes, scanned : int
+    trace : ndarray of float64, shape (events, 8)
+    hf, ht, hs, hc : ndarray
+        The heap arrays, grown if needed.
+    """
+    h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
+    # cnt[5]: scanned.
+    tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
+                                 hf, ht, hs, hc, tie_break, trace_on)
+    ndiag[start] = 0
+    while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
+                    g, fval, parent, ndiag, mark, base + 1, base + 2, hf, ht, hs, hc, tr,
+                    cnt, layered, stack):
+        # Out of room: grow here, outside the hot loop, then resume.
+        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
+                                       trace_on)
+    found = cnt[7] == 1
 
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
@@ -469,8 +494,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
                 path[i] = r * cols + c
             cur = p
         cost, length = path_metrics(path, cols, np.int64(1))
-    return (found == 1, path, cost, length, expanded, generated, pushes, scanned,
-            tr[:ntr].copy(), hf, ht, hs, hc)
+    return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy(),
+            hf, ht, hs, hc)
 
 
 def layered_ok(h_kind: int, tie: int) -> bool:
