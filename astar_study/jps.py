@@ -268,157 +268,6 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
     return n
 
 
-@njit(**K.INNER)
-def _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-              g, fval, parent, ndiag, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt,
-              layered, stack):
-    """The search loop of :func:`jps_kernel`, resumable (the pattern of
-    :func:`astar_study.kernels._search_loop`).
-
-    Runs until the goal is closed or the open list is empty (returns False, ``cnt[7]``
-    = 1 if found), or until the heap or the trace could overflow in the next expansion
-    (returns True: the caller grows them and calls again). ``cnt`` = (size, seq,
-    expanded, generated, pushes, scanned, trace rows, found). A cell is open when
-    ``mark`` holds ``open_s``, closed when it holds ``closed_s``, else unseen. Costs are
-    kept as counts, as in the A* loop: ``ndiag[cell]`` holds the diagonal moves of
-    ``g[cell]``, and g and f are :func:`~astar_study.kernels.octile_value` of counts.
-
-    With ``layered`` (:func:`~astar_study.kernels.layered_ok`) a jump point at its
-    parent's f skips the heap: it comes before every queued entry (the argument of the
-    A* loop's layered queue), so the children at the expanded f go on ``stack``
-    (``cnt[8]`` entries, the smallest in tie order on top) and are popped before the
-    heap. Such an entry is never stale: under a consistent h no later expansion improves
-    a cell at the smallest f. A jump can raise f by twice its length, so the larger f
-    stay in the heap (the A* loop's ring of buckets needs a bounded rise).
-    """
-    gr = goal // cols
-    gc = goal % cols
-    size = cnt[0]
-    seq = cnt[1]
-    expanded = cnt[2]
-    generated = cnt[3]
-    pushes = cnt[4]
-    scanned = cnt[5]
-    ntr = cnt[6]
-    sp = cnt[8]
-    found = 0
-    more = False
-    out_dr = np.empty(8, dtype=np.int64)
-    out_dc = np.empty(8, dtype=np.int64)
-    grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
-    grp_t = np.empty(8, dtype=np.float64)
-    # f = g + h from counts where the A* loop would build it so (not Euclidean h)
-    exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
-    while size > 0 or sp > 0:
-        # An expansion pushes at most 8 jump points and records at most 9 events.
-        if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
-            more = True
-            break
-        if sp > 0:
-            sp -= 1
-            x = np.int64(stack[sp])
-            f = fval[x]
-        else:
-            f, x = _heap_pop(hf, ht, hs, hc, size)
-            size -= 1
-        if mark[x] == closed_s or f != fval[x]:
-            continue  # stale
-        mark[x] = closed_s
-        expanded += 1
-        xr = x // cols
-        xc = x % cols
-        gx = g[x]
-        dx = np.int64(ndiag[x])
-        sx = K.unit_moves(gx, dx)
-        hx = heuristic(h_kind, xr, xc, gr, gc)
-        px = parent[x]
-        if trace_on:
-            hpx = heuristic(h_kind, px // cols, px % cols, gr, gc) if px >= 0 else 0.0
-            _record(tr, ntr, K.EV_POP, x, px, gx, hx, hpx, 0.0, f)
-            ntr += 1
-        if x == goal:
-            found = 1
-            break
-        if px >= 0:
-            pdr = _sign(xr - px // cols)
-            pdc = _sign(xc - px % cols)
-        else:
-            pdr = 0
-            pdc = 0
-        nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner, out_dr, out_dc)
-        ng = 0
-        for k in range(nd):
-            dr = out_dr[k]
-            dc = out_dc[k]
-            if dr != 0 and dc != 0:
-                y, steps = _jump_diagonal(blocked, rows, cols, xr, xc, dr, dc, goal, corner)
-            elif dr == 0:
-                y, steps = _jump_horizontal(blocked, rows, cols, xr, xc, dc, goal, corner)
-            else:
-                y, steps = _jump_vertical(blocked, rows, cols, xr, xc, dr, goal, corner)
-            scanned += steps
-            if y < 0:
-                continue
-            my = mark[y]
-            if my == closed_s:
-                continue
-            sy = 1 if my == open_s else 0
-            yr = y // cols
-            yc = y % cols
-            # Along a straight or diagonal run the octile distance is the cost.
-            js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)  # typed (K.NO_TRACE)
-            gy = K.octile_value(sx + js, dx + jd)
-            if sy == 1 and gy >= g[y]:
-                continue
-            hy = heuristic(h_kind, yr, yc, gr, gc)
-            if exact_f:
-                hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
-                fy = K.octile_value(sx + js + hsy, dx + jd + hdy)
-            else:
-                fy = gy + hy
-            if sy == 0:
-                generated += 1
-                kind = K.EV_PUSH
-            else:
-                kind = K.EV_UPDATE
-            g[y] = gy
-            parent[y] = x
-            ndiag[y] = dx + jd
-            fval[y] = fy
-            mark[y] = open_s
-            if trace_on:
-                _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
-                ntr += 1
-            if layered and fy == f:
-                tie = -gy if tie_break == 2 else hy
-                j = ng
-                while j > 0 and grp_t[j - 1] > tie:  # stable: push order among equals
-                    grp_t[j] = grp_t[j - 1]
-                    grp_c[j] = grp_c[j - 1]
-                    j -= 1
-                grp_t[j] = tie
-                grp_c[j] = y
-                ng += 1
-            else:
-                push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
-                size += 1
-            seq += 1
-            pushes += 1
-        for j in range(ng - 1, -1, -1):  # the first in tie order on top
-            stack[sp] = grp_c[j]
-            sp += 1
-    cnt[8] = sp
-    cnt[0] = size
-    cnt[1] = seq
-    cnt[2] = expanded
-    cnt[3] = generated
-    cnt[4] = pushes
-    cnt[5] = scanned
-    cnt[6] = ntr
-    cnt[7] = found
-    return more
-
-
 @njit(**JIT)
 def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
                fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
@@ -437,7 +286,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     g, fval, parent, ndiag, mark, base, hf, ht, hs, hc
         A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
     stack : ndarray of int32, at least ``rows * cols``
-        The layer stack (:func:`_jps_loop`); the workspace's ``live`` array.
+        The layer stack (Notes); the workspace's ``live`` array.
     layered : bool
         Put the jump points at their parent's f on the stack instead of the heap (the same
         pop order; allowed where :func:`~astar_study.kernels.layered_ok` is true).
@@ -452,19 +301,150 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     trace : ndarray of float64, shape (events, 8)
     hf, ht, hs, hc : ndarray
         The heap arrays, grown if needed.
+
+    Notes
+    -----
+    The loop is written here, as in :func:`astar_study.kernels.best_first` (one jitted
+    level less on a cold start; the arrays grow outside the hot loop). A cell is open
+    when ``mark`` holds ``base + 1``, closed when it holds ``base + 2``, else unseen.
+    Costs are kept as counts, as in the A* loop: ``ndiag[cell]`` holds the diagonal moves
+    of ``g[cell]``, and g and f are :func:`~astar_study.kernels.octile_value` of counts.
+
+    With ``layered`` a jump point at its parent's f skips the heap: it comes before every
+    queued entry (the argument of :func:`~astar_study.kernels.layered_ok`), so the
+    children at the expanded f go on ``stack`` (the smallest in tie order on top) and are
+    popped before the heap. Such an entry is never stale: under a consistent h no later
+    expansion improves a cell at the smallest f. A jump can raise f by twice its length,
+    so the larger f stay in the heap (the A* loop's ring of buckets needs a bounded rise).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
     # cnt[5]: scanned.
     tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
                                  hf, ht, hs, hc, tie_break, trace_on)
     ndiag[start] = 0
-    while _jps_loop(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on,
-                    g, fval, parent, ndiag, mark, base + 1, base + 2, hf, ht, hs, hc, tr,
-                    cnt, layered, stack):
-        # Out of room: grow here, outside the hot loop, then resume.
-        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
-                                       trace_on)
-    found = cnt[7] == 1
+    open_s = base + 1
+    closed_s = base + 2
+    gr = goal // cols
+    gc = goal % cols
+    size = cnt[0]
+    seq = cnt[1]
+    expanded = cnt[2]
+    generated = cnt[3]
+    pushes = cnt[4]
+    scanned = cnt[5]
+    ntr = cnt[6]
+    sp = 0  # entries on the layer stack
+    found = 0
+    out_dr = np.empty(8, dtype=np.int64)
+    out_dc = np.empty(8, dtype=np.int64)
+    grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
+    grp_t = np.empty(8, dtype=np.float64)
+    # f = g + h from counts where the A* loop would build it so (not Euclidean h)
+    exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
+    more = True
+    while more:  # the hot loop, then room for it outside (as in kernels.best_first)
+        more = False
+        while size > 0 or sp > 0:
+            # An expansion pushes at most 8 jump points and records at most 9 events.
+            if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
+                more = True
+                break
+            if sp > 0:
+                sp -= 1
+                x = np.int64(stack[sp])
+                f = fval[x]
+            else:
+                f, x = _heap_pop(hf, ht, hs, hc, size)
+                size -= 1
+            if mark[x] == closed_s or f != fval[x]:
+                continue  # stale
+            mark[x] = closed_s
+            expanded += 1
+            xr = x // cols
+            xc = x % cols
+            gx = g[x]
+            dx = np.int64(ndiag[x])
+            sx = K.unit_moves(gx, dx)
+            hx = heuristic(h_kind, xr, xc, gr, gc)
+            px = parent[x]
+            if trace_on:
+                hpx = heuristic(h_kind, px // cols, px % cols, gr, gc) if px >= 0 else 0.0
+                _record(tr, ntr, K.EV_POP, x, px, gx, hx, hpx, 0.0, f)
+                ntr += 1
+            if x == goal:
+                found = 1
+                break
+            if px >= 0:
+                pdr = _sign(xr - px // cols)
+                pdc = _sign(xc - px % cols)
+            else:
+                pdr = 0
+                pdc = 0
+            nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner, out_dr, out_dc)
+            ng = 0
+            for k in range(nd):
+                dr = out_dr[k]
+                dc = out_dc[k]
+                if dr != 0 and dc != 0:
+                    y, steps = _jump_diagonal(blocked, rows, cols, xr, xc, dr, dc, goal, corner)
+                elif dr == 0:
+                    y, steps = _jump_horizontal(blocked, rows, cols, xr, xc, dc, goal, corner)
+                else:
+                    y, steps = _jump_vertical(blocked, rows, cols, xr, xc, dr, goal, corner)
+                scanned += steps
+                if y < 0:
+                    continue
+                my = mark[y]
+                if my == closed_s:
+                    continue
+                sy = 1 if my == open_s else 0
+                yr = y // cols
+                yc = y % cols
+                # Along a straight or diagonal run the octile distance is the cost.
+                js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)  # typed (K.NO_TRACE)
+                gy = K.octile_value(sx + js, dx + jd)
+                if sy == 1 and gy >= g[y]:
+                    continue
+                hy = heuristic(h_kind, yr, yc, gr, gc)
+                if exact_f:
+                    hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
+                    fy = K.octile_value(sx + js + hsy, dx + jd + hdy)
+                else:
+                    fy = gy + hy
+                if sy == 0:
+                    generated += 1
+                    kind = K.EV_PUSH
+                else:
+                    kind = K.EV_UPDATE
+                g[y] = gy
+                parent[y] = x
+                ndiag[y] = dx + jd
+                fval[y] = fy
+                mark[y] = open_s
+                if trace_on:
+                    _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
+                    ntr += 1
+                if layered and fy == f:
+                    tie = -gy if tie_break == 2 else hy
+                    j = ng
+                    while j > 0 and grp_t[j - 1] > tie:  # stable: push order among equals
+                        grp_t[j] = grp_t[j - 1]
+                        grp_c[j] = grp_c[j - 1]
+                        j -= 1
+                    grp_t[j] = tie
+                    grp_c[j] = y
+                    ng += 1
+                else:
+                    push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+                    size += 1
+                seq += 1
+                pushes += 1
+            for j in range(ng - 1, -1, -1):  # the first in tie order on top
+                stack[sp] = grp_c[j]
+                sp += 1
+        if more:
+            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size, ntr, np.int64(8),
+                                           trace_on)
 
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
@@ -494,8 +474,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
                 path[i] = r * cols + c
             cur = p
         cost, length = path_metrics(path, cols, np.int64(1))
-    return (found, path, cost, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy(),
-            hf, ht, hs, hc)
+    return (found == 1, path, cost, length, expanded, generated, pushes, scanned,
+            tr[:ntr].copy(), hf, ht, hs, hc)
 
 
 def layered_ok(h_kind: int, tie: int) -> bool:

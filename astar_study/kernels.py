@@ -302,7 +302,7 @@ def _grow_rows(a):
 
 @njit(inline="always")  # trace only; inlined, so literal kinds compile no copies
 def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
-    # The caller guarantees room (see _search_loop); nothing grows here, so that no array
+    # The caller guarantees room (see best_first); nothing grows here, so that no array
     # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).
     tr[n, 0] = kind
     tr[n, 1] = cell
@@ -576,7 +576,7 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
         hy = heuristic(h_kind, yr, yc, gr, gc)
         if child_rule == 2:
             dd = np.int64(1) if (exact and dr != 0 and dc != 0) else np.int64(0)
-            if exact_f:  # as in _search_loop
+            if exact_f:  # as in best_first's loop
                 shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                 val = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
                                            dhx)
@@ -622,281 +622,6 @@ def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bm
         btail[i] = e
     bcount[lv] += 1
     bmin[lv] = min(bmin[lv], b)
-
-
-@njit(**INNER)
-def _search_loop(
-    blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner, goal_test,
-    tie_break, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit, v_on_update,
-    compare_f, reopen, trace_on, g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live,
-    hf, ht, hs, hc, tr, cnt, bucket, layered, bhead, btail, bcount, bmin,
-):
-    """The search loop of :func:`best_first`, resumable.
-
-    Runs until the goal is found or the open list is empty (``cnt[7]`` is set; returns
-    False), or until the heap or the trace could overflow in the next expansion (returns
-    True: the caller grows them and calls again). The state lives in the arrays and in
-    ``cnt`` = (size, seq, expanded, generated, pushes, reopened, trace rows, status,
-    live entries, level). A cell is open when ``mark`` holds ``open_s``, closed when it
-    holds ``closed_s``, and unseen otherwise: a workspace reused across queries is never
-    cleared, only re-stamped.
-
-    With ``bucket`` (:func:`bucket_ok`) the open list is the bucket queue: entry ``e``'s
-    cell is ``hc[e]`` and its successor in its list ``hs[e]``; ``size`` counts the
-    entries ever made (the heap arrays' room check still applies), ``cnt[8]`` the live
-    ones and ``cnt[9]`` the level being expanded.
-
-    With ``layered`` (:func:`layered_ok`) it is the layered queue: entry ``e`` has f
-    ``hf[e]``, tie key ``ht[e]``, cell ``hc[e]`` and successor ``hs[e]`` in its list
-    (the layer, or a bucket of the ring ``bhead``, ``btail``); ``size`` and ``cnt[8]``
-    count as for the bucket queue, ``cnt[9]`` is the ring position and ``cnt[10]`` the
-    layer's head (-1: take the next layer from the ring).
-
-    Octile costs (``exact``) are kept as counts: ``ndiag[cell]`` holds the diagonal moves
-    of ``g[cell]``; every g, and f where :func:`counts_priority` allows, is
-    :func:`octile_value` of integer counts.
-    """
-    nnb = dr_tab.shape[0]
-    by_f = stale_by_f(g_coef, hp_coef, child_rule)
-    gr = goal // cols
-    gc = goal % cols
-    size = cnt[0]
-    seq = cnt[1]
-    expanded = cnt[2]
-    generated = cnt[3]
-    pushes = cnt[4]
-    reopened = cnt[5]
-    ntr = cnt[6]
-    in_queue = cnt[8]
-    level = cnt[9]
-    lhead = cnt[10]
-    ng = 0  # children put in the layer by this expansion (layered)
-    nh = rows + cols + 1
-    by_h = tie_break == 2 or tie_break == 3
-    exact = cost_kind == 1 and not priority_unit
-    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
-    gi = np.int64(g_coef) if exact_f else np.int64(0)  # whole when exact_f
-    wi = np.int64(weight) if exact_f else np.int64(0)
-    pi = np.int64(hp_coef) if exact_f else np.int64(0)
-    sx = np.int64(0)  # unit and diagonal moves of g[x] (exact, or exact_f: unit steps)
-    dx = np.int64(0)
-    shx = np.int64(0)  # and of h(x) (exact_f only)
-    dhx = np.int64(0)
-    status = NOT_FOUND
-    more = False
-    while (in_queue > 0 if (bucket or layered) else size > 0) and status == NOT_FOUND:
-        if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
-            more = True
-            break
-        if bucket:  # the next entry of the bucket queue (_bucket_push says why in place)
-            key = 0
-            lv = level % RING
-            while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
-                level += 1
-                lv = level % RING
-            b = bmin[lv]
-            while bhead[lv * nh + b] < 0:
-                b += 1
-            bmin[lv] = b
-            e = bhead[lv * nh + b]
-            bhead[lv * nh + b] = hs[e]
-            if hs[e] < 0:
-                btail[lv * nh + b] = -1
-            bcount[lv] -= 1
-            if bcount[lv] == 0:
-                bmin[lv] = nh
-            in_queue -= 1
-            x = hc[e]
-            f = float(level)
-        elif layered:  # the layer's front, or the next layer (layered_ok says why)
-            key = 0
-            if lhead < 0:
-                lhead, _, level = _next_layer(hf, ht, hs, bhead, btail, level)
-            e = lhead
-            lhead = hs[e]
-            in_queue -= 1
-            x = hc[e]
-            f = hf[e]
-            ng = 0
-        else:
-            key = hs[0]  # the top's sequence key (for the live test)
-            f, x = _heap_pop(hf, ht, hs, hc, size)
-            size -= 1
-        if mark[x] == closed_s:
-            continue  # stale entry: the cell was closed since
-        if by_f:
-            if f != fval[x]:
-                continue  # stale entry: the cell was improved since
-        elif key != live[x]:
-            continue
-        mark[x] = closed_s
-        expanded += 1
-        xr = x // cols
-        xc = x % cols
-        hx = heuristic(h_kind, xr, xc, gr, gc)
-        gx = g[x]
-        if exact:
-            dx = np.int64(ndiag[x])
-            sx = unit_moves(gx, dx)
-        elif exact_f:  # unit steps: g is a whole number of moves
-            sx = np.int64(gx)
-        if exact_f:
-            shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
-        if trace_on:
-            px = parent[x]
-            hpx = 0.0
-            if px >= 0:
-                hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
-            _record(tr, ntr, EV_POP, x, px, gx, hx, hpx, vcell[x], f)
-            ntr += 1
-        if goal_test == 1 and x == goal:
-            status = FOUND
-            if trace_on:
-                _record(tr, ntr, EV_GOAL, x, parent[x], gx, hx, 0.0, vcell[x], f)
-                if parent[x] >= 0:
-                    tr[ntr, 5] = heuristic(h_kind, parent[x] // cols, parent[x] % cols, gr, gc)
-                ntr += 1
-            break
-
-        # Modified A*: the optimal child P and this expansion's penalty V (thesis §4.5).
-        v = 0.0
-        p_child = -1
-        if child_rule != 0:
-            v, p_child = _optimal_child(
-                blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
-                h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
-                mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx)
-
-        for k in range(nnb):
-            dr = dr_tab[k]
-            dc = dc_tab[k]
-            yr = xr + dr
-            yc = xc + dc
-            if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
-                continue
-            y = yr * cols + yc
-            if blocked[y] or not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
-                continue
-            dd = np.int64(0)  # diagonal moves this step adds (exact only)
-            if exact:
-                dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
-                gy = octile_value(sx + 1 - dd, dx + dd)
-            else:
-                gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
-            my = mark[y]
-            sy = 1 if my == open_s else (2 if my == closed_s else 0)
-            if sy != 0 and not compare_f and not gy < g[y]:
-                continue  # the common rejection, decided before computing h
-            hy = heuristic(h_kind, yr, yc, gr, gc)
-            if exact_f:  # f from the counts of g, h and h(parent)
-                shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
-                base = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
-                                            dhx)
-            else:
-                base = g_coef * gy + weight * (hy + hp_coef * hx)
-            if sy == 0:
-                vy = v if y != p_child else 0.0
-                fy = base + vy
-                kind = EV_PUSH
-                generated += 1
-            else:
-                vy = v if (v_on_update and y != p_child) else 0.0
-                fy = base + vy
-                if compare_f:
-                    better = fy < fval[y]
-                else:
-                    better = gy < g[y]
-                if not better:
-                    continue
-                if sy == 2:
-                    if not reopen:
-                        continue
-                    reopened += 1
-                    kind = EV_REOPEN
-                else:
-                    kind = EV_UPDATE
-            g[y] = gy
-            parent[y] = x
-            if exact:
-                ndiag[y] = dx + dd
-            fval[y] = fy
-            mark[y] = open_s
-            if trace_on:
-                vcell[y] = vy
-                _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
-                ntr += 1
-            if bucket:  # as _bucket_push; f and h are integers here (bucket_ok)
-                lv = np.int64(fy) % RING
-                b = np.int64(hy) if by_h else 0
-                hc[size] = y
-                hs[size] = -1
-                i = lv * nh + b
-                if tie_break == 1:  # LIFO: a stack
-                    hs[size] = bhead[i]
-                    bhead[i] = size
-                elif btail[i] < 0:
-                    bhead[i] = size
-                    btail[i] = size
-                else:
-                    hs[btail[i]] = size
-                    btail[i] = size
-                bcount[lv] += 1
-                bmin[lv] = min(bmin[lv], b)
-                in_queue += 1
-            elif layered:
-                tie = -gy if tie_break == 2 else hy
-                hf[size] = fy
-                ht[size] = tie
-                hc[size] = y
-                if fy == f:  # into the layer, at the front, among its siblings in order
-                    prev = -1
-                    cur = lhead
-                    j = 0
-                    while j < ng and ht[cur] <= tie:
-                        prev = cur
-                        cur = hs[cur]
-                        j += 1
-                    hs[size] = cur
-                    if prev < 0:
-                        lhead = size
-                    else:
-                        hs[prev] = size
-                    ng += 1
-                else:  # into the ring, at the end of its bucket (push order)
-                    b = np.int64(fy * LAYER_SCALE) & (LAYER_RING - 1)
-                    hs[size] = -1
-                    if bhead[b] < 0:
-                        bhead[b] = size
-                    else:
-                        hs[btail[b]] = size
-                    btail[b] = size
-                in_queue += 1
-            else:
-                key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
-                if not by_f:
-                    live[y] = key
-            size += 1
-            seq += 1
-            pushes += 1
-            if goal_test == 0 and y == goal:
-                status = FOUND
-                if trace_on:
-                    _record(tr, ntr, EV_GOAL, y, x, gy, hy, hx, vy, fy)
-                    ntr += 1
-                break
-
-    cnt[0] = size
-    cnt[1] = seq
-    cnt[2] = expanded
-    cnt[3] = generated
-    cnt[4] = pushes
-    cnt[5] = reopened
-    cnt[6] = ntr
-    cnt[7] = status
-    cnt[8] = in_queue
-    cnt[9] = level
-    cnt[10] = lhead
-    return more
 
 
 @njit(**INNER)
@@ -954,13 +679,13 @@ def workspace_arrays(n, span, with_live, with_vcell):
     where not :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
     Nothing but ``mark`` is initialised: a query reads only cells it stamped itself (see
-    :func:`_search_loop`). Reusing one workspace matters: a fresh one is fresh memory,
+    :func:`best_first`). Reusing one workspace matters: a fresh one is fresh memory,
     and its first touch costs a page fault per 4 KiB (1,400-5,300 faults per query on
     512 x 512 and 1024 x 1024 maps, 7 ms of a 16 ms query, measured)."""
     g = np.empty(n, dtype=np.float64)
     fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
     parent = np.empty(n, dtype=np.int32)
-    mark = np.zeros(n, dtype=np.int32)  # stamps: see _search_loop
+    mark = np.zeros(n, dtype=np.int32)  # stamps: see best_first
     vcell = np.zeros(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
     # int32 keys: a search pushes fewer than 2**31 entries (its heap would take 60 GB).
     live = np.empty(n if with_live else 1, dtype=np.int32)
@@ -1028,10 +753,12 @@ def best_first(
     One query in a caller-owned workspace. The open list is the bucket queue where
     :func:`bucket_ok` allows it, else the layered queue where :func:`layered_ok` does,
     else the heap; all three pop in the same order. ``mark`` is never cleared: the query
-    stamps its open and closed cells with ``base + 1`` and ``base + 2``. The loop itself
-    is :func:`_search_loop`, one call level down: every jitted level re-optimises all the
-    code below it on a cold start (best_first over a run_query over the loop took 1.1 s
-    more than best_first over the loop, measured with Numba's compile events).
+    stamps its open and closed cells with ``base + 1`` and ``base + 2``.
+
+    The search loop is written in this function, not one call down: on a cold start
+    every jitted level re-optimises all the code below it (Numba links the callees' IR
+    and runs the module passes again), and each level cost 0.5-1.1 s (Numba's compile
+    events: 20.3 s with three levels, 19.4 s with one).
 
     Parameters
     ----------
@@ -1066,6 +793,30 @@ def best_first(
     base : int
         The stamp base (:func:`restamp`): the search stamps ``base + 1`` and ``base + 2``,
         which no value left in ``mark`` may equal.
+
+    Notes
+    -----
+    The hot loop runs until the goal is found, the open list is empty, or the heap or the
+    trace could overflow in the next expansion; then the arrays are grown and the loop
+    resumes. They are never replaced inside the hot loop: an array reassigned there made
+    the search 2.5-3x slower (measured twice). A cell is open when ``mark`` holds
+    ``base + 1``, closed when it holds ``base + 2``, and unseen otherwise: a workspace
+    reused across queries is never cleared, only re-stamped.
+
+    With the bucket queue (:func:`bucket_ok`) entry ``e``'s cell is ``hc[e]`` and its
+    successor in its list ``hs[e]``; ``size`` counts the entries ever made (the heap
+    arrays' room check still applies), ``in_queue`` the live ones and ``level`` the level
+    being expanded.
+
+    With the layered queue (:func:`layered_ok`) entry ``e`` has f ``hf[e]``, tie key
+    ``ht[e]``, cell ``hc[e]`` and successor ``hs[e]`` in its list (the layer from
+    ``lhead``, or a bucket of the ring ``bhead``, ``btail``); ``size`` and ``in_queue``
+    count as for the bucket queue, ``level`` is the ring position and ``lhead`` -1 when
+    the next layer must come from the ring.
+
+    Octile costs (``exact``) are kept as counts: ``ndiag[cell]`` holds the diagonal moves
+    of ``g[cell]``; every g, and f where :func:`counts_priority` allows, is
+    :func:`octile_value` of integer counts.
 
     Returns
     -------
@@ -1125,7 +876,7 @@ def best_first(
         hf[0] = f0
         ht[0] = 0.0
         hc[0] = start
-        hs[0] = -1  # the start alone is the first layer (cnt[10] = 0)
+        hs[0] = -1  # the start alone is the first layer (lhead = 0)
         level = np.int64(f0 * LAYER_SCALE) & (LAYER_RING - 1)
     elif bucket:
         nh = rows + cols + 1
@@ -1143,31 +894,247 @@ def best_first(
         _heap_push(hf, ht, hs, hc, 0, f0, h_start if tie_break == 3 else 0.0, 0, start)
     if not stale_by_f(g_coef, hp_coef, child_rule):
         live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
-    # size, seq, expanded, generated, pushes, reopened, trace rows, status, live entries
-    # in the bucket or layered queue, its level or ring position, the layer's head
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, NOT_FOUND, 1, level, 0], dtype=np.int64)
+    size = 1  # heap entries, or entries ever made (bucket and layered queues)
+    seq = 1
+    expanded = 0
+    generated = 1
+    pushes = 1
+    reopened = 0
+    ntr = 0  # trace rows
+    in_queue = 1  # live entries of the bucket or layered queue
+    lhead = 0  # the layer's head (layered queue)
+    status = NOT_FOUND
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-        cnt[6] = 1
+        ntr = 1
     if start == goal:
-        cnt[7] = FOUND
+        status = FOUND
         if trace_on:
             _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
-            cnt[6] = 2
+            ntr = 2
 
-    while cnt[7] == NOT_FOUND and (cnt[8] > 0 if (bucket or layered) else cnt[0] > 0):
-        more = _search_loop(
-            blocked, rows, cols, goal, dr_tab, dc_tab, cost_kind, h_kind, corner,
-            goal_test, tie_break, priority_unit, g_coef, weight, hp_coef, child_rule,
-            v_unit, v_on_update, compare_f, reopen, trace_on,
-            g, fval, parent, ndiag, mark, open_s, closed_s, vcell, live, hf, ht, hs, hc, tr,
-            cnt, bucket, layered, bhead, btail, bcount, bmin,
-        )
-        if more:  # out of room: grow here, outside the hot loop, then resume
-            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6],
-                                           dr_tab.shape[0], trace_on)
-    status = cnt[7]
-    expanded, generated, pushes, reopened, ntr = cnt[2], cnt[3], cnt[4], cnt[5], cnt[6]
+    nnb = dr_tab.shape[0]
+    by_f = stale_by_f(g_coef, hp_coef, child_rule)
+    gr = goal // cols
+    gc = goal % cols
+    ng = 0  # children put in the layer by this expansion (layered)
+    nh = rows + cols + 1
+    by_h = tie_break == 2 or tie_break == 3
+    exact = cost_kind == 1 and not priority_unit
+    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
+    gi = np.int64(g_coef) if exact_f else np.int64(0)  # whole when exact_f
+    wi = np.int64(weight) if exact_f else np.int64(0)
+    pi = np.int64(hp_coef) if exact_f else np.int64(0)
+    sx = np.int64(0)  # unit and diagonal moves of g[x] (exact, or exact_f: unit steps)
+    dx = np.int64(0)
+    shx = np.int64(0)  # and of h(x) (exact_f only)
+    dhx = np.int64(0)
+    more = True
+    while more:  # the hot loop, then room for it outside (never grown inside, see Notes)
+        more = False
+        while (in_queue > 0 if (bucket or layered) else size > 0) and status == NOT_FOUND:
+            if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
+                more = True
+                break
+            if bucket:  # the next entry of the bucket queue (_bucket_push says why in place)
+                key = 0
+                lv = level % RING
+                while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
+                    level += 1
+                    lv = level % RING
+                b = bmin[lv]
+                while bhead[lv * nh + b] < 0:
+                    b += 1
+                bmin[lv] = b
+                e = bhead[lv * nh + b]
+                bhead[lv * nh + b] = hs[e]
+                if hs[e] < 0:
+                    btail[lv * nh + b] = -1
+                bcount[lv] -= 1
+                if bcount[lv] == 0:
+                    bmin[lv] = nh
+                in_queue -= 1
+                x = hc[e]
+                f = float(level)
+            elif layered:  # the layer's front, or the next layer (layered_ok says why)
+                key = 0
+                if lhead < 0:
+                    lhead, _, level = _next_layer(hf, ht, hs, bhead, btail, level)
+                e = lhead
+                lhead = hs[e]
+                in_queue -= 1
+                x = hc[e]
+                f = hf[e]
+                ng = 0
+            else:
+                key = hs[0]  # the top's sequence key (for the live test)
+                f, x = _heap_pop(hf, ht, hs, hc, size)
+                size -= 1
+            if mark[x] == closed_s:
+                continue  # stale entry: the cell was closed since
+            if by_f:
+                if f != fval[x]:
+                    continue  # stale entry: the cell was improved since
+            elif key != live[x]:
+                continue
+            mark[x] = closed_s
+            expanded += 1
+            xr = x // cols
+            xc = x % cols
+            hx = heuristic(h_kind, xr, xc, gr, gc)
+            gx = g[x]
+            if exact:
+                dx = np.int64(ndiag[x])
+                sx = unit_moves(gx, dx)
+            elif exact_f:  # unit steps: g is a whole number of moves
+                sx = np.int64(gx)
+            if exact_f:
+                shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
+            if trace_on:
+                px = parent[x]
+                hpx = 0.0
+                if px >= 0:
+                    hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
+                _record(tr, ntr, EV_POP, x, px, gx, hx, hpx, vcell[x], f)
+                ntr += 1
+            if goal_test == 1 and x == goal:
+                status = FOUND
+                if trace_on:
+                    _record(tr, ntr, EV_GOAL, x, parent[x], gx, hx, 0.0, vcell[x], f)
+                    if parent[x] >= 0:
+                        tr[ntr, 5] = heuristic(h_kind, parent[x] // cols, parent[x] % cols, gr, gc)
+                    ntr += 1
+                break
+
+            # Modified A*: the optimal child P and this expansion's penalty V (thesis §4.5).
+            v = 0.0
+            p_child = -1
+            if child_rule != 0:
+                v, p_child = _optimal_child(
+                    blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
+                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
+                    mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx)
+
+            for k in range(nnb):
+                dr = dr_tab[k]
+                dc = dc_tab[k]
+                yr = xr + dr
+                yc = xc + dc
+                if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                    continue
+                y = yr * cols + yc
+                if blocked[y] or not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                    continue
+                dd = np.int64(0)  # diagonal moves this step adds (exact only)
+                if exact:
+                    dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
+                    gy = octile_value(sx + 1 - dd, dx + dd)
+                else:
+                    gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
+                my = mark[y]
+                sy = 1 if my == open_s else (2 if my == closed_s else 0)
+                if sy != 0 and not compare_f and not gy < g[y]:
+                    continue  # the common rejection, decided before computing h
+                hy = heuristic(h_kind, yr, yc, gr, gc)
+                if exact_f:  # f from the counts of g, h and h(parent)
+                    shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
+                    base = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
+                                                dhx)
+                else:
+                    base = g_coef * gy + weight * (hy + hp_coef * hx)
+                if sy == 0:
+                    vy = v if y != p_child else 0.0
+                    fy = base + vy
+                    kind = EV_PUSH
+                    generated += 1
+                else:
+                    vy = v if (v_on_update and y != p_child) else 0.0
+                    fy = base + vy
+                    if compare_f:
+                        better = fy < fval[y]
+                    else:
+                        better = gy < g[y]
+                    if not better:
+                        continue
+                    if sy == 2:
+                        if not reopen:
+                            continue
+                        reopened += 1
+                        kind = EV_REOPEN
+                    else:
+                        kind = EV_UPDATE
+                g[y] = gy
+                parent[y] = x
+                if exact:
+                    ndiag[y] = dx + dd
+                fval[y] = fy
+                mark[y] = open_s
+                if trace_on:
+                    vcell[y] = vy
+                    _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
+                    ntr += 1
+                if bucket:  # as _bucket_push; f and h are integers here (bucket_ok)
+                    lv = np.int64(fy) % RING
+                    b = np.int64(hy) if by_h else 0
+                    hc[size] = y
+                    hs[size] = -1
+                    i = lv * nh + b
+                    if tie_break == 1:  # LIFO: a stack
+                        hs[size] = bhead[i]
+                        bhead[i] = size
+                    elif btail[i] < 0:
+                        bhead[i] = size
+                        btail[i] = size
+                    else:
+                        hs[btail[i]] = size
+                        btail[i] = size
+                    bcount[lv] += 1
+                    bmin[lv] = min(bmin[lv], b)
+                    in_queue += 1
+                elif layered:
+                    tie = -gy if tie_break == 2 else hy
+                    hf[size] = fy
+                    ht[size] = tie
+                    hc[size] = y
+                    if fy == f:  # into the layer, at the front, among its siblings in order
+                        prev = -1
+                        cur = lhead
+                        j = 0
+                        while j < ng and ht[cur] <= tie:
+                            prev = cur
+                            cur = hs[cur]
+                            j += 1
+                        hs[size] = cur
+                        if prev < 0:
+                            lhead = size
+                        else:
+                            hs[prev] = size
+                        ng += 1
+                    else:  # into the ring, at the end of its bucket (push order)
+                        b = np.int64(fy * LAYER_SCALE) & (LAYER_RING - 1)
+                        hs[size] = -1
+                        if bhead[b] < 0:
+                            bhead[b] = size
+                        else:
+                            hs[btail[b]] = size
+                        btail[b] = size
+                    in_queue += 1
+                else:
+                    key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+                    if not by_f:
+                        live[y] = key
+                size += 1
+                seq += 1
+                pushes += 1
+                if goal_test == 0 and y == goal:
+                    status = FOUND
+                    if trace_on:
+                        _record(tr, ntr, EV_GOAL, y, x, gy, hy, hx, vy, fy)
+                        ntr += 1
+                    break
+
+        if more:
+            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size, ntr, nnb, trace_on)
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
     length = 0.0

@@ -137,138 +137,6 @@ def _dist(a, b, cols):
     return math.sqrt(float(dr * dr + dc * dc))
 
 
-@njit(**K.INNER)
-def _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
-                g, fval, parent, mark, open_s, closed_s, hf, ht, hs, hc, tr, cnt):
-    """The search loop of :func:`theta_kernel`, resumable (the pattern of
-    :func:`astar_study.kernels._search_loop`): returns True when the heap or the trace
-    could overflow in the next expansion, for the caller to grow them and call again.
-    ``cnt`` = (size, seq, expanded, generated, pushes, line-of-sight checks, trace rows,
-    found).
-    """
-    gr = goal // cols
-    gc = goal % cols
-    size = cnt[0]
-    seq = cnt[1]
-    expanded = cnt[2]
-    generated = cnt[3]
-    pushes = cnt[4]
-    checks = cnt[5]
-    ntr = cnt[6]
-    found = 0
-    more = False
-    while size > 0:
-        if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
-            more = True
-            break
-        f, x = _heap_pop(hf, ht, hs, hc, size)
-        size -= 1
-        if mark[x] == closed_s or f != fval[x]:
-            continue  # stale
-        xr = x // cols
-        xc = x % cols
-        if lazy and parent[x] != x:
-            p = parent[x]
-            checks += 1
-            if not line_of_sight(blocked, cols, p // cols, p % cols, xr, xc, corner):
-                # SetVertex: the assumed parent is not visible; take the best closed
-                # neighbour (one exists: the cell whose expansion updated x).
-                best = np.inf
-                best_p = -1
-                for k in range(8):
-                    dr = K.DR8[k]
-                    dc = K.DC8[k]
-                    yr = xr + dr
-                    yc = xc + dc
-                    if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
-                        continue
-                    y = yr * cols + yc
-                    if blocked[y] or mark[y] != closed_s:
-                        continue
-                    if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
-                        continue
-                    val = g[y] + step_cost(np.int64(1), dr, dc)
-                    if val < best:
-                        best = val
-                        best_p = y
-                g[x] = best
-                parent[x] = best_p
-        mark[x] = closed_s
-        expanded += 1
-        gx = g[x]
-        hx = heuristic(EUCLIDEAN, xr, xc, gr, gc)
-        px = parent[x]
-        if trace_on:
-            hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
-            _record(tr, ntr, K.EV_POP, x, px if px != x else -1, gx, hx, hpx, 0.0, f)
-            ntr += 1
-        if x == goal:
-            found = 1
-            break
-        pr = px // cols
-        pc = px % cols
-        gp = g[px]
-        for k in range(8):
-            dr = K.DR8[k]
-            dc = K.DC8[k]
-            yr = xr + dr
-            yc = xc + dc
-            if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
-                continue
-            y = yr * cols + yc
-            if blocked[y] or mark[y] == closed_s:
-                continue
-            if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
-                continue
-            # Path 2 (through parent(x)) if it sees y (Lazy Theta*: assumed), else path 1.
-            via_parent = False
-            if px != x:
-                if lazy:
-                    via_parent = True
-                else:
-                    checks += 1
-                    via_parent = line_of_sight(blocked, cols, pr, pc, yr, yc, corner)
-            if via_parent:
-                ddr = yr - pr
-                ddc = yc - pc
-                gy = gp + math.sqrt(float(ddr * ddr + ddc * ddc))
-                py = px
-            else:
-                gy = gx + step_cost(np.int64(1), dr, dc)
-                py = x
-            sy = 1 if mark[y] == open_s else 0  # not closed (tested above)
-            if sy == 1 and gy >= g[y]:
-                continue
-            hy = heuristic(EUCLIDEAN, yr, yc, gr, gc)
-            fy = gy + hy
-            if sy == 0:
-                generated += 1
-                kind = K.EV_PUSH
-            else:
-                kind = K.EV_UPDATE
-            g[y] = gy
-            parent[y] = py
-            fval[y] = fy
-            mark[y] = open_s
-            if trace_on:
-                hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
-                _record(tr, ntr, kind, y, py, gy, hy, hpy, 0.0, fy)
-                ntr += 1
-            push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
-            size += 1
-            seq += 1
-            pushes += 1
-    cnt[0] = size
-    cnt[1] = seq
-    cnt[2] = expanded
-    cnt[3] = generated
-    cnt[4] = pushes
-    cnt[5] = checks
-    cnt[6] = ntr
-    cnt[7] = found
-    return more
-
-
 @njit(**JIT)
 def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on, g,
                  fval, parent, mark, base, hf, ht, hs, hc):
@@ -300,17 +168,135 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     trace : ndarray of float64, shape (events, 8)
     hf, ht, hs, hc : ndarray
         The heap arrays, grown if needed.
+
+    Notes
+    -----
+    The loop is written here, as in :func:`astar_study.kernels.best_first` (one jitted
+    level less on a cold start; the arrays grow outside the hot loop).
     """
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
     # The papers' convention: the start is its own parent. cnt[5]: line-of-sight checks.
     tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
                                  hs, hc, tie_break, trace_on)
-    while _theta_loop(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on,
-                      g, fval, parent, mark, base + 1, base + 2, hf, ht, hs, hc, tr, cnt):
-        # Out of room: grow here, outside the hot loop, then resume.
-        hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, cnt[0], cnt[6], np.int64(8),
-                                       trace_on)
-    found = cnt[7] == 1
+    open_s = base + 1
+    closed_s = base + 2
+    gr = goal // cols
+    gc = goal % cols
+    size = cnt[0]
+    seq = cnt[1]
+    expanded = cnt[2]
+    generated = cnt[3]
+    pushes = cnt[4]
+    checks = cnt[5]
+    ntr = cnt[6]
+    found = 0
+    more = True
+    while more:  # the hot loop, then room for it outside (as in kernels.best_first)
+        more = False
+        while size > 0:
+            if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
+                more = True
+                break
+            f, x = _heap_pop(hf, ht, hs, hc, size)
+            size -= 1
+            if mark[x] == closed_s or f != fval[x]:
+                continue  # stale
+            xr = x // cols
+            xc = x % cols
+            if lazy and parent[x] != x:
+                p = parent[x]
+                checks += 1
+                if not line_of_sight(blocked, cols, p // cols, p % cols, xr, xc, corner):
+                    # SetVertex: the assumed parent is not visible; take the best closed
+                    # neighbour (one exists: the cell whose expansion updated x).
+                    best = np.inf
+                    best_p = -1
+                    for k in range(8):
+                        dr = K.DR8[k]
+                        dc = K.DC8[k]
+                        yr = xr + dr
+                        yc = xc + dc
+                        if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                            continue
+                        y = yr * cols + yc
+                        if blocked[y] or mark[y] != closed_s:
+                            continue
+                        if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                            continue
+                        val = g[y] + step_cost(np.int64(1), dr, dc)
+                        if val < best:
+                            best = val
+                            best_p = y
+                    g[x] = best
+                    parent[x] = best_p
+            mark[x] = closed_s
+            expanded += 1
+            gx = g[x]
+            hx = heuristic(EUCLIDEAN, xr, xc, gr, gc)
+            px = parent[x]
+            if trace_on:
+                hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
+                _record(tr, ntr, K.EV_POP, x, px if px != x else -1, gx, hx, hpx, 0.0, f)
+                ntr += 1
+            if x == goal:
+                found = 1
+                break
+            pr = px // cols
+            pc = px % cols
+            gp = g[px]
+            for k in range(8):
+                dr = K.DR8[k]
+                dc = K.DC8[k]
+                yr = xr + dr
+                yc = xc + dc
+                if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                    continue
+                y = yr * cols + yc
+                if blocked[y] or mark[y] == closed_s:
+                    continue
+                if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                    continue
+                # Path 2 (through parent(x)) if it sees y (Lazy Theta*: assumed), else path 1.
+                via_parent = False
+                if px != x:
+                    if lazy:
+                        via_parent = True
+                    else:
+                        checks += 1
+                        via_parent = line_of_sight(blocked, cols, pr, pc, yr, yc, corner)
+                if via_parent:
+                    ddr = yr - pr
+                    ddc = yc - pc
+                    gy = gp + math.sqrt(float(ddr * ddr + ddc * ddc))
+                    py = px
+                else:
+                    gy = gx + step_cost(np.int64(1), dr, dc)
+                    py = x
+                sy = 1 if mark[y] == open_s else 0  # not closed (tested above)
+                if sy == 1 and gy >= g[y]:
+                    continue
+                hy = heuristic(EUCLIDEAN, yr, yc, gr, gc)
+                fy = gy + hy
+                if sy == 0:
+                    generated += 1
+                    kind = K.EV_PUSH
+                else:
+                    kind = K.EV_UPDATE
+                g[y] = gy
+                parent[y] = py
+                fval[y] = fy
+                mark[y] = open_s
+                if trace_on:
+                    hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
+                    _record(tr, ntr, kind, y, py, gy, hy, hpy, 0.0, fy)
+                    ntr += 1
+                push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+                size += 1
+                seq += 1
+                pushes += 1
+        if more:
+            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size, ntr, np.int64(8),
+                                           trace_on)
 
     path = np.empty(0, dtype=np.int64)
     length = 0.0
@@ -327,8 +313,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             cur = parent[cur]
         for i in range(1, count):
             length += _dist(path[i - 1], path[i], cols)
-    return (found, path, length, cnt[2], cnt[3], cnt[4], cnt[5], tr[: cnt[6]].copy(), hf, ht,
-            hs, hc)
+    return (found == 1, path, length, expanded, generated, pushes, checks, tr[:ntr].copy(),
+            hf, ht, hs, hc)
 
 
 def check_conventions(conv: Conventions, algorithm: str = "theta_star") -> None:
