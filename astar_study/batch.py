@@ -18,6 +18,7 @@ from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
 from .search import SPECIAL, algorithm_codes, as_grid, kernel_args
+from .workspace import workspace
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
 
@@ -214,6 +215,9 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     is repeated ``inner`` times inside one jitted call (``inner`` chosen so that a call
     lasts at least ``min_time``) and the call's time divided by ``inner``; the median
     over ``repeats`` such calls is returned. Python and validation overhead are excluded.
+    The calls run in the thread's workspace, as :func:`~astar_study.search` does (with a
+    fresh one per call, a 1024 x 1024 query measured 5.1 M expansions/s for search's 6.1
+    M: the page faults of fresh memory).
 
     This is a best case: repeated back to back, one query is learned by the caches and the
     branch predictor. On 200 different 20 x 20 maps (MOVINGAI A*, 127 expansions each)
@@ -227,15 +231,25 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     s = int(start[0]) * cols + int(start[1])
     t = int(goal[0]) * cols + int(goal[1])
     flat = arr.reshape(-1)
-    K.repeat_search(flat, arr.shape[0], cols, s, t, args, 1)  # compile / warm caches
-    t0 = time.perf_counter()
-    K.repeat_search(flat, arr.shape[0], cols, s, t, args, 1)
-    one = max(time.perf_counter() - t0, 1e-7)
+    rows = arr.shape[0]
+    # The thread's workspace, as search uses it (a fresh one would add page faults).
+    live = not K.stale_by_f(args[7], args[9], args[10])  # g_coef, hp_coef, child_rule
+    ws = workspace(rows * cols, rows + cols, live=live)
+
+    def run(times):
+        t0 = time.perf_counter()
+        _, nxt, *heap = K.repeat_search(flat, rows, cols, s, t, args, times,
+                                        *ws.search_args(ws.take()))
+        sec = time.perf_counter() - t0
+        ws.next_base = int(nxt)  # the call stamped `times` queries
+        ws.keep_heap(*heap)
+        return sec
+
+    run(1)  # compile / warm caches and the workspace
+    one = max(run(1), 1e-7)
     inner = int(min(10_000, max(1, min_time / one)))
     # A query slower than min_time is its own sample: the calibration run counts.
     samples = [one] if inner == 1 else []
     for _ in range(max(1, int(repeats)) - len(samples)):
-        t0 = time.perf_counter()
-        K.repeat_search(flat, arr.shape[0], cols, s, t, args, inner)
-        samples.append((time.perf_counter() - t0) / inner)
+        samples.append(run(inner) / inner)
     return float(np.median(samples))

@@ -1230,16 +1230,16 @@ def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
 
 
 @njit(**JIT)
-def repeat_search(blocked, rows, cols, start, goal, args, times):
-    """Run one query ``times`` times in one workspace (for timing, as :func:`search`
-    runs it: a reused workspace); returns the last expansion count."""
+def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, parent, ndiag,
+                  mark, base, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin):
+    """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
+    :func:`astar_study.search` runs it: a workspace already touched, so no timed query
+    pays the page faults of fresh memory. Returns (the last expansion count, the stamp
+    base of the next query, hf, ht, hs, hc)."""
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
-    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
-     ndiag) = workspace_arrays(rows * cols, rows + cols, not stale_by_f(g_coef, hp, child),
-                              NO_TRACE)
     last = 0
-    stamp = np.int64(0)
+    stamp = base
     for _ in range(times):
         res = best_first(
             blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
@@ -1250,4 +1250,4 @@ def repeat_search(blocked, rows, cols, start, goal, args, times):
         hf, ht, hs, hc = res[9], res[10], res[11], res[12]
         stamp = restamp(mark, stamp)
         last = res[4]
-    return last
+    return last, stamp, hf, ht, hs, hc

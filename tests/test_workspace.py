@@ -155,6 +155,8 @@ def test_batch_and_timer_workspaces_agree_with_search(algorithm):
     for q, res in enumerate(refs):
         g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
         cols = g.shape[1]
-        repeated = K.repeat_search(g.reshape(-1), g.shape[0], cols, sr * cols + sc,
-                                   tr * cols + tc, args, 3)
-        assert repeated == res.expanded
+        ws = W.Workspace(g.size, sum(g.shape), algorithm == "modified_astar", False)
+        repeated, nxt, *_ = K.repeat_search(g.reshape(-1), g.shape[0], cols,
+                                            sr * cols + sc, tr * cols + tc, args, 3,
+                                            *ws.search_args(ws.take()))
+        assert repeated == res.expanded and nxt == 6  # bases 0, 2 and 4 used; 6 is next
