@@ -505,10 +505,62 @@ def _sort_layer(head, key, nxt):
         k *= 2
 
 
+#: Layers of up to this many entries are sorted in a contiguous scratch (keys copied
+#: once), larger ones as a linked list (:func:`_sort_layer`); on MOVINGAI 1024 x 1024
+#: maps at 20 % layers average 60-70 entries and the largest held about 900.
+LAYER_SCRATCH = 2048
+#: Runs of this many scratch entries are insertion-sorted before the merges.
+_RUN = 16
+
+
 @njit(**INNER)
-def _next_layer(hf, ht, hs, bhead, btail, cb):
+def _sort_scratch(key, idx, m):
+    """Sort ``key[:m]`` (and ``idx`` with it) ascending and stably: insertion sort on
+    runs of _RUN, then bottom-up merges through the scratch's second half (``key`` and
+    ``idx`` hold 2 * LAYER_SCRATCH)."""
+    for lo in range(0, m, _RUN):
+        hi = min(lo + _RUN, m)
+        for i in range(lo + 1, hi):
+            k = key[i]
+            e = idx[i]
+            j = i
+            while j > lo and key[j - 1] > k:  # strict: equal keys keep their order
+                key[j] = key[j - 1]
+                idx[j] = idx[j - 1]
+                j -= 1
+            key[j] = k
+            idx[j] = e
+    src = 0
+    dst = LAYER_SCRATCH
+    width = _RUN
+    while width < m:
+        for lo in range(0, m, 2 * width):
+            mid = min(lo + width, m)
+            hi = min(lo + 2 * width, m)
+            i = lo
+            j = mid
+            for o in range(lo, hi):
+                if j >= hi or (i < mid and key[src + i] <= key[src + j]):
+                    key[dst + o] = key[src + i]
+                    idx[dst + o] = idx[src + i]
+                    i += 1
+                else:
+                    key[dst + o] = key[src + j]
+                    idx[dst + o] = idx[src + j]
+                    j += 1
+        src, dst = dst, src
+        width *= 2
+    if src != 0:
+        for i in range(m):
+            key[i] = key[src + i]
+            idx[i] = idx[src + i]
+
+
+@njit(**INNER)
+def _next_layer(hf, ht, hs, bhead, btail, cb, lkey, lid):
     """Hand the ring's smallest f over as the new layer: every entry at that f, sorted by
-    tie key and sequence. Returns (head of the layer, entries in it, ring position)."""
+    tie key and sequence (``lkey``, ``lid``: scratch of 2 * LAYER_SCRATCH). Returns (head
+    of the layer, entries in it, ring position)."""
     while bhead[cb] < 0:  # fewer than LAYER_RING steps: the ring is not empty
         cb = (cb + 1) & (LAYER_RING - 1)
     e = bhead[cb]
@@ -527,6 +579,9 @@ def _next_layer(hf, ht, hs, bhead, btail, cb):
         nx = hs[e]
         hs[e] = -1
         if hf[e] == fmin:
+            if m < LAYER_SCRATCH:
+                lkey[m] = ht[e]
+                lid[m] = e
             m += 1
             if lt < 0:
                 lh = e
@@ -542,7 +597,13 @@ def _next_layer(hf, ht, hs, bhead, btail, cb):
         e = nx
     bhead[cb] = rh
     btail[cb] = rt
-    return _sort_layer(lh, ht, hs), m, cb
+    if m > LAYER_SCRATCH:
+        return _sort_layer(lh, ht, hs), m, cb
+    _sort_scratch(lkey, lid, m)
+    for i in range(m - 1):
+        hs[lid[i]] = lid[i + 1]
+    hs[lid[m - 1]] = -1
+    return lid[0], m, cb
 
 
 @njit(**INNER)
@@ -869,6 +930,9 @@ def best_first(
     layered = not bucket and layered_ok(connectivity, cost_kind, h_kind, priority_unit,
                                         g_coef, weight, hp_coef, child_rule, tie_break)
     level = 0
+    # the layered queue's sort scratch (a 1-entry stand-in for the other queues)
+    lkey = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.float64)
+    lid = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.int64)
     if layered:
         for i in range(LAYER_RING):
             bhead[i] = -1
@@ -915,6 +979,9 @@ def best_first(
 
     nnb = dr_tab.shape[0]
     by_f = stale_by_f(g_coef, hp_coef, child_rule)
+    monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
+    # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
+    cmp_g = monotone or not compare_f
     gr = goal // cols
     gc = goal % cols
     ng = 0  # children put in the layer by this expansion (layered)
@@ -959,7 +1026,8 @@ def best_first(
             elif layered:  # the layer's front, or the next layer (layered_ok says why)
                 key = 0
                 if lhead < 0:
-                    lhead, _, level = _next_layer(hf, ht, hs, bhead, btail, level)
+                    lhead, _, level = _next_layer(hf, ht, hs, bhead, btail, level, lkey,
+                                              lid)
                 e = lhead
                 lhead = hs[e]
                 in_queue -= 1
@@ -973,8 +1041,11 @@ def best_first(
             if mark[x] == closed_s:
                 continue  # stale entry: the cell was closed since
             if by_f:
-                if f != fval[x]:
-                    continue  # stale entry: the cell was improved since
+                # Stale if the cell was improved since. In the bucket and layered queues
+                # an open cell popped is never stale: f = g + h with h consistent, so
+                # its newer entries have a smaller f and popped first.
+                if not monotone and f != fval[x]:
+                    continue
             elif key != live[x]:
                 continue
             mark[x] = closed_s
@@ -1033,7 +1104,7 @@ def best_first(
                     gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
                 my = mark[y]
                 sy = 1 if my == open_s else (2 if my == closed_s else 0)
-                if sy != 0 and not compare_f and not gy < g[y]:
+                if sy != 0 and cmp_g and not gy < g[y]:
                     continue  # the common rejection, decided before computing h
                 hy = heuristic(h_kind, yr, yc, gr, gc)
                 if exact_f:  # f from the counts of g, h and h(parent)
@@ -1050,10 +1121,10 @@ def best_first(
                 else:
                     vy = v if (v_on_update and y != p_child) else 0.0
                     fy = base + vy
-                    if compare_f:
-                        better = fy < fval[y]
-                    else:
+                    if cmp_g:
                         better = gy < g[y]
+                    else:
+                        better = fy < fval[y]
                     if not better:
                         continue
                     if sy == 2:
@@ -1067,7 +1138,8 @@ def best_first(
                 parent[y] = x
                 if exact:
                     ndiag[y] = dx + dd
-                fval[y] = fy
+                if not monotone:  # never read then (the stale test above)
+                    fval[y] = fy
                 mark[y] = open_s
                 if trace_on:
                     vcell[y] = vy

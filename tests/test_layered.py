@@ -12,6 +12,7 @@ import zlib
 
 import numpy as np
 import pytest
+from numba import njit
 
 import astar_study as ast
 import test_differential as td
@@ -147,3 +148,89 @@ def test_jps_layer_stack_on_moving_ai_scenarios():
 def test_jps_heap_only_where_layers_are_not_allowed():
     for h_kind, tie in ((3, 0), (3, 1), (2, 2), (1, 2)):  # fifo, lifo, euclidean, manhattan
         assert not jps.layered_ok(h_kind, tie)
+
+
+# --- the layer's sorts and hand-over, directly ----------------------------------------
+
+
+@njit
+def _scratch_order(keys):
+    m = keys.shape[0]
+    key = np.empty(2 * K.LAYER_SCRATCH)
+    idx = np.empty(2 * K.LAYER_SCRATCH, np.int64)
+    for i in range(m):
+        key[i] = keys[i]
+        idx[i] = i
+    K._sort_scratch(key, idx, m)
+    return idx[:m].copy()
+
+
+@njit
+def _list_order(keys):
+    m = keys.shape[0]
+    nxt = np.empty(m, np.int64)
+    for i in range(m):
+        nxt[i] = i + 1 if i + 1 < m else -1
+    e = K._sort_layer(np.int64(0), keys, nxt)
+    out = np.empty(m, np.int64)
+    i = 0
+    while e >= 0:
+        out[i] = e
+        i += 1
+        e = nxt[e]
+    return out[:i].copy()
+
+
+@njit
+def _hand_over(fs, ties, cb):
+    """Entries 0..m-1 (f ``fs``, tie keys ``ties``) in ring bucket ``cb``, in push order:
+    the layer _next_layer hands over, and what stays in the bucket."""
+    m = fs.shape[0]
+    hs = np.empty(m, np.int64)
+    for i in range(m):
+        hs[i] = i + 1 if i + 1 < m else -1
+    bhead = np.full(K.LAYER_RING, -1, np.int32)
+    btail = np.full(K.LAYER_RING, -1, np.int32)
+    bhead[cb] = 0
+    btail[cb] = m - 1
+    lkey = np.empty(2 * K.LAYER_SCRATCH)
+    lid = np.empty(2 * K.LAYER_SCRATCH, np.int64)
+    e, count, pos = K._next_layer(fs, ties, hs, bhead, btail, np.int64(0), lkey, lid)
+    layer = np.empty(m, np.int64)
+    n = 0
+    while e >= 0:
+        layer[n] = e
+        n += 1
+        e = hs[e]
+    rest = np.empty(m, np.int64)
+    k = 0
+    e = bhead[cb]
+    while e >= 0:
+        rest[k] = e
+        k += 1
+        e = hs[e]
+    return layer[:n].copy(), count, pos, rest[:k].copy()
+
+
+@pytest.mark.parametrize("m", [1, 2, 15, 16, 17, 100, 1000, K.LAYER_SCRATCH,
+                               K.LAYER_SCRATCH + 1, 5000])
+def test_layer_sorts_are_stable_ascending(m):
+    rng = np.random.default_rng(m)
+    keys = -rng.integers(0, max(2, m // 8), m).astype(np.float64)  # many equal keys
+    want = np.argsort(keys, kind="stable")
+    np.testing.assert_array_equal(_list_order(keys), want)
+    if m <= K.LAYER_SCRATCH:
+        np.testing.assert_array_equal(_scratch_order(keys), want)
+
+
+@pytest.mark.parametrize("m", [5, 40, K.LAYER_SCRATCH + 300])
+def test_next_layer_hands_over_the_smallest_f_in_tie_order(m):
+    rng = np.random.default_rng(7 + m)
+    fs = 10.0 + rng.integers(0, 3, m) / 64.0  # three values of f, all in one bucket
+    ties = -rng.integers(0, 5, m).astype(np.float64)
+    cb = 37
+    layer, count, pos, rest = _hand_over(fs, ties, cb)
+    at_min = np.flatnonzero(fs == fs.min())
+    assert pos == cb and count == len(at_min)
+    np.testing.assert_array_equal(layer, at_min[np.argsort(ties[at_min], kind="stable")])
+    np.testing.assert_array_equal(rest, np.flatnonzero(fs != fs.min()))  # push order
