@@ -967,6 +967,7 @@ def best_first(
     ntr = 0  # trace rows
     in_queue = 1  # live entries of the bucket or layered queue
     lhead = 0  # the layer's head (layered queue)
+    free = -1  # its list of reusable entry slots
     status = NOT_FOUND
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
@@ -1033,6 +1034,8 @@ def best_first(
                 in_queue -= 1
                 x = hc[e]
                 f = hf[e]
+                hs[e] = free  # the entry is done with: its slot is reused
+                free = e
                 ng = 0
             else:
                 key = hs[0]  # the top's sequence key (for the live test)
@@ -1164,10 +1167,16 @@ def best_first(
                     bmin[lv] = min(bmin[lv], b)
                     in_queue += 1
                 elif layered:
+                    if free >= 0:  # a popped entry's slot, else a new one
+                        ne = free
+                        free = hs[ne]
+                    else:
+                        ne = size
+                        size += 1
                     tie = -gy if tie_break == 2 else hy
-                    hf[size] = fy
-                    ht[size] = tie
-                    hc[size] = y
+                    hf[ne] = fy
+                    ht[ne] = tie
+                    hc[ne] = y
                     if fy == f:  # into the layer, at the front, among its siblings in order
                         prev = -1
                         cur = lhead
@@ -1176,26 +1185,27 @@ def best_first(
                             prev = cur
                             cur = hs[cur]
                             j += 1
-                        hs[size] = cur
+                        hs[ne] = cur
                         if prev < 0:
-                            lhead = size
+                            lhead = ne
                         else:
-                            hs[prev] = size
+                            hs[prev] = ne
                         ng += 1
                     else:  # into the ring, at the end of its bucket (push order)
                         b = np.int64(fy * LAYER_SCALE) & (LAYER_RING - 1)
-                        hs[size] = -1
+                        hs[ne] = -1
                         if bhead[b] < 0:
-                            bhead[b] = size
+                            bhead[b] = ne
                         else:
-                            hs[btail[b]] = size
-                        btail[b] = size
+                            hs[btail[b]] = ne
+                        btail[b] = ne
                     in_queue += 1
                 else:
                     key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
                     if not by_f:
                         live[y] = key
-                size += 1
+                if not layered:  # (the layered queue counts its slots above)
+                    size += 1
                 seq += 1
                 pushes += 1
                 if goal_test == 0 and y == goal:

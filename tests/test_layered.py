@@ -19,6 +19,7 @@ import test_differential as td
 from astar_study import jps
 from astar_study import kernels as K
 from astar_study.search import algorithm_codes, kernel_args
+from astar_study import workspace as W
 from astar_study.workspace import Workspace
 from cases import assert_batch_equals_search, load, random_instance, random_queries, spread
 
@@ -76,14 +77,22 @@ def test_counts_and_traces_equal_the_reference(rule, goal_test, tie):
                                           {"reopen": bool(i % 2)}, events=i % 3 == 0)
 
 
-def test_long_search_grows_the_entry_pool_and_wraps_the_ring():
-    # An open 130 x 130 grid: f climbs from 0 to about 184 (the ring of 4 units of f
-    # wraps about 46 times) and the pool outgrows its first 2,112 entries.
+def test_entry_pool_grows_from_a_tiny_start_and_the_ring_wraps():
+    # Popped entries' slots are reused, so a natural search rarely outgrows the pool:
+    # start the thread's workspace with room for 4 entries. On the open 130 x 130 grid f
+    # climbs to about 184, so the ring of 4 units of f wraps about 46 times.
     grid = np.zeros((130, 130), bool)
     grid[40:90, 60] = True
-    ref = td.compare_with_reference(grid, (0, 0), (129, 129), ast.MOVINGAI, "dijkstra", {},
-                                    events=False)
-    assert ref["pushes"] > 2112
+    try:
+        for algorithm, events in (("dijkstra", False), ("astar", True)):
+            ws = W.workspace(grid.size, sum(grid.shape), vcell=events)  # as search asks
+            ws.keep_heap(np.empty(4), np.empty(4), np.empty(4, np.int64),
+                         np.empty(4, np.int32))
+            td.compare_with_reference(grid, (0, 0), (129, 129), ast.MOVINGAI, algorithm, {},
+                                      events=events)
+            assert len(ws.arrays[6]) > 4  # it grew
+    finally:
+        W.release()
 
 
 def test_unreachable_goal_and_start_on_goal():
