@@ -342,11 +342,21 @@ def path_metrics(path, cols, cost_kind):
     Neighbour steps are counted (straight and diagonal) and costed once at the end;
     longer segments (any-angle paths) add their Euclidean length to both.
     """
-    acc = np.zeros(3)
+    acc = _zeros3()
     for i in range(1, path.shape[0]):
         _add_step(path[i] // cols - path[i - 1] // cols, path[i] % cols - path[i - 1] % cols,
                   acc)
     return _cost_length(acc, cost_kind)
+
+
+@njit(**INNER)
+def _zeros3():
+    # np.empty and a loop, not np.zeros: every allocator and dtype pair compiles its own
+    # overload on a cold start (np.zeros's cost 0.06-0.16 s each, Numba's compile events).
+    acc = np.empty(3, dtype=np.float64)
+    for i in range(3):
+        acc[i] = 0.0
+    return acc
 
 
 @njit(**INNER)
@@ -357,7 +367,7 @@ def walk_back(parent, start, goal, n, cols, cost_kind):
     ``PARENT_CYCLE`` with cost and length 0 when the pointers form a cycle (possible only
     with compare on f; cells is then ``n + 1``).
     """
-    acc = np.zeros(3)
+    acc = _zeros3()
     count = 1
     cur = goal
     while cur != start and count <= n:
@@ -707,7 +717,9 @@ def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, h
     fval[start] = h0
     mark[start] = open_s
     _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
-    cnt = np.array([1, 1, 0, 1, 1, 0, 0, 0, 0], dtype=np.int64)  # [8]: JPS layer stack
+    cnt = np.empty(9, dtype=np.int64)  # not np.array of a list (see _zeros3)
+    for i, v in enumerate((1, 1, 0, 1, 1, 0, 0, 0, 0)):  # [8]: JPS's layer stack
+        cnt[i] = v
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
         cnt[6] = 1
@@ -746,8 +758,12 @@ def workspace_arrays(n, span, with_live, with_vcell):
     g = np.empty(n, dtype=np.float64)
     fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
     parent = np.empty(n, dtype=np.int32)
-    mark = np.zeros(n, dtype=np.int32)  # stamps: see best_first
-    vcell = np.zeros(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
+    mark = np.empty(n, dtype=np.int32)  # stamps: see best_first; zeroed below
+    vcell = np.empty(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
+    for i in range(n):  # loops, not np.zeros (see _zeros3)
+        mark[i] = 0
+    for i in range(vcell.shape[0]):
+        vcell[i] = 0.0
     # int32 keys: a search pushes fewer than 2**31 entries (its heap would take 60 GB).
     live = np.empty(n if with_live else 1, dtype=np.int32)
     bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
