@@ -24,8 +24,10 @@ modified_astar      1       w       1        V on every new child but the optima
 ==================  ======  ======  =======  ===========================================
 
 The open list is a bucket queue where every priority is an integer that never drops
-(:func:`bucket_ok`), else a binary heap of parallel arrays with lazy deletion; both pop
-in the same (f, tie key, sequence) order. In the heap, an improved entry is
+(:func:`bucket_ok`), else a layered queue where f = g + h is exact and consistent and
+ties go to the larger g (:func:`layered_ok`), else a binary heap of parallel arrays with
+lazy deletion; all three pop in the same (f, tie key, sequence) order. In the heap, an
+improved entry is
 pushed anew, and a popped entry that is not its cell's latest, or whose cell is closed, is
 stale and skipped. Which entry is the latest: where every improvement strictly lowers f
 (g_coef > 0, no h(parent) term, no V; reopenings included), the one whose f is the
@@ -35,9 +37,10 @@ tie order), so the latest entry's sequence key is kept (``live[cell]``). Keeping
 always cost 6-12 % on 256 and 1024 maps (A/B).
 
 Octile costs are kept as move counts (unit and diagonal moves), and every g, h and, where
-:func:`counts_priority` allows, f is the one float :func:`octile_value` of its counts, so
-that rounding never decides a comparison of equal costs; keeping them cost 2-6 % per
-expansion on 1024 x 1024 maps (A/B).
+:func:`counts_priority` allows (whole coefficients, or a weight with a power-of-two
+denominator), f is the one float :func:`octile_value` of its counts, so that rounding
+never decides a comparison of equal costs; keeping them cost 2-6 % per expansion on 1024
+x 1024 maps (A/B).
 """
 
 from __future__ import annotations
@@ -137,17 +140,17 @@ def heuristic_counts(kind, r, c, gr, gc):
 @njit(**INNER)
 def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
     """Whether f (before V) is built from move counts: a heuristic that is a sum of moves
-    (every kind but Euclidean) and whole coefficients g_coef, weight and hp_coef (astar,
-    dijkstra, greedy, and the weighted and improved A* with a whole w). Then f = g_coef g
-    + w (h + hp_coef h(parent)) is a + b sqrt 2 with integers a, b, and
-    :func:`priority_from_counts` gives it; otherwise f is that formula in floats.
+    (every kind but Euclidean) and coefficients with a scale (:func:`count_scale`): whole
+    ones (astar, dijkstra, greedy, the weighted and improved A* with a whole w) or a w
+    such as 1.5 or 2.25. Then q f = q g_coef g + q w (h + hp_coef h(parent)) is a + b
+    sqrt 2 with integers a, b, and :func:`priority_from_counts` gives f; otherwise f is
+    that formula in floats (w = 1.1, say, which no power of two makes whole).
 
     Under unit steps (g a count of unit moves) only the octile heuristic needs the counts:
     with whole h every term of the formula is a whole float, and the floats are the same
     (doing the counts anyway cost 4-5 % per expansion on pyastar2d's rule, A/B)."""
     octile_terms = (cost_kind == 1 and not priority_unit) or h_kind == 3
-    return (octile_terms and h_kind != 2 and _whole(g_coef) and _whole(weight)
-            and _whole(hp_coef))
+    return octile_terms and h_kind != 2 and count_scale(g_coef, weight, hp_coef) > 0
 
 
 @njit(**INNER)
@@ -155,12 +158,33 @@ def _whole(x):
     return 0.0 <= x <= 1e6 and x == math.floor(x)
 
 
+#: Largest power of two that :func:`count_scale` tries.
+MAX_SCALE = 1024
+
+
 @njit(**INNER)
-def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx):
+def count_scale(g_coef, weight, hp_coef):
+    """The smallest power of two q <= MAX_SCALE that makes q g_coef and q w whole, with
+    hp_coef whole; 0 if there is none. f is then octile_value of whole counts times 1 / q,
+    which is exact (a power of two): equal f are equal floats and distinct ones keep their
+    order, as for whole coefficients (:func:`octile_value`)."""
+    if not _whole(hp_coef):
+        return np.int64(0)
+    q = np.int64(1)
+    while q <= MAX_SCALE:
+        if _whole(q * g_coef) and _whole(q * weight):
+            return q
+        q *= 2
+    return np.int64(0)
+
+
+@njit(**INNER)
+def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx, inv_q):
     """f (before V) of a cell whose g is (``sg``, ``dg``) moves and h (``shy``, ``dhy``),
-    its parent's h (``shx``, ``dhx``), for whole coefficients ``gi``, ``wi``, ``pi``
-    (:func:`counts_priority`)."""
-    return octile_value(gi * sg + wi * (shy + pi * shx), gi * dg + wi * (dhy + pi * dhx))
+    its parent's h (``shx``, ``dhx``), for the whole coefficients ``gi`` = q g_coef,
+    ``wi`` = q w and ``pi`` = hp_coef, and ``inv_q`` = 1 / q (:func:`count_scale`)."""
+    return octile_value(gi * sg + wi * (shy + pi * shx),
+                        gi * dg + wi * (dhy + pi * dhx)) * inv_q
 
 
 @njit(**INNER)
@@ -619,12 +643,13 @@ def _next_layer(hf, ht, hs, bhead, btail, cb, lkey, lid):
 @njit(**INNER)
 def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
-                   v_unit, mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx):
+                   v_unit, mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx,
+                   inv_q):
     """The modified A*'s optimal child P of (xr, xc) and the expansion's penalty V
     (thesis §4.5): (V, P's cell, -1 if none). A call, not part of the search loop: it
     runs only for modified_astar, and out of the loop it compiles faster. ``exact``,
-    ``exact_f`` and the counts (``gi, wi, pi``, g's ``sx, dx``, h(x)'s ``shx, dhx``) are
-    the loop's, so that a min_f child's f is the one the loop computes."""
+    ``exact_f`` and the counts (``gi, wi, pi, inv_q``, g's ``sx, dx``, h(x)'s ``shx,
+    dhx``) are the loop's, so that a min_f child's f is the one the loop computes."""
     v = v_unit * hx
     p_child = -1
     best = np.inf
@@ -650,7 +675,7 @@ def _optimal_child(blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, 
             if exact_f:  # as in best_first's loop
                 shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                 val = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
-                                           dhx)
+                                           dhx, inv_q)
             else:
                 if exact:
                     gy = octile_value(sx + 1 - dd, dx + dd)
@@ -932,11 +957,16 @@ def best_first(
     parent[start] = -1
     ndiag[start] = 0
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
-    if counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
+    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
+    q = count_scale(g_coef, weight, hp_coef) if exact_f else np.int64(1)
+    gi = np.int64(g_coef * q) if exact_f else np.int64(0)  # whole when exact_f
+    wi = np.int64(weight * q) if exact_f else np.int64(0)
+    pi = np.int64(hp_coef) if exact_f else np.int64(0)
+    inv_q = 1.0 / q  # exact: q is a power of two
+    if exact_f:
         sh0, dh0 = heuristic_counts(h_kind, start // cols, start % cols, gr, gc)
-        f0 = priority_from_counts(np.int64(g_coef), np.int64(weight), np.int64(hp_coef),
-                                  np.int64(0), np.int64(0), sh0, dh0, np.int64(0),
-                                  np.int64(0))
+        f0 = priority_from_counts(gi, wi, pi, np.int64(0), np.int64(0), sh0, dh0,
+                                  np.int64(0), np.int64(0), inv_q)
     fval[start] = f0
     mark[start] = open_s
     if trace_on:
@@ -1005,10 +1035,6 @@ def best_first(
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
     exact = cost_kind == 1 and not priority_unit
-    exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
-    gi = np.int64(g_coef) if exact_f else np.int64(0)  # whole when exact_f
-    wi = np.int64(weight) if exact_f else np.int64(0)
-    pi = np.int64(hp_coef) if exact_f else np.int64(0)
     sx = np.int64(0)  # unit and diagonal moves of g[x] (exact, or exact_f: unit steps)
     dx = np.int64(0)
     shx = np.int64(0)  # and of h(x) (exact_f only)
@@ -1103,7 +1129,7 @@ def best_first(
                 v, p_child = _optimal_child(
                     blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
                     h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
-                    mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx)
+                    mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx, inv_q)
 
             for k in range(nnb):
                 dr = dr_tab[k]
@@ -1129,7 +1155,7 @@ def best_first(
                 if exact_f:  # f from the counts of g, h and h(parent)
                     shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                     base = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
-                                                dhx)
+                                                dhx, inv_q)
                 else:
                     base = g_coef * gy + weight * (hy + hp_coef * hx)
                 if sy == 0:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import heapq
 import math
 from collections import deque
+from fractions import Fraction
 
 import numpy as np
 import scipy.sparse
@@ -236,7 +237,8 @@ ALGORITHM_TABLE = {
 
 
 class Octile:
-    """An exact cost ``a + b sqrt 2`` (integers a, b), ordered exactly, with no float.
+    """An exact cost ``a + b sqrt 2`` (a, b integers, or fractions once multiplied by a
+    weight such as 1.5), ordered exactly, with no float.
 
     The kernels keep octile costs as move counts and compare their floats
     (``kernels.octile_value``); the references order the exact values, so every test that
@@ -246,7 +248,7 @@ class Octile:
     __slots__ = ("a", "b")
 
     def __init__(self, a, b):
-        self.a, self.b = int(a), int(b)
+        self.a, self.b = Fraction(a), Fraction(b)
 
     def __add__(self, other):
         return Octile(self.a + other.a, self.b + other.b)
@@ -255,13 +257,12 @@ class Octile:
         return Octile(-self.a, -self.b)
 
     def __rmul__(self, k):
-        # by a whole number only (the coefficients where f is kept exact)
-        if float(k) != int(k):
-            raise ValueError(f"Octile times {k!r}: only whole numbers keep it exact")
-        return Octile(int(k) * self.a, int(k) * self.b)
+        # Fraction(k) is exact for any float; the reference multiplies only by the
+        # coefficients the kernels keep exact (scaled_coefficients).
+        return Octile(Fraction(k) * self.a, Fraction(k) * self.b)
 
     def _sign(self, other):
-        """Sign of self - other, exactly: of a + b sqrt 2 with integer a, b."""
+        """Sign of self - other, exactly: of a + b sqrt 2 with rational a, b."""
         a, b = self.a - other.a, self.b - other.b
         if a >= 0 and b >= 0:
             return int(a > 0 or b > 0)
@@ -290,11 +291,24 @@ class Octile:
         return hash((self.a, self.b))
 
     def __float__(self):
-        # The kernels' one float of these counts (kernels.octile_value).
+        # The kernels' one float of these counts (kernels.octile_value), scaled by 1 / q
+        # for a weight with denominator q (a power of two, so the same float: the kernels
+        # round q a + sqrt 2 q b, then divide exactly).
         return float(self.a) + SQRT2 * float(self.b)
 
     def __repr__(self):
         return f"Octile({self.a}, {self.b})"
+
+
+def scaled_coefficients(g_coef, w, hp_coef):
+    """Whether f = g_coef g + w (h + hp_coef h(parent)) is kept exact: hp_coef whole and
+    some power of two q <= 1024 making q g_coef and q w whole (the kernels'
+    ``count_scale``; their bounds, 0 <= x <= 1e6, too)."""
+    def whole(x):
+        return 0.0 <= x <= 1e6 and float(x).is_integer()
+
+    return whole(hp_coef) and any(whole(q * g_coef) and whole(q * w)
+                                  for q in (2 ** k for k in range(11)))
 
 
 def heuristic_octile(name, r, c, gr, gc):
@@ -363,10 +377,7 @@ def best_first_reference(
     # before V) + V.
     exact = conventions.step_cost == "octile" and not unit_priority
 
-    def whole(x):
-        return 0.0 <= x <= 1e6 and float(x).is_integer()
-
-    exact_f = whole(g_coef) and whole(w) and whole(hp_coef) and hname != "euclidean"
+    exact_f = scaled_coefficients(g_coef, w, hp_coef) and hname != "euclidean"
 
     def f_of(base, vy):
         if not exact_f:
@@ -413,7 +424,7 @@ def best_first_reference(
     h_start = h(start)
     v_unit = penalty_scale * rows * cols / float(h_start) if float(h_start) > 0.0 else 0.0
     g[start], parent[start], state[start], vcell[start] = zero_g, None, 1, 0.0
-    fval[start] = f_of(int(w) * h_start if exact_f else w * h_start, 0.0)
+    fval[start] = f_of(w * h_start, 0.0)
     push(start, fval[start], zero_g, h_start)
     events.append(("push", start, None, 0.0, num(h_start), 0.0, 0.0, num(fval[start])))
     expanded = reopened = 0
@@ -447,8 +458,7 @@ def best_first_reference(
                 if optimal_child != "min_h_any" and not ok:
                     continue
                 if optimal_child == "min_f" and exact_f:
-                    val = int(g_coef) * (gx + step(dr, dc)) + int(w) * (
-                        h(y) + int(hp_coef) * hx)
+                    val = g_coef * (gx + step(dr, dc)) + w * (h(y) + hp_coef * hx)
                 elif optimal_child == "min_f":
                     val = g_coef * num(gx + step(dr, dc)) + w * (h(y) + hp_coef * hx)
                 else:
@@ -464,7 +474,7 @@ def best_first_reference(
             gy = gx + step(dr, dc)
             hy = h(y)
             if exact_f:
-                base = int(g_coef) * gy + int(w) * (hy + int(hp_coef) * hx)
+                base = g_coef * gy + w * (hy + hp_coef * hx)
             else:
                 base = g_coef * num(gy) + w * (hy + hp_coef * hx)
             sy = state.get(y, 0)

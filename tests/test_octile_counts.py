@@ -138,6 +138,33 @@ def test_whole_coefficients_keep_f_exact(algorithm, kw):
         compare_with_reference(m.grid, m.start, m.goal, MOVINGAI, algorithm, kw)
 
 
+@pytest.mark.parametrize("algorithm, kw", [
+    ("weighted_astar", {"weight": 1.5}),
+    ("weighted_astar", {"weight": 2.25}),
+    ("weighted_astar", {"weight": 0.75}),
+    ("improved_astar", {"weight": 1.5}),
+    ("modified_astar", {"weight": 0.5, "optimal_child": "min_f"}),
+])
+def test_dyadic_weights_keep_f_exact(algorithm, kw):
+    """A weight with a power-of-two denominator (1.5 = 3 / 2) is scaled away
+    (kernels.count_scale): q f is built from whole counts and divided exactly, so these
+    too equal the exact reference (rational a + b sqrt 2) event for event."""
+    for m in seeded_maps(40, per=2):
+        compare_with_reference(m.grid, m.start, m.goal, MOVINGAI, algorithm, kw)
+
+
+def test_count_scale_is_the_smallest_power_of_two():
+    from numba import njit
+
+    scale = njit(lambda g, w, hp: K.count_scale(g, w, hp))
+    assert scale(1.0, 1.0, 0.0) == 1
+    assert scale(1.0, 1.5, 1.0) == 2
+    assert scale(1.0, 2.25, 0.0) == 4
+    assert scale(0.0, 0.0078125, 0.0) == 128  # 1 / 128
+    assert scale(1.0, 1.1, 0.0) == 0  # no power of two makes 1.1 whole: floats
+    assert scale(1.0, 1.5, 0.5) == 0  # h(parent) coefficients stay whole
+
+
 def test_running_sums_depend_on_the_order_of_moves():
     """The premise: the same moves summed in another order give another float (for some
     small counts), while the counts give one."""
