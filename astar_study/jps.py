@@ -318,21 +318,19 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     so the larger f stay in the heap (the A* loop's ring of buckets needs a bounded rise).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    # cnt[5]: scanned.
-    tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
+    tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
                                  hf, ht, hs, hc, tie_break, trace_on)
     ndiag[start] = 0
     open_s = base + 1
     closed_s = base + 2
     gr = goal // cols
     gc = goal % cols
-    size = cnt[0]
-    seq = cnt[1]
-    expanded = cnt[2]
-    generated = cnt[3]
-    pushes = cnt[4]
-    scanned = cnt[5]
-    ntr = cnt[6]
+    size = 1  # the heap holds the start (push_start)
+    seq = 1
+    expanded = 0
+    generated = 1
+    pushes = 1
+    scanned = 0
     sp = 0  # entries on the layer stack
     found = 0
     out_dr = np.empty(8, dtype=np.int64)

@@ -732,29 +732,25 @@ def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, h
                        hc, tie_break, trace_on):
     """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
     (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):
-    the start is open with g = 0, f = ``h0`` and parent ``start_parent``. Returns (tr,
-    cnt), ``cnt`` = (size, seq, expanded, generated, pushes, the kernel's own count,
-    trace rows, found, JPS's layer stack size), with the start's push recorded in the
-    trace when ``trace_on``."""
+    the start is open with g = 0, f = ``h0`` and parent ``start_parent``, the heap's one
+    entry. Returns (tr, trace rows): the start's push is recorded when ``trace_on``."""
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     g[start] = 0.0
     parent[start] = start_parent
     fval[start] = h0
     mark[start] = open_s
     _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
-    cnt = np.empty(9, dtype=np.int64)  # not np.array of a list (see _zeros3)
-    for i, v in enumerate((1, 1, 0, 1, 1, 0, 0, 0, 0)):  # [8]: JPS's layer stack
-        cnt[i] = v
+    ntr = 0
     if trace_on:
         _record(tr, 0, EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
-        cnt[6] = 1
-    return tr, cnt
+        ntr = 1
+    return tr, ntr
 
 
 @njit(**INNER)
 def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     """Double the heap if ``room`` more entries might not fit, and the trace if
-    ``room + 2`` more rows might not; called between resumable loops, never inside."""
+    ``room + 2`` more rows might not; called outside the hot loops, never inside."""
     if size + room > hf.shape[0]:
         hf = _grow(hf, 2 * hf.shape[0])
         ht = _grow(ht, 2 * ht.shape[0])

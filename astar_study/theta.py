@@ -175,20 +175,19 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     level less on a cold start; the arrays grow outside the hot loop).
     """
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
-    # The papers' convention: the start is its own parent. cnt[5]: line-of-sight checks.
-    tr, cnt = push_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
+    # The papers' convention: the start is its own parent.
+    tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
                                  hs, hc, tie_break, trace_on)
     open_s = base + 1
     closed_s = base + 2
     gr = goal // cols
     gc = goal % cols
-    size = cnt[0]
-    seq = cnt[1]
-    expanded = cnt[2]
-    generated = cnt[3]
-    pushes = cnt[4]
-    checks = cnt[5]
-    ntr = cnt[6]
+    size = 1  # the heap holds the start (push_start)
+    seq = 1
+    expanded = 0
+    generated = 1
+    pushes = 1
+    checks = 0
     found = 0
     more = True
     while more:  # the hot loop, then room for it outside (as in kernels.best_first)
