@@ -55,6 +55,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -378,15 +379,18 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
             else:
                 pdr = 0
                 pdc = 0
-            nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner, out_dr, out_dc)
+            nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner,
+                                       out_dr, out_dc)
             ng = 0
             for k in range(nd):
                 dr = out_dr[k]
                 dc = out_dc[k]
                 if dr != 0 and dc != 0:
-                    y, steps = _jump_diagonal(blocked, rows, cols, xr, xc, dr, dc, goal, corner)
+                    y, steps = _jump_diagonal(blocked, rows, cols, xr, xc, dr, dc, goal,
+                                              corner)
                 elif dr == 0:
-                    y, steps = _jump_horizontal(blocked, rows, cols, xr, xc, dc, goal, corner)
+                    y, steps = _jump_horizontal(blocked, rows, cols, xr, xc, dc, goal,
+                                                corner)
                 else:
                     y, steps = _jump_vertical(blocked, rows, cols, xr, xc, dr, goal, corner)
                 scanned += steps
@@ -399,15 +403,17 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
                 yr = y // cols
                 yc = y % cols
                 # Along a straight or diagonal run the octile distance is the cost.
-                js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)  # typed (K.NO_TRACE)
+                # octile kind, typed (see K.NO_TRACE)
+                js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)
                 gy = K.octile_value(sx + js, dx + jd)
                 if sy == 1 and gy >= g[y]:
                     continue
-                hy = heuristic(h_kind, yr, yc, gr, gc)
-                if exact_f:
+                if exact_f:  # h from its counts, as heuristic() builds it
                     hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
+                    hy = K.octile_value(hsy, hdy)
                     fy = K.octile_value(sx + js + hsy, dx + jd + hdy)
                 else:
+                    hy = heuristic(h_kind, yr, yc, gr, gc)
                     fy = gy + hy
                 if sy == 0:
                     generated += 1
@@ -423,7 +429,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
                     _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
                     ntr += 1
                 if layered and fy == f:
-                    tie = -gy if tie_break == 2 else hy
+                    tie = K.tie_key(tie_break, gy, hy)
                     j = ng
                     while j > 0 and grp_t[j - 1] > tie:  # stable: push order among equals
                         grp_t[j] = grp_t[j - 1]
@@ -476,9 +482,11 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
             tr[:ntr].copy(), hf, ht, hs, hc)
 
 
+@functools.lru_cache(maxsize=None)
 def layered_ok(h_kind: int, tie: int) -> bool:
     """Whether JPS may use its layer stack under these heuristic and tie codes (octile
-    costs on 8 neighbours, the A* kernel's :func:`~astar_study.kernels.layered_ok`)."""
+    costs on 8 neighbours, the A* kernel's :func:`~astar_study.kernels.layered_ok`);
+    cached, as the convention codes are, so a query pays no extra jitted call."""
     return bool(K.layered_ok(8, 1, h_kind, False, 1.0, 1.0, 0.0, 0, tie))
 
 

@@ -290,16 +290,23 @@ def _heap_pop(hf, ht, hs, hc, size):
 
 
 @njit(inline="always")
-def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
-    """Push an open-list entry with the tie key of ``tie_break`` (a TieBreak code):
-    FIFO by sequence number, LIFO by its negation, larger g or smaller h first. Returns
-    the sequence key stored (``seq`` or ``-seq``)."""
+def tie_key(tie_break, g, h):
+    """The tie key of an entry with ``g`` and ``h`` under ``tie_break`` (a TieBreak code),
+    smaller first: -g for larger g, h for smaller h, 0 for FIFO and LIFO (their order is
+    the sequence number's). The heap, the layered queue and JPS's layer stack all use it."""
     if tie_break == 2:
-        tie = -g
-    elif tie_break == 3:
-        tie = h
-    else:
-        tie = 0.0
+        return -g
+    if tie_break == 3:
+        return h
+    return 0.0
+
+
+@njit(inline="always")
+def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
+    """Push an open-list entry with the tie key of ``tie_break`` (:func:`tie_key`): FIFO
+    by sequence number, LIFO by its negation. Returns the sequence key stored (``seq`` or
+    ``-seq``)."""
+    tie = tie_key(tie_break, g, h)
     key = -seq if tie_break == 1 else seq
     _heap_push(hf, ht, hs, hc, size, f, tie, key, cell)
     return key
@@ -769,8 +776,9 @@ STAMP_LIMIT = 2_000_000_000
 def workspace_arrays(n, span, with_live, with_vcell):
     """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
     cols is at most ``span``: (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead,
-    btail, bcount, bmin, ndiag), ``ndiag`` the diagonal moves of g under octile costs. ``live`` holds ``n`` cells only ``with_live`` (the algorithms
-    where not :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
+    btail, bcount, bmin, ndiag), ``ndiag`` the diagonal moves of g under octile costs.
+    ``live`` holds ``n`` cells only ``with_live`` (the algorithms where not
+    :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
     Nothing but ``mark`` is initialised: a query reads only cells it stamped itself (see
     :func:`best_first`). Reusing one workspace matters: a fresh one is fresh memory,
@@ -1025,8 +1033,6 @@ def best_first(
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
     cmp_g = monotone or not compare_f
-    gr = goal // cols
-    gc = goal % cols
     ng = 0  # children put in the layer by this expansion (layered)
     nh = rows + cols + 1
     by_h = tie_break == 2 or tie_break == 3
@@ -1038,11 +1044,11 @@ def best_first(
     more = True
     while more:  # the hot loop, then room for it outside (never grown inside, see Notes)
         more = False
-        while (in_queue > 0 if (bucket or layered) else size > 0) and status == NOT_FOUND:
+        while (in_queue > 0 if monotone else size > 0) and status == NOT_FOUND:
             if size + nnb > hf.shape[0] or (trace_on and ntr + nnb + 2 > tr.shape[0]):
                 more = True
                 break
-            if bucket:  # the next entry of the bucket queue (_bucket_push says why in place)
+            if bucket:  # the bucket queue's next entry (_bucket_push says why in place)
                 key = 0
                 lv = level % RING
                 while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
@@ -1093,15 +1099,17 @@ def best_first(
             expanded += 1
             xr = x // cols
             xc = x % cols
-            hx = heuristic(h_kind, xr, xc, gr, gc)
             gx = g[x]
             if exact:
                 dx = np.int64(ndiag[x])
                 sx = unit_moves(gx, dx)
             elif exact_f:  # unit steps: g is a whole number of moves
                 sx = np.int64(gx)
-            if exact_f:
+            if exact_f:  # h(x) from its counts, as heuristic() builds it
                 shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
+                hx = octile_value(shx, dhx)
+            else:
+                hx = heuristic(h_kind, xr, xc, gr, gc)
             if trace_on:
                 px = parent[x]
                 hpx = 0.0
@@ -1114,18 +1122,20 @@ def best_first(
                 if trace_on:
                     _record(tr, ntr, EV_GOAL, x, parent[x], gx, hx, 0.0, vcell[x], f)
                     if parent[x] >= 0:
-                        tr[ntr, 5] = heuristic(h_kind, parent[x] // cols, parent[x] % cols, gr, gc)
+                        px = parent[x]
+                        tr[ntr, 5] = heuristic(h_kind, px // cols, px % cols, gr, gc)
                     ntr += 1
                 break
 
-            # Modified A*: the optimal child P and this expansion's penalty V (thesis §4.5).
+            # Modified A*: the optimal child P and this expansion's penalty V (§4.5).
             v = 0.0
             p_child = -1
             if child_rule != 0:
                 v, p_child = _optimal_child(
                     blocked, rows, cols, xr, xc, gr, gc, gx, hx, dr_tab, dc_tab, cost_kind,
-                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule, v_unit,
-                    mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx, inv_q)
+                    h_kind, corner, priority_unit, g_coef, weight, hp_coef, child_rule,
+                    v_unit, mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx,
+                    inv_q)
 
             for k in range(nnb):
                 dr = dr_tab[k]
@@ -1147,12 +1157,13 @@ def best_first(
                 sy = 1 if my == open_s else (2 if my == closed_s else 0)
                 if sy != 0 and cmp_g and not gy < g[y]:
                     continue  # the common rejection, decided before computing h
-                hy = heuristic(h_kind, yr, yc, gr, gc)
                 if exact_f:  # f from the counts of g, h and h(parent)
                     shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
-                    base = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy, shx,
-                                                dhx, inv_q)
+                    hy = octile_value(shy, dhy)
+                    base = priority_from_counts(gi, wi, pi, sx + 1 - dd, dx + dd, shy, dhy,
+                                                shx, dhx, inv_q)
                 else:
+                    hy = heuristic(h_kind, yr, yc, gr, gc)
                     base = g_coef * gy + weight * (hy + hp_coef * hx)
                 if sy == 0:
                     vy = v if y != p_child else 0.0
@@ -1211,7 +1222,7 @@ def best_first(
                     else:
                         ne = size
                         size += 1
-                    tie = -gy if tie_break == 2 else hy
+                    tie = tie_key(tie_break, gy, hy)
                     hf[ne] = fy
                     ht[ne] = tie
                     hc[ne] = y

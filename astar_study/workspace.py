@@ -11,9 +11,9 @@ and closed cells with two numbers no earlier query used; see
 
 The cost is memory held between calls: about 24 bytes per cell of the largest grid
 searched (plus 4 after an octile-cost search, 4 for the modified, improved and greedy
-searches, 8 more after a traced one, and the open list), for grids of up to :data:`CACHE_CELLS` cells. Larger grids get a
-workspace of their own, freed after the search. :func:`release` drops the calling thread's
-workspace.
+searches and JPS, 8 more after a traced one, and the open list), for grids of up to
+:data:`CACHE_CELLS` cells. Larger grids get a workspace of their own, freed after the
+search. :func:`release` drops the calling thread's workspace.
 """
 
 from __future__ import annotations
