@@ -3,6 +3,8 @@
 import numpy as np
 
 import astar_study as ast
+from astar_study import kernels as K
+from astar_study.search import algorithm_codes, kernel_args
 
 
 def load(name):
@@ -61,3 +63,15 @@ def assert_batch_equals_search(out, grids, starts, goals, algorithm, conv):
             np.testing.assert_array_equal(out.paths[q], ref.path)  # (0, 2) if not found
         refs.append(ref)
     return refs
+
+
+def queue_of(algorithm, conv, weight=1.0):
+    """The open list A* family's kernel picks for this search: "bucket", "layered" or
+    "heap" (kernels.bucket_ok, then kernels.layered_ok)."""
+    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
+    conn, cost_kind, h_kind, _, _, tie, unit, g_coef, w, hp, child = args[:11]
+    if K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child):
+        return "bucket"
+    if K.layered_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child, tie):
+        return "layered"
+    return "heap"

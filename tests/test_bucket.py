@@ -5,16 +5,12 @@ heap's exact (f, tie key, sequence) order, so every count and trace equals the r
 
 from __future__ import annotations
 
-import zlib
-
 import numpy as np
 import pytest
 
 import astar_study as ast
 import test_differential as td
-from astar_study import kernels as K
-from astar_study.search import algorithm_codes, kernel_args
-from cases import assert_batch_equals_search, random_instance, random_queries
+from cases import assert_batch_equals_search, queue_of, random_queries
 
 TIE_BREAKS = ("fifo", "lifo", "larger_g", "smaller_h")
 
@@ -23,9 +19,7 @@ BUCKET_RULES = [(8, "unit", "chebyshev"), (4, "unit", "manhattan"), (8, "unit", 
 
 
 def uses_bucket(algorithm, conv, weight=1.0):
-    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
-    conn, cost_kind, h_kind, _, _, _, unit, g_coef, w, hp, child = args[:11]
-    return bool(K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child))
+    return queue_of(algorithm, conv, weight) == "bucket"
 
 
 def test_bucket_ok_only_where_priorities_are_integers_that_never_drop():
@@ -48,17 +42,8 @@ def test_bucket_ok_only_where_priorities_are_integers_that_never_drop():
 @pytest.mark.parametrize("goal_test", ["generate", "expand"])
 @pytest.mark.parametrize("rule", BUCKET_RULES)
 def test_counts_and_traces_equal_the_reference(rule, goal_test, tie):
-    connectivity, step_cost, heuristic = rule
-    rng = np.random.default_rng(zlib.crc32(repr((rule, goal_test, tie)).encode()))
-    for corner in ("allowed", "if_one_free", "never"):
-        conv = ast.Conventions(connectivity, step_cost, heuristic, corner, goal_test, tie)
-        for i in range(12):
-            grid, start, goal = random_instance(rng, 30, 0.45)
-            for algorithm in ("astar", "dijkstra", "bfs"):
-                if algorithm == "astar":
-                    assert uses_bucket(algorithm, conv)
-                td.compare_with_reference(grid, start, goal, conv, algorithm,
-                                          {"reopen": bool(i % 2)}, events=i % 3 == 0)
+    td.compare_rule_with_reference(rule, goal_test, tie, ("astar", "dijkstra", "bfs"), 12,
+                                   "bucket")
 
 
 def test_unreachable_goal_and_start_on_goal():

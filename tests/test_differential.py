@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -319,6 +320,25 @@ def compare_with_reference(grid, start, goal, conv, algorithm, kw, events=True):
             assert a == b, f"event {i}: kernel {a} != reference {b}"
         assert len(mine) == len(theirs)
     return ref
+
+
+def compare_rule_with_reference(rule, goal_test, tie, algorithms, per_corner, queue):
+    """Seeded random instances (up to 30 x 30, up to 45 % obstacles) under one
+    (connectivity, step_cost, heuristic) rule, each corner rule, ``goal_test`` and
+    ``tie``: A* runs on ``queue`` (cases.queue_of), and each of ``algorithms`` equals the
+    reference, reopening on every other instance and event for event on every third."""
+    from cases import queue_of, random_instance
+
+    connectivity, step_cost, heuristic = rule
+    rng = np.random.default_rng(zlib.crc32(repr((rule, goal_test, tie)).encode()))
+    for corner in ("allowed", "if_one_free", "never"):
+        conv = ast.Conventions(connectivity, step_cost, heuristic, corner, goal_test, tie)
+        assert queue_of("astar", conv) == queue
+        for i in range(per_corner):
+            grid, start, goal = random_instance(rng, 30, 0.45)
+            for algorithm in algorithms:
+                compare_with_reference(grid, start, goal, conv, algorithm,
+                                       {"reopen": bool(i % 2)}, events=i % 3 == 0)
 
 
 @pytest.mark.parametrize("algorithm", CORE_ALGORITHMS)

@@ -18,25 +18,15 @@ import astar_study as ast
 import test_differential as td
 from astar_study import jps
 from astar_study import kernels as K
-from astar_study.search import algorithm_codes, kernel_args
 from astar_study import workspace as W
 from astar_study.workspace import Workspace
-from cases import assert_batch_equals_search, load, random_instance, random_queries, spread
+from cases import (assert_batch_equals_search, load, queue_of, random_instance,
+                   random_queries, spread)
 
 # (connectivity, step_cost, heuristic): rules where A* gets the layered queue with
 # larger_g or smaller_h ties (the bucket queue serves unit steps with integer h)
 LAYERED_RULES = [(8, "octile", "octile"), (8, "octile", "chebyshev"), (8, "octile", "zero"),
                  (4, "octile", "manhattan"), (4, "unit", "octile")]
-
-
-def queue_of(algorithm, conv, weight=1.0):
-    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
-    conn, cost_kind, h_kind, _, _, tie, unit, g_coef, w, hp, child = args[:11]
-    if K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child):
-        return "bucket"
-    if K.layered_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child, tie):
-        return "layered"
-    return "heap"
 
 
 def test_layered_ok_only_where_f_is_exact_consistent_and_ties_go_to_larger_g():
@@ -65,16 +55,8 @@ def test_layered_ok_only_where_f_is_exact_consistent_and_ties_go_to_larger_g():
 @pytest.mark.parametrize("goal_test", ["generate", "expand"])
 @pytest.mark.parametrize("rule", LAYERED_RULES)
 def test_counts_and_traces_equal_the_reference(rule, goal_test, tie):
-    connectivity, step_cost, heuristic = rule
-    rng = np.random.default_rng(zlib.crc32(repr((rule, goal_test, tie)).encode()))
-    for corner in ("allowed", "if_one_free", "never"):
-        conv = ast.Conventions(connectivity, step_cost, heuristic, corner, goal_test, tie)
-        assert queue_of("astar", conv) == "layered"
-        for i in range(10):
-            grid, start, goal = random_instance(rng, 30, 0.45)
-            for algorithm in ("astar", "dijkstra"):
-                td.compare_with_reference(grid, start, goal, conv, algorithm,
-                                          {"reopen": bool(i % 2)}, events=i % 3 == 0)
+    td.compare_rule_with_reference(rule, goal_test, tie, ("astar", "dijkstra"), 10,
+                                   "layered")
 
 
 def test_entry_pool_grows_from_a_tiny_start_and_the_ring_wraps():
@@ -175,19 +157,30 @@ def _scratch_order(keys):
 
 
 @njit
-def _list_order(keys):
-    m = keys.shape[0]
+def _chain(m):
+    """Successor links of the list 0 -> 1 -> ... -> m - 1."""
     nxt = np.empty(m, np.int64)
     for i in range(m):
         nxt[i] = i + 1 if i + 1 < m else -1
-    e = K._sort_layer(np.int64(0), keys, nxt)
-    out = np.empty(m, np.int64)
-    i = 0
+    return nxt
+
+
+@njit
+def _walk(e, nxt):
+    """The entries of the list from ``e``, in order."""
+    out = np.empty(nxt.shape[0], np.int64)
+    n = 0
     while e >= 0:
-        out[i] = e
-        i += 1
+        out[n] = e
+        n += 1
         e = nxt[e]
-    return out[:i].copy()
+    return out[:n].copy()
+
+
+@njit
+def _list_order(keys):
+    nxt = _chain(keys.shape[0])
+    return _walk(K._sort_layer(np.int64(0), keys, nxt), nxt)
 
 
 @njit
@@ -195,9 +188,7 @@ def _hand_over(fs, ties, cb):
     """Entries 0..m-1 (f ``fs``, tie keys ``ties``) in ring bucket ``cb``, in push order:
     the layer _next_layer hands over, and what stays in the bucket."""
     m = fs.shape[0]
-    hs = np.empty(m, np.int64)
-    for i in range(m):
-        hs[i] = i + 1 if i + 1 < m else -1
+    hs = _chain(m)
     bhead = np.full(K.LAYER_RING, -1, np.int32)
     btail = np.full(K.LAYER_RING, -1, np.int32)
     bhead[cb] = 0
@@ -205,20 +196,7 @@ def _hand_over(fs, ties, cb):
     lkey = np.empty(2 * K.LAYER_SCRATCH)
     lid = np.empty(2 * K.LAYER_SCRATCH, np.int64)
     e, count, pos = K._next_layer(fs, ties, hs, bhead, btail, np.int64(0), lkey, lid)
-    layer = np.empty(m, np.int64)
-    n = 0
-    while e >= 0:
-        layer[n] = e
-        n += 1
-        e = hs[e]
-    rest = np.empty(m, np.int64)
-    k = 0
-    e = bhead[cb]
-    while e >= 0:
-        rest[k] = e
-        k += 1
-        e = hs[e]
-    return layer[:n].copy(), count, pos, rest[:k].copy()
+    return _walk(e, hs), count, pos, _walk(np.int64(bhead[cb]), hs)
 
 
 @pytest.mark.parametrize("m", [1, 2, 15, 16, 17, 100, 1000, K.LAYER_SCRATCH,
