@@ -372,8 +372,9 @@ def best_first_reference(
     nbrs = offsets(conventions.connectivity)
 
     # Exact (Octile) values: g under octile steps; g, h and f (before V) wherever h is a
-    # sum of moves and g_coef, w and hp_coef are whole numbers, under any step cost;
-    # float() of them is what the kernels report. V is a float: with it, f = float(f
+    # sum of moves and the coefficients are kept exact (scaled_coefficients: whole, or a
+    # w with a power-of-two denominator), under any step cost; float() of them is what
+    # the kernels report. V is a float: with it, f = float(f
     # before V) + V.
     exact = conventions.step_cost == "octile" and not unit_priority
 
