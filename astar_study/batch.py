@@ -18,7 +18,7 @@ from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
 from .search import SPECIAL, algorithm_codes, as_grid, kernel_args
-from .workspace import workspace
+from .workspace import for_best_first
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
 
@@ -233,8 +233,7 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     flat = arr.reshape(-1)
     rows = arr.shape[0]
     # The thread's workspace, as search uses it (a fresh one would add page faults).
-    live = not K.stale_by_f(args[7], args[9], args[10])  # g_coef, hp_coef, child_rule
-    ws = workspace(rows * cols, rows + cols, live=live)
+    ws = for_best_first(rows, cols, args)
 
     def run(times):
         t0 = time.perf_counter()

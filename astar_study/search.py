@@ -12,7 +12,7 @@ import pandas as pd
 from . import kernels as K
 from .conventions import Conventions, as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
-from .workspace import workspace
+from .workspace import for_best_first
 
 ALGORITHMS = (
     "astar",
@@ -331,15 +331,15 @@ def search(
         module = importlib.import_module(f".{SPECIAL[algorithm]}", __package__)
         return module.run(algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
-    live = not K.stale_by_f(codes["g_coef"], codes["hp_coef"], codes["child_rule"])
-    ws = workspace(rows * cols, rows + cols, live=live, vcell=bool(trace))
+    args = kernel_args(algorithm, conv, codes)
+    ws = for_best_first(rows, cols, args, trace)
     out = K.best_first(
         arr.reshape(-1),
         rows,
         cols,
         s[0] * cols + s[1],
         t[0] * cols + t[1],
-        *kernel_args(algorithm, conv, codes),
+        *args,
         bool(trace),
         *ws.search_args(ws.take()),
     )

@@ -97,6 +97,16 @@ def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Wor
     return _local.ws
 
 
+def for_best_first(rows: int, cols: int, args: tuple, trace: bool = False) -> Workspace:
+    """The calling thread's workspace for :func:`astar_study.kernels.best_first` with
+    ``args``, its arguments after ``goal`` and before ``trace_on``
+    (:func:`astar_study.search.kernel_args`): with the per-cell ``live`` keys where stale
+    entries are not told by f (g_coef, hp_coef and child_rule are args 7, 9, 10), and the
+    per-cell V of traces when ``trace``."""
+    live = not K.stale_by_f(args[7], args[9], args[10])
+    return workspace(rows * cols, rows + cols, live=live, vcell=bool(trace))
+
+
 def release() -> None:
     """Drop the calling thread's workspace (its memory is freed when no search uses it)."""
     _local.ws = None
