@@ -97,98 +97,105 @@ def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
 
 
 @njit(**K.INNER)
-def _jump_straight(blocked, pos, limit, d, cell, step, side, has_lo, has_hi, goal, corner):
-    """Jump from flat ``cell`` along one axis: ``pos`` is its coordinate on that axis
-    (0 <= pos < limit), ``d`` the direction (+1 or -1) and ``step`` the matching flat
-    offset; the two side cells are at ``cell -/+ side`` and exist when ``has_lo`` /
-    ``has_hi``. Rows: side = cols; columns: side = 1.
+def _jump(blocked, rows, cols, r, c, dr, dc, goal, corner):
+    """Jump from (r, c) in direction (dr, dc); a diagonal's first step is legal (caller),
+    a straight jump's first step is checked here.
 
-    Returns (jump point or -1, cells scanned). The first step's legality is checked here.
-    The scan works on flat cell ids, with no helper calls per cell: a call per cell cost
-    ~10x.
+    Returns (jump point or -1, cells scanned, the straight scans of a diagonal included).
+
+    One function with no calls inside: the straight scan is written once and run once
+    for a straight jump, twice (vertical, then horizontal) from every diagonal step. As
+    separate functions (a diagonal jump calling wrappers calling the scan), each call from
+    the diagonal loop increfed and decrefed ``blocked`` (Numba does not prune reference
+    counts across two levels of calls; numba issue 2345): 27 % of a JPS search on 8room
+    in perf, and 12 % of its time. The scan works on flat cell ids, with no helper calls
+    per cell: a call per cell cost ~10x.
     """
     scanned = 0
-    while True:
-        pos += d
-        if pos < 0 or pos >= limit:
-            return -1, scanned
-        cell += step
-        if blocked[cell]:
-            return -1, scanned
-        scanned += 1
-        if cell == goal:
-            return cell, scanned
-        lo = cell - side
-        hi = cell + side
-        if corner == 2:
-            # No corner cutting: forced when a side cell is free and the side cell of the
-            # previous cell is blocked (the previous cell could not step diagonally into it).
-            if has_lo and not blocked[lo] and blocked[lo - step]:
-                return cell, scanned
-            if has_hi and not blocked[hi] and blocked[hi - step]:
-                return cell, scanned
-        elif 0 <= pos + d < limit:
-            # Corner cutting (2011 rules): forced when a side cell is blocked and the
-            # diagonal ahead of it is free.
-            if has_lo and blocked[lo] and not blocked[lo + step]:
-                return cell, scanned
-            if has_hi and blocked[hi] and not blocked[hi + step]:
-                return cell, scanned
-
-
-@njit(**K.INNER)
-def _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner):
-    """Jump from (r, c) along the row in direction dc (+1 or -1); see _jump_straight."""
-    return _jump_straight(blocked, c, cols, dc, r * cols + c, dc, cols, r > 0,
-                          r < rows - 1, goal, corner)
-
-
-@njit(**K.INNER)
-def _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner):
-    """Jump from (r, c) along the column in direction dr (+1 or -1); see _jump_straight."""
-    return _jump_straight(blocked, r, rows, dr, r * cols + c, dr * cols, np.int64(1), c > 0,
-                          c < cols - 1, goal, corner)
-
-
-@njit(**K.INNER)
-def _jump_diagonal(blocked, rows, cols, r, c, dr, dc, goal, corner):
-    """Jump from (r, c) along the diagonal (dr, dc); the first step is legal (caller).
-
-    Returns (jump point or -1, cells scanned, the straight jumps' scans included).
-    """
-    scanned = 0
-    step = dr * cols
     cell = r * cols + c
+    vstep = dr * cols
+    diagonal = dr != 0 and dc != 0
+    axis = 0 if dc == 0 else 1  # the straight jump's one scan: 0 vertical, 1 horizontal
     while True:
-        r += dr
-        c += dc
-        cell += step + dc
-        scanned += 1
-        if cell == goal:
-            return cell, scanned
-        if corner != 2:
-            # 2011 rules: a blocked cell behind, orthogonal to the move, with a free
-            # diagonal beyond it.
-            if 0 <= c - dc < cols and 0 <= r + dr < rows:
-                if blocked[cell - dc] and not blocked[cell + step - dc]:
-                    return cell, scanned
-            if 0 <= r - dr < rows and 0 <= c + dc < cols:
-                if blocked[cell - step] and not blocked[cell - step + dc]:
-                    return cell, scanned
-        jp, k = _jump_vertical(blocked, rows, cols, r, c, dr, goal, corner)
-        scanned += k
-        if jp >= 0:
-            return cell, scanned
-        jp, k = _jump_horizontal(blocked, rows, cols, r, c, dc, goal, corner)
-        scanned += k
-        if jp >= 0:
-            return cell, scanned
+        if diagonal:
+            r += dr
+            c += dc
+            cell += vstep + dc
+            scanned += 1
+            if cell == goal:
+                return cell, scanned
+            if corner != 2:
+                # 2011 rules: a blocked cell behind, orthogonal to the move, with a free
+                # diagonal beyond it.
+                if 0 <= c - dc < cols and 0 <= r + dr < rows:
+                    if blocked[cell - dc] and not blocked[cell + vstep - dc]:
+                        return cell, scanned
+                if 0 <= r - dr < rows and 0 <= c + dc < cols:
+                    if blocked[cell - vstep] and not blocked[cell - vstep + dc]:
+                        return cell, scanned
+            axis = 0
+        while axis < 2:
+            # One straight scan from ``cell``: ``pos`` is its coordinate on the axis
+            # (0 <= pos < limit), ``d`` the direction and ``step`` the matching flat
+            # offset; the side cells are at ``s -/+ side`` and exist when ``has_lo`` /
+            # ``has_hi``.
+            if axis == 0:
+                pos, limit, d, step, side = r, rows, dr, vstep, np.int64(1)
+                has_lo, has_hi = c > 0, c < cols - 1
+            else:
+                pos, limit, d, step, side = c, cols, dc, dc, cols
+                has_lo, has_hi = r > 0, r < rows - 1
+            s = cell
+            jp = -1
+            # No corner cutting: whether the previous cell's side cells are blocked (a
+            # missing side cell counts as blocked), carried along so each cell loads its
+            # own two side cells only.
+            lo_b = not has_lo or blocked[s - side]
+            hi_b = not has_hi or blocked[s + side]
+            while True:
+                pos += d
+                if pos < 0 or pos >= limit:
+                    break
+                s += step
+                if blocked[s]:
+                    break
+                scanned += 1
+                if s == goal:
+                    jp = s
+                    break
+                lo = s - side
+                hi = s + side
+                if corner == 2:
+                    # Forced when a side cell is free and the side cell of the previous
+                    # cell is blocked (the previous cell could not step diagonally into
+                    # it).
+                    lo_now = not has_lo or blocked[lo]
+                    hi_now = not has_hi or blocked[hi]
+                    if (lo_b and not lo_now) or (hi_b and not hi_now):
+                        jp = s
+                        break
+                    lo_b = lo_now
+                    hi_b = hi_now
+                elif 0 <= pos + d < limit:
+                    # Corner cutting (2011 rules): forced when a side cell is blocked and
+                    # the diagonal ahead of it is free.
+                    if has_lo and blocked[lo] and not blocked[lo + step]:
+                        jp = s
+                        break
+                    if has_hi and blocked[hi] and not blocked[hi + step]:
+                        jp = s
+                        break
+            if not diagonal:
+                return jp, scanned
+            if jp >= 0:
+                return cell, scanned  # the diagonal cell a straight scan found one from
+            axis += 1
         # The next diagonal step: in the grid, free, and past its corner.
         if r + dr < 0 or r + dr >= rows or c + dc < 0 or c + dc >= cols:
             return -1, scanned
-        if blocked[cell + step + dc]:
+        if blocked[cell + vstep + dc]:
             return -1, scanned
-        a = blocked[cell + step]
+        a = blocked[cell + vstep]
         b = blocked[cell + dc]
         if (corner == 2 and (a or b)) or (corner == 1 and a and b):
             return -1, scanned
@@ -385,14 +392,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
             for k in range(nd):
                 dr = out_dr[k]
                 dc = out_dc[k]
-                if dr != 0 and dc != 0:
-                    y, steps = _jump_diagonal(blocked, rows, cols, xr, xc, dr, dc, goal,
-                                              corner)
-                elif dr == 0:
-                    y, steps = _jump_horizontal(blocked, rows, cols, xr, xc, dc, goal,
-                                                corner)
-                else:
-                    y, steps = _jump_vertical(blocked, rows, cols, xr, xc, dr, goal, corner)
+                y, steps = _jump(blocked, rows, cols, xr, xc, dr, dc, goal, corner)
                 scanned += steps
                 if y < 0:
                     continue
