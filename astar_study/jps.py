@@ -60,6 +60,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from . import kernels as K
 from .conventions import Conventions
@@ -96,10 +97,74 @@ def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
     return corner_ok(blocked, cols, r, c, dr, dc, corner)
 
 
+#: Bit constants, typed: Numba mixes uint64 with int64 into float64.
+_ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
+_U1 = np.uint64(1)
+_U63 = np.uint64(63)
+_TOP = np.uint64(1) << np.uint64(63)
+
+
 @njit(**K.INNER)
-def _jump(blocked, rows, cols, r, c, dr, dc, goal, corner):
+def _pack_lines(blocked, row_bytes, rows, cols):
+    """The obstacle map as bit lines, for the straight scans of :func:`_jump`.
+
+    ``row_bytes`` is ``np.packbits(grid, axis=1, bitorder="little")``. Returns one uint64
+    array holding two line sets. Axis 0: one line per column, bit r of word r >> 6 is
+    cell (r, c); word w of column c at ``w * (cols + 2) + c + 1``. Axis 1: one line per
+    row, bit c of word c >> 6 is cell (r, c); word w of row r at
+    ``base1 + w * (rows + 2) + r + 1`` with ``base1 = (rows // 64 + 1) * (cols + 2)``.
+    A set bit is an obstacle. Outside the grid counts as blocked: the lines -1 and
+    cols (rows) beside the grid are all ones, and so are the positions past the end of
+    every line (each line has ``limit // 64 + 1`` words, so position ``limit`` exists and
+    stops every forward scan).
+
+    The columns are built here, a row at a time (contiguous in c, so the loop is
+    vectorised: 36 us on 512 x 512); the rows from numpy's packbits (15 us there, and
+    21 us to gather its bytes into words, where a loop of 64 shifts per word took 180).
+    """
+    w0 = rows // 64 + 1
+    s0 = cols + 2
+    w1 = cols // 64 + 1
+    s1 = rows + 2
+    base1 = w0 * s0
+    lines = np.empty(base1 + w1 * s1, dtype=np.uint64)
+    for i in range(base1):
+        lines[i] = 0
+    b = blocked.view(np.uint8)
+    for r in range(rows):
+        # On slices (and uint8, not bool) the loop is vectorised: 5x faster than indexing
+        # ``lines`` and ``b`` themselves.
+        dst = lines[(r >> 6) * s0 + 1:(r >> 6) * s0 + 1 + cols]
+        src = b[r * cols:(r + 1) * cols]
+        sh = np.uint64(r & 63)
+        for c in range(cols):
+            dst[c] |= np.uint64(src[c]) << sh
+    pad = _ONES << np.uint64(rows & 63)
+    for i in range(s0):
+        lines[(w0 - 1) * s0 + i] |= pad
+    for w in range(w0):
+        lines[w * s0] = _ONES
+        lines[w * s0 + cols + 1] = _ONES
+    nb = row_bytes.shape[1]
+    for r in range(rows):
+        for w in range(w1):
+            acc = np.uint64(0)
+            for k in range(min(8, nb - 8 * w)):
+                acc |= np.uint64(row_bytes[r, 8 * w + k]) << np.uint64(8 * k)
+            if w == w1 - 1:
+                acc |= _ONES << np.uint64(cols & 63)
+            lines[base1 + w * s1 + r + 1] = acc
+    for w in range(w1):
+        lines[base1 + w * s1] = _ONES
+        lines[base1 + w * s1 + rows + 1] = _ONES
+    return lines
+
+
+@njit(**K.INNER)
+def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
     """Jump from (r, c) in direction (dr, dc); a diagonal's first step is legal (caller),
-    a straight jump's first step is checked here.
+    a straight jump's first step is checked here. ``lines`` is :func:`_pack_lines` of
+    ``blocked``; (gr, gc) the goal's row and column.
 
     Returns (jump point or -1, cells scanned, the straight scans of a diagonal included).
 
@@ -108,12 +173,18 @@ def _jump(blocked, rows, cols, r, c, dr, dc, goal, corner):
     separate functions (a diagonal jump calling wrappers calling the scan), each call from
     the diagonal loop increfed and decrefed ``blocked`` (Numba does not prune reference
     counts across two levels of calls; numba issue 2345): 27 % of a JPS search on 8room
-    in perf, and 12 % of its time. The scan works on flat cell ids, with no helper calls
-    per cell: a call per cell cost ~10x.
+    in perf, and 12 % of its time.
+
+    The straight scan reads 64 cells per word (block-based jumps, Harabor and Grastien
+    2014): in the scan's line and its two side lines it forms the word of cells that stop
+    the scan (an obstacle, a cell with a forced neighbour, the goal) and takes the first
+    set bit in the direction of the scan. The cells before it are the scanned ones.
     """
     scanned = 0
     cell = r * cols + c
     vstep = dr * cols
+    w0 = rows // 64 + 1
+    base1 = w0 * (cols + 2)
     diagonal = dr != 0 and dc != 0
     axis = 0 if dc == 0 else 1  # the straight jump's one scan: 0 vertical, 1 horizontal
     while True:
@@ -135,56 +206,106 @@ def _jump(blocked, rows, cols, r, c, dr, dc, goal, corner):
                         return cell, scanned
             axis = 0
         while axis < 2:
-            # One straight scan from ``cell``: ``pos`` is its coordinate on the axis
-            # (0 <= pos < limit), ``d`` the direction and ``step`` the matching flat
-            # offset; the side cells are at ``s -/+ side`` and exist when ``has_lo`` /
-            # ``has_hi``.
+            # One straight scan from position ``pos`` of its line in direction ``d``;
+            # word w of the line is lines[i0 + w * stride], its side lines are at -/+ 1.
             if axis == 0:
-                pos, limit, d, step, side = r, rows, dr, vstep, np.int64(1)
-                has_lo, has_hi = c > 0, c < cols - 1
+                pos, d, limit = r, dr, rows
+                i0 = c + 1
+                stride = cols + 2
+                gpos = gr if gc == c else -1
             else:
-                pos, limit, d, step, side = c, cols, dc, dc, cols
-                has_lo, has_hi = r > 0, r < rows - 1
-            s = cell
+                pos, d, limit = c, dc, cols
+                i0 = base1 + r + 1
+                stride = rows + 2
+                gpos = gc if gr == r else -1
+            words = limit // 64 + 1
+            x = np.int64(-1)  # where the scan stops (-1: off the start of the line)
+            bw = _ONES
+            if d > 0:
+                x0 = pos + 1
+                w = x0 >> 6
+                mask = _ONES << np.uint64(x0 & 63)
+                while True:
+                    i = i0 + w * stride
+                    bw = lines[i]
+                    lw = lines[i - 1]
+                    hw = lines[i + 1]
+                    if corner == 2:
+                        # No corner cutting: forced where a side cell is free and the side
+                        # cell before it (position x - 1) is blocked.
+                        if w > 0:
+                            lp = (lw << _U1) | (lines[i - stride - 1] >> _U63)
+                            hp = (hw << _U1) | (lines[i - stride + 1] >> _U63)
+                        else:
+                            lp = (lw << _U1) | _U1
+                            hp = (hw << _U1) | _U1
+                        m = (lp & ~lw) | (hp & ~hw)
+                    else:
+                        # Corner cutting: forced where a side cell is blocked and the one
+                        # after it (x + 1, the diagonal ahead) is free.
+                        if w + 1 < words:
+                            ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
+                            hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
+                        else:
+                            ln = (lw >> _U1) | _TOP
+                            hn = (hw >> _U1) | _TOP
+                        m = (lw & ~ln) | (hw & ~hn)
+                    m |= bw
+                    if gpos >= 0 and gpos >> 6 == w:
+                        m |= _U1 << np.uint64(gpos & 63)
+                    m &= mask
+                    if m != 0:
+                        x = w * 64 + np.int64(trailing_zeros(m))
+                        break
+                    w += 1  # the padding bit at ``limit`` ends the loop
+                    mask = _ONES
+                stop = (bw >> np.uint64(x & 63)) & _U1
+                k = x - pos
+            else:
+                x0 = pos - 1
+                w = x0 >> 6  # -1 when x0 == -1: no word to read
+                mask = _ONES >> np.uint64(63 - (x0 & 63))
+                while w >= 0:
+                    i = i0 + w * stride
+                    bw = lines[i]
+                    lw = lines[i - 1]
+                    hw = lines[i + 1]
+                    if corner == 2:
+                        # The side cell before it is at x + 1.
+                        if w + 1 < words:
+                            ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
+                            hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
+                        else:
+                            ln = (lw >> _U1) | _TOP
+                            hn = (hw >> _U1) | _TOP
+                        m = (ln & ~lw) | (hn & ~hw)
+                    else:
+                        # The diagonal ahead is at x - 1; off the line (x = 0) it is
+                        # blocked.
+                        if w > 0:
+                            lp = (lw << _U1) | (lines[i - stride - 1] >> _U63)
+                            hp = (hw << _U1) | (lines[i - stride + 1] >> _U63)
+                        else:
+                            lp = (lw << _U1) | _U1
+                            hp = (hw << _U1) | _U1
+                        m = (lw & ~lp) | (hw & ~hp)
+                    m |= bw
+                    if gpos >= 0 and gpos >> 6 == w:
+                        m |= _U1 << np.uint64(gpos & 63)
+                    m &= mask
+                    if m != 0:
+                        x = w * 64 + 63 - np.int64(leading_zeros(m))
+                        break
+                    w -= 1
+                    mask = _ONES
+                stop = _U1 if x < 0 else (bw >> np.uint64(x & 63)) & _U1
+                k = pos - x
             jp = -1
-            # No corner cutting: whether the previous cell's side cells are blocked (a
-            # missing side cell counts as blocked), carried along so each cell loads its
-            # own two side cells only.
-            lo_b = not has_lo or blocked[s - side]
-            hi_b = not has_hi or blocked[s + side]
-            while True:
-                pos += d
-                if pos < 0 or pos >= limit:
-                    break
-                s += step
-                if blocked[s]:
-                    break
-                scanned += 1
-                if s == goal:
-                    jp = s
-                    break
-                lo = s - side
-                hi = s + side
-                if corner == 2:
-                    # Forced when a side cell is free and the side cell of the previous
-                    # cell is blocked (the previous cell could not step diagonally into
-                    # it).
-                    lo_now = not has_lo or blocked[lo]
-                    hi_now = not has_hi or blocked[hi]
-                    if (lo_b and not lo_now) or (hi_b and not hi_now):
-                        jp = s
-                        break
-                    lo_b = lo_now
-                    hi_b = hi_now
-                elif 0 <= pos + d < limit:
-                    # Corner cutting (2011 rules): forced when a side cell is blocked and
-                    # the diagonal ahead of it is free.
-                    if has_lo and blocked[lo] and not blocked[lo + step]:
-                        jp = s
-                        break
-                    if has_hi and blocked[hi] and not blocked[hi + step]:
-                        jp = s
-                        break
+            if stop != 0:
+                scanned += k - 1  # the scan ended before an obstacle or the grid's edge
+            else:
+                scanned += k  # a forced neighbour or the goal at x
+                jp = x * cols + c if axis == 0 else r * cols + x
             if not diagonal:
                 return jp, scanned
             if jp >= 0:
@@ -277,7 +398,7 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
 
 
 @njit(**JIT)
-def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
+def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
                fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
@@ -285,6 +406,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     ----------
     blocked : ndarray of bool, shape (rows * cols,)
         C-order obstacle map, True = obstacle.
+    row_bytes : ndarray of uint8, shape (rows, (cols + 7) // 8)
+        ``np.packbits(grid, axis=1, bitorder="little")`` (see :func:`_pack_lines`).
     rows, cols : int
     start, goal : int
         Flat cell ids, free and in the grid.
@@ -333,6 +456,7 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
     closed_s = base + 2
     gr = goal // cols
     gc = goal % cols
+    lines = _pack_lines(blocked, row_bytes, rows, cols)
     size = 1  # the heap holds the start (push_start)
     seq = 1
     expanded = 0
@@ -392,7 +516,8 @@ def jps_kernel(blocked, rows, cols, start, goal, h_kind, corner, tie_break, trac
             for k in range(nd):
                 dr = out_dr[k]
                 dc = out_dc[k]
-                y, steps = _jump(blocked, rows, cols, xr, xc, dr, dc, goal, corner)
+                y, steps = _jump(blocked, lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
+                                 corner)
                 scanned += steps
                 if y < 0:
                     continue
@@ -553,6 +678,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     ws = workspace(rows * cols, rows + cols, live=True)  # live: the layer stack
     found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
         grid.reshape(-1),
+        np.packbits(grid, axis=1, bitorder="little"),
         rows,
         cols,
         start[0] * cols + start[1],

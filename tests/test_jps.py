@@ -6,13 +6,16 @@ References: Harabor and Grastien, AAAI 2011 (corner cutting) and ICAPS 2014 (non
 from __future__ import annotations
 
 import math
+import zlib
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import njit
 
 import astar_study as ast
+from astar_study import jps
 from invariants import check_result
 from reference import scipy_cost
 import cases
@@ -253,3 +256,121 @@ def test_spread_scenarios(name):
     limit = {"8room_000": 0.2, "Berlin_0_256": 0.05, "maze512-1-0": 0.4,
              "random512-20-0": 0.6}[name]
     assert ratio < limit, f"{name}: JPS expanded {ratio:.3f} of A*'s"
+
+
+# --- the jump itself, against its definition ---------------------------------------------
+
+
+@njit
+def _jumps(blocked, row_bytes, rows, cols, corner, goal, starts, drs, dcs):
+    """jps._jump from each start cell in its direction: (jump point or -1, scanned)."""
+    lines = jps._pack_lines(blocked, row_bytes, rows, cols)
+    out = np.empty((starts.shape[0], 2), dtype=np.int64)
+    for i in range(starts.shape[0]):
+        r = starts[i] // cols
+        c = starts[i] % cols
+        out[i, 0], out[i, 1] = jps._jump(blocked, lines, rows, cols, r, c, drs[i], dcs[i],
+                                         goal, goal // cols, goal % cols, corner)
+    return out
+
+
+def ref_jump(grid, r, c, dr, dc, goal, corner):
+    """The jump as the module docstring defines it, cell by cell in plain Python.
+
+    Returns (jump point as a flat id or -1, cells scanned)."""
+    rows, cols = grid.shape
+
+    def inside(a, b):
+        return 0 <= a < rows and 0 <= b < cols
+
+    def free(a, b):
+        return inside(a, b) and not grid[a, b]
+
+    def straight(a, b, da, db):
+        n = 0
+        while True:
+            a += da
+            b += db
+            if not free(a, b):
+                return None, n
+            n += 1
+            if (a, b) == goal:
+                return (a, b), n
+            for sa, sb in ((db, da), (-db, -da)):  # the two side cells
+                side = (a + sa, b + sb)
+                if corner == "never":
+                    # a free side cell whose predecessor along the scan is blocked
+                    if free(*side) and not free(side[0] - da, side[1] - db):
+                        return (a, b), n
+                elif inside(*side) and grid[side] and inside(a + da, b + db):
+                    # a blocked side cell with a free cell ahead of it
+                    if not grid[side[0] + da, side[1] + db]:
+                        return (a, b), n
+
+    if dr == 0 or dc == 0:
+        jp, n = straight(r, c, dr, dc)
+        return (-1 if jp is None else jp[0] * cols + jp[1]), n
+    n = 0
+    while True:
+        r += dr
+        c += dc
+        n += 1
+        if (r, c) == goal:
+            return r * cols + c, n
+        if corner != "never":
+            if inside(r + dr, c - dc) and grid[r, c - dc] and not grid[r + dr, c - dc]:
+                return r * cols + c, n
+            if inside(r - dr, c + dc) and grid[r - dr, c] and not grid[r - dr, c + dc]:
+                return r * cols + c, n
+        for da, db in ((dr, 0), (0, dc)):
+            jp, k = straight(r, c, da, db)
+            n += k
+            if jp is not None:
+                return r * cols + c, n
+        if not step_ok(grid, r, c, dr, dc, corner):
+            return -1, n
+
+
+def step_ok(grid, r, c, dr, dc, corner):
+    """Whether the diagonal step (r, c) -> (r + dr, c + dc) is legal."""
+    rows, cols = grid.shape
+    if not (0 <= r + dr < rows and 0 <= c + dc < cols) or grid[r + dr, c + dc]:
+        return False
+    a, b = grid[r + dr, c], grid[r, c + dc]
+    return {"never": not (a or b), "if_one_free": not (a and b), "allowed": True}[corner]
+
+
+@pytest.mark.parametrize("corner", CORNERS)
+@pytest.mark.parametrize("shape", [(1, 70), (70, 1), (5, 5), (63, 65), (64, 64), (65, 129),
+                                   (130, 64)])
+def test_bit_scans_equal_the_cell_by_cell_jump(shape, corner):
+    # Every free cell and legal direction (a diagonal's first step must be legal: the
+    # caller checks it) on grids whose lines end inside, at and just past a 64-bit word,
+    # each with a goal somewhere (so scans cross it) and at several densities.
+    rng = np.random.default_rng(zlib.crc32(repr((shape, corner)).encode()))
+    code = {"allowed": 0, "if_one_free": 1, "never": 2}[corner]
+    rows, cols = shape
+    for density in (0.05, 0.25, 0.5):
+        grid = rng.random(shape) < density
+        free = np.flatnonzero(~grid)
+        if free.size == 0:
+            continue
+        goal = int(rng.choice(free))
+        cells = rng.choice(free, size=min(free.size, 300), replace=False)
+        starts, drs, dcs, want = [], [], [], []
+        for cell in cells:
+            r, c = divmod(int(cell), cols)
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    if (dr, dc) == (0, 0):
+                        continue
+                    if dr and dc and not step_ok(grid, r, c, dr, dc, corner):
+                        continue
+                    starts.append(cell)
+                    drs.append(dr)
+                    dcs.append(dc)
+                    want.append(ref_jump(grid, r, c, dr, dc, divmod(goal, cols), corner))
+        got = _jumps(grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"), rows,
+                     cols, code, goal, np.array(starts, np.int64), np.array(drs, np.int64),
+                     np.array(dcs, np.int64))
+        np.testing.assert_array_equal(got, np.array(want, np.int64).reshape(-1, 2))

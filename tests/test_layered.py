@@ -98,8 +98,9 @@ def jps_both(grid, s, t, conv):
     out = []
     for layered in (True, False):
         ws = Workspace(rows * cols, rows + cols, True, True)
+        grid = np.ascontiguousarray(grid, dtype=np.bool_)
         res = jps.jps_kernel(
-            np.ascontiguousarray(grid, dtype=np.bool_).reshape(-1), rows, cols,
+            grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
             *ws.state_args(ws.take(), octile_counts=True, layer_stack=True), layered)
         out.append(res[:9])
