@@ -105,40 +105,42 @@ _TOP = np.uint64(1) << np.uint64(63)
 
 
 @njit(**K.INNER)
-def _pack_lines(blocked, row_bytes, rows, cols):
-    """The obstacle map as bit lines, for the straight scans of :func:`_jump`.
+def _line_words(rows, cols):
+    """Length of the array :func:`_pack_lines` fills."""
+    return (rows // 64 + 1) * (cols + 2) + (cols // 64 + 1) * (rows + 2)
 
-    ``row_bytes`` is ``np.packbits(grid, axis=1, bitorder="little")``. Returns one uint64
-    array holding two line sets. Axis 0: one line per column, bit r of word r >> 6 is
-    cell (r, c); word w of column c at ``w * (cols + 2) + c + 1``. Axis 1: one line per
-    row, bit c of word c >> 6 is cell (r, c); word w of row r at
+
+@njit(**K.INNER)
+def _pack_lines(blocked, row_bytes, rows, cols, lines):
+    """Write the obstacle map as bit lines into ``lines``, for the scans of :func:`_jump`.
+
+    ``row_bytes`` is ``np.packbits(grid, axis=1, bitorder="little")``; ``lines`` has
+    :func:`_line_words` entries and holds two line sets. Axis 0: one line per column,
+    bit r of word r >> 6 is cell (r, c); word w of column c at ``w * (cols + 2) + c + 1``.
+    Axis 1: one line per row, bit c of word c >> 6 is cell (r, c); word w of row r at
     ``base1 + w * (rows + 2) + r + 1`` with ``base1 = (rows // 64 + 1) * (cols + 2)``.
     A set bit is an obstacle. Outside the grid counts as blocked: the lines -1 and
     cols (rows) beside the grid are all ones, and so are the positions past the end of
     every line (each line has ``limit // 64 + 1`` words, so position ``limit`` exists and
     stops every forward scan).
 
-    The columns are built here, a row at a time (contiguous in c, so the loop is
-    vectorised: 36 us on 512 x 512); the rows from numpy's packbits (15 us there, and
-    21 us to gather its bytes into words, where a loop of 64 shifts per word took 180).
+    The columns are built here, a row at a time (contiguous in c: the loop is vectorised,
+    36 us on 512 x 512, but only while ``lines`` comes from the caller; allocated here,
+    the same loop took 180 us); the rows from numpy's packbits (15 us there, and 21 us to
+    gather its bytes into words, where a loop of 64 shifts per word took 180).
     """
     w0 = rows // 64 + 1
     s0 = cols + 2
     w1 = cols // 64 + 1
     s1 = rows + 2
     base1 = w0 * s0
-    lines = np.empty(base1 + w1 * s1, dtype=np.uint64)
     for i in range(base1):
         lines[i] = 0
-    b = blocked.view(np.uint8)
     for r in range(rows):
-        # On slices (and uint8, not bool) the loop is vectorised: 5x faster than indexing
-        # ``lines`` and ``b`` themselves.
-        dst = lines[(r >> 6) * s0 + 1:(r >> 6) * s0 + 1 + cols]
-        src = b[r * cols:(r + 1) * cols]
+        off = (r >> 6) * s0 + 1
         sh = np.uint64(r & 63)
         for c in range(cols):
-            dst[c] |= np.uint64(src[c]) << sh
+            lines[off + c] |= np.uint64(blocked[r * cols + c]) << sh
     pad = _ONES << np.uint64(rows & 63)
     for i in range(s0):
         lines[(w0 - 1) * s0 + i] |= pad
@@ -157,7 +159,6 @@ def _pack_lines(blocked, row_bytes, rows, cols):
     for w in range(w1):
         lines[base1 + w * s1] = _ONES
         lines[base1 + w * s1 + rows + 1] = _ONES
-    return lines
 
 
 @njit(**K.INNER)
@@ -221,85 +222,54 @@ def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             words = limit // 64 + 1
             x = np.int64(-1)  # where the scan stops (-1: off the start of the line)
             bw = _ONES
+            x0 = pos + d
+            w = x0 >> 6  # -1 when x0 == -1: no word to read
             if d > 0:
-                x0 = pos + 1
-                w = x0 >> 6
                 mask = _ONES << np.uint64(x0 & 63)
-                while True:
-                    i = i0 + w * stride
-                    bw = lines[i]
-                    lw = lines[i - 1]
-                    hw = lines[i + 1]
-                    if corner == 2:
-                        # No corner cutting: forced where a side cell is free and the side
-                        # cell before it (position x - 1) is blocked.
-                        if w > 0:
-                            lp = (lw << _U1) | (lines[i - stride - 1] >> _U63)
-                            hp = (hw << _U1) | (lines[i - stride + 1] >> _U63)
-                        else:
-                            lp = (lw << _U1) | _U1
-                            hp = (hw << _U1) | _U1
-                        m = (lp & ~lw) | (hp & ~hw)
-                    else:
-                        # Corner cutting: forced where a side cell is blocked and the one
-                        # after it (x + 1, the diagonal ahead) is free.
-                        if w + 1 < words:
-                            ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
-                            hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
-                        else:
-                            ln = (lw >> _U1) | _TOP
-                            hn = (hw >> _U1) | _TOP
-                        m = (lw & ~ln) | (hw & ~hn)
-                    m |= bw
-                    if gpos >= 0 and gpos >> 6 == w:
-                        m |= _U1 << np.uint64(gpos & 63)
-                    m &= mask
-                    if m != 0:
-                        x = w * 64 + np.int64(trailing_zeros(m))
-                        break
-                    w += 1  # the padding bit at ``limit`` ends the loop
-                    mask = _ONES
-                stop = (bw >> np.uint64(x & 63)) & _U1
-                k = x - pos
             else:
-                x0 = pos - 1
-                w = x0 >> 6  # -1 when x0 == -1: no word to read
                 mask = _ONES >> np.uint64(63 - (x0 & 63))
-                while w >= 0:
-                    i = i0 + w * stride
-                    bw = lines[i]
-                    lw = lines[i - 1]
-                    hw = lines[i + 1]
-                    if corner == 2:
-                        # The side cell before it is at x + 1.
-                        if w + 1 < words:
-                            ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
-                            hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
-                        else:
-                            ln = (lw >> _U1) | _TOP
-                            hn = (hw >> _U1) | _TOP
-                        m = (ln & ~lw) | (hn & ~hw)
+            # A side cell is compared with its neighbour behind (no corner cutting: free
+            # where the one behind is blocked) or ahead (corner cutting: blocked where the
+            # one ahead, the diagonal ahead, is free); ``lower`` when that neighbour is
+            # at the lower position x - 1. Off the line counts as blocked.
+            lower = (d > 0) == (corner == 2)
+            while w >= 0:  # a forward scan stops at the latest on the padding at ``limit``
+                i = i0 + w * stride
+                bw = lines[i]
+                lw = lines[i - 1]
+                hw = lines[i + 1]
+                if lower:
+                    if w > 0:
+                        ln = (lw << _U1) | (lines[i - stride - 1] >> _U63)
+                        hn = (hw << _U1) | (lines[i - stride + 1] >> _U63)
                     else:
-                        # The diagonal ahead is at x - 1; off the line (x = 0) it is
-                        # blocked.
-                        if w > 0:
-                            lp = (lw << _U1) | (lines[i - stride - 1] >> _U63)
-                            hp = (hw << _U1) | (lines[i - stride + 1] >> _U63)
-                        else:
-                            lp = (lw << _U1) | _U1
-                            hp = (hw << _U1) | _U1
-                        m = (lw & ~lp) | (hw & ~hp)
-                    m |= bw
-                    if gpos >= 0 and gpos >> 6 == w:
-                        m |= _U1 << np.uint64(gpos & 63)
-                    m &= mask
-                    if m != 0:
+                        ln = (lw << _U1) | _U1
+                        hn = (hw << _U1) | _U1
+                else:
+                    if w + 1 < words:
+                        ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
+                        hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
+                    else:
+                        ln = (lw >> _U1) | _TOP
+                        hn = (hw >> _U1) | _TOP
+                if corner == 2:
+                    m = (ln & ~lw) | (hn & ~hw)
+                else:
+                    m = (lw & ~ln) | (hw & ~hn)
+                m |= bw
+                if gpos >= 0 and gpos >> 6 == w:
+                    m |= _U1 << np.uint64(gpos & 63)
+                m &= mask
+                if m != 0:
+                    if d > 0:
+                        x = w * 64 + np.int64(trailing_zeros(m))
+                    else:
                         x = w * 64 + 63 - np.int64(leading_zeros(m))
-                        break
-                    w -= 1
-                    mask = _ONES
-                stop = _U1 if x < 0 else (bw >> np.uint64(x & 63)) & _U1
-                k = pos - x
+                    break
+                w += d
+                mask = _ONES
+            stop = _U1 if x < 0 else (bw >> np.uint64(x & 63)) & _U1
+            k = (x - pos) * d
             jp = -1
             if stop != 0:
                 scanned += k - 1  # the scan ended before an obstacle or the grid's edge
@@ -456,7 +426,8 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
     closed_s = base + 2
     gr = goal // cols
     gc = goal % cols
-    lines = _pack_lines(blocked, row_bytes, rows, cols)
+    lines = np.empty(_line_words(rows, cols), dtype=np.uint64)
+    _pack_lines(blocked, row_bytes, rows, cols, lines)
     size = 1  # the heap holds the start (push_start)
     seq = 1
     expanded = 0

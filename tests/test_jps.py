@@ -264,7 +264,8 @@ def test_spread_scenarios(name):
 @njit
 def _jumps(blocked, row_bytes, rows, cols, corner, goal, starts, drs, dcs):
     """jps._jump from each start cell in its direction: (jump point or -1, scanned)."""
-    lines = jps._pack_lines(blocked, row_bytes, rows, cols)
+    lines = np.empty(jps._line_words(rows, cols), dtype=np.uint64)
+    jps._pack_lines(blocked, row_bytes, rows, cols, lines)
     out = np.empty((starts.shape[0], 2), dtype=np.int64)
     for i in range(starts.shape[0]):
         r = starts[i] // cols
