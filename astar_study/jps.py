@@ -162,10 +162,12 @@ def _pack_lines(blocked, row_bytes, rows, cols, lines):
 
 
 @njit(**K.INNER)
-def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
+def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
     """Jump from (r, c) in direction (dr, dc); a diagonal's first step is legal (caller),
-    a straight jump's first step is checked here. ``lines`` is :func:`_pack_lines` of
-    ``blocked``; (gr, gc) the goal's row and column.
+    a straight jump's first step is checked here. ``lines`` is the map as
+    :func:`_pack_lines` writes it (the only array read: an array argument costs a
+    reference count and ~14 more arguments per call); (gr, gc) the goal's row and
+    column.
 
     Returns (jump point or -1, cells scanned, the straight scans of a diagonal included).
 
@@ -184,8 +186,8 @@ def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
     scanned = 0
     cell = r * cols + c
     vstep = dr * cols
-    w0 = rows // 64 + 1
-    base1 = w0 * (cols + 2)
+    s0 = cols + 2  # cell (r, c) is bit r & 63 of lines[(r >> 6) * s0 + c + 1]
+    base1 = (rows // 64 + 1) * s0
     diagonal = dr != 0 and dc != 0
     axis = 0 if dc == 0 else 1  # the straight jump's one scan: 0 vertical, 1 horizontal
     while True:
@@ -200,10 +202,16 @@ def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
                 # 2011 rules: a blocked cell behind, orthogonal to the move, with a free
                 # diagonal beyond it.
                 if 0 <= c - dc < cols and 0 <= r + dr < rows:
-                    if blocked[cell - dc] and not blocked[cell + vstep - dc]:
+                    w = lines[(r >> 6) * s0 + c - dc + 1]
+                    wn = lines[((r + dr) >> 6) * s0 + c - dc + 1]
+                    if (w >> np.uint64(r & 63)) & _U1 and not (
+                        (wn >> np.uint64((r + dr) & 63)) & _U1
+                    ):
                         return cell, scanned
                 if 0 <= r - dr < rows and 0 <= c + dc < cols:
-                    if blocked[cell - vstep] and not blocked[cell - vstep + dc]:
+                    i = ((r - dr) >> 6) * s0 + 1
+                    sh = np.uint64((r - dr) & 63)
+                    if (lines[i + c] >> sh) & _U1 and not ((lines[i + c + dc] >> sh) & _U1):
                         return cell, scanned
             axis = 0
         while axis < 2:
@@ -212,7 +220,7 @@ def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             if axis == 0:
                 pos, d, limit = r, dr, rows
                 i0 = c + 1
-                stride = cols + 2
+                stride = s0
                 gpos = gr if gc == c else -1
             else:
                 pos, d, limit = c, dc, cols
@@ -284,10 +292,12 @@ def _jump(blocked, lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
         # The next diagonal step: in the grid, free, and past its corner.
         if r + dr < 0 or r + dr >= rows or c + dc < 0 or c + dc >= cols:
             return -1, scanned
-        if blocked[cell + vstep + dc]:
+        i = ((r + dr) >> 6) * s0 + 1
+        sh = np.uint64((r + dr) & 63)
+        if (lines[i + c + dc] >> sh) & _U1:
             return -1, scanned
-        a = blocked[cell + vstep]
-        b = blocked[cell + dc]
+        a = (lines[i + c] >> sh) & _U1 != 0
+        b = (lines[(r >> 6) * s0 + c + dc + 1] >> np.uint64(r & 63)) & _U1 != 0
         if (corner == 2 and (a or b)) or (corner == 1 and a and b):
             return -1, scanned
 
@@ -487,7 +497,7 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
             for k in range(nd):
                 dr = out_dr[k]
                 dc = out_dc[k]
-                y, steps = _jump(blocked, lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
+                y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
                                  corner)
                 scanned += steps
                 if y < 0:

@@ -270,7 +270,7 @@ def _jumps(blocked, row_bytes, rows, cols, corner, goal, starts, drs, dcs):
     for i in range(starts.shape[0]):
         r = starts[i] // cols
         c = starts[i] % cols
-        out[i, 0], out[i, 1] = jps._jump(blocked, lines, rows, cols, r, c, drs[i], dcs[i],
+        out[i, 0], out[i, 1] = jps._jump(lines, rows, cols, r, c, drs[i], dcs[i],
                                          goal, goal // cols, goal % cols, corner)
     return out
 
