@@ -97,6 +97,9 @@ def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
     return corner_ok(blocked, cols, r, c, dr, dc, corner)
 
 
+#: Ring buckets per unit of f (layered JPS); a power of two, so f * RING_SCALE is exact.
+RING_SCALE = 32
+
 #: Bit constants, typed: Numba mixes uint64 with int64 into float64.
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
 _U1 = np.uint64(1)
@@ -246,15 +249,17 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
                 bw = lines[i]
                 lw = lines[i - 1]
                 hw = lines[i + 1]
+                # The carried bit is read only where the mask keeps the bit it lands on
+                # (bit 0 from below, bit 63 from above): a scan's first word rarely does.
                 if lower:
-                    if w > 0:
+                    if w > 0 and mask & _U1:
                         ln = (lw << _U1) | (lines[i - stride - 1] >> _U63)
                         hn = (hw << _U1) | (lines[i - stride + 1] >> _U63)
                     else:
                         ln = (lw << _U1) | _U1
                         hn = (hw << _U1) | _U1
                 else:
-                    if w + 1 < words:
+                    if w + 1 < words and mask & _TOP:
                         ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
                         hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
                     else:
@@ -377,6 +382,30 @@ def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, o
     return n
 
 
+@njit(**K.INNER)
+def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, cur, free):
+    """Move the ring's next non-empty bucket after ``cur`` into the empty heap (room is the
+    caller's job); its slots go on the free list. Every queued f lies within the ring's
+    span above the expanded f (jps_kernel), so that bucket holds the smallest f.
+
+    Returns (heap size, the bucket's unwrapped index, free list head). A call, not part
+    of the loop: it runs once per bucket, and inlined it cost 0.4 s of a cold start."""
+    cur += 1
+    while bhead[cur & rmask] < 0:
+        cur += 1
+    e = bhead[cur & rmask]
+    bhead[cur & rmask] = -1
+    size = 0
+    while e >= 0:
+        K._heap_push(hf, ht, hs, hc, size, rf[e], rt[e], rs[e], rc[e])
+        size += 1
+        nx = rn[e]
+        rn[e] = free
+        free = e
+        e = nx
+    return size, cur, free
+
+
 @njit(**JIT)
 def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
                fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
@@ -425,8 +454,18 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
     queued entry (the argument of :func:`~astar_study.kernels.layered_ok`), so the
     children at the expanded f go on ``stack`` (the smallest in tie order on top) and are
     popped before the heap. Such an entry is never stale: under a consistent h no later
-    expansion improves a cell at the smallest f. A jump can raise f by twice its length,
-    so the larger f stay in the heap (the A* loop's ring of buckets needs a bounded rise).
+    expansion improves a cell at the smallest f.
+
+    Also with ``layered``, the heap holds only the entries of one bucket of f (width
+    1 / RING_SCALE); the larger f wait in a ring of buckets, and when the heap and the
+    stack are empty the next non-empty bucket moves into the heap. A jump from x to y
+    raises f by d(x, y) + h(y) - h(x) <= 2 d(x, y) < 3 max(rows, cols) (h consistent), and
+    no queued f lies below the expanded one, so all queued f lie within 3 max(rows, cols)
+    of the bucket being expanded: a ring of RING_SCALE * 3 * max(rows, cols) + 2 buckets
+    never wraps onto itself. The heap orders the bucket as it would have ordered the whole
+    open list (the keys are the same), so the pop order does not change; the heap stays a
+    few entries deep instead of hundreds (8room: -9 % time at RING_SCALE 8 and 32, -4 % at
+    the 64 that suits the A* loop's smaller rises; a bucket's ring slot costs 4 bytes).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
     tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
@@ -452,12 +491,35 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
     grp_t = np.empty(8, dtype=np.float64)
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
     exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
+    # The ring (layered only): buckets of f at RING_SCALE per unit, entries (rf, rt, rs,
+    # rc) linked through rn from bhead, a free list through rn from ``free``. ``cur`` is
+    # the bucket whose entries are in the heap (unwrapped index).
+    ring = RING_SCALE * 3 * max(rows, cols) + 2 if layered else 1
+    rmask = 1
+    while rmask < ring:
+        rmask *= 2
+    bhead = np.empty(rmask, dtype=np.int32)
+    for i in range(rmask):
+        bhead[i] = -1
+    rmask -= 1
+    cap = 1024 if layered else 1
+    rf = np.empty(cap, dtype=np.float64)
+    rt = np.empty(cap, dtype=np.float64)
+    rs = np.empty(cap, dtype=np.int64)
+    rc = np.empty(cap, dtype=np.int32)
+    rn = np.empty(cap, dtype=np.int32)
+    used = 0  # slots ever taken
+    free = np.int64(-1)  # typed: a literal -1 compiled _ring_to_heap twice
+    queued = 0  # entries in the ring
+    cur = np.int64(h0 * RING_SCALE)
     more = True
     while more:  # the hot loop, then room for it outside (as in kernels.best_first)
         more = False
-        while size > 0 or sp > 0:
-            # An expansion pushes at most 8 jump points and records at most 9 events.
-            if size + 8 > hf.shape[0] or (trace_on and ntr + 9 > tr.shape[0]):
+        while size > 0 or sp > 0 or queued > 0:
+            # An expansion pushes at most 8 jump points and records at most 9 events; a
+            # bucket moved to the heap has at most ``used`` entries.
+            if (size + used + 8 > hf.shape[0] or used + 8 > rf.shape[0]
+                    or (trace_on and ntr + 9 > tr.shape[0])):
                 more = True
                 break
             if sp > 0:
@@ -465,6 +527,10 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
                 x = np.int64(stack[sp])
                 f = fval[x]
             else:
+                if size == 0:
+                    size, cur, free = _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn,
+                                                    bhead, rmask, cur, free)
+                    queued -= size
                 f, x = _heap_pop(hf, ht, hs, hc, size)
                 size -= 1
             if mark[x] == closed_s or f != fval[x]:
@@ -544,6 +610,21 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
                     grp_t[j] = tie
                     grp_c[j] = y
                     ng += 1
+                elif layered and np.int64(fy * RING_SCALE) != cur:
+                    if free >= 0:
+                        e = free
+                        free = rn[e]
+                    else:
+                        e = used
+                        used += 1
+                    rf[e] = fy
+                    rt[e] = K.tie_key(tie_break, gy, hy)
+                    rs[e] = seq  # larger_g and smaller_h: the key is the sequence number
+                    rc[e] = y
+                    b = np.int64(fy * RING_SCALE) & rmask
+                    rn[e] = bhead[b]
+                    bhead[b] = e
+                    queued += 1
                 else:
                     push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
                     size += 1
@@ -553,8 +634,14 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
                 stack[sp] = grp_c[j]
                 sp += 1
         if more:
-            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size, ntr, np.int64(8),
-                                           trace_on)
+            hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size + used, ntr,
+                                           np.int64(8), trace_on)
+            if used + 8 > rf.shape[0]:
+                rf = K._grow(rf, 2 * rf.shape[0])
+                rt = K._grow(rt, rf.shape[0])
+                rs = K._grow(rs, rf.shape[0])
+                rc = K._grow(rc, rf.shape[0])
+                rn = K._grow(rn, rf.shape[0])
 
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
