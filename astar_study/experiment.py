@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 
 from .batch import search_many, time_query
 from .conventions import PRESETS, Conventions, as_conventions

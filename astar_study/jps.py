@@ -72,7 +72,6 @@ from .kernels import (
     JIT,
     _heap_pop,
     _record,
-    corner_ok,
     heuristic,
     push_start,
     path_metrics,
@@ -83,21 +82,8 @@ HEURISTICS = ("octile", "euclidean", "chebyshev", "zero")
 CORNER_RULES = ("never", "allowed", "if_one_free")
 
 
-@njit(**K.INNER)
-def _free(blocked, rows, cols, r, c):
-    """In the grid and not an obstacle (outside the grid counts as blocked)."""
-    return 0 <= r < rows and 0 <= c < cols and not blocked[r * cols + c]
-
-
-@njit(**K.INNER)
-def _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
-    """Whether the single move (r, c) -> (r + dr, c + dc) is legal."""
-    if not _free(blocked, rows, cols, r + dr, c + dc):
-        return False
-    return corner_ok(blocked, cols, r, c, dr, dc, corner)
-
-
-#: Ring buckets per unit of f (layered JPS); a power of two, so f * RING_SCALE is exact.
+#: Ring buckets per unit of f (layered JPS, see jps_kernel); a power of two, so
+#: f * RING_SCALE is exact. 8, 16, 32 and 64 measured: 32 best on 8room and random512.
 RING_SCALE = 32
 
 #: Bit constants, typed: Numba mixes uint64 with int64 into float64.
@@ -316,70 +302,64 @@ def _sign(v):
     return 0
 
 
-@njit(**K.INNER)
-def _successor_directions(blocked, rows, cols, r, c, pdr, pdc, corner, out_dr, out_dc):
-    """The pruned directions from (r, c) reached in direction (pdr, pdc) ((0, 0) for the
-    start), written to out_dr / out_dc; returns their number. Illegal first moves are
-    dropped here."""
-    n = 0
+def _pruned(corner, pdr, pdc, blocked):
+    """The directions JPS keeps from a cell reached in direction (pdr, pdc) ((0, 0): the
+    start), natural ones then forced ones, whose first move is legal. ``blocked(dr, dc)``
+    tells whether the neighbour at that offset is an obstacle or off the grid."""
     if pdr == 0 and pdc == 0:
-        for k in range(8):
-            dr = K.DR8[k]
-            dc = K.DC8[k]
-            if _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
-                out_dr[n] = dr
-                out_dc[n] = dc
-                n += 1
-        return n
-    # Candidates, written to out_* first (at most 5: natural ones, then forced ones),
-    # then filtered in place by the legality of their first move.
-    cand_dr = out_dr
-    cand_dc = out_dc
-    m = 0
-    if pdr != 0 and pdc != 0:
-        cand_dr[0], cand_dc[0] = pdr, 0
-        cand_dr[1], cand_dc[1] = 0, pdc
-        cand_dr[2], cand_dc[2] = pdr, pdc
-        m = 3
-        if corner != 2:
-            if not _free(blocked, rows, cols, r, c - pdc):
-                cand_dr[m], cand_dc[m] = pdr, -pdc
-                m += 1
-            if not _free(blocked, rows, cols, r - pdr, c):
-                cand_dr[m], cand_dc[m] = -pdr, pdc
-                m += 1
+        cand = list(zip(K.DR8.tolist(), K.DC8.tolist()))
+    elif pdr != 0 and pdc != 0:
+        cand = [(pdr, 0), (0, pdc), (pdr, pdc)]
+        if corner != 2:  # 2011 rules: a blocked cell behind, orthogonal to the move
+            if blocked(0, -pdc):
+                cand.append((pdr, -pdc))
+            if blocked(-pdr, 0):
+                cand.append((-pdr, pdc))
     else:
-        cand_dr[0], cand_dc[0] = pdr, pdc
-        m = 1
+        cand = [(pdr, pdc)]
         for s in (-1, 1):
             if pdr == 0:
-                side_r, side_c = r + s, c  # the side cell
-                behind_r, behind_c = r + s, c - pdc  # the side cell of the previous cell
-                odr, odc = s, 0
+                side, behind, o = (s, 0), (s, -pdc), (s, 0)
             else:
-                side_r, side_c = r, c + s
-                behind_r, behind_c = r - pdr, c + s
-                odr, odc = 0, s
-            if corner == 2:
-                if _free(blocked, rows, cols, side_r, side_c) and not _free(
-                    blocked, rows, cols, behind_r, behind_c
-                ):
-                    cand_dr[m], cand_dc[m] = odr, odc
-                    m += 1
-                    cand_dr[m], cand_dc[m] = pdr + odr, pdc + odc
-                    m += 1
-            else:
-                if not _free(blocked, rows, cols, side_r, side_c):
-                    cand_dr[m], cand_dc[m] = pdr + odr, pdc + odc
-                    m += 1
-    for k in range(m):
-        dr = cand_dr[k]
-        dc = cand_dc[k]
-        if _move_ok(blocked, rows, cols, r, c, dr, dc, corner):
-            out_dr[n] = dr
-            out_dc[n] = dc
-            n += 1
-    return n
+                side, behind, o = (0, s), (-pdr, s), (0, s)
+            if corner == 2:  # a free side cell whose predecessor is blocked
+                if not blocked(*side) and blocked(*behind):
+                    cand += [o, (pdr + o[0], pdc + o[1])]
+            elif blocked(*side):  # 2011 rules: a blocked side cell
+                cand.append((pdr + o[0], pdc + o[1]))
+
+    def legal(dr, dc):  # free, and past its corner (kernels.corner_ok)
+        if blocked(dr, dc):
+            return False
+        if dr == 0 or dc == 0 or corner == 0:
+            return True
+        a, b = blocked(dr, 0), blocked(0, dc)
+        return not (a and b) if corner == 1 else not (a or b)
+
+    return [d for d in cand if legal(*d)]
+
+
+@functools.lru_cache(maxsize=None)
+def successor_table() -> np.ndarray:
+    """JPS's pruning as a table: ``[corner, p, mask, :8]`` the pruned directions (indices
+    into ``kernels.DR8`` / ``DC8``) and ``[corner, p, mask, 8]`` their number, for the
+    corner rule code, the arrival direction ``p`` (its DR8 index; 8 for the start) and
+    the obstacle mask of the 8 neighbours (bit k: neighbour k blocked or off the grid).
+
+    Pruning reads only the 3 x 3 neighbourhood, so the table is exact; built in Python
+    once (6,912 cases), it replaces a jitted function that cost 0.4 s of a cold start."""
+    index = {(int(dr), int(dc)): k for k, (dr, dc) in enumerate(zip(K.DR8, K.DC8))}
+    table = np.zeros((3, 9, 256, 9), dtype=np.int8)
+    for corner in range(3):
+        for p in range(9):
+            pdr, pdc = (0, 0) if p == 8 else (int(K.DR8[p]), int(K.DC8[p]))
+            for mask in range(256):
+                dirs = _pruned(corner, pdr, pdc,
+                               lambda dr, dc: bool(mask >> index[dr, dc] & 1))
+                table[corner, p, mask, :len(dirs)] = [index[d] for d in dirs]
+                table[corner, p, mask, 8] = len(dirs)
+    table.setflags(write=False)
+    return table
 
 
 @njit(**K.INNER)
@@ -407,7 +387,7 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, cur, free):
 
 
 @njit(**JIT)
-def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
+def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
                fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
@@ -417,6 +397,8 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
         C-order obstacle map, True = obstacle.
     row_bytes : ndarray of uint8, shape (rows, (cols + 7) // 8)
         ``np.packbits(grid, axis=1, bitorder="little")`` (see :func:`_pack_lines`).
+    succ : ndarray of int8, shape (3, 9, 256, 9)
+        :func:`successor_table`.
     rows, cols : int
     start, goal : int
         Flat cell ids, free and in the grid.
@@ -485,8 +467,6 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
     scanned = 0
     sp = 0  # entries on the layer stack
     found = 0
-    out_dr = np.empty(8, dtype=np.int64)
-    out_dc = np.empty(8, dtype=np.int64)
     grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
     grp_t = np.empty(8, dtype=np.float64)
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
@@ -546,7 +526,7 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
             px = parent[x]
             if trace_on:
                 hpx = heuristic(h_kind, px // cols, px % cols, gr, gc) if px >= 0 else 0.0
-                _record(tr, ntr, K.EV_POP, x, px, gx, hx, hpx, 0.0, f)
+                _record(tr, ntr, K.EV_POP_T, np.int64(x), np.int64(px), gx, hx, hpx, 0.0, f)
                 ntr += 1
             if x == goal:
                 found = 1
@@ -557,12 +537,21 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
             else:
                 pdr = 0
                 pdc = 0
-            nd = _successor_directions(blocked, rows, cols, xr, xc, pdr, pdc, corner,
-                                       out_dr, out_dc)
+            mask = 0  # the obstacle mask of the 8 neighbours (successor_table)
+            for k in range(8):
+                nr = xr + K.DR8[k]
+                nc = xc + K.DC8[k]
+                if nr < 0 or nr >= rows or nc < 0 or nc >= cols or blocked[nr * cols + nc]:
+                    mask |= 1 << k
+            # The arrival direction's DR8 index: row-major 3 x 3 without its centre.
+            p = 8
+            if px >= 0:
+                p = (pdr + 1) * 3 + pdc + 1
+                p -= 1 if p > 4 else 0
             ng = 0
-            for k in range(nd):
-                dr = out_dr[k]
-                dc = out_dc[k]
+            for k in range(succ[corner, p, mask, 8]):
+                dr = K.DR8[succ[corner, p, mask, k]]
+                dc = K.DC8[succ[corner, p, mask, k]]
                 y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
                                  corner)
                 scanned += steps
@@ -598,7 +587,7 @@ def jps_kernel(blocked, row_bytes, rows, cols, start, goal, h_kind, corner, tie_
                 fval[y] = fy
                 mark[y] = open_s
                 if trace_on:
-                    _record(tr, ntr, kind, y, x, gy, hy, hx, 0.0, fy)
+                    _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, hx, 0.0, fy)
                     ntr += 1
                 if layered and fy == f:
                     tie = K.tie_key(tie_break, gy, hy)
@@ -747,6 +736,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
         grid.reshape(-1),
         np.packbits(grid, axis=1, bitorder="little"),
+        successor_table(),
         rows,
         cols,
         start[0] * cols + start[1],

@@ -84,6 +84,10 @@ PARENT_CYCLE = 2  # only possible when entries are compared on f (compare="f")
 
 # Trace event kinds (columns of the trace array: kind, cell, parent, g, h, h_parent, V, f).
 EV_PUSH, EV_UPDATE, EV_POP, EV_REOPEN, EV_GOAL = 0, 1, 2, 3, 4
+#: The same kinds typed, and the first trace row and a missing cell, for _record's calls.
+EV_PUSH_T, EV_POP_T, EV_GOAL_T = np.int64(EV_PUSH), np.int64(EV_POP), np.int64(EV_GOAL)
+NO_ROW = np.int64(0)
+NO_CELL = np.int64(-1)
 TRACE_COLUMNS = 8
 
 # Optimal-child rules of the modified A* (thesis §4.5 "find the optimal child P").
@@ -331,7 +335,9 @@ def _grow_rows(a):
     return b
 
 
-@njit(inline="always")  # trace only; inlined, so literal kinds compile no copies
+# Trace only, so a call: inlined at its 11 sites it cost 0.3 s of a cold start. Its
+# literal arguments are typed at the call (each literal value would compile a copy).
+@njit(**INNER)
 def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     # The caller guarantees room (see best_first); nothing grows here, so that no array
     # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).
@@ -749,7 +755,7 @@ def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, h
     _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
     ntr = 0
     if trace_on:
-        _record(tr, 0, EV_PUSH, start, -1, 0.0, h0, 0.0, 0.0, h0)
+        _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, h0)
         ntr = 1
     return tr, ntr
 
@@ -1020,12 +1026,13 @@ def best_first(
     free = -1  # its list of reusable entry slots
     status = NOT_FOUND
     if trace_on:
-        _record(tr, 0, EV_PUSH, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+        _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h_start, 0.0, 0.0, f0)
         ntr = 1
     if start == goal:
         status = FOUND
         if trace_on:
-            _record(tr, 1, EV_GOAL, start, -1, 0.0, h_start, 0.0, 0.0, f0)
+            _record(tr, NO_ROW + 1, EV_GOAL_T, np.int64(start), NO_CELL,
+                    0.0, h_start, 0.0, 0.0, f0)
             ntr = 2
 
     nnb = dr_tab.shape[0]
@@ -1115,12 +1122,14 @@ def best_first(
                 hpx = 0.0
                 if px >= 0:
                     hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
-                _record(tr, ntr, EV_POP, x, px, gx, hx, hpx, vcell[x], f)
+                _record(tr, ntr, EV_POP_T, np.int64(x), np.int64(px),
+                        gx, hx, hpx, vcell[x], f)
                 ntr += 1
             if goal_test == 1 and x == goal:
                 status = FOUND
                 if trace_on:
-                    _record(tr, ntr, EV_GOAL, x, parent[x], gx, hx, 0.0, vcell[x], f)
+                    _record(tr, ntr, EV_GOAL_T, np.int64(x), np.int64(parent[x]),
+                            gx, hx, 0.0, vcell[x], f)
                     if parent[x] >= 0:
                         px = parent[x]
                         tr[ntr, 5] = heuristic(h_kind, px // cols, px % cols, gr, gc)
@@ -1195,7 +1204,7 @@ def best_first(
                 mark[y] = open_s
                 if trace_on:
                     vcell[y] = vy
-                    _record(tr, ntr, kind, y, x, gy, hy, hx, vy, fy)
+                    _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, hx, vy, fy)
                     ntr += 1
                 if bucket:  # as _bucket_push; f and h are integers here (bucket_ok)
                     lv = np.int64(fy) % RING
@@ -1260,7 +1269,8 @@ def best_first(
                 if goal_test == 0 and y == goal:
                     status = FOUND
                     if trace_on:
-                        _record(tr, ntr, EV_GOAL, y, x, gy, hy, hx, vy, fy)
+                        _record(tr, ntr, EV_GOAL_T, np.int64(y), np.int64(x),
+                                gy, hy, hx, vy, fy)
                         ntr += 1
                     break
 

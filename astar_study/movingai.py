@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 
 from .errors import MapFormatError, ScenarioFormatError
 

@@ -22,7 +22,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 
 from .errors import AstarStudyError
 

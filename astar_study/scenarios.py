@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 
 from .errors import AstarStudyError
 from .experiment import Instance, as_spec, run_experiment

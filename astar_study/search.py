@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 
 from . import kernels as K
 from .conventions import Conventions, as_conventions

@@ -30,7 +30,7 @@ import warnings
 from typing import Iterable, Sequence
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 import scipy.stats
 
 from . import paper

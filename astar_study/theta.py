@@ -235,7 +235,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             px = parent[x]
             if trace_on:
                 hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
-                _record(tr, ntr, K.EV_POP, x, px if px != x else -1, gx, hx, hpx, 0.0, f)
+                _record(tr, ntr, K.EV_POP_T, np.int64(x), np.int64(px if px != x else -1),
+                        gx, hx, hpx, 0.0, f)
                 ntr += 1
             if x == goal:
                 found = 1
@@ -287,7 +288,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 mark[y] = open_s
                 if trace_on:
                     hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
-                    _record(tr, ntr, kind, y, py, gy, hy, hpy, 0.0, fy)
+                    _record(tr, ntr, kind, np.int64(y), np.int64(py), gy, hy, hpy, 0.0, fy)
                     ntr += 1
                 push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
                 size += 1

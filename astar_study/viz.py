@@ -28,7 +28,7 @@ import math
 from typing import Iterable, Mapping, Optional
 
 import numpy as np
-import pandas as pd
+from .lazy import pd
 
 from .errors import AstarStudyError
 from .grids import random_grid

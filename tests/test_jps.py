@@ -16,6 +16,7 @@ from numba import njit
 
 import astar_study as ast
 from astar_study import jps
+from astar_study import kernels as K
 from invariants import check_result
 from reference import scipy_cost
 import cases
@@ -375,3 +376,49 @@ def test_bit_scans_equal_the_cell_by_cell_jump(shape, corner):
                      cols, code, goal, np.array(starts, np.int64), np.array(drs, np.int64),
                      np.array(dcs, np.int64))
         np.testing.assert_array_equal(got, np.array(want, np.int64).reshape(-1, 2))
+
+
+# --- the pruning table ---------------------------------------------------------------------
+
+DIRS = list(zip(K.DR8.tolist(), K.DC8.tolist()))
+
+
+def test_successor_table_on_an_open_grid():
+    table = jps.successor_table()
+    assert table.shape == (3, 9, 256, 9) and not table.flags.writeable
+    for corner in range(3):
+        start = table[corner, 8, 0]
+        assert start[8] == 8 and start[:8].tolist() == list(range(8))  # every direction
+        for p, (dr, dc) in enumerate(DIRS):
+            row = table[corner, p, 0]
+            want = [(dr, dc)] if dr == 0 or dc == 0 else [(dr, 0), (0, dc), (dr, dc)]
+            assert [DIRS[k] for k in row[:row[8]]] == want  # the natural neighbours
+
+
+def test_successor_table_forced_neighbours_and_legality():
+    table = jps.successor_table()
+    index = {d: k for k, d in enumerate(DIRS)}
+    east = index[(0, 1)]
+    # Moving east with the cell above blocked behind us and free beside us: under the
+    # Moving AI rule, up and up-right are forced; under the 2011 rules nothing is (the
+    # side cell is free), while a blocked side cell forces the diagonal ahead of it.
+    behind = 1 << index[(-1, -1)]
+    row = table[2, east, behind]
+    assert [DIRS[k] for k in row[:row[8]]] == [(0, 1), (-1, 0), (-1, 1)]
+    assert table[0, east, behind, 8] == 1
+    side = 1 << index[(-1, 0)]
+    row = table[0, east, side]
+    assert [DIRS[k] for k in row[:row[8]]] == [(0, 1), (-1, 1)]
+    assert table[2, east, side, 8] == 1  # never: a blocked side cell forces nothing
+    # Every listed move is legal for its mask: free, and past its corner.
+    for corner in range(3):
+        for p in range(9):
+            for mask in range(256):
+                row = table[corner, p, mask]
+                for k in row[:row[8]].tolist():
+                    dr, dc = DIRS[k]
+                    assert not mask >> k & 1
+                    if dr and dc:
+                        a = mask >> index[(dr, 0)] & 1
+                        b = mask >> index[(0, dc)] & 1
+                        assert corner == 0 or (corner == 1 and not (a and b)) or not (a or b)

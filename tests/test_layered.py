@@ -100,7 +100,8 @@ def jps_both(grid, s, t, conv):
         ws = Workspace(rows * cols, rows + cols, True, True)
         grid = np.ascontiguousarray(grid, dtype=np.bool_)
         res = jps.jps_kernel(
-            grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"), rows, cols,
+            grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"),
+            jps.successor_table(), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
             *ws.state_args(ws.take(), octile_counts=True, layer_stack=True), layered)
         out.append(res[:9])
