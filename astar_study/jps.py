@@ -154,8 +154,8 @@ def _pack_lines(blocked, row_bytes, rows, cols, lines):
 def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
     """Jump from (r, c) in direction (dr, dc); a diagonal's first step is legal (caller),
     a straight jump's first step is checked here. ``lines`` is the map as
-    :func:`_pack_lines` writes it (the only array read: an array argument costs a
-    reference count and ~14 more arguments per call); (gr, gc) the goal's row and
+    :func:`_pack_lines` writes it, the only array read (an array is 7 arguments of a
+    call; passing ``blocked`` as well was 1-2 % slower); (gr, gc) the goal's row and
     column.
 
     Returns (jump point or -1, cells scanned, the straight scans of a diagonal included).
@@ -369,7 +369,7 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, cur, free):
     span above the expanded f (jps_kernel), so that bucket holds the smallest f.
 
     Returns (heap size, the bucket's unwrapped index, free list head). A call, not part
-    of the loop: it runs once per bucket, and inlined it cost 0.4 s of a cold start."""
+    of the loop: it runs once per bucket, and inlined it cost 0.3 s more of a cold start."""
     cur += 1
     while bhead[cur & rmask] < 0:
         cur += 1
@@ -387,8 +387,9 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, cur, free):
 
 
 @njit(**JIT)
-def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner, tie_break, trace_on, g,
-               fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, layered):
+def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner, tie_break,
+               trace_on, g, fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack,
+               layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters

@@ -378,7 +378,7 @@ def test_bit_scans_equal_the_cell_by_cell_jump(shape, corner):
         np.testing.assert_array_equal(got, np.array(want, np.int64).reshape(-1, 2))
 
 
-# --- the pruning table ---------------------------------------------------------------------
+# --- the pruning table -------------------------------------------------------------------
 
 DIRS = list(zip(K.DR8.tolist(), K.DC8.tolist()))
 
