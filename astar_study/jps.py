@@ -483,7 +483,7 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     for i in range(rmask):
         bhead[i] = -1
     rmask -= 1
-    cap = 1024 if layered else 1
+    cap = min(1024, hf.shape[0]) if layered else 1  # a test starts the heap tiny
     rf = np.empty(cap, dtype=np.float64)
     rt = np.empty(cap, dtype=np.float64)
     rs = np.empty(cap, dtype=np.int64)

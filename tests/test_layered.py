@@ -91,20 +91,25 @@ def test_search_many_equals_search_bit_for_bit():
     assert_batch_equals_search(out, grids, starts, goals, "astar", ast.MOVINGAI)
 
 
-def jps_both(grid, s, t, conv):
-    """JPS's traced run with the layer stack and with the heap alone."""
+def jps_both(grid, s, t, conv, room=None):
+    """JPS's traced run with the layer stack (and ring) and with the heap alone; ``room``:
+    start the heap (and so the ring's pool) with that many entries. Each run's result
+    with its final heap capacity last."""
     _, _, h_kind, corner, _, tie = conv.codes()
     rows, cols = grid.shape
     out = []
     for layered in (True, False):
         ws = Workspace(rows * cols, rows + cols, True, True)
+        if room is not None:
+            ws.keep_heap(np.empty(room), np.empty(room), np.empty(room, np.int64),
+                         np.empty(room, np.int32))
         grid = np.ascontiguousarray(grid, dtype=np.bool_)
         res = jps.jps_kernel(
             grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"),
             jps.successor_table(), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
             *ws.state_args(ws.take(), octile_counts=True, layer_stack=True), layered)
-        out.append(res[:9])
+        out.append(res[:9] + (res[9],))
     return out
 
 
@@ -136,6 +141,25 @@ def test_jps_layer_stack_on_moving_ai_scenarios():
             s, t = (row.start_row, row.start_col), (row.goal_row, row.goal_col)
             with_stack, heap_only = jps_both(grid, s, t, ast.MOVINGAI)
             assert_same_run(with_stack, heap_only)
+
+
+def test_jps_ring_wraps_and_its_pool_grows():
+    # The maze's longest scenarios cost about 4,840, so f passes the span of JPS's ring of
+    # buckets (65,536 buckets of 1/32 on 512 x 512: 2,048 units) twice; with a heap of
+    # room 4 the ring's pool (sized from it) and the heap both grow from 4 entries.
+    grid, scen = load("maze512-1-0")
+    last = scen[scen["bucket"] == scen["bucket"].max()]
+    for row in list(last.itertuples())[:2]:
+        s, t = (row.start_row, row.start_col), (row.goal_row, row.goal_col)
+        assert row.optimal_length > 4000
+        with_stack, heap_only = jps_both(grid, s, t, ast.MOVINGAI)
+        assert_same_run(with_stack, heap_only)
+    grid = np.zeros((130, 130), bool)
+    grid[40:90, 60] = True
+    grid[20, 10:120] = True
+    with_stack, heap_only = jps_both(grid, (0, 0), (129, 129), ast.MOVINGAI, room=4)
+    assert_same_run(with_stack, heap_only)
+    assert len(with_stack[-1]) > 4  # the heap grew (and the pool, which starts as large)
 
 
 def test_jps_heap_only_where_layers_are_not_allowed():
