@@ -363,18 +363,18 @@ def successor_table() -> np.ndarray:
 
 
 @njit(**K.INNER)
-def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, cur, free):
-    """Move the ring's next non-empty bucket after ``cur`` into the empty heap (room is the
-    caller's job); its slots go on the free list. Every queued f lies within the ring's
+def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free):
+    """Move the ring's next non-empty bucket after ``bucket`` into the empty heap (room is
+    the caller's job); its slots go on the free list. Every queued f lies within the ring's
     span above the expanded f (jps_kernel), so that bucket holds the smallest f.
 
     Returns (heap size, the bucket's unwrapped index, free list head). A call, not part
     of the loop: it runs once per bucket, and inlined it cost 0.3 s more of a cold start."""
-    cur += 1
-    while bhead[cur & rmask] < 0:
-        cur += 1
-    e = bhead[cur & rmask]
-    bhead[cur & rmask] = -1
+    bucket += 1
+    while bhead[bucket & rmask] < 0:
+        bucket += 1
+    e = bhead[bucket & rmask]
+    bhead[bucket & rmask] = -1
     size = 0
     while e >= 0:
         K._heap_push(hf, ht, hs, hc, size, rf[e], rt[e], rs[e], rc[e])
@@ -383,7 +383,7 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, cur, free):
         rn[e] = free
         free = e
         e = nx
-    return size, cur, free
+    return size, bucket, free
 
 
 @njit(**JIT)
@@ -447,8 +447,9 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     of the bucket being expanded: a ring of RING_SCALE * 3 * max(rows, cols) + 2 buckets
     never wraps onto itself. The heap orders the bucket as it would have ordered the whole
     open list (the keys are the same), so the pop order does not change; the heap stays a
-    few entries deep instead of hundreds (8room: -9 % time at RING_SCALE 8 and 32, -4 % at
-    the 64 that suits the A* loop's smaller rises; a bucket's ring slot costs 4 bytes).
+    few entries deep instead of hundreds (8room: 6 % less time at RING_SCALE 32 and 64,
+    3 % at 8; 64 was 4 % slower than 32 on Berlin, whose queries are short, so that the
+    larger ring, set up per query at 4 bytes a bucket, weighs more).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
     tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
@@ -473,7 +474,7 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
     exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
     # The ring (layered only): buckets of f at RING_SCALE per unit, entries (rf, rt, rs,
-    # rc) linked through rn from bhead, a free list through rn from ``free``. ``cur`` is
+    # rc) linked through rn from bhead, a free list through rn from ``free``. ``bucket`` is
     # the bucket whose entries are in the heap (unwrapped index).
     ring = RING_SCALE * 3 * max(rows, cols) + 2 if layered else 1
     rmask = 1
@@ -492,7 +493,7 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     used = 0  # slots ever taken
     free = np.int64(-1)  # typed: a literal -1 compiled _ring_to_heap twice
     queued = 0  # entries in the ring
-    cur = np.int64(h0 * RING_SCALE)
+    bucket = np.int64(h0 * RING_SCALE)
     more = True
     while more:  # the hot loop, then room for it outside (as in kernels.best_first)
         more = False
@@ -509,8 +510,8 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
                 f = fval[x]
             else:
                 if size == 0:
-                    size, cur, free = _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn,
-                                                    bhead, rmask, cur, free)
+                    size, bucket, free = _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn,
+                                                    bhead, rmask, bucket, free)
                     queued -= size
                 f, x = _heap_pop(hf, ht, hs, hc, size)
                 size -= 1
@@ -600,7 +601,7 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
                     grp_t[j] = tie
                     grp_c[j] = y
                     ng += 1
-                elif layered and np.int64(fy * RING_SCALE) != cur:
+                elif layered and np.int64(fy * RING_SCALE) != bucket:
                     if free >= 0:
                         e = free
                         free = rn[e]

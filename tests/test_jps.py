@@ -334,7 +334,7 @@ def ref_jump(grid, r, c, dr, dc, goal, corner):
 
 
 def step_ok(grid, r, c, dr, dc, corner):
-    """Whether the diagonal step (r, c) -> (r + dr, c + dc) is legal."""
+    """Whether the step (r, c) -> (r + dr, c + dc) is legal (straight or diagonal)."""
     rows, cols = grid.shape
     if not (0 <= r + dr < rows and 0 <= c + dc < cols) or grid[r + dr, c + dc]:
         return False
@@ -410,15 +410,13 @@ def test_successor_table_forced_neighbours_and_legality():
     row = table[0, east, side]
     assert [DIRS[k] for k in row[:row[8]]] == [(0, 1), (-1, 1)]
     assert table[2, east, side, 8] == 1  # never: a blocked side cell forces nothing
-    # Every listed move is legal for its mask: free, and past its corner.
-    for corner in range(3):
-        for p in range(9):
-            for mask in range(256):
-                row = table[corner, p, mask]
+    # Every listed move is legal for its mask (step_ok on the 3 x 3 block it describes).
+    for code, corner in enumerate(("allowed", "if_one_free", "never")):
+        for mask in range(256):
+            block = np.zeros((3, 3), bool)
+            for k, (dr, dc) in enumerate(DIRS):
+                block[1 + dr, 1 + dc] = bool(mask >> k & 1)
+            for p in range(9):
+                row = table[code, p, mask]
                 for k in row[:row[8]].tolist():
-                    dr, dc = DIRS[k]
-                    assert not mask >> k & 1
-                    if dr and dc:
-                        a = mask >> index[(dr, 0)] & 1
-                        b = mask >> index[(0, dc)] & 1
-                        assert corner == 0 or (corner == 1 and not (a and b)) or not (a or b)
+                    assert step_ok(block, 1, 1, *DIRS[k], corner), (corner, p, mask, k)
