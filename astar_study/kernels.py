@@ -1316,63 +1316,52 @@ def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks
                  out_i, out_f):
     """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
 
-    Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each
-    (:func:`batch_block`). Writes (status, moves, expanded, generated, pushes, reopened)
-    to ``out_i`` and (cost, length) to ``out_f``. ``args`` are best_first's arguments
-    after ``goal``, without ``trace_on``.
+    Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each,
+    run one after another in one workspace for the block's largest grid, re-stamped per
+    query instead of cleared (per-query allocation made two threads no faster than one
+    in a measured run: the allocator's shared counters). Writes (status, moves, expanded,
+    generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``. ``args``
+    are best_first's arguments after ``goal``, without ``trace_on``.
+
+    The block's loop is written in the ``prange`` body: on a cold start every jitted
+    level re-optimises the search loop it links, and a block function between the two
+    cost 1.0 s more (compile events: 18.4 s in all against 19.4 s).
     """
     nq = starts.shape[0]
-    # The loop body is one call: Numba's parfor passes analyse everything inside a
-    # prange body, and with the block inline they took 3.8 s of a cold start.
-    for c in prange(chunks):
-        batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args,
-                    c * nq // chunks, (c + 1) * nq // chunks, out_i, out_f)
-
-
-@njit(**INNER)
-def batch_block(flat, offsets, rows, cols, grid_of, starts, goals, args, lo, hi,
-                out_i, out_f):
-    """Queries ``lo`` to ``hi - 1`` of :func:`batch_search`, one after another.
-
-    The block allocates one workspace for its largest grid and reuses it for every query,
-    re-stamping instead of clearing (per-query allocation made two threads no faster
-    than one in a measured run: the allocator's shared counters).
-    """
-    if lo >= hi:
-        return
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
-    n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
-    span = np.int64(0)  # largest rows + cols, for the bucket arrays
-    for q in range(lo, hi):
-        n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
-        span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
-    (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
-     ndiag) = workspace_arrays(n, span, not stale_by_f(g_coef, hp, child), NO_TRACE)
-    stamp = np.int64(0)
-    for q in range(lo, hi):
-        gi = grid_of[q]
-        nr = rows[gi]
-        nc = cols[gi]
-        blocked = flat[offsets[gi]: offsets[gi] + nr * nc]
-        res = best_first(
-            blocked, nr, nc, starts[q], goals[q], conn, cost_kind, h_kind, corner,
-            goal_test, tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen,
-            NO_TRACE, g, fval, parent, ndiag, mark, stamp, vcell, live, hf, ht, hs, hc,
-            bhead, btail, bcount, bmin,
-        )
-        status, path, cost, length, expanded, generated, pushes, reopened = res[:8]
-        hf, ht, hs, hc = res[9], res[10], res[11], res[12]
-        stamp = restamp(mark, stamp)
-        moves = path.shape[0] - 1 if status == FOUND else -1
-        out_i[q, 0] = status
-        out_i[q, 1] = moves
-        out_i[q, 2] = expanded
-        out_i[q, 3] = generated
-        out_i[q, 4] = pushes
-        out_i[q, 5] = reopened
-        out_f[q, 0] = cost
-        out_f[q, 1] = length
+    with_live = not stale_by_f(g_coef, hp, child)
+    for c in prange(chunks):
+        lo = c * nq // chunks
+        hi = (c + 1) * nq // chunks
+        n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
+        span = np.int64(0)  # largest rows + cols, for the bucket arrays
+        for q in range(lo, hi):
+            n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
+            span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
+        (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+         ndiag) = workspace_arrays(n, span, with_live, NO_TRACE)
+        stamp = np.int64(0)
+        for q in range(lo, hi):
+            gi = grid_of[q]
+            nr = rows[gi]
+            nc = cols[gi]
+            res = best_first(
+                flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
+                conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp,
+                child, v_scale, v_upd, cmp_f, reopen, NO_TRACE, g, fval, parent, ndiag,
+                mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+            )
+            hf, ht, hs, hc = res[9], res[10], res[11], res[12]
+            stamp = restamp(mark, stamp)
+            out_i[q, 0] = res[0]
+            out_i[q, 1] = res[1].shape[0] - 1 if res[0] == FOUND else -1
+            out_i[q, 2] = res[4]
+            out_i[q, 3] = res[5]
+            out_i[q, 4] = res[6]
+            out_i[q, 5] = res[7]
+            out_f[q, 0] = res[2]
+            out_f[q, 1] = res[3]
 
 
 @njit(**JIT)
