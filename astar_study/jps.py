@@ -388,8 +388,8 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free
 
 @njit(**JIT)
 def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner, tie_break,
-               trace_on, g, fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack,
-               layered):
+               trace_on, g, fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, bhead,
+               rmask, layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters
@@ -410,6 +410,9 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
         A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
     stack : ndarray of int32, at least ``rows * cols``
         The layer stack (Notes); the workspace's ``live`` array.
+    bhead, rmask : ndarray of int32, int
+        The ring's bucket heads (Notes): ``rmask + 1`` buckets, a power of two, all -1,
+        and left all -1 on return (:func:`ring_args`; a workspace keeps them).
     layered : bool
         Put the jump points at their parent's f on the stack instead of the heap (the same
         pop order; allowed where :func:`~astar_study.kernels.layered_ok` is true).
@@ -449,7 +452,8 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     open list (the keys are the same), so the pop order does not change; the heap stays a
     few entries deep instead of hundreds (8room: 6 % less time at RING_SCALE 32 and 64,
     3 % at 8; 64 was 4 % slower than 32 on Berlin, whose queries are short, so that the
-    larger ring, set up per query at 4 bytes a bucket, weighs more).
+    larger ring, then set up per query at 4 bytes a bucket, weighed more; a workspace now
+    keeps it, see :func:`ring_args`).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
     tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
@@ -476,14 +480,6 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     # The ring (layered only): buckets of f at RING_SCALE per unit, entries (rf, rt, rs,
     # rc) linked through rn from bhead, a free list through rn from ``free``. ``bucket`` is
     # the bucket whose entries are in the heap (unwrapped index).
-    ring = RING_SCALE * 3 * max(rows, cols) + 2 if layered else 1
-    rmask = 1
-    while rmask < ring:
-        rmask *= 2
-    bhead = np.empty(rmask, dtype=np.int32)
-    for i in range(rmask):
-        bhead[i] = -1
-    rmask -= 1
     cap = min(1024, hf.shape[0]) if layered else 1  # a test starts the heap tiny
     rf = np.empty(cap, dtype=np.float64)
     rt = np.empty(cap, dtype=np.float64)
@@ -634,6 +630,10 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
                 rc = K._grow(rc, rf.shape[0])
                 rn = K._grow(rn, rf.shape[0])
 
+    # Leave the ring empty for the next query: every non-empty bucket's head is a slot
+    # this query took (setting all 65,536 buckets per query at 512 x 512 cost 8 us).
+    for e in range(used):
+        bhead[np.int64(rf[e] * RING_SCALE) & rmask] = -1
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
     length = 0.0
@@ -705,6 +705,17 @@ def check_conventions(conv: Conventions) -> None:
         raise AlgorithmError(f"jps: corner_cutting {conv.corner_cutting!r}; {supported}")
 
 
+def ring_args(ws, rows, cols, layered):
+    """``jps_kernel``'s ring (``bhead``, ``rmask``) for a grid of ``rows`` x ``cols``,
+    from workspace ``ws``: RING_SCALE * 3 * max(rows, cols) + 2 buckets rounded up to a
+    power of two (jps_kernel's Notes say why that many), one bucket unless ``layered``.
+    The workspace keeps the array between queries, all -1: allocated and set per query,
+    it made a one-step query on a 512 x 512 map 113 -> 120 us (8room, random512)."""
+    need = RING_SCALE * 3 * max(rows, cols) + 2 if layered else 1
+    buckets = 1 << (need - 1).bit_length()
+    return ws.ring(buckets), buckets - 1
+
+
 def run(algorithm, grid, start, goal, conventions, trace):
     """Run JPS on a validated grid and endpoints (called by :func:`astar_study.search`).
 
@@ -734,6 +745,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     check_conventions(conventions)
     _, _, h_kind, corner, _, tie = conventions.codes()
     rows, cols = grid.shape
+    layered = layered_ok(h_kind, tie)
     ws = workspace(rows * cols, rows + cols, live=True)  # live: the layer stack
     found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
         grid.reshape(-1),
@@ -748,7 +760,8 @@ def run(algorithm, grid, start, goal, conventions, trace):
         tie,
         bool(trace),
         *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
-        layered_ok(h_kind, tie),
+        *ring_args(ws, rows, cols, layered),
+        layered,
     )
     ws.keep_heap(*heap)
     path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import threading
 
+import numpy as np
+
 from . import kernels as K
 
 #: Grids of up to this many cells (2048 x 2048) reuse their thread's workspace, which
@@ -48,6 +50,7 @@ class Workspace:
         self.n, self.span, self.live, self.vcell = int(n), int(span), bool(live), bool(vcell)
         self.arrays = list(K.workspace_arrays(self.n, self.span, self.live, self.vcell))
         self.next_base = 0
+        self._ring = None  # JPS's ring of buckets (ring)
 
     def fits(self, n: int, span: int, live: bool, vcell: bool) -> bool:
         """Whether it can serve a search of ``n`` cells and rows + cols ``span``."""
@@ -76,6 +79,13 @@ class Workspace:
         counts = (self.arrays[14],) if octile_counts else ()
         stack = (self.arrays[5],) if layer_stack else ()
         return (g, fval, parent) + counts + (mark, base) + tuple(self.arrays[6:10]) + stack
+
+    def ring(self, buckets: int) -> np.ndarray:
+        """JPS's ring of bucket heads, at least ``buckets`` long and all -1 (each JPS query
+        leaves it so); allocated on first use and grown as needed."""
+        if self._ring is None or len(self._ring) < buckets:
+            self._ring = np.full(buckets, -1, np.int32)
+        return self._ring
 
     def keep_heap(self, hf, ht, hs, hc) -> None:
         """Keep the heap arrays a search returned (grown if it needed more room)."""

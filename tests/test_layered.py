@@ -108,7 +108,9 @@ def jps_both(grid, s, t, conv, room=None):
             grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"),
             jps.successor_table(), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
-            *ws.state_args(ws.take(), octile_counts=True, layer_stack=True), layered)
+            *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
+            *jps.ring_args(ws, rows, cols, layered), layered)
+        assert (ws.ring(1) == -1).all()  # the kernel leaves the ring empty
         out.append(res[:9] + (res[9],))
     return out
 
@@ -160,6 +162,29 @@ def test_jps_ring_wraps_and_its_pool_grows():
     with_stack, heap_only = jps_both(grid, (0, 0), (129, 129), ast.MOVINGAI, room=4)
     assert_same_run(with_stack, heap_only)
     assert len(with_stack[-1]) > 4  # the heap grew (and the pool, which starts as large)
+
+
+def test_jps_ring_kept_between_queries_is_left_empty():
+    # The thread's workspace keeps JPS's ring; each query clears the buckets it used, so
+    # queries in a row (found with entries still queued, unreachable, on two map sizes)
+    # equal the same queries in fresh workspaces, event for event.
+    grid, scen = load("8room_000")
+    rows = list(scen[scen["bucket"] == scen["bucket"].max()].itertuples())[:3]
+    queries = [(grid, (r.start_row, r.start_col), (r.goal_row, r.goal_col)) for r in rows]
+    walled = np.zeros((40, 40), bool)
+    walled[20, :] = True
+    queries += [(walled, (0, 0), (39, 39)), (grid, queries[0][1], queries[0][2])]
+    W.release()
+    kept = [ast.search(g, s, t, "jps", ast.MOVINGAI, trace=True) for g, s, t in queries]
+    assert (W._local.ws.ring(1) == -1).all()
+    assert kept[0].found and not kept[3].found
+    for (g, s, t), res in zip(queries, kept):
+        W.release()
+        fresh = ast.search(g, s, t, "jps", ast.MOVINGAI, trace=True)
+        np.testing.assert_array_equal(res.path, fresh.path)
+        assert (res.expanded, res.generated, res.scanned) == (fresh.expanded,
+                                                              fresh.generated, fresh.scanned)
+        assert res.trace.equals(fresh.trace)
 
 
 def test_jps_heap_only_where_layers_are_not_allowed():
