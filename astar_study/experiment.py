@@ -145,7 +145,12 @@ def random_instances(
     return out
 
 
-def _chunk_rows(chunk: Sequence[Instance], specs, conv, repeats, timing, optimum):
+#: How ``run_experiment`` measures ``time_s``.
+TIMERS = ("kernel", "search")
+
+
+def _chunk_rows(chunk: Sequence[Instance], specs, conv, repeats, timing, optimum,
+                timer="kernel"):
     """Run every spec on a chunk of instances; a list of row dicts (picklable work unit)."""
     # Instances that share one grid object (scenarios of one map) share it in the batch.
     unique, index, seen = [], [], {}
@@ -183,11 +188,13 @@ def _chunk_rows(chunk: Sequence[Instance], specs, conv, repeats, timing, optimum
         for q, inst in enumerate(chunk):
             t = math.nan
             if timing:
-                if spec.algorithm in SPECIAL:
+                if spec.algorithm in SPECIAL or timer == "search":
+                    args = (grids[q], starts[q], goals[q], spec.algorithm, conv, spec.weight)
+                    search(*args, **spec.options)  # untimed: compiles, warms the caches
                     samples = []
                     for _ in range(max(1, repeats)):
                         t0 = time.perf_counter()
-                        search(grids[q], starts[q], goals[q], spec.algorithm, conv)
+                        search(*args, **spec.options)
                         samples.append(time.perf_counter() - t0)
                     t = float(np.median(samples))
                 else:
@@ -221,6 +228,7 @@ def run_experiment(
     chunk_size: int = 64,
     progress: bool = True,
     out: str | os.PathLike | None = None,
+    timer: str = "kernel",
 ) -> pd.DataFrame:
     """Run algorithms on instances; one row per instance x algorithm.
 
@@ -233,11 +241,16 @@ def run_experiment(
         Names, dicts or :class:`AlgorithmSpec` values (:func:`as_spec`).
     conventions : str or Conventions
     repeats : int
-        Timing repeats; ``time_s`` is their median, measured around the kernel
-        (:func:`astar_study.time_query`: the query is repeated inside one jitted call and
-        the time divided). jps / theta_star are timed around :func:`search` instead.
+        Timing repeats; ``time_s`` is their median.
     timing : bool
         Measure ``time_s`` (nan otherwise).
+    timer : {"kernel", "search"}
+        ``"kernel"``: around the kernel (:func:`astar_study.time_query`: the query is
+        repeated inside one jitted call and the time divided), the thesis-style time;
+        jps and theta_star, which have kernels of their own, are timed around
+        :func:`search`, which adds its validation and dispatch (about 20 us). ``"search"``:
+        every algorithm around one :func:`search` call (after an untimed one), what a
+        caller waits for; use it to compare jps or theta_star with the others.
     optimum : bool or str
         True: compute ``optimum`` as Dijkstra's cost under the same conventions with the
         goal tested on expansion, i.e. the true optimum of the step costs. A string: take
@@ -262,6 +275,8 @@ def run_experiment(
         ``time_s``.
     """
     conv = as_conventions(conventions)
+    if timer not in TIMERS:
+        raise AstarStudyError(f"timer must be one of {TIMERS}, got {timer!r}")
     specs = [as_spec(a) for a in algorithms]
     if not specs:
         raise AlgorithmError("no algorithms given")
@@ -279,13 +294,13 @@ def run_experiment(
     try:
         if executor is None:
             for k, chunk in enumerate(chunks):
-                results[k] = _chunk_rows(chunk, specs, conv, repeats, timing, optimum)
+                results[k] = _chunk_rows(chunk, specs, conv, repeats, timing, optimum, timer)
                 bar.update(len(chunk))
         else:
             from concurrent.futures import as_completed
 
             futures = {executor.submit(_chunk_rows, chunk, specs, conv, repeats, timing,
-                                       optimum): k for k, chunk in enumerate(chunks)}
+                                       optimum, timer): k for k, chunk in enumerate(chunks)}
             for fut in as_completed(futures):
                 k = futures[fut]
                 results[k] = fut.result()

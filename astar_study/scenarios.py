@@ -48,7 +48,8 @@ def select(scen: pd.DataFrame, buckets=None, limit=None) -> pd.DataFrame:
 
 def run_scenarios(map_path, scen_path, algorithms=("astar",), buckets=None, limit=None,
                   conventions="movingai", repeats: int = 3, timing: bool = True,
-                  progress: bool = True, executor=None, out=None) -> pd.DataFrame:
+                  progress: bool = True, executor=None, out=None,
+                  timer: str = "kernel") -> pd.DataFrame:
     """Run algorithms on the scenarios of one Moving AI map.
 
     Parameters
@@ -64,6 +65,9 @@ def run_scenarios(map_path, scen_path, algorithms=("astar",), buckets=None, limi
         At most this many scenarios, spread evenly over the selection (:func:`select`).
     conventions : str or Conventions
         Default ``"movingai"``, the conventions the optimal lengths are computed under.
+    repeats, timing, progress, executor, out, timer
+        As for :func:`astar_study.run_experiment` (``timer="search"`` to compare jps or
+        theta_star with the best-first algorithms).
 
     Returns
     -------
@@ -86,7 +90,7 @@ def run_scenarios(map_path, scen_path, algorithms=("astar",), buckets=None, limi
     specs = [as_spec(a) for a in algorithms]
     df = run_experiment(insts, specs, conventions, repeats=repeats, timing=timing,
                         optimum="optimal_length", executor=executor, progress=progress,
-                        out=None)
+                        out=None, timer=timer)
     df["matches_optimal"] = np.isclose(df["cost"], df["optimal_length"], rtol=RTOL, atol=0)
     if out is not None:
         from .experiment import write_results

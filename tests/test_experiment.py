@@ -144,6 +144,27 @@ def test_summarize_t_and_bootstrap():
         ast.summarize(df, metrics=["y"])
 
 
+def test_run_experiment_search_timer_times_every_algorithm_around_search(table, monkeypatch):
+    # timer="search" times each algorithm around search() (jps too, with the same
+    # method), never through the kernel timer; every other column is as with "kernel".
+    insts, algs, df = table
+    import astar_study.experiment as E
+
+    def no_kernel_timer(*args, **kwargs):
+        raise AssertionError("time_query called with timer='search'")
+
+    monkeypatch.setattr(E, "time_query", no_kernel_timer)
+    timed = ast.run_experiment(insts, algs + ["jps"], "movingai", repeats=2, progress=False,
+                               timer="search")
+    assert (timed["time_s"] > 0).all() and len(timed) == len(insts) * 4
+    again = ast.run_experiment(insts, algs + ["jps"], "movingai", timing=False,
+                               progress=False)
+    cols = [c for c in timed.columns if c != "time_s"]
+    pd.testing.assert_frame_equal(timed[cols], again[cols])
+    with pytest.raises(AssertionError, match="time_query"):  # the default uses it
+        ast.run_experiment(insts[:1], ["astar"], "movingai", repeats=1, progress=False)
+
+
 def test_runner_rejects_bad_specs():
     insts = ast.random_instances((5, 5), 0.0, [0])
     with pytest.raises(ast.AlgorithmError, match="unique"):
@@ -152,6 +173,8 @@ def test_runner_rejects_bad_specs():
         ast.run_experiment(insts, [{"label": "x"}], progress=False)
     with pytest.raises(ast.AlgorithmError, match="weight"):
         ast.run_experiment(insts, [{"algorithm": "astar", "weight": 2}], progress=False)
+    with pytest.raises(ValueError, match="timer must be one of"):
+        ast.run_experiment(insts, ["astar"], progress=False, timer="wall")
 
 
 def test_random_instances_random_endpoints():
