@@ -95,59 +95,79 @@ _TOP = np.uint64(1) << np.uint64(63)
 
 @njit(**K.INNER)
 def _line_words(rows, cols):
-    """Length of the array :func:`_pack_lines` fills."""
-    return (rows // 64 + 1) * (cols + 2) + (cols // 64 + 1) * (rows + 2)
+    """Length of the array :func:`_pack_lines` fills, with 64 words of scratch at the end
+    (np.empty in _pack_lines itself would compile np.empty once more, 35 ms)."""
+    return (rows // 64 + 1) * (cols + 2) + (cols // 64 + 1) * (rows + 2) + 64
+
+
+def row_words(grid):
+    """The rows of a (rows, cols) bool grid as bits: a (rows, cols // 64 + 1) uint64 array,
+    bit c & 63 of word c >> 6 set where cell (r, c) is an obstacle, 0 past the row's end
+    (:func:`_pack_lines`' input). numpy's packbits and one byte view: 20 us on 512 x 512,
+    where packbits and a jitted loop gathering its bytes into words took 36 us."""
+    rows, cols = grid.shape
+    rb = np.packbits(grid, axis=1, bitorder="little")
+    out = np.zeros((rows, 8 * (cols // 64 + 1)), np.uint8)
+    out[:, :rb.shape[1]] = rb
+    # little-endian words; a no-op conversion on little-endian machines
+    return out.view("<u8").astype(np.uint64, copy=False)
 
 
 @njit(**K.INNER)
-def _pack_lines(blocked, row_bytes, rows, cols, lines):
+def _pack_lines(row_words, rows, cols, lines):
     """Write the obstacle map as bit lines into ``lines``, for the scans of :func:`_jump`.
 
-    ``row_bytes`` is ``np.packbits(grid, axis=1, bitorder="little")``; ``lines`` has
-    :func:`_line_words` entries and holds two line sets. Axis 0: one line per column,
-    bit r of word r >> 6 is cell (r, c); word w of column c at ``w * (cols + 2) + c + 1``.
-    Axis 1: one line per row, bit c of word c >> 6 is cell (r, c); word w of row r at
-    ``base1 + w * (rows + 2) + r + 1`` with ``base1 = (rows // 64 + 1) * (cols + 2)``.
-    A set bit is an obstacle. Outside the grid counts as blocked: the lines -1 and
-    cols (rows) beside the grid are all ones, and so are the positions past the end of
-    every line (each line has ``limit // 64 + 1`` words, so position ``limit`` exists and
-    stops every forward scan).
+    ``row_words`` is :func:`row_words` of the grid; ``lines`` has :func:`_line_words`
+    entries and holds two line sets. Axis 0: one line per column, bit r of word r >> 6 is
+    cell (r, c); word w of column c at ``w * (cols + 2) + c + 1``. Axis 1: one line per
+    row, bit c of word c >> 6 is cell (r, c); word w of row r at ``base1 + w * (rows + 2)
+    + r + 1`` with ``base1 = (rows // 64 + 1) * (cols + 2)``. A set bit is an obstacle.
+    Outside the grid counts as blocked: the lines -1 and cols (rows) beside the grid are
+    all ones, and so are the positions past the end of every line (each line has
+    ``limit // 64 + 1`` words, so position ``limit`` exists and stops every forward scan).
 
-    The columns are built here, a row at a time (contiguous in c: the loop is vectorised,
-    36 us on 512 x 512, but only while ``lines`` comes from the caller; allocated here,
-    the same loop took 180 us); the rows from numpy's packbits (15 us there, and 21 us to
-    gather its bytes into words, where a loop of 64 shifts per word took 180).
+    The rows are ``row_words`` copied; the columns are its 64 x 64 bit blocks transposed
+    in the array's last 64 words, 6 rounds of swapping off-diagonal blocks of 32, 16, ...,
+    1 bits (Warren, Hacker's Delight, 7-3): 23 us on 512 x 512, where setting each cell's
+    bit in its column word took 36 us (and 15 + 21 us for the rows from packbits' bytes).
     """
     w0 = rows // 64 + 1
     s0 = cols + 2
     w1 = cols // 64 + 1
     s1 = rows + 2
     base1 = w0 * s0
-    for i in range(base1):
-        lines[i] = 0
-    for r in range(rows):
-        off = (r >> 6) * s0 + 1
-        sh = np.uint64(r & 63)
-        for c in range(cols):
-            lines[off + c] |= np.uint64(blocked[r * cols + c]) << sh
+    for w in range(w1):
+        o = base1 + w * s1
+        lines[o] = _ONES
+        for r in range(rows):
+            lines[o + r + 1] = row_words[r, w]
+        lines[o + rows + 1] = _ONES
+    pad = _ONES << np.uint64(cols & 63)
+    for i in range(s1):
+        lines[base1 + (w1 - 1) * s1 + i] |= pad
+    blk = base1 + w1 * s1  # the scratch block: bit j of word blk + i is entry (i, j)
+    for br in range(w0):
+        for bw in range(w1):
+            for i in range(64):
+                r = 64 * br + i
+                lines[blk + i] = row_words[r, bw] if r < rows else np.uint64(0)
+            j = np.uint64(32)
+            m = np.uint64(0x00000000FFFFFFFF)  # the low half of every 2j-bit group
+            while j != 0:
+                for k in range(64):
+                    if (k & j) == 0:
+                        t = ((lines[blk + k] >> j) ^ lines[blk + k + j]) & m
+                        lines[blk + k] ^= t << j
+                        lines[blk + k + j] ^= t
+                j >>= np.uint64(1)
+                m ^= m << j
+            for k in range(min(64, cols - 64 * bw)):
+                lines[br * s0 + 64 * bw + k + 1] = lines[blk + k]
+        lines[br * s0] = _ONES
+        lines[br * s0 + cols + 1] = _ONES
     pad = _ONES << np.uint64(rows & 63)
     for i in range(s0):
         lines[(w0 - 1) * s0 + i] |= pad
-    for w in range(w0):
-        lines[w * s0] = _ONES
-        lines[w * s0 + cols + 1] = _ONES
-    nb = row_bytes.shape[1]
-    for r in range(rows):
-        for w in range(w1):
-            acc = np.uint64(0)
-            for k in range(min(8, nb - 8 * w)):
-                acc |= np.uint64(row_bytes[r, 8 * w + k]) << np.uint64(8 * k)
-            if w == w1 - 1:
-                acc |= _ONES << np.uint64(cols & 63)
-            lines[base1 + w * s1 + r + 1] = acc
-    for w in range(w1):
-        lines[base1 + w * s1] = _ONES
-        lines[base1 + w * s1 + rows + 1] = _ONES
 
 
 @njit(**K.INNER)
@@ -387,7 +407,7 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free
 
 
 @njit(**JIT)
-def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner, tie_break,
+def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner, tie_break,
                trace_on, g, fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, bhead,
                rmask, layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
@@ -396,8 +416,8 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     ----------
     blocked : ndarray of bool, shape (rows * cols,)
         C-order obstacle map, True = obstacle.
-    row_bytes : ndarray of uint8, shape (rows, (cols + 7) // 8)
-        ``np.packbits(grid, axis=1, bitorder="little")`` (see :func:`_pack_lines`).
+    row_bits : ndarray of uint64, shape (rows, cols // 64 + 1)
+        :func:`row_words` of the grid (see :func:`_pack_lines`).
     succ : ndarray of int8, shape (3, 9, 256, 9)
         :func:`successor_table`.
     rows, cols : int
@@ -456,15 +476,16 @@ def jps_kernel(blocked, row_bytes, succ, rows, cols, start, goal, h_kind, corner
     keeps it, see :func:`ring_args`).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, np.int64(-1),
-                                 hf, ht, hs, hc, tie_break, trace_on)
+    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
+    ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, np.int64(-1), hf, ht,
+                     hs, hc, tie_break, trace_on)
     ndiag[start] = 0
     open_s = base + 1
     closed_s = base + 2
     gr = goal // cols
     gc = goal % cols
     lines = np.empty(_line_words(rows, cols), dtype=np.uint64)
-    _pack_lines(blocked, row_bytes, rows, cols, lines)
+    _pack_lines(row_bits, rows, cols, lines)
     size = 1  # the heap holds the start (push_start)
     seq = 1
     expanded = 0
@@ -749,7 +770,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     ws = workspace(rows * cols, rows + cols, live=True)  # live: the layer stack
     found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
         grid.reshape(-1),
-        np.packbits(grid, axis=1, bitorder="little"),
+        row_words(grid),
         successor_table(),
         rows,
         cols,

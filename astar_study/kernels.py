@@ -453,17 +453,6 @@ def bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp
             and child_rule == 0)
 
 
-@njit(**INNER)
-def bucket_arrays(rows, cols):
-    """Heads and tails of the bucket queue's lists (RING levels x (rows + cols + 1) values
-    of h, an upper bound of h + 1), and per level the entry count and the smallest h that
-    may be non-empty."""
-    nh = rows + cols + 1
-    m = max(RING * nh, LAYER_RING)  # the layered queue's ring uses them too
-    return (np.empty(m, dtype=np.int32), np.empty(m, dtype=np.int32),
-            np.empty(RING, dtype=np.int64), np.empty(RING, dtype=np.int64))
-
-
 #: Buckets of the layered queue's ring, and buckets per unit of f: while layer F is
 #: expanded every queued f lies in [F, F + 2 sqrt 2] (layered_ok), inside the ring's
 #: span of LAYER_RING / LAYER_SCALE = 4, so the ring never wraps onto itself.
@@ -733,7 +722,7 @@ def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bm
     bmin[lv] = min(bmin[lv], b)
 
 
-@njit(**INNER)
+@njit(**JIT)  # JIT, not INNER: its np.empty calls share workspace_arrays' compiles
 def heap_arrays(cap):
     """An empty open list of capacity ``cap``: f, tie key, sequence number, cell."""
     return (np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
@@ -741,13 +730,13 @@ def heap_arrays(cap):
 
 
 @njit(**INNER)
-def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
-                       hc, tie_break, trace_on):
+def push_start(tr, g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
+               hc, tie_break, trace_on):
     """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
     (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):
     the start is open with g = 0, f = ``h0`` and parent ``start_parent``, the heap's one
-    entry. Returns (tr, trace rows): the start's push is recorded when ``trace_on``."""
-    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+    entry. Returns the trace rows used: the start's push is recorded in ``tr`` (the
+    caller's, at least 1 row) when ``trace_on``."""
     g[start] = 0.0
     parent[start] = start_parent
     fval[start] = h0
@@ -757,7 +746,7 @@ def push_start(g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, h
     if trace_on:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, h0)
         ntr = 1
-    return tr, ntr
+    return ntr
 
 
 @njit(**INNER)
@@ -801,7 +790,15 @@ def workspace_arrays(n, span, with_live, with_vcell):
         vcell[i] = 0.0
     # int32 keys: a search pushes fewer than 2**31 entries (its heap would take 60 GB).
     live = np.empty(n if with_live else 1, dtype=np.int32)
-    bhead, btail, bcount, bmin = bucket_arrays(span, np.int64(0))
+    # The bucket queue's list heads and tails (RING levels x (span + 1) values of h, an
+    # upper bound of h + 1; the layered queue's ring uses them too), and per level the
+    # entry count and the smallest h that may be non-empty. Allocated here, not in helpers:
+    # np.empty compiles once per caller kind (JIT or INNER flags), 35 ms each.
+    m = max(RING * (span + 1), LAYER_RING)
+    bhead = np.empty(m, dtype=np.int32)
+    btail = np.empty(m, dtype=np.int32)
+    bcount = np.empty(RING, dtype=np.int64)
+    bmin = np.empty(RING, dtype=np.int64)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
     ndiag = np.empty(n, dtype=np.int32)  # touched only by octile searches
     return (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,

@@ -176,8 +176,9 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     """
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
     # The papers' convention: the start is its own parent.
-    tr, ntr = push_start(g, fval, parent, mark, base + 1, start, h0, start, hf, ht,
-                                 hs, hc, tie_break, trace_on)
+    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
+    ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, start, hf, ht, hs, hc,
+                     tie_break, trace_on)
     open_s = base + 1
     closed_s = base + 2
     gr = goal // cols

@@ -263,10 +263,10 @@ def test_spread_scenarios(name):
 
 
 @njit
-def _jumps(blocked, row_bytes, rows, cols, corner, goal, starts, drs, dcs):
+def _jumps(row_bits, rows, cols, corner, goal, starts, drs, dcs):
     """jps._jump from each start cell in its direction: (jump point or -1, scanned)."""
     lines = np.empty(jps._line_words(rows, cols), dtype=np.uint64)
-    jps._pack_lines(blocked, row_bytes, rows, cols, lines)
+    jps._pack_lines(row_bits, rows, cols, lines)
     out = np.empty((starts.shape[0], 2), dtype=np.int64)
     for i in range(starts.shape[0]):
         r = starts[i] // cols
@@ -372,10 +372,47 @@ def test_bit_scans_equal_the_cell_by_cell_jump(shape, corner):
                     drs.append(dr)
                     dcs.append(dc)
                     want.append(ref_jump(grid, r, c, dr, dc, divmod(goal, cols), corner))
-        got = _jumps(grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"), rows,
+        got = _jumps(jps.row_words(grid), rows,
                      cols, code, goal, np.array(starts, np.int64), np.array(drs, np.int64),
                      np.array(dcs, np.int64))
         np.testing.assert_array_equal(got, np.array(want, np.int64).reshape(-1, 2))
+
+
+@njit
+def _lines(row_bits, rows, cols):
+    lines = np.full(jps._line_words(rows, cols), 12345, dtype=np.uint64)  # no zeros assumed
+    jps._pack_lines(row_bits, rows, cols, lines)
+    return lines
+
+
+def ref_lines(grid):
+    """The bit lines as _pack_lines' docstring lays them out, bit by bit in Python."""
+    rows, cols = grid.shape
+    w0, s0, w1, s1 = rows // 64 + 1, cols + 2, cols // 64 + 1, rows + 2
+    words = [0] * (w0 * s0 + w1 * s1)
+
+    def blocked(r, c):
+        return not (0 <= r < rows and 0 <= c < cols) or bool(grid[r, c])
+
+    for c in range(-1, cols + 1):  # axis 0: column c, bit r of word r >> 6
+        for r in range(64 * w0):
+            if blocked(r, c):
+                words[(r >> 6) * s0 + c + 1] |= 1 << (r & 63)
+    for r in range(-1, rows + 1):  # axis 1: row r, bit c of word c >> 6
+        for c in range(64 * w1):
+            if blocked(r, c):
+                words[w0 * s0 + (c >> 6) * s1 + r + 1] |= 1 << (c & 63)
+    return np.array(words, dtype=np.uint64)
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (1, 64), (64, 1), (63, 65), (64, 64), (65, 63),
+                                   (128, 130), (3, 200), (200, 3)])
+def test_bit_lines_follow_their_layout(shape):
+    # rows from row_words, columns from 64 x 64 bit-block transposes: lines that end
+    # inside, at and past a word, against the layout built bit by bit
+    grid = np.random.default_rng(sum(shape)).random(shape) < 0.35
+    lines = _lines(jps.row_words(grid), *shape)
+    np.testing.assert_array_equal(lines[:-64], ref_lines(grid))  # the last 64: scratch
 
 
 # --- the pruning table -------------------------------------------------------------------

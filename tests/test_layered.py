@@ -105,7 +105,7 @@ def jps_both(grid, s, t, conv, room=None):
                          np.empty(room, np.int32))
         grid = np.ascontiguousarray(grid, dtype=np.bool_)
         res = jps.jps_kernel(
-            grid.reshape(-1), np.packbits(grid, axis=1, bitorder="little"),
+            grid.reshape(-1), jps.row_words(grid),
             jps.successor_table(), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
             *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
