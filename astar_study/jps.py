@@ -95,9 +95,8 @@ _TOP = np.uint64(1) << np.uint64(63)
 
 @njit(**K.INNER)
 def _line_words(rows, cols):
-    """Length of the array :func:`_pack_lines` fills, with 64 words of scratch at the end
-    (np.empty in _pack_lines itself would compile np.empty once more, 35 ms)."""
-    return (rows // 64 + 1) * (cols + 2) + (cols // 64 + 1) * (rows + 2) + 64
+    """Length of the array :func:`_pack_lines` fills."""
+    return (rows // 64 + 1) * (cols + 2) + (cols // 64 + 1) * (rows + 2)
 
 
 def row_words(grid):
@@ -114,7 +113,7 @@ def row_words(grid):
 
 
 @njit(**K.INNER)
-def _pack_lines(row_words, rows, cols, lines):
+def _pack_lines(row_words, rows, cols, lines, blk):
     """Write the obstacle map as bit lines into ``lines``, for the scans of :func:`_jump`.
 
     ``row_words`` is :func:`row_words` of the grid; ``lines`` has :func:`_line_words`
@@ -127,7 +126,8 @@ def _pack_lines(row_words, rows, cols, lines):
     ``limit // 64 + 1`` words, so position ``limit`` exists and stops every forward scan).
 
     The rows are ``row_words`` copied; the columns are its 64 x 64 bit blocks transposed
-    in the array's last 64 words, 6 rounds of swapping off-diagonal blocks of 32, 16, ...,
+    in ``blk`` (64 uint64 of scratch, the caller's: np.empty here would compile np.empty
+    once more, 35 ms; the same transpose done inside ``lines`` took 40 us), 6 rounds of swapping off-diagonal blocks of 32, 16, ...,
     1 bits (Warren, Hacker's Delight, 7-3): 23 us on 512 x 512, where setting each cell's
     bit in its column word took 36 us (and 15 + 21 us for the rows from packbits' bytes).
     """
@@ -145,24 +145,23 @@ def _pack_lines(row_words, rows, cols, lines):
     pad = _ONES << np.uint64(cols & 63)
     for i in range(s1):
         lines[base1 + (w1 - 1) * s1 + i] |= pad
-    blk = base1 + w1 * s1  # the scratch block: bit j of word blk + i is entry (i, j)
     for br in range(w0):
         for bw in range(w1):
-            for i in range(64):
+            for i in range(64):  # bit j of blk[i] is entry (i, j) of the block
                 r = 64 * br + i
-                lines[blk + i] = row_words[r, bw] if r < rows else np.uint64(0)
+                blk[i] = row_words[r, bw] if r < rows else np.uint64(0)
             j = np.uint64(32)
             m = np.uint64(0x00000000FFFFFFFF)  # the low half of every 2j-bit group
             while j != 0:
                 for k in range(64):
                     if (k & j) == 0:
-                        t = ((lines[blk + k] >> j) ^ lines[blk + k + j]) & m
-                        lines[blk + k] ^= t << j
-                        lines[blk + k + j] ^= t
+                        t = ((blk[k] >> j) ^ blk[k + j]) & m
+                        blk[k] ^= t << j
+                        blk[k + j] ^= t
                 j >>= np.uint64(1)
                 m ^= m << j
             for k in range(min(64, cols - 64 * bw)):
-                lines[br * s0 + 64 * bw + k + 1] = lines[blk + k]
+                lines[br * s0 + 64 * bw + k + 1] = blk[k]
         lines[br * s0] = _ONES
         lines[br * s0 + cols + 1] = _ONES
     pad = _ONES << np.uint64(rows & 63)
@@ -485,7 +484,8 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     gr = goal // cols
     gc = goal % cols
     lines = np.empty(_line_words(rows, cols), dtype=np.uint64)
-    _pack_lines(row_bits, rows, cols, lines)
+    # the transposes' scratch; a typed 64, not a literal (see K.NO_TRACE)
+    _pack_lines(row_bits, rows, cols, lines, np.empty(np.int64(64), dtype=np.uint64))
     size = 1  # the heap holds the start (push_start)
     seq = 1
     expanded = 0

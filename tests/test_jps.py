@@ -266,7 +266,7 @@ def test_spread_scenarios(name):
 def _jumps(row_bits, rows, cols, corner, goal, starts, drs, dcs):
     """jps._jump from each start cell in its direction: (jump point or -1, scanned)."""
     lines = np.empty(jps._line_words(rows, cols), dtype=np.uint64)
-    jps._pack_lines(row_bits, rows, cols, lines)
+    jps._pack_lines(row_bits, rows, cols, lines, np.empty(64, dtype=np.uint64))
     out = np.empty((starts.shape[0], 2), dtype=np.int64)
     for i in range(starts.shape[0]):
         r = starts[i] // cols
@@ -381,7 +381,7 @@ def test_bit_scans_equal_the_cell_by_cell_jump(shape, corner):
 @njit
 def _lines(row_bits, rows, cols):
     lines = np.full(jps._line_words(rows, cols), 12345, dtype=np.uint64)  # no zeros assumed
-    jps._pack_lines(row_bits, rows, cols, lines)
+    jps._pack_lines(row_bits, rows, cols, lines, np.empty(64, dtype=np.uint64))
     return lines
 
 
@@ -411,8 +411,7 @@ def test_bit_lines_follow_their_layout(shape):
     # rows from row_words, columns from 64 x 64 bit-block transposes: lines that end
     # inside, at and past a word, against the layout built bit by bit
     grid = np.random.default_rng(sum(shape)).random(shape) < 0.35
-    lines = _lines(jps.row_words(grid), *shape)
-    np.testing.assert_array_equal(lines[:-64], ref_lines(grid))  # the last 64: scratch
+    np.testing.assert_array_equal(_lines(jps.row_words(grid), *shape), ref_lines(grid))
 
 
 # --- the pruning table -------------------------------------------------------------------
