@@ -293,7 +293,10 @@ def _heap_pop(hf, ht, hs, hc, size):
     return top_f, top_cell
 
 
-@njit(inline="always")
+# tie_key and push_entry are calls (INNER), not inlined in Numba's IR as the heap's sifts
+# are: inlined, they cost 0.5 s more of a cold start (compile events, 2 alternations) for
+# the same speed (A/B: THESIS A* and JPS on the Moving AI maps equal within 2 %).
+@njit(**INNER)
 def tie_key(tie_break, g, h):
     """The tie key of an entry with ``g`` and ``h`` under ``tie_break`` (a TieBreak code),
     smaller first: -g for larger g, h for smaller h, 0 for FIFO and LIFO (their order is
@@ -305,7 +308,7 @@ def tie_key(tie_break, g, h):
     return 0.0
 
 
-@njit(inline="always")
+@njit(**INNER)
 def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
     """Push an open-list entry with the tie key of ``tie_break`` (:func:`tie_key`): FIFO
     by sequence number, LIFO by its negation. Returns the sequence key stored (``seq`` or
