@@ -768,22 +768,28 @@ def run(algorithm, grid, start, goal, conventions, trace):
     rows, cols = grid.shape
     layered = layered_ok(h_kind, tie)
     ws = workspace(rows * cols, rows + cols, live=True)  # live: the layer stack
-    found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = jps_kernel(
-        grid.reshape(-1),
-        row_words(grid),
-        successor_table(),
-        rows,
-        cols,
-        start[0] * cols + start[1],
-        goal[0] * cols + goal[1],
-        h_kind,
-        corner,
-        tie,
-        bool(trace),
-        *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
-        *ring_args(ws, rows, cols, layered),
-        layered,
-    )
+    try:
+        found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = (
+            jps_kernel(
+                grid.reshape(-1),
+                row_words(grid),
+                successor_table(),
+                rows,
+                cols,
+                start[0] * cols + start[1],
+                goal[0] * cols + goal[1],
+                h_kind,
+                corner,
+                tie,
+                bool(trace),
+                *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
+                *ring_args(ws, rows, cols, layered),
+                layered,
+            )
+        )
+    except BaseException:  # a MemoryError mid-search: the ring may hold this query's
+        ws.drop_ring()  # buckets, so the next query gets a fresh one
+        raise
     ws.keep_heap(*heap)
     path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
     return SearchResult(

@@ -87,6 +87,11 @@ class Workspace:
             self._ring = np.full(buckets, -1, np.int32)
         return self._ring
 
+    def drop_ring(self) -> None:
+        """Forget JPS's ring (after a query that did not finish and so may not have left
+        it empty); the next JPS query allocates a fresh one."""
+        self._ring = None
+
     def keep_heap(self, hf, ht, hs, hc) -> None:
         """Keep the heap arrays a search returned (grown if it needed more room)."""
         self.arrays[6:10] = [hf, ht, hs, hc]

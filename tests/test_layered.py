@@ -187,6 +187,28 @@ def test_jps_ring_kept_between_queries_is_left_empty():
         assert res.trace.equals(fresh.trace)
 
 
+def test_jps_query_that_fails_drops_the_kept_ring(monkeypatch):
+    # A query that raises (a MemoryError mid-search, say) may leave buckets set in the
+    # workspace's ring; run() drops the ring, so the next query starts from a fresh one.
+    grid = np.zeros((30, 30), bool)
+    W.release()
+    want = ast.search(grid, (0, 0), (29, 29), "jps", ast.MOVINGAI)
+    real = jps.jps_kernel
+
+    def failing(*args):
+        args[-3][:5] = 7  # bhead, dirtied as a search cut short could leave it
+        raise MemoryError("simulated")
+
+    monkeypatch.setattr(jps, "jps_kernel", failing)
+    with pytest.raises(MemoryError):
+        ast.search(grid, (0, 0), (29, 29), "jps", ast.MOVINGAI)
+    assert W._local.ws._ring is None
+    monkeypatch.setattr(jps, "jps_kernel", real)
+    got = ast.search(grid, (0, 0), (29, 29), "jps", ast.MOVINGAI)
+    assert (got.expanded, got.cost) == (want.expanded, want.cost)
+    assert (W._local.ws.ring(1) == -1).all()
+
+
 def test_jps_heap_only_where_layers_are_not_allowed():
     for h_kind, tie in ((3, 0), (3, 1), (2, 2), (1, 2)):  # fifo, lifo, euclidean, manhattan
         assert not jps.layered_ok(h_kind, tie)
