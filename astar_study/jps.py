@@ -126,10 +126,11 @@ def _pack_lines(row_words, rows, cols, lines, blk):
     ``limit // 64 + 1`` words, so position ``limit`` exists and stops every forward scan).
 
     The rows are ``row_words`` copied; the columns are its 64 x 64 bit blocks transposed
-    in ``blk`` (64 uint64 of scratch, the caller's: np.empty here would compile np.empty
-    once more, 35 ms; the same transpose done inside ``lines`` took 40 us), 6 rounds of swapping off-diagonal blocks of 32, 16, ...,
-    1 bits (Warren, Hacker's Delight, 7-3): 23 us on 512 x 512, where setting each cell's
-    bit in its column word took 36 us (and 15 + 21 us for the rows from packbits' bytes).
+    in ``blk`` by 6 rounds of swapping off-diagonal blocks of 32, 16, ..., 1 bits (Warren,
+    Hacker's Delight, 7-3): 23 us on 512 x 512, where setting each cell's bit in its
+    column word took 36 us (and 15 + 21 us for the rows from packbits' bytes). ``blk`` is
+    64 uint64 of scratch, the caller's: np.empty here would compile np.empty once more
+    (35 ms), and the same transpose done inside ``lines`` took 40 us.
     """
     w0 = rows // 64 + 1
     s0 = cols + 2
@@ -347,15 +348,12 @@ def _pruned(corner, pdr, pdc, blocked):
             elif blocked(*side):  # 2011 rules: a blocked side cell
                 cand.append((pdr + o[0], pdc + o[1]))
 
-    def legal(dr, dc):  # free, and past its corner (kernels.corner_ok)
-        if blocked(dr, dc):
-            return False
-        if dr == 0 or dc == 0 or corner == 0:
-            return True
-        a, b = blocked(dr, 0), blocked(0, dc)
-        return not (a and b) if corner == 1 else not (a or b)
-
-    return [d for d in cand if legal(*d)]
+    # The 3 x 3 block as a flat map (centre free), for the A* loop's own corner rule,
+    # kernels.corner_ok, run as Python (its py_func).
+    block = [False if dr == dc == 0 else blocked(dr, dc) for dr in (-1, 0, 1)
+             for dc in (-1, 0, 1)]
+    return [(dr, dc) for dr, dc in cand
+            if not blocked(dr, dc) and K.corner_ok.py_func(block, 3, 1, 1, dr, dc, corner)]
 
 
 @functools.lru_cache(maxsize=None)
