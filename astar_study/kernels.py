@@ -49,6 +49,7 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller in
 # another module keeps a stale compiled copy of a kernel changed here. So every jitted
@@ -213,6 +214,29 @@ def corner_ok(blocked, cols, r, c, dr, dc, corner):
     if corner == 1:
         return not (a and b)
     return not (a or b)
+
+
+def _move_table():
+    """``MOVES[corner, ob]``: the bits k of the moves (DR8[k], DC8[k]) that a cell whose
+    3 x 3 block has obstacle bits ``ob`` (bit k set: the k-th neighbour is blocked or off
+    the grid) may make under the corner rule ``corner``, as :func:`corner_ok` decides."""
+    table = np.zeros((3, 256), dtype=np.uint8)
+    for corner in range(3):
+        for ob in range(256):
+            block = np.zeros(9, dtype=np.bool_)  # the 3 x 3 block, row-major, x at 4
+            for k in range(8):
+                block[k if k < 4 else k + 1] = (ob >> k) & 1
+            for k in range(8):
+                dr, dc = int(DR8[k]), int(DC8[k])
+                if not block[(1 + dr) * 3 + 1 + dc] and corner_ok.py_func(
+                        block, 3, 1, 1, dr, dc, corner):
+                    table[corner, ob] |= 1 << k
+    return table
+
+
+MOVES = _move_table()
+#: The bits of the 4-connected moves: DR4 / DC4 are DR8 / DC8's moves 1, 3, 4 and 6.
+CONN4_BITS = (1 << 1) | (1 << 3) | (1 << 4) | (1 << 6)
 
 
 @njit(**INNER)
@@ -1036,6 +1060,8 @@ def best_first(
             ntr = 2
 
     nnb = dr_tab.shape[0]
+    conn_bits = np.int64(0xFF) if connectivity == 8 else np.int64(CONN4_BITS)
+    bu = blocked.view(np.uint8)
     by_f = stale_by_f(g_coef, hp_coef, child_rule)
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
@@ -1146,21 +1172,46 @@ def best_first(
                     v_unit, mark, closed_s, exact, exact_f, gi, wi, pi, sx, dx, shx, dhx,
                     inv_q)
 
-            for k in range(nnb):
-                dr = dr_tab[k]
-                dc = dc_tab[k]
+            # The moves x may make, as bits k of DR8 / DC8 order, from its 3 x 3 block
+            # (cells off the grid count as obstacles) through the corner rule's table.
+            cl = np.int64(0)
+            if xr > 0 and xr < rows - 1 and xc > 0 and xc < cols - 1:
+                up = x - cols
+                dn = x + cols
+                ob = (np.int64(bu[up - 1]) | (np.int64(bu[up]) << 1)
+                      | (np.int64(bu[up + 1]) << 2) | (np.int64(bu[x - 1]) << 3)
+                      | (np.int64(bu[x + 1]) << 4) | (np.int64(bu[dn - 1]) << 5)
+                      | (np.int64(bu[dn]) << 6) | (np.int64(bu[dn + 1]) << 7))
+                if monotone:  # the closed neighbours (skipped: see below)
+                    cl = ((np.int64(mark[up - 1] == closed_s))
+                           | (np.int64(mark[up] == closed_s) << 1)
+                           | (np.int64(mark[up + 1] == closed_s) << 2)
+                           | (np.int64(mark[x - 1] == closed_s) << 3)
+                           | (np.int64(mark[x + 1] == closed_s) << 4)
+                           | (np.int64(mark[dn - 1] == closed_s) << 5)
+                           | (np.int64(mark[dn] == closed_s) << 6)
+                           | (np.int64(mark[dn + 1] == closed_s) << 7))
+            else:
+                ob = np.int64(0)
+                for k in range(8):
+                    yr = xr + DR8[k]
+                    yc = xc + DC8[k]
+                    if yr < 0 or yr >= rows or yc < 0 or yc >= cols or blocked[yr * cols + yc]:
+                        ob |= np.int64(1) << k
+            moves = np.int64(MOVES[corner, ob]) & conn_bits & ~cl
+            while moves != 0:
+                k = trailing_zeros(moves)
+                moves &= moves - 1
+                dr = DR8[k]
+                dc = DC8[k]
                 yr = xr + dr
                 yc = xc + dc
-                if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
-                    continue
                 y = yr * cols + yc
                 my = mark[y]
                 # With h consistent and f = g + h exact (monotone), a closed cell's g is
-                # already the least: skip it before the corner test and its g (7 % on
-                # pyastar2d's rule at 256 x 256, 13 % under MOVINGAI at 64 x 64, A/B).
-                if blocked[y] or (monotone and my == closed_s):
-                    continue
-                if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                # already the least: skip it before its g (7 % on pyastar2d's rule at
+                # 256 x 256, 13 % under MOVINGAI at 64 x 64, A/B).
+                if monotone and my == closed_s:
                     continue
                 dd = np.int64(0)  # diagonal moves this step adds (exact only)
                 if exact:
