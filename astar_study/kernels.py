@@ -620,10 +620,17 @@ def _sort_scratch(key, idx, m):
 
 
 @njit(**INNER)
-def _next_layer(hf, ht, hs, bhead, btail, cb, lkey, lid):
-    """Hand the ring's smallest f over as the new layer: every entry at that f, sorted by
-    tie key and sequence (``lkey``, ``lid``: scratch of 2 * LAYER_SCRATCH). Returns (head
-    of the layer, entries in it, ring position)."""
+def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, free):
+    """Hand the ring's smallest f over as the new layer: every live entry at that f,
+    sorted by tie key and sequence (``lkey``, ``lid``: scratch of 2 * LAYER_SCRATCH).
+
+    An entry whose cell is closed (``mark`` holds ``closed_s``) is stale, and its slot
+    goes to the free list from ``free`` instead of the sort: under this queue's
+    conditions (:func:`layered_ok`) a cell improved after its push has a newer entry at
+    a smaller f, popped and closed before this layer, so these are exactly the entries
+    the search would pop and skip (30 % of the pushes on MOVINGAI 256 x 256 maps at
+    20 %). Returns (head of the layer, or -1 if every entry was stale; live entries in
+    it; ring position; stale entries dropped; head of the free list)."""
     while bhead[cb] < 0:  # fewer than LAYER_RING steps: the ring is not empty
         cb = (cb + 1) & (LAYER_RING - 1)
     e = bhead[cb]
@@ -638,10 +645,15 @@ def _next_layer(hf, ht, hs, bhead, btail, cb, lkey, lid):
     rh = -1
     rt = -1
     m = 0
+    stale = 0
     while e >= 0:
         nx = hs[e]
         hs[e] = -1
-        if hf[e] == fmin:
+        if hf[e] == fmin and mark[hc[e]] == closed_s:
+            hs[e] = free
+            free = e
+            stale += 1
+        elif hf[e] == fmin:
             if m < LAYER_SCRATCH:
                 lkey[m] = ht[e]
                 lid[m] = e
@@ -660,13 +672,15 @@ def _next_layer(hf, ht, hs, bhead, btail, cb, lkey, lid):
         e = nx
     bhead[cb] = rh
     btail[cb] = rt
+    if m == 0:
+        return np.int64(-1), m, cb, stale, free
     if m > LAYER_SCRATCH:
-        return _sort_layer(lh, ht, hs), m, cb
+        return np.int64(_sort_layer(lh, ht, hs)), m, cb, stale, free
     _sort_scratch(lkey, lid, m)
     for i in range(m - 1):
         hs[lid[i]] = lid[i + 1]
     hs[lid[m - 1]] = -1
-    return lid[0], m, cb
+    return np.int64(lid[0]), m, cb, stale, free
 
 
 @njit(**INNER)
@@ -1104,8 +1118,12 @@ def best_first(
             elif layered:  # the layer's front, or the next layer (layered_ok says why)
                 key = 0
                 if lhead < 0:
-                    lhead, _, level = _next_layer(hf, ht, hs, bhead, btail, level, lkey,
-                                              lid)
+                    lhead, _, level, stale, free = _next_layer(
+                        hf, ht, hs, hc, bhead, btail, level, lkey, lid, mark, closed_s,
+                        free)
+                    in_queue -= stale
+                    if lhead < 0:
+                        continue  # every entry at that f was stale: the next f
                 e = lhead
                 lhead = hs[e]
                 in_queue -= 1

@@ -256,20 +256,29 @@ def _list_order(keys):
     return _walk(K._sort_layer(np.int64(0), keys, nxt), nxt)
 
 
+CLOSED = 9  # the closed stamp of the hand-overs below; cells not stamped so are open
+
+
 @njit
-def _hand_over(fs, ties, cb):
-    """Entries 0..m-1 (f ``fs``, tie keys ``ties``) in ring bucket ``cb``, in push order:
-    the layer _next_layer hands over, and what stays in the bucket."""
+def _hand_over(fs, ties, cb, closed):
+    """Entries 0..m-1 (f ``fs``, tie keys ``ties``; entry i is cell i, closed where
+    ``closed``) in ring bucket ``cb``, in push order: the layer _next_layer hands over,
+    its live count, the ring position, what stays in the bucket, the stale entries
+    dropped, and the free list they went to (it held entry -1 before: empty)."""
     m = fs.shape[0]
     hs = _chain(m)
+    hc = np.arange(m).astype(np.int32)
+    mark = np.where(closed, CLOSED, CLOSED - 1).astype(np.int32)
     bhead = np.full(K.LAYER_RING, -1, np.int32)
     btail = np.full(K.LAYER_RING, -1, np.int32)
     bhead[cb] = 0
     btail[cb] = m - 1
     lkey = np.empty(2 * K.LAYER_SCRATCH)
     lid = np.empty(2 * K.LAYER_SCRATCH, np.int64)
-    e, count, pos = K._next_layer(fs, ties, hs, bhead, btail, np.int64(0), lkey, lid)
-    return _walk(e, hs), count, pos, _walk(np.int64(bhead[cb]), hs)
+    e, count, pos, stale, free = K._next_layer(fs, ties, hs, hc, bhead, btail, np.int64(0),
+                                               lkey, lid, mark, CLOSED, np.int64(-1))
+    return (_walk(e, hs), count, pos, _walk(np.int64(bhead[cb]), hs), stale,
+            _walk(free, hs))
 
 
 @pytest.mark.parametrize("m", [1, 2, 15, 16, 17, 100, 1000, K.LAYER_SCRATCH,
@@ -289,8 +298,34 @@ def test_next_layer_hands_over_the_smallest_f_in_tie_order(m):
     fs = 10.0 + rng.integers(0, 3, m) / 64.0  # three values of f, all in one bucket
     ties = -rng.integers(0, 5, m).astype(np.float64)
     cb = 37
-    layer, count, pos, rest = _hand_over(fs, ties, cb)
+    layer, count, pos, rest, stale, free = _hand_over(fs, ties, cb, np.zeros(m, bool))
     at_min = np.flatnonzero(fs == fs.min())
-    assert pos == cb and count == len(at_min)
+    assert pos == cb and count == len(at_min) and stale == 0 and len(free) == 0
     np.testing.assert_array_equal(layer, at_min[np.argsort(ties[at_min], kind="stable")])
     np.testing.assert_array_equal(rest, np.flatnonzero(fs != fs.min()))  # push order
+
+
+@pytest.mark.parametrize("m", [5, 40, K.LAYER_SCRATCH + 300])
+def test_next_layer_drops_the_entries_of_closed_cells(m):
+    """Entries at the smallest f whose cell is closed go to the free list, not the layer;
+    closed cells at other f stay in the bucket (their turn decides)."""
+    rng = np.random.default_rng(11 + m)
+    fs = 10.0 + rng.integers(0, 3, m) / 64.0
+    ties = -rng.integers(0, 5, m).astype(np.float64)
+    closed = rng.random(m) < 0.3
+    layer, count, pos, rest, stale, free = _hand_over(fs, ties, 37, closed)
+    at_min = fs == fs.min()
+    live = np.flatnonzero(at_min & ~closed)
+    assert count == len(live) and stale == np.count_nonzero(at_min & closed)
+    np.testing.assert_array_equal(layer, live[np.argsort(ties[live], kind="stable")])
+    np.testing.assert_array_equal(np.sort(free), np.flatnonzero(at_min & closed))
+    np.testing.assert_array_equal(rest, np.flatnonzero(~at_min))
+
+
+def test_next_layer_of_only_stale_entries_is_empty():
+    fs = np.array([10.0, 10.5, 10.0])
+    layer, count, pos, rest, stale, free = _hand_over(fs, np.zeros(3), 3,
+                                                      np.array([True, False, True]))
+    assert len(layer) == 0 and count == 0 and stale == 2 and pos == 3
+    np.testing.assert_array_equal(rest, [1])
+    np.testing.assert_array_equal(np.sort(free), [0, 2])
