@@ -292,6 +292,20 @@ def test_layer_sorts_are_stable_ascending(m):
         np.testing.assert_array_equal(_scratch_order(keys), want)
 
 
+@pytest.mark.parametrize("m", [3, 40, 1000, K.LAYER_SCRATCH])
+@pytest.mark.parametrize("swaps, stretch", [(0.05, 12), (0.3, 24)])
+def test_scratch_sort_of_nearly_sorted_layers(m, swaps, stretch):
+    """Layers as the search hands them over: sorted but for short reversed stretches.
+    (0.05, 12): under 2 inversions per entry, the whole-layer insertion sort finishes;
+    (0.3, 24): 12-17 per entry, it runs out of moves part way (8 per entry) and the
+    runs and merges finish from the order it left."""
+    rng = np.random.default_rng(m)
+    keys = np.sort(rng.integers(0, max(2, m // 4), m)).astype(np.float64)
+    for i in np.flatnonzero(rng.random(m) < swaps):
+        keys[i:i + stretch] = keys[i:i + stretch][::-1].copy()
+    np.testing.assert_array_equal(_scratch_order(keys), np.argsort(keys, kind="stable"))
+
+
 @pytest.mark.parametrize("m", [5, 40, K.LAYER_SCRATCH + 300])
 def test_next_layer_hands_over_the_smallest_f_in_tie_order(m):
     rng = np.random.default_rng(7 + m)
