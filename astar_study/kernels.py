@@ -828,8 +828,12 @@ def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     return hf, ht, hs, hc, tr
 
 
-#: Largest stamp before a workspace's ``mark`` is cleared and stamps start over (int32).
-STAMP_LIMIT = 2_000_000_000
+#: Largest stamp before a workspace's ``mark`` is cleared and stamps start over: a query
+#: stamps at most ``STAMP_LIMIT + 4`` (:func:`restamp`), and ``mark`` is uint8. One byte
+#: per cell, not four, made A* 4-6 % faster on 1024 x 1024 grids (a quarter of the
+#: footprint of the 3 x 3 stamp reads, in-process A/B) at the cost of clearing ``mark``
+#: every 125 queries: n bytes, about 0.2 us per query on a 512 x 512 workspace.
+STAMP_LIMIT = 250
 
 
 @njit(**JIT)
@@ -847,7 +851,7 @@ def workspace_arrays(n, span, with_live, with_vcell):
     g = np.empty(n, dtype=np.float64)
     fval = np.empty(n, dtype=np.float64)  # value of the cell's current open entry
     parent = np.empty(n, dtype=np.int32)
-    mark = np.empty(n, dtype=np.int32)  # stamps: see best_first; zeroed below
+    mark = np.empty(n, dtype=np.uint8)  # stamps: see best_first, restamp; zeroed below
     vcell = np.empty(n if with_vcell else 1, dtype=np.float64)  # V of the entry (trace)
     for i in range(n):  # loops, not np.zeros (see _zeros3)
         mark[i] = 0
@@ -873,8 +877,10 @@ def workspace_arrays(n, span, with_live, with_vcell):
 @njit(**JIT)
 def restamp(mark, stamp):
     """The stamp base of the next query on a workspace whose last base was ``stamp``:
-    the query stamps ``base + 1`` (open) and ``base + 2`` (closed). Before int32 stamps
-    could wrap, ``mark`` is cleared and stamps start over."""
+    the query stamps ``base + 1`` (open) and ``base + 2`` (closed). Before uint8 stamps
+    could wrap (bases above :data:`STAMP_LIMIT`), ``mark`` is cleared and stamps start
+    over: the query on base ``stamp`` then stamps a cleared ``mark``, and ``stamp``, at
+    most ``STAMP_LIMIT + 2``, leaves stamps of at most ``STAMP_LIMIT + 4`` < 256."""
     if stamp > STAMP_LIMIT:
         for i in range(mark.shape[0]):  # a loop, not a slice fill (see _grow)
             mark[i] = 0

@@ -9,7 +9,7 @@ per thread and reuses it: cells are never cleared, only stamped (a query stamps 
 and closed cells with two numbers no earlier query used; see
 :func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
 
-The cost is memory held between calls: about 24 bytes per cell of the largest grid
+The cost is memory held between calls: about 21 bytes per cell of the largest grid
 searched (plus 4 after an octile-cost search, 4 for the modified, improved and greedy
 searches and JPS, 8 more after a traced one, and the open list), for grids of up to
 :data:`CACHE_CELLS` cells. Larger grids get a workspace of their own, freed after the

@@ -268,7 +268,7 @@ def _hand_over(fs, ties, cb, closed):
     m = fs.shape[0]
     hs = _chain(m)
     hc = np.arange(m).astype(np.int32)
-    mark = np.where(closed, CLOSED, CLOSED - 1).astype(np.int32)
+    mark = np.where(closed, CLOSED, CLOSED - 1).astype(np.uint8)
     bhead = np.full(K.LAYER_RING, -1, np.int32)
     btail = np.full(K.LAYER_RING, -1, np.int32)
     bhead[cb] = 0

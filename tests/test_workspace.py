@@ -78,9 +78,9 @@ def test_a_larger_grid_grows_the_workspace_and_smaller_ones_reuse_it():
 
 
 def test_stamps_wrap_without_changing_a_result(monkeypatch):
-    """Near the int32 limit the mark array is cleared and stamps start over; queries on
-    either side of the wrap equal fresh ones."""
-    qs = queries(5, 30, max_side=12)
+    """Near the stamp limit the mark array is cleared and stamps start over; queries on
+    either side of two wraps (uint8 stamps wrap every 125 queries) equal fresh ones."""
+    qs = queries(5, 160, max_side=12)
     want = [digest(fresh(*q)) for q in qs]
     ws = W.workspace(12 * 12, 24, live=True, vcell=True)
     # Marks as a first query (base 0, stamps 1 and 2) leaves them: after the wrap the
@@ -90,6 +90,7 @@ def test_stamps_wrap_without_changing_a_result(monkeypatch):
     got = [digest(ast.search(g, s, t, a, c, trace=tr)) for g, s, t, a, c, tr in qs]
     assert got == want
     assert W._local.ws is ws and ws.next_base < 100  # it wrapped and started over
+    assert ws.arrays[3].dtype == np.uint8 and K.STAMP_LIMIT + 4 < 256
 
 
 def test_restamp_clears_mark_only_at_the_limit():
