@@ -56,6 +56,53 @@ def _kernel_args(algorithm, conventions, weight, options):
     return conv, kernel_args(algorithm, conv, algorithm_codes(algorithm, weight, **options))
 
 
+_SEARCH_FNS: dict = {}
+
+
+def search_function(args):
+    """:func:`astar_study.kernels.best_first` as a first-class function, for
+    :func:`astar_study.kernels.batch_search` with kernel arguments ``args``.
+
+    An object of Numba's wrapper address protocol: the address of best_first's compiled
+    C wrapper, for the argument types the batch passes (a search's, as
+    :func:`astar_study.search` passes them). The batch then calls the search loop through
+    that address instead of linking it in, and its first compile takes a third of the
+    time (``batch_search`` says why). The address comes from
+    ``numba.experimental.function_type``; should that not work in some Numba version,
+    best_first itself is returned, and the batch links it as before (slower to compile
+    only).
+    """
+    key = tuple(map(type, args))  # the rest of the signature is fixed
+    fn = _SEARCH_FNS.get(key)
+    if fn is None:
+        from .workspace import Workspace
+
+        sample = ((np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0),
+                   np.int64(0)) + tuple(args) + (K.NO_TRACE,)
+                  + Workspace(1, 2, False, False).search_args(0))
+        argtypes = tuple(numba.typeof(v) for v in sample)
+        try:
+            from numba.core.types import WrapperAddressProtocol
+            from numba.experimental.function_type import _get_wrapper_address
+
+            K.best_first.compile(argtypes)
+            sig = K.best_first.overloads[argtypes].signature
+            addr = _get_wrapper_address(K.best_first, sig)
+
+            class _BestFirst(WrapperAddressProtocol):
+                def __wrapper_address__(self):
+                    return addr
+
+                def signature(self):
+                    return sig
+
+            fn = _BestFirst()
+        except (ImportError, AttributeError, KeyError, TypeError, ValueError):
+            fn = K.best_first
+        _SEARCH_FNS[key] = fn
+    return fn
+
+
 def _pack(grids_or_grid, n_queries, grid_index):
     """Grids -> one flat bool array with offsets; ``grid_of[q]`` names each query's grid."""
     if isinstance(grids_or_grid, (list, tuple)):
@@ -170,7 +217,14 @@ def search_many(
     if len(s):
         # A few blocks per thread balance uneven queries; each block reuses one workspace.
         chunks = min(len(s), 4 * numba.get_num_threads())
-        K.batch_search(flat, offsets, rows, cols, grid_of, s, t, args, chunks, out_i, out_f)
+        K.batch_search(search_function(args), flat, offsets, rows, cols, grid_of, s, t, args,
+                       chunks, out_i, out_f)
+        failed = out_i[:, 0] == K.OUT_OF_MEMORY
+        if failed.any():
+            raise MemoryError(
+                f"search_many: {int(failed.sum())} of {len(s)} queries (the first: query "
+                f"{int(np.argmax(failed))}) ran out of memory growing the open list or the "
+                "path; run fewer or smaller grids per call, or free memory")
     if on_cycle not in ("raise", "flag"):
         raise AlgorithmError(f"on_cycle must be 'raise' or 'flag', got {on_cycle!r}")
     cycle = out_i[:, 0] == K.PARENT_CYCLE

@@ -809,8 +809,9 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
         def run(threads):
             out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
             out_f = np.zeros((len(s_cells), 2), dtype=np.float64)
-            K.batch_search(flat, offsets, rows, cols, grid_of, s_cells, t_cells, args,
-                           min(len(s_cells), 4 * threads), out_i, out_f)
+            K.batch_search(B.search_function(args), flat, offsets, rows, cols, grid_of,
+                           s_cells, t_cells, args, min(len(s_cells), 4 * threads), out_i,
+                           out_f)
         return run
 
     before = numba.get_num_threads()

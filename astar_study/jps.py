@@ -485,7 +485,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     # the transposes' scratch; a typed 64, not a literal (see K.NO_TRACE)
     _pack_lines(row_bits, rows, cols, lines, np.empty(np.int64(64), dtype=np.uint64))
     size = 1  # the heap holds the start (push_start)
-    seq = 1
+    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see K.NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1

@@ -82,6 +82,7 @@ NO_TRACE = np.bool_(False)
 NOT_FOUND = 0
 FOUND = 1
 PARENT_CYCLE = 2  # only possible when entries are compared on f (compare="f")
+OUT_OF_MEMORY = -1  # batch_search only: the search raised (see there)
 
 # Trace event kinds (columns of the trace array: kind, cell, parent, g, h, h_parent, V, f).
 EV_PUSH, EV_UPDATE, EV_POP, EV_REOPEN, EV_GOAL = 0, 1, 2, 3, 4
@@ -1083,7 +1084,7 @@ def best_first(
     if not stale_by_f(g_coef, hp_coef, child_rule):
         live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
     size = 1  # heap entries, or entries ever made (bucket and layered queues)
-    seq = 1
+    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1
@@ -1091,7 +1092,7 @@ def best_first(
     ntr = 0  # trace rows
     in_queue = 1  # live entries of the bucket or layered queue
     lhead = 0  # the layer's head (layered queue)
-    free = -1  # its list of reusable entry slots
+    free = np.int64(-1)  # its list of reusable entry slots (typed, as seq)
     status = NOT_FOUND
     if trace_on:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h_start, 0.0, 0.0, f0)
@@ -1411,8 +1412,8 @@ def best_first(
 
 
 @njit(parallel=True, **JIT)
-def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks,
-                 out_i, out_f):
+def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, args,
+                 chunks, out_i, out_f):
     """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
 
     Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each,
@@ -1422,9 +1423,18 @@ def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks
     generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``. ``args``
     are best_first's arguments after ``goal``, without ``trace_on``.
 
-    The block's loop is written in the ``prange`` body: on a cold start every jitted
-    level re-optimises the search loop it links, and a block function between the two
-    cost 1.0 s more (compile events: 18.4 s in all against 19.4 s).
+    ``search_fn`` is :func:`best_first` itself or, as :func:`astar_study.batch.search_many`
+    passes it, its first-class function (:func:`astar_study.batch.search_function`),
+    called through its address. On a cold start every jitted level re-optimises the
+    search loop it links; called through an address, the loop is not linked, and this
+    function's first compile took 2.0 instead of 6.2 s (AMD EPYC VM). Through an address
+    an exception inside the call is printed, ignored and returned as zeros, so a call
+    that returns an empty heap (a MemoryError while growing it or the path: the only
+    exception the search can raise) marks its query and the rest of its block
+    ``OUT_OF_MEMORY``, and the caller raises.
+
+    The block's loop is written in the ``prange`` body: a block function between the two
+    cost 1.0 s more of a cold start (compile events: 18.4 s in all against 19.4 s).
     """
     nq = starts.shape[0]
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
@@ -1445,12 +1455,16 @@ def batch_search(flat, offsets, rows, cols, grid_of, starts, goals, args, chunks
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
-            res = best_first(
+            res = search_fn(
                 flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
                 conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp,
                 child, v_scale, v_upd, cmp_f, reopen, NO_TRACE, g, fval, parent, ndiag,
                 mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
             )
+            if res[9].shape[0] == 0:  # the call raised (see above): no heap is empty
+                for r in range(q, hi):
+                    out_i[r, 0] = OUT_OF_MEMORY
+                break
             hf, ht, hs, hc = res[9], res[10], res[11], res[12]
             stamp = restamp(mark, stamp)
             out_i[q, 0] = res[0]

@@ -184,7 +184,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     gr = goal // cols
     gc = goal % cols
     size = 1  # the heap holds the start (push_start)
-    seq = 1
+    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see K.NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1

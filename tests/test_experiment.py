@@ -3,11 +3,13 @@
 import multiprocessing as mp
 from concurrent.futures import ProcessPoolExecutor
 
+import numba
 import numpy as np
 import pandas as pd
 import pytest
 
 import astar_study as ast
+from astar_study import kernels as K
 from cases import assert_batch_equals_search
 
 ALGS = ["astar", "dijkstra", "bfs", "greedy", "weighted_astar", "improved_astar", "modified_astar"]
@@ -59,6 +61,78 @@ def test_search_many_errors():
         ast.search_many([grid, grid], [(0, 0)] * 3, [(3, 3)] * 3)
     with pytest.raises(ast.AlgorithmError, match="unknown algorithm"):
         ast.search_many(grid, [(0, 0)], [(3, 3)], "dfs")
+
+
+def test_search_many_calls_the_search_through_its_address():
+    """The batch gets best_first as a first-class function (not linked in: a third of its
+    cold compile), once per argument types."""
+    from numba.core.types import WrapperAddressProtocol
+
+    from astar_study import batch
+
+    _, args = batch._kernel_args("astar", "movingai", 1.0, {})
+    fn = batch.search_function(args)
+    assert isinstance(fn, WrapperAddressProtocol) and fn.__wrapper_address__() > 0
+    assert batch.search_function(args) is fn
+
+
+@numba.njit
+def _search_or_fail(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
+                    corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
+                    child_rule, v_scale, v_on_update, compare_f, reopen, trace_on, g, fval,
+                    parent, ndiag, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
+                    bcount, bmin):
+    """best_first, but a MemoryError for queries from cell 5 (as a heap that cannot grow)."""
+    if start == 5:
+        raise MemoryError("no room")
+    return K.best_first(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
+                        corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
+                        child_rule, v_scale, v_on_update, compare_f, reopen, trace_on, g,
+                        fval, parent, ndiag, mark, base, vcell, live, hf, ht, hs, hc, bhead,
+                        btail, bcount, bmin)
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
+    """Through an address, an exception inside the search is printed and returned as
+    zeros; the batch marks that query and the rest of its block, and search_many raises
+    MemoryError instead of returning zeros."""
+    from numba.core.types import WrapperAddressProtocol
+    from numba.experimental.function_type import _get_wrapper_address
+
+    from astar_study import batch
+
+    grid = np.zeros((6, 6), bool)
+    starts = [(0, 5), (0, 1), (1, 0), (2, 2)]  # cells 5, 1, 6, 14
+    goals = [(5, 5)] * 4
+    _, args = batch._kernel_args("astar", "movingai", 1.0, {})
+    real = batch.search_function(args)
+    sig = real.signature()
+    _search_or_fail.compile(sig.args)
+    addr = _get_wrapper_address(_search_or_fail, sig)
+
+    class Failing(WrapperAddressProtocol):
+        def __wrapper_address__(self):
+            return addr
+
+        def signature(self):
+            return sig
+
+    flat = grid.reshape(-1)
+    out_i = np.zeros((4, 6), np.int64)
+    out_f = np.zeros((4, 2))
+    K.batch_search(Failing(), flat, np.zeros(1, np.int64), np.array([6]), np.array([6]),
+                   np.zeros(4, np.int64), np.array([5, 1, 6, 14]), np.full(4, 35), args, 2,
+                   out_i, out_f)
+    # block 0 holds queries 0 and 1: query 0 failed, and query 1 was not run; block 1 ran
+    # both of its queries
+    assert out_i[:, 0].tolist() == [K.OUT_OF_MEMORY, K.OUT_OF_MEMORY, K.FOUND, K.FOUND]
+    want = ast.search(grid, (1, 0), (5, 5), "astar", "movingai")
+    assert out_i[2, 2] == want.expanded and out_f[2, 0] == want.cost
+
+    monkeypatch.setattr(batch, "search_function", lambda a: Failing())
+    with pytest.raises(MemoryError, match="1 of 4 queries .the first: query 0. ran out"):
+        ast.search_many(grid, starts, goals, "astar", "movingai")
 
 
 def test_time_query_positive():
