@@ -60,7 +60,6 @@ import math
 
 import numpy as np
 from numba import njit
-from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from . import kernels as K
 from .conventions import Conventions
@@ -73,8 +72,10 @@ from .kernels import (
     _heap_pop,
     _record,
     heuristic,
+    leading_zeros,
     push_start,
     path_metrics,
+    trailing_zeros,
 )
 
 #: What JPS supports (besides connectivity 8 and octile steps); named in the errors.
@@ -349,11 +350,11 @@ def _pruned(corner, pdr, pdc, blocked):
                 cand.append((pdr + o[0], pdc + o[1]))
 
     # The 3 x 3 block as a flat map (centre free), for the A* loop's own corner rule,
-    # kernels.corner_ok, run as Python (its py_func).
+    # kernels.corner_ok, run as Python (K.corner_ok_py).
     block = [False if dr == dc == 0 else blocked(dr, dc) for dr in (-1, 0, 1)
              for dc in (-1, 0, 1)]
     return [(dr, dc) for dr, dc in cand
-            if not blocked(dr, dc) and K.corner_ok.py_func(block, 3, 1, 1, dr, dc, corner)]
+            if not blocked(dr, dc) and K.corner_ok_py(block, 3, 1, 1, dr, dc, corner)]
 
 
 @functools.lru_cache(maxsize=None)

@@ -47,9 +47,23 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit, prange
-from numba.cpython.unsafe.numbers import trailing_zeros
+from numba.cpython.unsafe import numbers as _bits
+
+if numba.config.DISABLE_JIT:  # Numba's bit intrinsics do not run as Python
+    def trailing_zeros(x):
+        """Zero bits below the lowest set bit of a nonzero 64-bit ``x``."""
+        v = int(x)
+        return (v & -v).bit_length() - 1
+
+    def leading_zeros(x):
+        """Zero bits above the highest set bit of a nonzero 64-bit ``x``."""
+        return 64 - int(x).bit_length()
+else:
+    trailing_zeros = _bits.trailing_zeros
+    leading_zeros = _bits.leading_zeros
 
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller in
 # another module keeps a stale compiled copy of a kernel changed here. So every jitted
@@ -217,6 +231,11 @@ def corner_ok(blocked, cols, r, c, dr, dc, corner):
     return not (a or b)
 
 
+#: corner_ok as plain Python, for tables built at import (its ``py_func``; under
+#: ``NUMBA_DISABLE_JIT=1`` the function itself, which has none).
+corner_ok_py = getattr(corner_ok, "py_func", corner_ok)
+
+
 def _move_table():
     """``MOVES[corner, ob]``: the bits k of the moves (DR8[k], DC8[k]) that a cell whose
     3 x 3 block has obstacle bits ``ob`` (bit k set: the k-th neighbour is blocked or off
@@ -229,7 +248,7 @@ def _move_table():
                 block[k if k < 4 else k + 1] = (ob >> k) & 1
             for k in range(8):
                 dr, dc = int(DR8[k]), int(DC8[k])
-                if not block[(1 + dr) * 3 + 1 + dc] and corner_ok.py_func(
+                if not block[(1 + dr) * 3 + 1 + dc] and corner_ok_py(
                         block, 3, 1, 1, dr, dc, corner):
                     table[corner, ob] |= 1 << k
     return table

@@ -615,3 +615,34 @@ def test_endpoint_fast_path_accepts_and_rejects_as_the_general_one():
                        ((1, 2), "obstacle"), ((0, 0, 0), "pair of integers")]:
         with pytest.raises(ast.EndpointError, match=match):
             ast.search(grid, bad, (2, 3), "astar", "movingai")
+
+
+_PLAIN_PYTHON_RUNS = textwrap.dedent("""
+    import json, numpy as np, astar_study as ast
+    g = np.zeros((6, 70), bool); g[2, 1:60] = True; g[4, 3] = True
+    q = [((0, 0), (5, 69)), ((5, 0), (0, 65))]
+    runs = [(a, c) for a in ("astar", "modified_astar", "bfs") for c in ("thesis", "movingai")]
+    runs += [("jps", "movingai"), ("theta_star", "movingai")]
+    out = [[ast.search(g, s, t, a, c).expanded, ast.search(g, s, t, a, c).cost]
+           for a, c in runs for s, t in q]
+    many = ast.search_many(g, [s for s, _ in q], [t for _, t in q], "astar", "movingai")
+    print(json.dumps([out, many.expanded.tolist(), many.cost.tolist()]))
+""")
+
+
+def test_kernels_run_as_plain_python():
+    """Under NUMBA_DISABLE_JIT=1 (to step through a kernel in a debugger) every kernel runs
+    as Python, bit intrinsics and the batch's search function included, with the jitted
+    results (on a grid wider than one 64-bit word of JPS's bit lines)."""
+    import json
+    import os
+
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    proc = subprocess.run([sys.executable, "-c", _PLAIN_PYTHON_RUNS], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    plain = json.loads(proc.stdout.strip().splitlines()[-1])
+    jitted = json.loads(subprocess.run([sys.executable, "-c", _PLAIN_PYTHON_RUNS],
+                                       capture_output=True, text=True, timeout=600,
+                                       check=True).stdout.strip().splitlines()[-1])
+    assert plain == jitted
