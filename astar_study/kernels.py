@@ -1446,10 +1446,10 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
     passes it, its first-class function (:func:`astar_study.batch.search_function`),
     called through its address. On a cold start every jitted level re-optimises the
     search loop it links; called through an address, the loop is not linked, and this
-    function's first compile took 2.0 instead of 6.2 s (AMD EPYC VM). Through an address
-    an exception inside the call is printed, ignored and returned as zeros, so a call
-    that returns an empty heap (a MemoryError while growing it or the path: the only
-    exception the search can raise) marks its query and the rest of its block
+    function's first compile took 2.0-2.2 instead of 6.0-6.2 s (AMD EPYC VM). Through
+    an address an exception inside the call is printed, ignored and returned as zeros,
+    so a call that returns an empty heap (a MemoryError while growing it or the path:
+    the only exception the search can raise) marks its query and the rest of its block
     ``OUT_OF_MEMORY``, and the caller raises.
 
     The block's loop is written in the ``prange`` body: a block function between the two
