@@ -82,7 +82,7 @@ def search_function(args):
                   + Workspace(1, 2, False, False).search_args(0))
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
-            from numba.core.types import WrapperAddressProtocol
+            from numba.core.types import FunctionType, WrapperAddressProtocol
             from numba.experimental.function_type import _get_wrapper_address
 
             K.best_first.compile(argtypes)
@@ -90,6 +90,10 @@ def search_function(args):
             addr = _get_wrapper_address(K.best_first, sig)
 
             class _BestFirst(WrapperAddressProtocol):
+                # Numba's dispatch reads the type from here; without it, typing the
+                # object took 56 us per call.
+                _numba_type_ = FunctionType(sig)
+
                 def __wrapper_address__(self):
                     return addr
 
