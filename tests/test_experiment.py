@@ -76,6 +76,28 @@ def test_search_many_calls_the_search_through_its_address():
     assert batch.search_function(args) is fn
 
 
+def test_search_many_links_the_search_where_no_address_is_had(monkeypatch):
+    """If Numba gives no address (a version without the private helper), the batch gets
+    best_first itself and links it: slower to compile, the same results."""
+    import numba.experimental.function_type as ft
+
+    from astar_study import batch
+
+    def no_address(*a):
+        raise TypeError("no wrapper address in this Numba")
+
+    monkeypatch.setattr(ft, "_get_wrapper_address", no_address)
+    monkeypatch.setattr(batch, "_SEARCH_FNS", {})
+    _, args = batch._kernel_args("astar", "movingai", 1.0, {})
+    assert batch.search_function(args) is K.best_first
+    m = ast.random_grid((30, 30), 0.25, seed=9)
+    rng = np.random.default_rng(1)
+    cells = [ast.random_free_cell(m.grid, rng) for _ in range(20)]
+    out = ast.search_many(m.grid, cells[:10], cells[10:], "astar", "movingai")
+    assert_batch_equals_search(out, [m.grid] * 10, cells[:10], cells[10:], "astar",
+                               "movingai")
+
+
 @numba.njit
 def _search_or_fail(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
                     corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
