@@ -597,6 +597,29 @@ _RUN = 16
 
 
 @njit(**INNER)
+def _insertion_sort(key, idx, lo, hi, budget):
+    """Insertion sort of ``key[lo:hi]`` (and ``idx`` with it), stable, stopping once it
+    has moved entries more than ``budget`` places in all. Returns where it stopped, i:
+    ``key[lo:i]`` is sorted, and all of it once i >= hi."""
+    i = lo + 1
+    while i < hi:
+        k = key[i]
+        e = idx[i]
+        j = i
+        while j > lo and key[j - 1] > k:  # strict: equal keys keep their order
+            key[j] = key[j - 1]
+            idx[j] = idx[j - 1]
+            j -= 1
+        key[j] = k
+        idx[j] = e
+        budget -= i - j
+        i += 1
+        if budget < 0:
+            break
+    return i
+
+
+@njit(**INNER)
 def _sort_scratch(key, idx, m):
     """Sort ``key[:m]`` (and ``idx`` with it) ascending and stably: insertion sort of the
     whole while it moves fewer than 8 entries per entry, else insertion sort on runs of
@@ -607,36 +630,12 @@ def _sort_scratch(key, idx, m):
     20 %: 2.4 inversions per entry at 256 x 256, 4.1 at 1024 x 1024, layers of 26 and
     40 live entries), so the first pass usually finishes (8 % less time per expansion
     at 1024 x 1024, in-process A/B)."""
-    budget = 8 * m  # moves the whole-layer insertion sort may make
-    i = 1
-    while i < m:
-        k = key[i]
-        e = idx[i]
-        j = i
-        while j > 0 and key[j - 1] > k:  # strict: equal keys keep their order
-            key[j] = key[j - 1]
-            idx[j] = idx[j - 1]
-            j -= 1
-        key[j] = k
-        idx[j] = e
-        budget -= i - j
-        i += 1
-        if budget < 0:
-            break  # far from sorted: the runs and merges below, from this order
-    if i >= m:
+    if _insertion_sort(key, idx, 0, m, 8 * m) >= m:
         return
+    # far from sorted: the runs and merges, from the order the first pass left
     for lo in range(0, m, _RUN):
-        hi = min(lo + _RUN, m)
-        for i in range(lo + 1, hi):
-            k = key[i]
-            e = idx[i]
-            j = i
-            while j > lo and key[j - 1] > k:  # strict: equal keys keep their order
-                key[j] = key[j - 1]
-                idx[j] = idx[j - 1]
-                j -= 1
-            key[j] = k
-            idx[j] = e
+        # a run moves fewer than _RUN ** 2 / 2 entries: this budget never runs out
+        _insertion_sort(key, idx, lo, min(lo + _RUN, m), _RUN * _RUN)
     src = 0
     dst = LAYER_SCRATCH
     width = _RUN
