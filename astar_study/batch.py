@@ -207,6 +207,8 @@ def search_many(
     >>> out.moves.tolist()
     [7, 7]
     """
+    if on_cycle not in ("raise", "flag"):  # before any search, not after the batch
+        raise AlgorithmError(f"on_cycle must be 'raise' or 'flag', got {on_cycle!r}")
     conv, args = _kernel_args(algorithm, conventions, weight, options)
     starts_arr = np.asarray(starts)
     if starts_arr.ndim == 2:
@@ -229,8 +231,6 @@ def search_many(
                 f"search_many: {int(failed.sum())} of {len(s)} queries (the first: query "
                 f"{int(np.argmax(failed))}) ran out of memory growing the open list or the "
                 "path; run fewer or smaller grids per call, or free memory")
-    if on_cycle not in ("raise", "flag"):
-        raise AlgorithmError(f"on_cycle must be 'raise' or 'flag', got {on_cycle!r}")
     cycle = out_i[:, 0] == K.PARENT_CYCLE
     if on_cycle == "raise" and cycle.any():
         from .search import SearchError

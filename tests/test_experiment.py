@@ -61,6 +61,8 @@ def test_search_many_errors():
         ast.search_many([grid, grid], [(0, 0)] * 3, [(3, 3)] * 3)
     with pytest.raises(ast.AlgorithmError, match="unknown algorithm"):
         ast.search_many(grid, [(0, 0)], [(3, 3)], "dfs")
+    with pytest.raises(ast.AlgorithmError, match="on_cycle must be 'raise' or 'flag'"):
+        ast.search_many(grid, [(0, 0)], [(3, 3)], on_cycle="ignore")
 
 
 def test_search_many_calls_the_search_through_its_address():
