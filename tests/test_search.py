@@ -623,8 +623,8 @@ _PLAIN_PYTHON_RUNS = textwrap.dedent("""
     q = [((0, 0), (5, 69)), ((5, 0), (0, 65))]
     runs = [(a, c) for a in ("astar", "modified_astar", "bfs") for c in ("thesis", "movingai")]
     runs += [("jps", "movingai"), ("theta_star", "movingai")]
-    out = [[ast.search(g, s, t, a, c).expanded, ast.search(g, s, t, a, c).cost]
-           for a, c in runs for s, t in q]
+    out = [[r.expanded, r.cost]
+           for r in (ast.search(g, s, t, a, c) for a, c in runs for s, t in q)]
     many = ast.search_many(g, [s for s, _ in q], [t for _, t in q], "astar", "movingai")
     print(json.dumps([out, many.expanded.tolist(), many.cost.tolist()]))
 """)
