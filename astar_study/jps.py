@@ -451,8 +451,9 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     The loop is written here, as in :func:`astar_study.kernels.best_first` (one jitted
     level less on a cold start; the arrays grow outside the hot loop). A cell is open
     when ``mark`` holds ``base + 1``, closed when it holds ``base + 2``, else unseen.
-    Costs are kept as counts, as in the A* loop: ``ndiag[cell]`` holds the diagonal moves
-    of ``g[cell]``, and g and f are :func:`~astar_study.kernels.octile_value` of counts.
+    Costs are kept as counts, packed into the bits of ``g[cell]`` as in the A* loop
+    (:func:`~astar_study.kernels.best_first`'s Notes; ``ndiag`` is untouched), and g and f
+    are :func:`~astar_study.kernels.octile_value` of counts.
 
     With ``layered`` a jump point at its parent's f skips the heap: it comes before every
     queued entry (the argument of :func:`~astar_study.kernels.layered_ok`), so the
@@ -477,7 +478,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
     ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, np.int64(-1), hf, ht,
                      hs, hc, tie_break, trace_on)
-    ndiag[start] = 0
+    gbits = g.view(np.int64)  # packed counts; push_start's g = 0.0 is (0, 0) packed
     open_s = base + 1
     closed_s = base + 2
     gr = goal // cols
@@ -537,9 +538,10 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             expanded += 1
             xr = x // cols
             xc = x % cols
-            gx = g[x]
-            dx = np.int64(ndiag[x])
-            sx = K.unit_moves(gx, dx)
+            gp = gbits[x]
+            sx = gp >> 32
+            dx = gp & K.COUNT_MASK
+            gx = K.octile_value(sx, dx)
             hx = heuristic(h_kind, xr, xc, gr, gc)
             px = parent[x]
             if trace_on:
@@ -585,7 +587,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 # octile kind, typed (see K.NO_TRACE)
                 js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)
                 gy = K.octile_value(sx + js, dx + jd)
-                if sy == 1 and gy >= g[y]:
+                if sy == 1 and gy >= K.octile_value(gbits[y] >> 32, gbits[y] & K.COUNT_MASK):
                     continue
                 if exact_f:  # h from its counts, as heuristic() builds it
                     hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
@@ -599,9 +601,8 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                     kind = K.EV_PUSH
                 else:
                     kind = K.EV_UPDATE
-                g[y] = gy
+                gbits[y] = ((sx + js) << 32) | (dx + jd)
                 parent[y] = x
-                ndiag[y] = dx + jd
                 fval[y] = fy
                 mark[y] = open_s
                 if trace_on:
@@ -791,7 +792,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
         raise
     ws.keep_heap(*heap)
     path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
-    return SearchResult(
+    return SearchResult._of(
         found=bool(found),
         path=path,
         cost=float(cost) if found else math.nan,

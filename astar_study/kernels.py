@@ -854,12 +854,17 @@ def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
 #: every 125 queries: n bytes, about 0.2 us per query on a 512 x 512 workspace.
 STAMP_LIMIT = 250
 
+#: The diagonal moves of a packed octile cost (best_first's Notes): the low 32 bits, the
+#: unit moves above them. A search makes fewer than 2**31 moves along any path (its grid
+#: would hold more than 2**31 cells).
+COUNT_MASK = np.int64(0xFFFFFFFF)
+
 
 @njit(**JIT)
 def workspace_arrays(n, span, with_live, with_vcell):
     """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
     cols is at most ``span``: (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead,
-    btail, bcount, bmin, ndiag), ``ndiag`` the diagonal moves of g under octile costs.
+    btail, bcount, bmin, ndiag), ``ndiag`` the diagonal moves of JPS's g.
     ``live`` holds ``n`` cells only ``with_live`` (the algorithms where not
     :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
@@ -888,7 +893,7 @@ def workspace_arrays(n, span, with_live, with_vcell):
     bcount = np.empty(RING, dtype=np.int64)
     bmin = np.empty(RING, dtype=np.int64)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
-    ndiag = np.empty(n, dtype=np.int32)  # touched only by octile searches
+    ndiag = np.empty(n, dtype=np.int32)  # touched only by JPS (best_first packs its counts)
     return (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
             ndiag)
 
@@ -1013,16 +1018,18 @@ def best_first(
     count as for the bucket queue, ``level`` is the ring position and ``lhead`` -1 when
     the next layer must come from the ring.
 
-    Octile costs (``exact``) are kept as counts: ``ndiag[cell]`` holds the diagonal moves
-    of ``g[cell]``; every g, and f where :func:`counts_priority` allows, is
-    :func:`octile_value` of integer counts.
+    Octile costs (``exact``) are kept as counts: the 64 bits of ``g[cell]`` hold its unit
+    moves times 2**32 plus its diagonal moves (``gbits``, a view of ``g`` as int64), and
+    every g, and f where :func:`counts_priority` allows, is :func:`octile_value` of
+    integer counts. One word per cell instead of g and ``ndiag`` (untouched here): at
+    1024 x 1024 the loop waits on the cell state's cache misses (see the README).
 
     Returns
     -------
     status : int
         ``FOUND``, ``NOT_FOUND`` or ``PARENT_CYCLE``.
-    path : ndarray of int64
-        Flat cell ids, start first; empty unless found.
+    path : ndarray of int64, shape (k, 2)
+        (row, col) cells, start first; shape (0, 2) unless found.
     cost, length : float
         Sum of step costs under ``cost_kind`` and Euclidean length, recomputed from the path.
     expanded, generated, pushes, reopened : int
@@ -1034,6 +1041,7 @@ def best_first(
         The heap arrays, grown if the search needed more room (keep them for the next).
     """
     n = rows * cols
+    gbits = g.view(np.int64)  # packed octile counts (see Notes)
     open_s = base + 1
     closed_s = base + 2
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
@@ -1050,9 +1058,8 @@ def best_first(
     # scale, and V is taken as 0 (only start == goal or the zero heuristic).
     v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
 
-    g[start] = 0.0
+    g[start] = 0.0  # also the packed counts (0, 0) of octile costs: both are 64 zero bits
     parent[start] = -1
-    ndiag[start] = 0
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
     exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
     q = count_scale(g_coef, weight, hp_coef) if exact_f else np.int64(1)
@@ -1199,11 +1206,14 @@ def best_first(
             expanded += 1
             xr = x // cols
             xc = x % cols
-            gx = g[x]
-            if exact:
-                dx = np.int64(ndiag[x])
-                sx = unit_moves(gx, dx)
-            elif exact_f:  # unit steps: g is a whole number of moves
+            if exact:  # the counts of g[x], packed (see Notes)
+                gp = gbits[x]
+                sx = gp >> 32
+                dx = gp & COUNT_MASK
+                gx = octile_value(sx, dx)
+            else:
+                gx = g[x]
+            if exact_f and not exact:  # unit steps: g is a whole number of moves
                 sx = np.int64(gx)
             if exact_f:  # h(x) from its counts, as heuristic() builds it
                 shx, dhx = heuristic_counts(h_kind, xr, xc, gr, gc)
@@ -1287,7 +1297,13 @@ def best_first(
                 else:
                     gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
                 sy = 1 if my == open_s else (2 if my == closed_s else 0)
-                if sy != 0 and cmp_g and not gy < g[y]:
+                gold = 0.0  # g[y] (read only when y was seen before)
+                if sy != 0:
+                    if exact:
+                        gold = octile_value(gbits[y] >> 32, gbits[y] & COUNT_MASK)
+                    else:
+                        gold = g[y]
+                if sy != 0 and cmp_g and not gy < gold:
                     continue  # the common rejection, decided before computing h
                 if exact_f:  # f from the counts of g, h and h(parent)
                     shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
@@ -1306,7 +1322,7 @@ def best_first(
                     vy = v if (v_on_update and y != p_child) else 0.0
                     fy = base + vy
                     if cmp_g:
-                        better = gy < g[y]
+                        better = gy < gold
                     else:
                         better = fy < fval[y]
                     if not better:
@@ -1318,10 +1334,11 @@ def best_first(
                         kind = EV_REOPEN
                     else:
                         kind = EV_UPDATE
-                g[y] = gy
-                parent[y] = x
                 if exact:
-                    ndiag[y] = dx + dd
+                    gbits[y] = ((sx + 1 - dd) << 32) | (dx + dd)
+                else:
+                    g[y] = gy
+                parent[y] = x
                 if not monotone:  # never read then (the stale test above)
                     fval[y] = fy
                 mark[y] = open_s
@@ -1399,7 +1416,9 @@ def best_first(
 
         if more:
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size, ntr, nnb, trace_on)
-    path = np.empty(0, dtype=np.int64)
+    # The path as search() returns it, (row, col) per cell: converting flat ids in
+    # Python afterwards took 6.5 us of a 20 x 20 search call (numpy's divmod).
+    path = np.empty((0, 2), dtype=np.int64)
     cost = 0.0
     length = 0.0
     if status == FOUND:
@@ -1407,10 +1426,11 @@ def best_first(
         # pointer); with compare on f a cycle is possible and reported.
         status, count, cost, length = walk_back(parent, start, goal, n, cols, cost_kind)
         if status == FOUND:
-            path = np.empty(count, dtype=np.int64)
+            path = np.empty((count, 2), dtype=np.int64)
             cur = goal
             for i in range(count - 1, -1, -1):
-                path[i] = cur
+                path[i, 0] = cur // cols
+                path[i, 1] = cur % cols
                 cur = parent[cur]
     return (
         status,

@@ -12,7 +12,7 @@ from .lazy import pd
 from . import kernels as K
 from .conventions import Conventions, as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
-from .workspace import for_best_first
+from .workspace import for_best_first, needs_live
 
 ALGORITHMS = (
     "astar",
@@ -99,6 +99,20 @@ class SearchResult:
     algorithm: str = "astar"
     conventions: Conventions = field(default_factory=Conventions, repr=False)
     scanned: int = -1
+
+    @classmethod
+    def _of(cls, found, path, cost, moves, length, expanded, generated, pushes, reopened,
+            trace, algorithm, conventions, scanned=-1) -> "SearchResult":
+        """The package's own constructor: the same frozen record, its fields written to
+        its ``__dict__`` in one step. The frozen ``__init__`` sets them one by one through
+        ``object.__setattr__``, 3-4 us of a 20 x 20 search's 35 (its callers pass every
+        field but ``scanned``, already converted)."""
+        obj = object.__new__(cls)
+        obj.__dict__.update(
+            found=found, path=path, cost=cost, moves=moves, length=length,
+            expanded=expanded, generated=generated, pushes=pushes, reopened=reopened,
+            trace=trace, algorithm=algorithm, conventions=conventions, scanned=scanned)
+        return obj
 
 
 def as_grid(grid) -> np.ndarray:
@@ -242,6 +256,43 @@ def kernel_args(algorithm: str, conv: Conventions, codes: dict) -> tuple:
     )
 
 
+#: kernel_plan's answers, keyed by the algorithm, the conventions' codes and every option
+#: with its type (True == 1 == 1.0 as keys, and weight=True is an error, weight=1 is not).
+_PLANS: dict = {}
+#: At most this many are kept (a sweep over many weights would otherwise grow it).
+PLAN_LIMIT = 4096
+
+
+def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
+                compare="g", reopen=True, penalty_on_update=False,
+                penalty_scale=1.0) -> tuple:
+    """Validate the algorithm and its options (:func:`algorithm_codes`) and return
+    ``(args, live)``: :func:`kernel_args` and whether the search needs per-cell ``live``
+    keys (:func:`astar_study.workspace.needs_live`).
+
+    Answers are kept per distinct call: validating and building them took 4-5 us of a
+    20 x 20 search's 40. Only valid options are kept, so bad ones always reach the checks
+    and raise there.
+    """
+    key = (type(algorithm), algorithm, conv.codes(), type(weight), weight,
+           type(optimal_child), optimal_child, type(compare), compare, type(reopen), reopen,
+           type(penalty_on_update), penalty_on_update, type(penalty_scale), penalty_scale)
+    try:
+        plan = _PLANS.get(key)
+    except TypeError:  # an unhashable option: the checks say what is wrong with it
+        key = plan = None
+    if plan is None:
+        codes = algorithm_codes(algorithm, weight, optimal_child, compare, reopen,
+                                penalty_on_update, penalty_scale)
+        args = kernel_args(algorithm, conv, codes)
+        plan = (args, needs_live(args))
+        if key is not None:
+            if len(_PLANS) >= PLAN_LIMIT:
+                _PLANS.clear()
+            _PLANS[key] = plan
+    return plan
+
+
 def search(
     grid,
     start,
@@ -322,17 +373,15 @@ def search(
     conv = as_conventions(conventions)
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
-    codes = algorithm_codes(
-        algorithm, weight, optimal_child, compare, reopen, penalty_on_update, penalty_scale
-    )
+    args, live = kernel_plan(algorithm, conv, weight, optimal_child, compare, reopen,
+                             penalty_on_update, penalty_scale)
     if algorithm in SPECIAL:
         import importlib
 
         module = importlib.import_module(f".{SPECIAL[algorithm]}", __package__)
         return module.run(algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
-    args = kernel_args(algorithm, conv, codes)
-    ws = for_best_first(rows, cols, args, trace)
+    ws = for_best_first(rows, cols, args, trace, live)
     out = K.best_first(
         arr.reshape(-1),
         rows,
@@ -348,7 +397,7 @@ def search(
 
 
 def _result(out, cols, algorithm, conv, trace) -> SearchResult:
-    status, flat, cost, length, expanded, generated, pushes, reopened, tr = out
+    status, path, cost, length, expanded, generated, pushes, reopened, tr = out
     if status == K.PARENT_CYCLE:
         raise SearchError(
             f"{algorithm}: the parent pointers form a cycle, so no path can be read back. "
@@ -356,13 +405,12 @@ def _result(out, cols, algorithm, conv, trace) -> SearchResult:
             "be 'improved' by a longer route; use compare='g'.",
             trace=trace_frame(tr, cols) if trace else None,
         )
-    found = status == K.FOUND
-    path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
-    return SearchResult(
+    found = status == K.FOUND  # path: (row, col) cells from the kernel, (0, 2) if not
+    return SearchResult._of(
         found=found,
         path=path,
         cost=float(cost) if found else math.nan,
-        moves=int(len(flat) - 1) if found else -1,
+        moves=len(path) - 1 if found else -1,
         length=float(length) if found else math.nan,
         expanded=int(expanded),
         generated=int(generated),

@@ -389,7 +389,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
     )
     ws.keep_heap(*heap)
     path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
-    return SearchResult(
+    return SearchResult._of(
         found=bool(found),
         path=path,
         cost=float(length) if found else math.nan,

@@ -10,8 +10,9 @@ and closed cells with two numbers no earlier query used; see
 :func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
 
 The cost is memory held between calls: about 21 bytes per cell of the largest grid
-searched (plus 4 after an octile-cost search, 4 for the modified, improved and greedy
-searches and JPS, 8 more after a traced one, and the open list), for grids of up to
+searched (plus 4 after a JPS search, for its diagonal counts, 4 for the modified,
+improved and greedy searches and JPS, 8 more after a traced one, and the open list;
+pages never written hold no memory), for grids of up to
 :data:`CACHE_CELLS` cells. Larger grids get a workspace of their own, freed after the
 search. :func:`release` drops the calling thread's workspace.
 """
@@ -19,6 +20,7 @@ search. :func:`release` drops the calling thread's workspace.
 from __future__ import annotations
 
 import threading
+from typing import Optional
 
 import numpy as np
 
@@ -60,7 +62,10 @@ class Workspace:
     def take(self) -> int:
         """The stamp base for one query; the next call gives a fresh one."""
         base = self.next_base
-        self.next_base = int(K.restamp(self.arrays[3], base))  # arrays[3] is mark
+        if base > K.STAMP_LIMIT:  # restamp clears mark (arrays[3]) and starts over
+            self.next_base = int(K.restamp(self.arrays[3], base))
+        else:  # restamp's other case, without a call into Numba (1 us)
+            self.next_base = base + 2
         return base
 
     def search_args(self, base: int) -> tuple:
@@ -112,13 +117,21 @@ def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Wor
     return _local.ws
 
 
-def for_best_first(rows: int, cols: int, args: tuple, trace: bool = False) -> Workspace:
+def needs_live(args: tuple) -> bool:
+    """Whether :func:`astar_study.kernels.best_first` with ``args`` (its arguments after
+    ``goal`` and before ``trace_on``, :func:`astar_study.search.kernel_args`) needs the
+    per-cell ``live`` keys: where stale entries are not told by f (g_coef, hp_coef and
+    child_rule are args 7, 9, 10)."""
+    return not K.stale_by_f(args[7], args[9], args[10])
+
+
+def for_best_first(rows: int, cols: int, args: tuple, trace: bool = False,
+                   live: Optional[bool] = None) -> Workspace:
     """The calling thread's workspace for :func:`astar_study.kernels.best_first` with
-    ``args``, its arguments after ``goal`` and before ``trace_on``
-    (:func:`astar_study.search.kernel_args`): with the per-cell ``live`` keys where stale
-    entries are not told by f (g_coef, hp_coef and child_rule are args 7, 9, 10), and the
+    ``args`` (see :func:`needs_live`; ``live``, if given, is its answer), with the
     per-cell V of traces when ``trace``."""
-    live = not K.stale_by_f(args[7], args[9], args[10])
+    if live is None:
+        live = needs_live(args)
     return workspace(rows * cols, rows + cols, live=live, vcell=bool(trace))
 
 
