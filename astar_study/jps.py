@@ -406,8 +406,8 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free
 
 @njit(**JIT)
 def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner, tie_break,
-               trace_on, g, fval, parent, ndiag, mark, base, hf, ht, hs, hc, stack, bhead,
-               rmask, layered):
+               trace_on, g, fval, parent, mark, base, hf, ht, hs, hc, stack, bhead, rmask,
+               layered):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters
@@ -424,7 +424,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     h_kind, corner, tie_break : int
         :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
     trace_on : bool
-    g, fval, parent, ndiag, mark, base, hf, ht, hs, hc
+    g, fval, parent, mark, base, hf, ht, hs, hc
         A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
     stack : ndarray of int32, at least ``rows * cols``
         The layer stack (Notes); the workspace's ``live`` array.
@@ -452,7 +452,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     level less on a cold start; the arrays grow outside the hot loop). A cell is open
     when ``mark`` holds ``base + 1``, closed when it holds ``base + 2``, else unseen.
     Costs are kept as counts, packed into the bits of ``g[cell]`` as in the A* loop
-    (:func:`~astar_study.kernels.best_first`'s Notes; ``ndiag`` is untouched), and g and f
+    (:func:`~astar_study.kernels.best_first`'s Notes), and g and f
     are :func:`~astar_study.kernels.octile_value` of counts.
 
     With ``layered`` a jump point at its parent's f skips the heap: it comes before every
@@ -782,7 +782,7 @@ def run(algorithm, grid, start, goal, conventions, trace):
                 corner,
                 tie,
                 bool(trace),
-                *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
+                *ws.state_args(ws.take(), layer_stack=True),
                 *ring_args(ws, rows, cols, layered),
                 layered,
             )

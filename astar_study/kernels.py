@@ -208,13 +208,6 @@ def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx, inv_q):
 
 
 @njit(**INNER)
-def unit_moves(g, diagonal):
-    """The unit moves of an octile cost ``g`` of ``diagonal`` sqrt 2 moves (g is
-    :func:`octile_value` of the counts, so the rounding error is far below 0.5)."""
-    return np.int64(math.floor(g - SQRT2 * float(diagonal) + 0.5))
-
-
-@njit(**INNER)
 def corner_ok(blocked, cols, r, c, dr, dc, corner):
     """Whether the move (r, c) -> (r+dr, c+dc) may pass its corner.
 
@@ -864,7 +857,7 @@ COUNT_MASK = np.int64(0xFFFFFFFF)
 def workspace_arrays(n, span, with_live, with_vcell):
     """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
     cols is at most ``span``: (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead,
-    btail, bcount, bmin, ndiag), ``ndiag`` the diagonal moves of JPS's g.
+    btail, bcount, bmin).
     ``live`` holds ``n`` cells only ``with_live`` (the algorithms where not
     :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
@@ -893,9 +886,7 @@ def workspace_arrays(n, span, with_live, with_vcell):
     bcount = np.empty(RING, dtype=np.int64)
     bmin = np.empty(RING, dtype=np.int64)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
-    ndiag = np.empty(n, dtype=np.int32)  # touched only by JPS (best_first packs its counts)
-    return (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
-            ndiag)
+    return g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
 
 
 @njit(**JIT)
@@ -938,7 +929,6 @@ def best_first(
     g,
     fval,
     parent,
-    ndiag,
     mark,
     base,
     vcell,
@@ -991,7 +981,7 @@ def best_first(
         Move an improved closed cell back to the open list (the thesis's pseudo-code).
     trace_on : bool
         Record every push, update, pop, reopen and goal event.
-    g, fval, parent, ndiag, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+    g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
         A workspace (:func:`workspace_arrays`) for at least this grid, with ``live`` and
         ``vcell`` as this search needs them.
     base : int
@@ -1021,8 +1011,9 @@ def best_first(
     Octile costs (``exact``) are kept as counts: the 64 bits of ``g[cell]`` hold its unit
     moves times 2**32 plus its diagonal moves (``gbits``, a view of ``g`` as int64), and
     every g, and f where :func:`counts_priority` allows, is :func:`octile_value` of
-    integer counts. One word per cell instead of g and ``ndiag`` (untouched here): at
-    1024 x 1024 the loop waits on the cell state's cache misses (see the README).
+    integer counts. One word per cell instead of g and an array of diagonal counts (4-10 %
+    less time per expansion under MOVINGAI, in-process A/B): at 1024 x 1024 the loop
+    waits on the cell state's cache misses (see the README).
 
     Returns
     -------
@@ -1486,8 +1477,8 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
         for q in range(lo, hi):
             n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
             span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
-        (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
-         ndiag) = workspace_arrays(n, span, with_live, NO_TRACE)
+        (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount,
+         bmin) = workspace_arrays(n, span, with_live, NO_TRACE)
         stamp = np.int64(0)
         for q in range(lo, hi):
             gi = grid_of[q]
@@ -1496,8 +1487,8 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
             res = search_fn(
                 flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
                 conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp,
-                child, v_scale, v_upd, cmp_f, reopen, NO_TRACE, g, fval, parent, ndiag,
-                mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+                child, v_scale, v_upd, cmp_f, reopen, NO_TRACE, g, fval, parent, mark,
+                stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
             )
             if res[9].shape[0] == 0:  # the call raised (see above): no heap is empty
                 for r in range(q, hi):
@@ -1516,8 +1507,8 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
 
 
 @njit(**JIT)
-def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, parent, ndiag,
-                  mark, base, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin):
+def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, parent, mark,
+                  base, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin):
     """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
     :func:`astar_study.search` runs it: a workspace already touched, so no timed query
     pays the page faults of fresh memory. Returns (the last expansion count, the stamp
@@ -1530,7 +1521,7 @@ def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, parent
         res = best_first(
             blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
             tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, NO_TRACE,
-            g, fval, parent, ndiag, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
+            g, fval, parent, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
             bcount, bmin,
         )
         hf, ht, hs, hc = res[9], res[10], res[11], res[12]

@@ -10,9 +10,8 @@ and closed cells with two numbers no earlier query used; see
 :func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
 
 The cost is memory held between calls: about 21 bytes per cell of the largest grid
-searched (plus 4 after a JPS search, for its diagonal counts, 4 for the modified,
-improved and greedy searches and JPS, 8 more after a traced one, and the open list;
-pages never written hold no memory), for grids of up to
+searched (plus 4 for the modified, improved and greedy searches and JPS, 8 more after a
+traced one, and the open list), for grids of up to
 :data:`CACHE_CELLS` cells. Larger grids get a workspace of their own, freed after the
 search. :func:`release` drops the calling thread's workspace.
 """
@@ -70,20 +69,17 @@ class Workspace:
 
     def search_args(self, base: int) -> tuple:
         """The workspace arguments of :func:`astar_study.kernels.best_first`."""
-        (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
-         ndiag) = self.arrays
-        return (g, fval, parent, ndiag, mark, base, vcell, live, hf, ht, hs, hc, bhead,
-                btail, bcount, bmin)
+        g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin = (
+            self.arrays)
+        return (g, fval, parent, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
+                bcount, bmin)
 
-    def state_args(self, base: int, octile_counts: bool = False,
-                   layer_stack: bool = False) -> tuple:
-        """The workspace arguments of the JPS (``octile_counts``: with the diagonal moves
-        of each g; ``layer_stack``: with the ``live`` array as its layer stack, so the
-        workspace must hold it) and Theta* kernels."""
+    def state_args(self, base: int, layer_stack: bool = False) -> tuple:
+        """The workspace arguments of the JPS (``layer_stack``: with the ``live`` array as
+        its layer stack, so the workspace must hold it) and Theta* kernels."""
         g, fval, parent, mark = self.arrays[:4]
-        counts = (self.arrays[14],) if octile_counts else ()
         stack = (self.arrays[5],) if layer_stack else ()
-        return (g, fval, parent) + counts + (mark, base) + tuple(self.arrays[6:10]) + stack
+        return (g, fval, parent, mark, base) + tuple(self.arrays[6:10]) + stack
 
     def ring(self, buckets: int) -> np.ndarray:
         """JPS's ring of bucket heads, at least ``buckets`` long and all -1 (each JPS query

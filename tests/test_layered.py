@@ -108,7 +108,7 @@ def jps_both(grid, s, t, conv, room=None):
             grid.reshape(-1), jps.row_words(grid),
             jps.successor_table(), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
-            *ws.state_args(ws.take(), octile_counts=True, layer_stack=True),
+            *ws.state_args(ws.take(), layer_stack=True),
             *jps.ring_args(ws, rows, cols, layered), layered)
         assert (ws.ring(1) == -1).all()  # the kernel leaves the ring empty
         out.append(res[:9] + (res[9],))

@@ -617,6 +617,48 @@ def test_endpoint_fast_path_accepts_and_rejects_as_the_general_one():
             ast.search(grid, bad, (2, 3), "astar", "movingai")
 
 
+def test_kept_plans_never_let_a_bad_option_through():
+    """search() keeps its validated kernel arguments per call (kernel_plan): an option
+    equal to a kept one but of another type is still checked, and unhashable ones too."""
+    from astar_study.search import kernel_plan
+
+    grid = np.zeros((4, 4), bool)
+    ok = ast.search(grid, (0, 0), (3, 3), "weighted_astar", "movingai", weight=1.0)
+    assert digest(ast.search(grid, (0, 0), (3, 3), "weighted_astar", "movingai",
+                             weight=1)) == digest(ok)  # an int is a number: accepted
+    for bad, match in [(True, "weight must be a number"), (np.bool_(True), "must be a number"),
+                       ([1.0], "must be a number"), (math.nan, "finite")]:
+        for _ in range(2):  # and not kept after the first refusal
+            with pytest.raises(ast.AlgorithmError, match=match):
+                ast.search(grid, (0, 0), (3, 3), "weighted_astar", "movingai", weight=bad)
+    with pytest.raises(ast.AlgorithmError, match="does not apply"):
+        ast.search(grid, (0, 0), (3, 3), "astar", "movingai", weight=2.0)
+    with pytest.raises(ast.AlgorithmError, match="options of 'modified_astar' only"):
+        ast.search(grid, (0, 0), (3, 3), "astar", "movingai", penalty_scale=2)
+    # the same answer as building it afresh, for every preset and algorithm
+    from astar_study.search import ALGORITHMS, algorithm_codes, kernel_args
+    for conv in ast.PRESETS.values():
+        for algorithm in ALGORITHMS:
+            args, live = kernel_plan(algorithm, conv)
+            assert args == kernel_args(algorithm, conv, algorithm_codes(algorithm))
+            assert live == (algorithm in ("greedy", "improved_astar", "modified_astar"))
+
+
+def test_result_constructor_sets_every_field_as_the_frozen_init():
+    import inspect
+
+    names = [f.name for f in dataclasses.fields(ast.SearchResult)]
+    assert list(inspect.signature(ast.SearchResult._of).parameters) == names
+    values = dict(found=True, path=np.zeros((1, 2), np.int64), cost=0.0, moves=0, length=0.0,
+                  expanded=1, generated=1, pushes=1, reopened=0, trace=None,
+                  algorithm="jps", conventions=ast.MOVINGAI, scanned=5)
+    fast, slow = ast.SearchResult._of(**values), ast.SearchResult(**values)
+    assert vars(fast).keys() == vars(slow).keys() and repr(fast) == repr(slow)
+    assert all(getattr(fast, k) is getattr(slow, k) for k in names)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast.cost = 1.0  # type: ignore[misc]
+
+
 _PLAIN_PYTHON_RUNS = textwrap.dedent("""
     import json, numpy as np, astar_study as ast
     g = np.zeros((6, 70), bool); g[2, 1:60] = True; g[4, 3] = True
