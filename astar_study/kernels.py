@@ -1288,14 +1288,13 @@ def best_first(
                 else:
                     gy = gx + (1.0 if priority_unit else step_cost(cost_kind, dr, dc))
                 sy = 1 if my == open_s else (2 if my == closed_s else 0)
-                gold = 0.0  # g[y] (read only when y was seen before)
-                if sy != 0:
+                if sy != 0 and cmp_g:  # the common rejection, decided before computing h
                     if exact:
                         gold = octile_value(gbits[y] >> 32, gbits[y] & COUNT_MASK)
                     else:
                         gold = g[y]
-                if sy != 0 and cmp_g and not gy < gold:
-                    continue  # the common rejection, decided before computing h
+                    if not gy < gold:
+                        continue
                 if exact_f:  # f from the counts of g, h and h(parent)
                     shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                     hy = octile_value(shy, dhy)
@@ -1313,7 +1312,7 @@ def best_first(
                     vy = v if (v_on_update and y != p_child) else 0.0
                     fy = base + vy
                     if cmp_g:
-                        better = gy < gold
+                        better = True  # gy < g[y]: tested above
                     else:
                         better = fy < fval[y]
                     if not better:
