@@ -436,9 +436,23 @@ def _zeros3():
     return acc
 
 
+#: ``pmove`` of a cell with no parent (the start): no move of DR8 / DC8.
+NO_MOVE = 255
+
+
 @njit(**INNER)
-def walk_back(parent, start, goal, n, cols, cost_kind):
-    """Follow parent pointers from ``goal`` to ``start`` without allocating a path.
+def parent_of(pmove, cell, cols):
+    """The parent of ``cell`` from its parent move (``pmove``, best_first's Notes), or -1."""
+    k = pmove[cell]
+    if k == NO_MOVE:
+        return np.int64(-1)
+    return cell - (DR8[k] * cols + DC8[k])
+
+
+@njit(**INNER)
+def walk_back(pmove, start, goal, n, cols, cost_kind):
+    """Follow the parent moves (``pmove``) from ``goal`` to ``start`` without allocating
+    a path.
 
     Returns (status, cells on the path, cost, length): status ``FOUND``, or
     ``PARENT_CYCLE`` with cost and length 0 when the pointers form a cycle (possible only
@@ -448,9 +462,9 @@ def walk_back(parent, start, goal, n, cols, cost_kind):
     count = 1
     cur = goal
     while cur != start and count <= n:
-        prev = parent[cur]
-        _add_step(cur // cols - prev // cols, cur % cols - prev % cols, acc)
-        cur = prev
+        k = pmove[cur]
+        _add_step(DR8[k], DC8[k], acc)
+        cur -= DR8[k] * cols + DC8[k]
         count += 1
     if count > n:
         return PARENT_CYCLE, count, 0.0, 0.0
@@ -857,7 +871,8 @@ COUNT_MASK = np.int64(0xFFFFFFFF)
 def workspace_arrays(n, span, with_live, with_vcell):
     """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
     cols is at most ``span``: (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead,
-    btail, bcount, bmin).
+    btail, bcount, bmin, pmove); ``parent`` holds parent cells (JPS, Theta*), ``pmove``
+    parent moves (:func:`best_first`).
     ``live`` holds ``n`` cells only ``with_live`` (the algorithms where not
     :func:`stale_by_f`) and ``vcell`` only ``with_vcell`` (traces), else 1.
 
@@ -886,7 +901,9 @@ def workspace_arrays(n, span, with_live, with_vcell):
     bcount = np.empty(RING, dtype=np.int64)
     bmin = np.empty(RING, dtype=np.int64)
     hf, ht, hs, hc = heap_arrays(max(1024, n // 8))
-    return g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+    pmove = np.empty(n, dtype=np.uint8)  # parent moves, best_first only
+    return (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+            pmove)
 
 
 @njit(**JIT)
@@ -928,7 +945,7 @@ def best_first(
     trace_on,
     g,
     fval,
-    parent,
+    pmove,
     mark,
     base,
     vcell,
@@ -981,7 +998,7 @@ def best_first(
         Move an improved closed cell back to the open list (the thesis's pseudo-code).
     trace_on : bool
         Record every push, update, pop, reopen and goal event.
-    g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
+    g, fval, pmove, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin
         A workspace (:func:`workspace_arrays`) for at least this grid, with ``live`` and
         ``vcell`` as this search needs them.
     base : int
@@ -1007,6 +1024,10 @@ def best_first(
     ``lhead``, or a bucket of the ring ``bhead``, ``btail``); ``size`` and ``in_queue``
     count as for the bucket queue, ``level`` is the ring position and ``lhead`` -1 when
     the next layer must come from the ring.
+
+    A cell's parent is kept as the move that reached it, ``pmove[cell]`` (k of DR8 /
+    DC8 order, :data:`NO_MOVE` for the start; :func:`parent_of`): one byte written per
+    push instead of a four-byte cell id.
 
     Octile costs (``exact``) are kept as counts: the 64 bits of ``g[cell]`` hold its unit
     moves times 2**32 plus its diagonal moves (``gbits``, a view of ``g`` as int64), and
@@ -1050,7 +1071,7 @@ def best_first(
     v_unit = v_scale * rows * cols / h_start if h_start > 0.0 else 0.0
 
     g[start] = 0.0  # also the packed counts (0, 0) of octile costs: both are 64 zero bits
-    parent[start] = -1
+    pmove[start] = NO_MOVE
     f0 = weight * h_start  # g = 0 and h(parent) = 0 for the start (thesis §4.3)
     exact_f = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef)
     q = count_scale(g_coef, weight, hp_coef) if exact_f else np.int64(1)
@@ -1212,7 +1233,7 @@ def best_first(
             else:
                 hx = heuristic(h_kind, xr, xc, gr, gc)
             if trace_on:
-                px = parent[x]
+                px = parent_of(pmove, x, cols)
                 hpx = 0.0
                 if px >= 0:
                     hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
@@ -1222,10 +1243,10 @@ def best_first(
             if goal_test == 1 and x == goal:
                 status = FOUND
                 if trace_on:
-                    _record(tr, ntr, EV_GOAL_T, np.int64(x), np.int64(parent[x]),
+                    px = parent_of(pmove, x, cols)
+                    _record(tr, ntr, EV_GOAL_T, np.int64(x), np.int64(px),
                             gx, hx, 0.0, vcell[x], f)
-                    if parent[x] >= 0:
-                        px = parent[x]
+                    if px >= 0:
                         tr[ntr, 5] = heuristic(h_kind, px // cols, px % cols, gr, gc)
                     ntr += 1
                 break
@@ -1328,7 +1349,7 @@ def best_first(
                     gbits[y] = ((sx + 1 - dd) << 32) | (dx + dd)
                 else:
                     g[y] = gy
-                parent[y] = x
+                pmove[y] = k
                 if not monotone:  # never read then (the stale test above)
                     fval[y] = fy
                 mark[y] = open_s
@@ -1414,14 +1435,16 @@ def best_first(
     if status == FOUND:
         # With compare on g the parents form a tree (g strictly drops along every
         # pointer); with compare on f a cycle is possible and reported.
-        status, count, cost, length = walk_back(parent, start, goal, n, cols, cost_kind)
+        status, count, cost, length = walk_back(pmove, start, goal, n, cols, cost_kind)
         if status == FOUND:
             path = np.empty((count, 2), dtype=np.int64)
             cur = goal
-            for i in range(count - 1, -1, -1):
+            for i in range(count - 1, 0, -1):
                 path[i, 0] = cur // cols
                 path[i, 1] = cur % cols
-                cur = parent[cur]
+                cur -= DR8[pmove[cur]] * cols + DC8[pmove[cur]]
+            path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
+            path[0, 1] = start % cols
     return (
         status,
         path,
@@ -1476,8 +1499,8 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
         for q in range(lo, hi):
             n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
             span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
-        (g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount,
-         bmin) = workspace_arrays(n, span, with_live, NO_TRACE)
+        (g, fval, _, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+         pmove) = workspace_arrays(n, span, with_live, NO_TRACE)
         stamp = np.int64(0)
         for q in range(lo, hi):
             gi = grid_of[q]
@@ -1486,7 +1509,7 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
             res = search_fn(
                 flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
                 conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp,
-                child, v_scale, v_upd, cmp_f, reopen, NO_TRACE, g, fval, parent, mark,
+                child, v_scale, v_upd, cmp_f, reopen, NO_TRACE, g, fval, pmove, mark,
                 stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
             )
             if res[9].shape[0] == 0:  # the call raised (see above): no heap is empty
@@ -1506,7 +1529,7 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
 
 
 @njit(**JIT)
-def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, parent, mark,
+def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, pmove, mark,
                   base, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin):
     """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
     :func:`astar_study.search` runs it: a workspace already touched, so no timed query
@@ -1520,7 +1543,7 @@ def repeat_search(blocked, rows, cols, start, goal, args, times, g, fval, parent
         res = best_first(
             blocked, rows, cols, start, goal, conn, cost_kind, h_kind, corner, goal_test,
             tie, unit, g_coef, w, hp, child, v_scale, v_upd, cmp_f, reopen, NO_TRACE,
-            g, fval, parent, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
+            g, fval, pmove, mark, stamp, vcell, live, hf, ht, hs, hc, bhead, btail,
             bcount, bmin,
         )
         hf, ht, hs, hc = res[9], res[10], res[11], res[12]

@@ -9,9 +9,10 @@ per thread and reuses it: cells are never cleared, only stamped (a query stamps 
 and closed cells with two numbers no earlier query used; see
 :func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
 
-The cost is memory held between calls: about 21 bytes per cell of the largest grid
-searched (plus 4 for the modified, improved and greedy searches and JPS, 8 more after a
-traced one, and the open list), for grids of up to
+The cost is memory held between calls: about 22 bytes per cell of the largest grid
+searched (g, f, parent cells for JPS and Theta*, parent moves for the others, stamps;
+plus 4 for the modified, improved and greedy searches and JPS, 8 more after a traced one,
+and the open list; pages never written take no memory), for grids of up to
 :data:`CACHE_CELLS` cells. Larger grids get a workspace of their own, freed after the
 search. :func:`release` drops the calling thread's workspace.
 """
@@ -69,9 +70,9 @@ class Workspace:
 
     def search_args(self, base: int) -> tuple:
         """The workspace arguments of :func:`astar_study.kernels.best_first`."""
-        g, fval, parent, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin = (
-            self.arrays)
-        return (g, fval, parent, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
+        (g, fval, _, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
+         pmove) = self.arrays  # best_first keeps parent moves, not the parent cells
+        return (g, fval, pmove, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
                 bcount, bmin)
 
     def state_args(self, base: int, layer_stack: bool = False) -> tuple:

@@ -104,7 +104,7 @@ def test_search_many_links_the_search_where_no_address_is_had(monkeypatch):
 def _search_or_fail(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
                     corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
                     child_rule, v_scale, v_on_update, compare_f, reopen, trace_on, g, fval,
-                    parent, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
+                    pmove, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
                     bcount, bmin):
     """best_first, but a MemoryError for queries from cell 5 (as a heap that cannot grow)."""
     if start == 5:
@@ -112,7 +112,7 @@ def _search_or_fail(blocked, rows, cols, start, goal, connectivity, cost_kind, h
     return K.best_first(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
                         corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
                         child_rule, v_scale, v_on_update, compare_f, reopen, trace_on, g,
-                        fval, parent, mark, base, vcell, live, hf, ht, hs, hc, bhead,
+                        fval, pmove, mark, base, vcell, live, hf, ht, hs, hc, bhead,
                         btail, bcount, bmin)
 
 
