@@ -1316,6 +1316,8 @@ def best_first(
                         gold = g[y]
                     if not gy < gold:
                         continue
+                if monotone:  # past the rejection every monotone neighbour is written
+                    pmove[y] = k  # (none is closed, and g decides): k dies here
                 if exact_f:  # f from the counts of g, h and h(parent)
                     shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                     hy = octile_value(shy, dhy)
@@ -1349,7 +1351,8 @@ def best_first(
                     gbits[y] = ((sx + 1 - dd) << 32) | (dx + dd)
                 else:
                     g[y] = gy
-                pmove[y] = k
+                if not monotone:
+                    pmove[y] = k
                 if not monotone:  # never read then (the stale test above)
                     fval[y] = fy
                 mark[y] = open_s
