@@ -17,7 +17,7 @@ import numpy as np
 from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError
-from .search import SPECIAL, algorithm_codes, as_grid, kernel_args
+from .search import SPECIAL, as_grid, kernel_plan
 from .workspace import for_best_first
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
@@ -53,7 +53,7 @@ def _kernel_args(algorithm, conventions, weight, options):
         raise AlgorithmError(
             f"{algorithm!r} has its own kernel and is not batched; call search() per query"
         )
-    return conv, kernel_args(algorithm, conv, algorithm_codes(algorithm, weight, **options))
+    return conv, kernel_plan(algorithm, conv, weight, **options)[0]
 
 
 _SEARCH_FNS: dict = {}
