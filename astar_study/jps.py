@@ -538,9 +538,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             expanded += 1
             xr = x // cols
             xc = x % cols
-            gp = gbits[x]
-            sx = gp >> 32
-            dx = gp & K.COUNT_MASK
+            sx, dx = K.unpack_counts(gbits[x])
             gx = K.octile_value(sx, dx)
             hx = heuristic(h_kind, xr, xc, gr, gc)
             px = parent[x]
@@ -587,8 +585,10 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 # octile kind, typed (see K.NO_TRACE)
                 js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)
                 gy = K.octile_value(sx + js, dx + jd)
-                if sy == 1 and gy >= K.octile_value(gbits[y] >> 32, gbits[y] & K.COUNT_MASK):
-                    continue
+                if sy == 1:
+                    sold, dold = K.unpack_counts(gbits[y])
+                    if gy >= K.octile_value(sold, dold):
+                        continue
                 if exact_f:  # h from its counts, as heuristic() builds it
                     hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
                     hy = K.octile_value(hsy, hdy)
@@ -601,7 +601,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                     kind = K.EV_PUSH
                 else:
                     kind = K.EV_UPDATE
-                gbits[y] = ((sx + js) << 32) | (dx + jd)
+                gbits[y] = K.pack_counts(sx + js, dx + jd)
                 parent[y] = x
                 fval[y] = fy
                 mark[y] = open_s

@@ -867,6 +867,19 @@ STAMP_LIMIT = 250
 COUNT_MASK = np.int64(0xFFFFFFFF)
 
 
+@njit(**INNER)
+def pack_counts(straight, diagonal):
+    """An octile cost of ``straight`` unit and ``diagonal`` sqrt 2 moves as one int64 (the
+    bits a g holds under octile costs; see :func:`best_first`'s Notes)."""
+    return (straight << 32) | diagonal
+
+
+@njit(**INNER)
+def unpack_counts(packed):
+    """(straight, diagonal) of a :func:`pack_counts` value."""
+    return packed >> 32, packed & COUNT_MASK
+
+
 @njit(**JIT)
 def workspace_arrays(n, span, with_live, with_vcell):
     """The arrays of one search workspace, for grids of up to ``n`` cells whose rows +
@@ -1219,9 +1232,7 @@ def best_first(
             xr = x // cols
             xc = x % cols
             if exact:  # the counts of g[x], packed (see Notes)
-                gp = gbits[x]
-                sx = gp >> 32
-                dx = gp & COUNT_MASK
+                sx, dx = unpack_counts(gbits[x])
                 gx = octile_value(sx, dx)
             else:
                 gx = g[x]
@@ -1311,7 +1322,8 @@ def best_first(
                 sy = 1 if my == open_s else (2 if my == closed_s else 0)
                 if sy != 0 and cmp_g:  # the common rejection, decided before computing h
                     if exact:
-                        gold = octile_value(gbits[y] >> 32, gbits[y] & COUNT_MASK)
+                        sold, dold = unpack_counts(gbits[y])
+                        gold = octile_value(sold, dold)
                     else:
                         gold = g[y]
                     if not gy < gold:
@@ -1348,12 +1360,11 @@ def best_first(
                     else:
                         kind = EV_UPDATE
                 if exact:
-                    gbits[y] = ((sx + 1 - dd) << 32) | (dx + dd)
+                    gbits[y] = pack_counts(sx + 1 - dd, dx + dd)
                 else:
                     g[y] = gy
-                if not monotone:
+                if not monotone:  # (monotone: pmove set above, fval never read)
                     pmove[y] = k
-                if not monotone:  # never read then (the stale test above)
                     fval[y] = fy
                 mark[y] = open_s
                 if trace_on:
