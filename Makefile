@@ -29,10 +29,21 @@ $(VENV)/.installed-reproduce: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[notebooks]"
 	touch $@
 
-# Unit tests, then every notebook in fast mode under nbmake.
+# Every notebook in fast mode under nbmake. Now and then the widget cell of
+# 06_explorer.ipynb waits on a kernel reply that has already come, until the cell's
+# timeout, and then passes (nbclient issue #312's pattern; the reply is seen only when the
+# wait times out): 2 runs in 23 here, each taking exactly the timeout more, and one CI
+# rehearsal sat 8 minutes under the old 900 s. So that notebook's metadata sets 60 s per
+# cell (its cells take at most 3 s), every other cell gets 300 s (the slowest notebook
+# takes 21 s in all with a warm cache), and the notebooks that failed run once more
+# (--lf) before the step fails.
+NBMAKE = ASTAR_STUDY_FAST=1 $(BIN)/python -m pytest -q --nbmake --nbmake-timeout=300 notebooks/
+
+# Unit tests, then the notebooks.
 test: $(VENV)/.installed-test numba-cache
 	$(BIN)/python -m pytest -q
-	ASTAR_STUDY_FAST=1 $(BIN)/python -m pytest -q --nbmake --nbmake-timeout=900 notebooks/
+	$(NBMAKE) || { echo "== running the failed notebooks once more (see the Makefile) =="; \
+		$(NBMAKE) --lf; }
 
 # The package's main job: every notebook with full parameters (see README).
 reproduce: $(VENV)/.installed-reproduce numba-cache
