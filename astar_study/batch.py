@@ -130,7 +130,10 @@ def _pack(grids_or_grid, n_queries, grid_index):
     rows = np.array([g.shape[0] for g in grids], dtype=np.int64)
     cols = np.array([g.shape[1] for g in grids], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(rows * cols)[:-1]]).astype(np.int64)
-    flat = np.concatenate([g.reshape(-1) for g in grids])
+    # One join of the grids' buffers (C-contiguous, as as_grid returns them): 0.4 us a
+    # 20 x 20 grid, where np.concatenate of their reshapes took 1.1 us. Into a bytearray,
+    # so that the array is writeable (a read-only array is another Numba type).
+    flat = np.frombuffer(bytearray().join([g.data for g in grids]), dtype=np.bool_)
     return grids, flat, offsets, rows, cols, grid_of
 
 

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import functools
 import gc
 import importlib
 import json
@@ -102,6 +103,54 @@ TARGET_COLD_S = 20.0
 TARGET_WARM_S = 2.0
 TARGET_THREAD_SPEEDUP = 1.8  # search_many on 2 threads over the same call on 1
 TARGET_OVERHEAD_US = 2.0  # search_many's time per query beyond the kernel's, 20 x 20
+
+
+# --------------------------------------------------------------------------- the machine
+
+
+def cpu_jiffies(path: str = "/proc/stat") -> Optional[tuple]:
+    """(stolen, wanted) CPU time of all CPUs since boot, in jiffies, from the ``cpu`` line
+    of ``/proc/stat`` (Linux), or None where it cannot be read.
+
+    ``stolen`` is the time a virtual CPU was ready to run while the hypervisor ran
+    something else; ``wanted`` is every non-idle time, stolen included (user, nice,
+    system, irq, softirq, steal: a CPU with nothing to run accrues no steal, so idle time
+    is left out)."""
+    try:
+        with open(path) as fh:
+            fields = fh.readline().split()
+        # user nice system idle iowait irq softirq steal (guest time is inside user)
+        user, nice, system, _idle, _iowait, irq, softirq, steal = map(int, fields[1:9])
+    except (OSError, ValueError):
+        return None
+    if fields[0] != "cpu":
+        return None
+    return steal, user + nice + system + irq + softirq + steal
+
+
+class StealMeter:
+    """The share of the CPU time wanted while a ``with`` block ran that the hypervisor
+    gave to others (``share``, from :func:`cpu_jiffies`; None where that is unknown or
+    nothing ran). A few per cent is usual on a shared VM; tens of per cent mean the
+    machine was busy elsewhere, and every time measured in the block is inflated."""
+
+    def __init__(self, path: str = "/proc/stat"):
+        self.path = path
+        self.share: Optional[float] = None
+
+    def __enter__(self) -> "StealMeter":
+        self._before = cpu_jiffies(self.path)
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        after = cpu_jiffies(self.path)
+        if self._before is not None and after is not None and after[1] > self._before[1]:
+            self.share = (after[0] - self._before[0]) / (after[1] - self._before[1])
+        return False
+
+
+def _steal_text(share: Optional[float]) -> str:
+    return "unknown" if share is None else f"{100 * share:.1f} %"
 
 
 # --------------------------------------------------------------------------- instances
@@ -750,11 +799,14 @@ def measure_startup(warm_runs: int = 3) -> dict:
             steps = json.loads(proc.stdout.strip().splitlines()[-1])
             return wall, dict(zip(names, steps))
 
-        cold, cold_steps = once()
-        warm = sorted((once() for _ in range(max(1, warm_runs))), key=lambda w: w[0])
+        with StealMeter() as cold_steal:
+            cold, cold_steps = once()
+        with StealMeter() as warm_steal:
+            warm = sorted((once() for _ in range(max(1, warm_runs))), key=lambda w: w[0])
         warm_s, warm_steps = warm[len(warm) // 2]
     return dict(cold_s=cold, warm_s=warm_s, warm_runs=len(warm),
                 cold_steps=cold_steps, warm_steps=warm_steps,
+                cold_steal=cold_steal.share, warm_steal=warm_steal.share,
                 target_cold_s=TARGET_COLD_S, target_warm_s=TARGET_WARM_S,
                 code=STARTUP_CODE)
 
@@ -769,17 +821,24 @@ def _query_arrays(instances) -> tuple:
 
 
 def _timed(fn, repeats: int) -> float:
-    """Median wall seconds of ``repeats`` calls of ``fn``."""
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    """Median wall seconds of ``repeats`` calls of ``fn``, the garbage collector off as in
+    :func:`time_call` (with it on, a full collection of the process's objects landed in
+    some calls of ``search_many`` over 10,000 grids: 1.7 - 7.5 us of overhead a query
+    where the median was 1.9)."""
+    return time_call(fn, math.inf, repeats)[0]
+
+
+def _abba(time_a: Callable[[], float], time_b: Callable[[], float]) -> tuple:
+    """One paired round: times A, B, B, A back to back and returns the mean of each
+    side's two calls. The mirrored order cancels a drift that is linear over the round
+    and any advantage of running first or second (which a plain alternation of AB and BA
+    rounds leaves in the median of an odd number of rounds)."""
+    a1, b1, b2, a2 = time_a(), time_b(), time_b(), time_a()
+    return (a1 + a2) / 2, (b1 + b2) / 2
 
 
 def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 256,
-                  scaling_queries: int = 64, repeats: int = 5) -> dict:
+                  scaling_queries: int = 64, repeats: int = 7) -> dict:
     """``search_many`` against its targets: thread scaling and per-query overhead.
 
     The maps are the table's seeded instances (``make_instances``, 20 % obstacles,
@@ -790,8 +849,14 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     mean ``time_query`` of the same maps is reported beside it: one query repeated
     inside one call, a best case (its branches are learned by the predictor).
     Scaling: ``scaling_queries`` queries on their own ``scaling_size`` maps, with
-    ``numba.set_num_threads(1)`` then 2, interleaved, median of ``repeats``; through
-    ``search_many`` and through the jitted batch alone.
+    ``numba.set_num_threads(1)`` and 2, through ``search_many`` and through the jitted
+    batch alone.
+
+    Both figures are paired: each of ``repeats`` rounds times the two sides back to back
+    in the order A, B, B, A (:func:`_abba`), and the figure is the median over rounds of
+    that round's difference (overhead) or ratio (speed-up), so that a slow spell of a
+    shared machine falls on both sides of a pair. The range over rounds and the CPU time
+    the hypervisor stole meanwhile (:class:`StealMeter`) are reported with them.
     """
     import numba
 
@@ -828,34 +893,52 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
         jitted = packed(grids, starts, goals)
         ast.search_many(grids[:2], starts[:2], goals[:2], "astar", "movingai")
         jitted(1)
-        api, jit = [], []
-        for _ in range(repeats):
-            api.append(_timed(lambda: ast.search_many(grids, starts, goals, "astar",
-                                                      "movingai"), 1) / nq * 1e6)
-            jit.append(_timed(lambda: jitted(1), 1) / nq * 1e6)
-        api_us, jit_us = statistics.median(api), statistics.median(jit)
-        overhead = dict(maps=overhead_maps, tile=tile, queries=nq, search_many_us=api_us,
-                        kernel_us=jit_us, overhead_us=api_us - jit_us,
-                        time_query_us=repeat_us)
+        api_call = lambda: ast.search_many(grids, starts, goals, "astar", "movingai")  # noqa: E731
+        jit_call = lambda: jitted(1)  # noqa: E731
+        with StealMeter() as steal_overhead:
+            rounds = [_abba(lambda: _timed(api_call, 1) / nq * 1e6,
+                            lambda: _timed(jit_call, 1) / nq * 1e6) for _ in range(repeats)]
+        diffs = [a - j for a, j in rounds]
+        overhead = dict(maps=overhead_maps, tile=tile, queries=nq, repeats=repeats,
+                        search_many_us=statistics.median(a for a, _ in rounds),
+                        kernel_us=statistics.median(j for _, j in rounds),
+                        overhead_us=statistics.median(diffs), overhead_us_min=min(diffs),
+                        overhead_us_max=max(diffs), time_query_us=repeat_us,
+                        steal=steal_overhead.share)
 
         grids, starts, goals = _query_arrays(make_instances(scaling_size, 0.2,
                                                             scaling_queries, "movingai"))
         jitted = packed(grids, starts, goals)
-        times = {("api", 1): [], ("api", 2): [], ("jit", 1): [], ("jit", 2): []}
-        for _ in range(repeats):
-            for threads in (1, 2):
+        calls = {"api": lambda threads: ast.search_many(grids, starts, goals, "astar",
+                                                        "movingai"),
+                 "jit": jitted}
+
+        def on(threads, side):  # one timed call of a side on that many threads
+            def run():
                 numba.set_num_threads(threads)
-                times[("api", threads)].append(_timed(lambda: ast.search_many(
-                    grids, starts, goals, "astar", "movingai"), 1))
-                times[("jit", threads)].append(_timed(lambda: jitted(threads), 1))
+                return _timed(functools.partial(calls[side], threads), 1)
+            return run
+
+        times = {("api", 1): [], ("api", 2): [], ("jit", 1): [], ("jit", 2): []}
+        with StealMeter() as steal_scaling:
+            for _ in range(repeats):
+                for side in ("api", "jit"):
+                    one, two = _abba(on(1, side), on(2, side))
+                    times[(side, 1)].append(one)
+                    times[(side, 2)].append(two)
     finally:
         numba.set_num_threads(before)
     med = {k: statistics.median(v) for k, v in times.items()}
+    ratios = {side: [a / b for a, b in zip(times[(side, 1)], times[(side, 2)])]
+              for side in ("api", "jit")}
     scaling = dict(size=scaling_size, queries=scaling_queries, repeats=repeats,
                    api_1_s=med[("api", 1)], api_2_s=med[("api", 2)],
                    jit_1_s=med[("jit", 1)], jit_2_s=med[("jit", 2)],
-                   api_speedup=med[("api", 1)] / med[("api", 2)],
-                   jit_speedup=med[("jit", 1)] / med[("jit", 2)])
+                   api_speedup=statistics.median(ratios["api"]),
+                   api_speedup_min=min(ratios["api"]), api_speedup_max=max(ratios["api"]),
+                   jit_speedup=statistics.median(ratios["jit"]),
+                   jit_speedup_min=min(ratios["jit"]), jit_speedup_max=max(ratios["jit"]),
+                   steal=steal_scaling.share)
     return dict(overhead=overhead, scaling=scaling,
                 target_speedup=TARGET_THREAD_SPEEDUP, target_overhead_us=TARGET_OVERHEAD_US)
 
@@ -998,6 +1081,11 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
         f"commit {info['commit']}; load average at the start {info['load']} (other jobs "
         "on the machine slow every engine and blur the ratios).",
     ]
+    if info.get("steal_cells"):
+        lo, hi = info["steal_cells"]
+        parts[-1] += (f" CPU time stolen by the hypervisor during the table: "
+                      f"{_steal_text(info.get('steal'))} ({_steal_text(lo)} to "
+                      f"{_steal_text(hi)} by cell; see `StealMeter`).")
     if rows:
         for r in rows:
             r["queries_label"] = f"{r['queries']}*" if r["capped"] else str(r["queries"])
@@ -1026,23 +1114,35 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                 "cell beyond the grid itself."]
     if batch:
         o, sc = batch["overhead"], batch["scaling"]
+
+        def spread(d, key, fmt):  # the range over paired rounds (absent in older runs)
+            lo, hi = d.get(f"{key}_min"), d.get(f"{key}_max")
+            return "" if lo is None else f"{lo:{fmt}} - {hi:{fmt}}"
+
         parts += ["", "## Batch (`search_many`)", "", markdown_table([
             dict(what=f"2 threads vs 1, `search_many`, {sc['queries']} queries on "
                       f"{sc['size']} x {sc['size']} maps", v=sc["api_speedup"],
-                 unit="x", target=f">= {batch['target_speedup']:g}",
+                 span=spread(sc, "api_speedup", ".2f"), unit="x",
+                 target=f">= {batch['target_speedup']:g}",
                  met=sc["api_speedup"] >= batch["target_speedup"]),
             dict(what="2 threads vs 1, the jitted batch alone (no packing or validation)",
-                 v=sc["jit_speedup"], unit="x", target=f">= {batch['target_speedup']:g}",
+                 v=sc["jit_speedup"], span=spread(sc, "jit_speedup", ".2f"), unit="x",
+                 target=f">= {batch['target_speedup']:g}",
                  met=sc["jit_speedup"] >= batch["target_speedup"]),
             dict(what=f"overhead per query, 20 x 20 maps, one thread ({o['queries']} "
                       f"queries: {o['search_many_us']:.2f} us each through search_many, "
                       f"{o['kernel_us']:.2f} us in the jitted batch alone)",
-                 v=o["overhead_us"],
+                 v=o["overhead_us"], span=spread(o, "overhead_us", ".2f"),
                  unit="us", target=f"< {batch['target_overhead_us']:g} us",
                  met=o["overhead_us"] < batch["target_overhead_us"]),
-        ], [("what", "measure"), ("v", "value"), ("unit", "unit"), ("target", "target"),
-            ("met", "met")]),
-            "", f"Medians of {sc['repeats']} interleaved runs (1 thread, then 2); "
+        ], [("what", "measure"), ("v", "value"), ("span", "range over rounds"),
+            ("unit", "unit"), ("target", "target"), ("met", "met")]),
+            "", f"Each value is the median over {sc['repeats']} rounds of a paired "
+                "figure: one round times both sides back to back in the order A, B, B, A "
+                "(1 and 2 threads; search_many and the jitted batch). CPU time stolen by "
+                "the hypervisor meanwhile: "
+                f"{_steal_text(sc.get('steal'))} (scaling), "
+                f"{_steal_text(o.get('steal'))} (overhead). Medians of the "
                 f"seconds per call: search_many {sc['api_1_s']:.3f} / {sc['api_2_s']:.3f},"
                 f" jitted batch {sc['jit_1_s']:.3f} / {sc['jit_2_s']:.3f}. For the "
                 f"record, `time_query` on the same 20 x 20 maps gives "
@@ -1060,7 +1160,10 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
         ], [("what", "run"), ("s", "wall seconds"), ("target", "target"), ("met", "met")]),
             "", "Wall time of a fresh `python -c` (interpreter start-up included) that "
                 "imports the package and runs the first search of astar, bfs, "
-                "modified_astar, jps, theta_star and search_many on an 8 x 8 grid. "
+                "modified_astar, jps, theta_star and search_many on an 8 x 8 grid. CPU "
+                "time stolen by the hypervisor: "
+                f"{_steal_text(startup.get('cold_steal'))} (cold), "
+                f"{_steal_text(startup.get('warm_steal'))} (warm). "
                 "Seconds per step, seen from inside the process:"]
         for label, key in (("cold", "cold_steps"), ("warm", "warm_steps")):
             steps = startup.get(key) or {}
@@ -1148,19 +1251,28 @@ def main(argv=None) -> int:
             for e in engines(rule):
                 available(e.requires)
         warm_up()
-        runs = []
+        runs, cell_steal = [], []
         t_start = time.perf_counter()
-        for rule in args.rules:
-            for size in args.sizes:
-                for density in args.densities:
-                    t0 = time.perf_counter()
-                    cell_runs, cell_problems = run_cell(rule, size, density, args.queries,
-                                                        args.budget, args.max_reps)
-                    runs += cell_runs
-                    problems += cell_problems
-                    print(f"  {rule:26s} {size:5d} {density:.2f}: "
-                          f"{time.perf_counter() - t0:6.1f} s", file=sys.stderr)
-        print(f"  table: {time.perf_counter() - t_start:.0f} s", file=sys.stderr)
+        with StealMeter() as table_steal:
+            for rule in args.rules:
+                for size in args.sizes:
+                    for density in args.densities:
+                        t0 = time.perf_counter()
+                        with StealMeter() as steal:
+                            cell_runs, cell_problems = run_cell(
+                                rule, size, density, args.queries, args.budget,
+                                args.max_reps)
+                        runs += cell_runs
+                        problems += cell_problems
+                        cell_steal.append(steal.share)
+                        print(f"  {rule:26s} {size:5d} {density:.2f}: "
+                              f"{time.perf_counter() - t0:6.1f} s, stolen "
+                              f"{_steal_text(steal.share)}", file=sys.stderr)
+        known = [v for v in cell_steal if v is not None]
+        info["steal"] = table_steal.share
+        info["steal_cells"] = (min(known), max(known)) if known else None
+        print(f"  table: {time.perf_counter() - t_start:.0f} s, stolen "
+              f"{_steal_text(table_steal.share)}", file=sys.stderr)
         rows = summarize_runs(runs)
         write_atomic(Path(f"{stem}_runs.csv"), _csv(runs))
         write_atomic(Path(f"{stem}.csv"), _csv(rows))

@@ -115,6 +115,9 @@ class SearchResult:
         return obj
 
 
+_BOOL = np.dtype(np.bool_)
+
+
 def as_grid(grid) -> np.ndarray:
     """Convert to a C-contiguous 2-D bool obstacle array, or raise :class:`GridError`."""
     try:
@@ -125,10 +128,13 @@ def as_grid(grid) -> np.ndarray:
         raise GridError(f"grid must be 2-D (rows, cols), got {arr.ndim}-D shape {arr.shape}")
     if arr.size == 0:
         raise GridError(f"grid is empty (shape {arr.shape}); it needs at least one cell")
-    if arr.dtype == bool:
+    if arr.dtype is _BOOL or arr.dtype == bool:  # (the identity test: 60 ns less)
         # A read-only array (np.load(mmap_mode="r"), setflags) is another Numba type and
         # would compile the kernel again (about 6 s): copy it instead.
-        return np.array(arr, order="C") if not arr.flags.writeable else np.ascontiguousarray(arr)
+        flags = arr.flags
+        if flags.writeable and flags.c_contiguous:  # the common case, returned as is
+            return arr
+        return np.array(arr, order="C") if not flags.writeable else np.ascontiguousarray(arr)
     if arr.dtype.kind not in "biuf":
         raise GridError(
             f"grid dtype {arr.dtype} is not convertible to bool; pass numbers or bools "

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 import astar_study as ast
+from astar_study.bench import StealMeter
 
 MAPS = ("arena", "8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")
 
@@ -33,21 +34,23 @@ def main() -> None:
     for a in algorithms:  # compile (or load from the cache) outside the timings
         ast.search(grid0, (0, 0), (3, 3), a, "movingai")
     rows = []
-    for name in MAPS:
-        grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
-        scen = ast.read_scen(ast.data_path(f"movingai/{name}.map.scen"), grid)
-        last = sorted(scen["bucket"].unique())[-args.buckets:]
-        scen = scen[scen["bucket"].isin(last)]
-        for sc in scen.itertuples():
-            for a in algorithms:
-                best = np.inf
-                for _ in range(args.repeat):
-                    t0 = time.perf_counter()
-                    res = ast.search(grid, sc.start, sc.goal, a, "movingai")
-                    best = min(best, time.perf_counter() - t0)
-                rows.append(dict(map=name, buckets=f"{last[0]}-{last[-1]}", algorithm=a,
-                                 seconds=best, expanded=res.expanded, scanned=res.scanned,
-                                 cost=res.cost, optimal=sc.optimal_length))
+    with StealMeter() as steal:  # the hypervisor's share, printed at the end
+        for name in MAPS:
+            grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
+            scen = ast.read_scen(ast.data_path(f"movingai/{name}.map.scen"), grid)
+            last = sorted(scen["bucket"].unique())[-args.buckets:]
+            scen = scen[scen["bucket"].isin(last)]
+            for sc in scen.itertuples():
+                for a in algorithms:
+                    best = np.inf
+                    for _ in range(args.repeat):
+                        t0 = time.perf_counter()
+                        res = ast.search(grid, sc.start, sc.goal, a, "movingai")
+                        best = min(best, time.perf_counter() - t0)
+                    rows.append(dict(map=name, buckets=f"{last[0]}-{last[-1]}",
+                                     algorithm=a, seconds=best, expanded=res.expanded,
+                                     scanned=res.scanned, cost=res.cost,
+                                     optimal=sc.optimal_length))
     df = pd.DataFrame(rows)
     summary = df.groupby(["map", "buckets", "algorithm"]).agg(
         scenarios=("seconds", "size"),
@@ -60,6 +63,8 @@ def main() -> None:
     ms = summary["median_ms"].unstack("algorithm")
     print("\nA* median time / JPS median time:")
     print((ms["astar"] / ms["jps"]).round(1).to_string())
+    share = "unknown" if steal.share is None else f"{100 * steal.share:.1f} %"
+    print(f"\nCPU time stolen by the hypervisor during the timings: {share}")
 
 
 if __name__ == "__main__":

@@ -167,11 +167,73 @@ def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
     assert numba.get_num_threads() == before
     o, s = res["overhead"], res["scaling"]
     assert o["queries"] == 6
+    # one round: the paired difference and ratio are those of its two sides
     assert o["overhead_us"] == pytest.approx(o["search_many_us"] - o["kernel_us"])
+    assert o["overhead_us_min"] == o["overhead_us"] == o["overhead_us_max"]
+    assert s["api_speedup"] == pytest.approx(s["api_1_s"] / s["api_2_s"])
+    assert s["jit_speedup"] == pytest.approx(s["jit_1_s"] / s["jit_2_s"])
     assert all(math.isfinite(v) and v > 0 for v in
                (o["kernel_us"], o["time_query_us"], s["api_1_s"], s["jit_2_s"]))
     md = bench.render_markdown(bench.machine_info(), None, None, None, "", res)
     assert "## Batch (`search_many`)" in md and "2 threads vs 1" in md
+    assert "stolen by the hypervisor" in md
+
+
+def test_batch_figures_are_medians_of_paired_rounds(monkeypatch):
+    """Each figure is the median over rounds of that round's own difference or ratio, not
+    a difference or ratio of medians (which a slow spell on one side would move)."""
+    # seconds per call, in each side's call order: 3 overhead rounds (A B B A: each
+    # side twice), then 3 scaling rounds of search_many (1, 2, 2, 1 threads), each
+    # followed by one of the jitted batch
+    api = iter([10.0, 10.0, 20.0, 20.0, 30.0, 30.0] + [4.0, 2.0, 2.0, 4.0] + [3.0, 1.0, 1.0, 3.0]
+               + [8.0, 2.0, 2.0, 8.0])
+    jit = iter([9.0, 9.0, 11.0, 11.0, 29.0, 29.0] + [2.0, 1.0, 1.0, 2.0] * 3)
+
+    def fake_timed(fn, repeats):  # the side from the callable: search_many or jitted
+        code = getattr(fn, "func", fn).__code__  # (a functools.partial's function)
+        return next(api if "search_many" in code.co_names else jit)
+
+    monkeypatch.setattr(bench, "_timed", fake_timed)
+    res = bench.measure_batch(overhead_maps=2, tile=1, scaling_size=12, scaling_queries=2,
+                              repeats=3)
+    o, s = res["overhead"], res["scaling"]
+    per_us = 1e6 / o["queries"]
+    assert o["overhead_us"] == pytest.approx(1.0 * per_us)  # diffs 1, 9, 1 (not 20 - 11)
+    assert (o["overhead_us_min"], o["overhead_us_max"]) == pytest.approx((per_us, 9 * per_us))
+    assert s["api_speedup"] == pytest.approx(3.0)  # ratios 2, 3, 4 (medians: 4 / 2)
+    assert (s["api_1_s"], s["api_2_s"]) == (4.0, 2.0)
+    assert (s["api_speedup_min"], s["api_speedup_max"]) == pytest.approx((2.0, 4.0))
+    assert s["jit_speedup"] == pytest.approx(2.0)
+    assert next(api, None) is None and next(jit, None) is None  # every call was timed
+
+
+def test_cpu_jiffies_reads_the_cpu_line(tmp_path):
+    stat = tmp_path / "stat"
+    # user nice system idle iowait irq softirq steal guest guest_nice
+    stat.write_text("cpu  100 5 20 900 7 1 2 30 0 0\ncpu0 50 2 10 450 3 0 1 15 0 0\n")
+    assert bench.cpu_jiffies(str(stat)) == (30, 100 + 5 + 20 + 1 + 2 + 30)
+    stat.write_text("intr 1 2 3\n")
+    assert bench.cpu_jiffies(str(stat)) is None
+    stat.write_text("cpu  1 2 x\n")
+    assert bench.cpu_jiffies(str(stat)) is None
+    assert bench.cpu_jiffies(str(tmp_path / "missing")) is None
+
+
+def test_steal_meter_share_of_the_time_wanted(tmp_path):
+    stat = tmp_path / "stat"
+    stat.write_text("cpu  100 0 0 900 0 0 0 10 0 0\n")
+    with bench.StealMeter(str(stat)) as m:
+        stat.write_text("cpu  160 0 0 2000 0 0 0 50 0 0\n")  # +60 run, +40 stolen
+    assert m.share == pytest.approx(40 / 100)
+    with bench.StealMeter(str(stat)) as idle:
+        pass  # nothing ran: no share
+    assert idle.share is None
+    with bench.StealMeter(str(tmp_path / "missing")) as unknown:
+        pass
+    assert unknown.share is None
+    with bench.StealMeter() as real:  # this machine's, where /proc/stat exists
+        sum(range(10**5))
+    assert real.share is None or 0.0 <= real.share <= 1.0
 
 
 
