@@ -153,6 +153,70 @@ def _steal_text(share: Optional[float]) -> str:
     return "unknown" if share is None else f"{100 * share:.1f} %"
 
 
+def _python_loop(n: int) -> int:
+    s = 0
+    for i in range(n):
+        s += i & 7
+    return s
+
+
+_CHASE = None
+
+
+def _chase(nxt: np.ndarray, steps: int) -> int:
+    """Follow ``steps`` links of the permutation ``nxt`` (jitted on first use)."""
+    global _CHASE
+    if _CHASE is None:
+        import numba
+
+        @numba.njit(cache=False)
+        def chase(nxt, steps):
+            i = 0
+            for _ in range(steps):
+                i = nxt[i]
+            return i
+
+        _CHASE = chase
+    return _CHASE(nxt, steps)
+
+
+def machine_reference(repeats: int = 5, seed: int = 0) -> dict:
+    """The machine's own speed, by three fixed workloads that run none of our code: a
+    pure-Python loop (ns per iteration: the interpreter, i.e. the core's clock), one
+    copy of a 64 MB array (GB/s read + written: memory bandwidth), and a chase of 2**20
+    random links through a 32 MB int64 permutation (ns per dependent load: memory
+    latency, which the A* loop waits on at 1024 x 1024). Best of ``repeats`` each.
+
+    A VM's speed drifts (here by up to 2x within an hour) in ways its stolen time does
+    not show (:class:`StealMeter`: 2-6 % in a run where A* ran at half its best speed);
+    these figures, taken at the start and the end of a run, say how fast the machine was.
+    """
+    def best(fn):
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+        return min(times)
+
+    n_loop = 1_000_000
+    a = np.ones(8 * 2**20)  # 64 MB
+    b = np.empty_like(a)
+    nxt = np.random.default_rng(seed).permutation(4 * 2**20).astype(np.int64)  # 32 MB
+    steps = 2**20
+    _chase(nxt, 16)  # compile outside the timing
+    return dict(python_loop_ns=best(lambda: _python_loop(n_loop)) / n_loop * 1e9,
+                copy_gb_s=2 * a.nbytes / best(lambda: np.copyto(b, a)) / 1e9,
+                chase_ns=best(lambda: _chase(nxt, steps)) / steps * 1e9)
+
+
+def _reference_text(ref: Optional[dict]) -> str:
+    if not ref:
+        return "not measured"
+    return (f"Python loop {ref['python_loop_ns']:.1f} ns/iteration, copy "
+            f"{ref['copy_gb_s']:.1f} GB/s, dependent load {ref['chase_ns']:.1f} ns")
+
+
 # --------------------------------------------------------------------------- instances
 
 
@@ -1081,6 +1145,11 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
         f"commit {info['commit']}; load average at the start {info['load']} (other jobs "
         "on the machine slow every engine and blur the ratios).",
     ]
+    if info.get("reference_start"):
+        parts += ["", "The machine's own speed (`bench.machine_reference`: workloads that run "
+                  "none of our code; a slower machine shows more ns and fewer GB/s), at the "
+                  f"start: {_reference_text(info['reference_start'])}; at the end: "
+                  f"{_reference_text(info.get('reference_end'))}."]
     if info.get("steal_cells"):
         lo, hi = info["steal_cells"]
         parts[-1] += (f" CPU time stolen by the hypervisor during the table: "
@@ -1245,6 +1314,9 @@ def main(argv=None) -> int:
     info = machine_info()
     print(f"# {info['cpu']}, {info['cores']} cores, numba {info['numba']}, "
           f"numpy {info['numpy']}, python {info['python']}", file=sys.stderr)
+    info["reference_start"] = machine_reference()
+    print(f"  machine at the start: {_reference_text(info['reference_start'])}",
+          file=sys.stderr)
     rows, problems = None, []
     if args.table:
         for rule in args.rules:
@@ -1299,6 +1371,9 @@ def main(argv=None) -> int:
         startup = measure_startup()
         startup["date"] = info["date"]
         write_atomic(Path(f"{stem}_startup.json"), json.dumps(startup, indent=1) + "\n")
+    info["reference_end"] = machine_reference()
+    print(f"  machine at the end: {_reference_text(info['reference_end'])}",
+          file=sys.stderr)
     argv_line = "" if argv is None and len(sys.argv) <= 1 else " " + " ".join(
         sys.argv[1:] if argv is None else argv)
     md = render_markdown(info, rows, memory, startup, argv_line, batch)

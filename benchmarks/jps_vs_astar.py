@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 import astar_study as ast
-from astar_study.bench import StealMeter
+from astar_study.bench import StealMeter, _reference_text, machine_reference
 
 MAPS = ("arena", "8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")
 
@@ -34,6 +34,7 @@ def main() -> None:
     for a in algorithms:  # compile (or load from the cache) outside the timings
         ast.search(grid0, (0, 0), (3, 3), a, "movingai")
     rows = []
+    start = machine_reference()
     with StealMeter() as steal:  # the hypervisor's share, printed at the end
         for name in MAPS:
             grid = ast.read_map(ast.data_path(f"movingai/{name}.map"))
@@ -65,6 +66,8 @@ def main() -> None:
     print((ms["astar"] / ms["jps"]).round(1).to_string())
     share = "unknown" if steal.share is None else f"{100 * steal.share:.1f} %"
     print(f"\nCPU time stolen by the hypervisor during the timings: {share}")
+    print(f"The machine (astar_study.bench.machine_reference), at the start: "
+          f"{_reference_text(start)}; at the end: {_reference_text(machine_reference())}")
 
 
 if __name__ == "__main__":

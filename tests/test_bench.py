@@ -244,3 +244,14 @@ def test_query_arrays_keep_the_instances_in_order():
     assert starts.tolist() == [list(i.start) for i in insts]
     assert goals.tolist() == [list(i.goal) for i in insts]
     assert ast.search_many(grids, starts, goals, "astar", "movingai").found.all()
+
+
+def test_machine_reference_is_positive_and_reaches_the_header():
+    ref = bench.machine_reference(repeats=1)
+    assert set(ref) == {"python_loop_ns", "copy_gb_s", "chase_ns"}
+    assert all(math.isfinite(v) and v > 0 for v in ref.values())
+    info = dict(bench.machine_info(), reference_start=ref, reference_end=ref,
+                steal=0.02, steal_cells=(0.01, 0.05))
+    md = bench.render_markdown(info, None, None, None, "", None)
+    assert f"{ref['copy_gb_s']:.1f} GB/s" in md and "stolen by the hypervisor" in md
+    assert "2.0 %" in md and "1.0 % to 5.0 % by cell" in md
