@@ -89,7 +89,7 @@ RING_SCALE = 32
 
 #: Bit constants, typed: Numba mixes uint64 with int64 into float64.
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
-_U1 = np.uint64(1)
+_U1 = K.U1
 _U63 = np.uint64(63)
 _TOP = np.uint64(1) << np.uint64(63)
 

@@ -439,6 +439,9 @@ def _zeros3():
 #: ``pmove`` of a cell with no parent (the start): no move of DR8 / DC8.
 NO_MOVE = 255
 
+#: 1 as an unsigned index step (see best_first's Notes on unsigned indexes).
+U1 = np.uint64(1)
+
 
 @njit(**INNER)
 def parent_of(pmove, cell, cols):
@@ -1038,6 +1041,13 @@ def best_first(
     count as for the bucket queue, ``level`` is the ring position and ``lhead`` -1 when
     the next layer must come from the ring.
 
+    The hot loop indexes its arrays with unsigned copies of cell and entry ids (``ux``,
+    ``uy``, ``ue``, ...), all known to be >= 0: Numba gives every signed index a fix-up
+    for negative values (add the length), 3-4 instructions and often a reload of the
+    length from the stack. Instructions counted by callgrind (4 searches on 256 x 256,
+    20 %): 1,691 -> 1,359 per expansion under MOVINGAI, 1,709 -> 1,374 on pyastar2d's
+    rule; time per expansion 8-15 % less at 64, 256 and 1024 (in-process A/B).
+
     A cell's parent is kept as the move that reached it, ``pmove[cell]`` (k of DR8 /
     DC8 order, :data:`NO_MOVE` for the start; :func:`parent_of`): one byte written per
     push instead of a four-byte cell id.
@@ -1206,36 +1216,38 @@ def best_first(
                     if lhead < 0:
                         continue  # every entry at that f was stale: the next f
                 e = lhead
-                lhead = hs[e]
+                ue = np.uint64(e)
+                lhead = hs[ue]
                 in_queue -= 1
-                x = hc[e]
-                f = hf[e]
-                hs[e] = free  # the entry is done with: its slot is reused
+                x = hc[ue]
+                f = hf[ue]
+                hs[ue] = free  # the entry is done with: its slot is reused
                 free = e
                 ng = 0
             else:
                 key = hs[0]  # the top's sequence key (for the live test)
                 f, x = _heap_pop(hf, ht, hs, hc, size)
                 size -= 1
-            if mark[x] == closed_s:
+            ux = np.uint64(x)  # indexes unsigned: no negative-index fix-up
+            if mark[ux] == closed_s:
                 continue  # stale entry: the cell was closed since
             if by_f:
                 # Stale if the cell was improved since. In the bucket and layered queues
                 # an open cell popped is never stale: f = g + h with h consistent, so
                 # its newer entries have a smaller f and popped first.
-                if not monotone and f != fval[x]:
+                if not monotone and f != fval[ux]:
                     continue
-            elif key != live[x]:
+            elif key != live[ux]:
                 continue
-            mark[x] = closed_s
+            mark[ux] = closed_s
             expanded += 1
-            xr = x // cols
-            xc = x % cols
+            xr = np.int64(ux // np.uint64(cols))
+            xc = np.int64(ux % np.uint64(cols))
             if exact:  # the counts of g[x], packed (see Notes)
-                sx, dx = unpack_counts(gbits[x])
+                sx, dx = unpack_counts(gbits[ux])
                 gx = octile_value(sx, dx)
             else:
-                gx = g[x]
+                gx = g[ux]
             if exact_f and not exact:  # unit steps: g is a whole number of moves
                 sx = np.int64(gx)
             if exact_f:  # h(x) from its counts, as heuristic() builds it
@@ -1276,21 +1288,21 @@ def best_first(
             # (cells off the grid count as obstacles) through the corner rule's table.
             cl = np.int64(0)
             if xr > 0 and xr < rows - 1 and xc > 0 and xc < cols - 1:
-                up = x - cols
-                dn = x + cols
-                ob = (np.int64(bu[up - 1]) | (np.int64(bu[up]) << 1)
-                      | (np.int64(bu[up + 1]) << 2) | (np.int64(bu[x - 1]) << 3)
-                      | (np.int64(bu[x + 1]) << 4) | (np.int64(bu[dn - 1]) << 5)
-                      | (np.int64(bu[dn]) << 6) | (np.int64(bu[dn + 1]) << 7))
+                up = ux - np.uint64(cols)
+                dn = ux + np.uint64(cols)
+                ob = (np.int64(bu[up - U1]) | (np.int64(bu[up]) << 1)
+                      | (np.int64(bu[up + U1]) << 2) | (np.int64(bu[ux - U1]) << 3)
+                      | (np.int64(bu[ux + U1]) << 4) | (np.int64(bu[dn - U1]) << 5)
+                      | (np.int64(bu[dn]) << 6) | (np.int64(bu[dn + U1]) << 7))
                 if monotone:  # the closed neighbours (skipped: see below)
-                    cl = ((np.int64(mark[up - 1] == closed_s))
+                    cl = ((np.int64(mark[up - U1] == closed_s))
                            | (np.int64(mark[up] == closed_s) << 1)
-                           | (np.int64(mark[up + 1] == closed_s) << 2)
-                           | (np.int64(mark[x - 1] == closed_s) << 3)
-                           | (np.int64(mark[x + 1] == closed_s) << 4)
-                           | (np.int64(mark[dn - 1] == closed_s) << 5)
+                           | (np.int64(mark[up + U1] == closed_s) << 2)
+                           | (np.int64(mark[ux - U1] == closed_s) << 3)
+                           | (np.int64(mark[ux + U1] == closed_s) << 4)
+                           | (np.int64(mark[dn - U1] == closed_s) << 5)
                            | (np.int64(mark[dn] == closed_s) << 6)
-                           | (np.int64(mark[dn + 1] == closed_s) << 7))
+                           | (np.int64(mark[dn + U1] == closed_s) << 7))
             else:
                 ob = np.int64(0)
                 for k in range(8):
@@ -1302,12 +1314,13 @@ def best_first(
             while moves != 0:
                 k = trailing_zeros(moves)
                 moves &= moves - 1
-                dr = DR8[k]
-                dc = DC8[k]
+                dr = DR8[np.uint64(k)]
+                dc = DC8[np.uint64(k)]
                 yr = xr + dr
                 yc = xc + dc
                 y = yr * cols + yc
-                my = mark[y]
+                uy = np.uint64(y)  # indexes unsigned: no negative-index fix-up
+                my = mark[uy]
                 # With h consistent and f = g + h exact (monotone), a closed cell's g is
                 # already the least: skip it before its g (7 % on pyastar2d's rule at
                 # 256 x 256, 13 % under MOVINGAI at 64 x 64, A/B).
@@ -1322,14 +1335,14 @@ def best_first(
                 sy = 1 if my == open_s else (2 if my == closed_s else 0)
                 if sy != 0 and cmp_g:  # the common rejection, decided before computing h
                     if exact:
-                        sold, dold = unpack_counts(gbits[y])
+                        sold, dold = unpack_counts(gbits[uy])
                         gold = octile_value(sold, dold)
                     else:
-                        gold = g[y]
+                        gold = g[uy]
                     if not gy < gold:
                         continue
                 if monotone:  # past the rejection every monotone neighbour is written
-                    pmove[y] = k  # (none is closed, and g decides): k dies here
+                    pmove[uy] = k  # (none is closed, and g decides): k dies here
                 if exact_f:  # f from the counts of g, h and h(parent)
                     shy, dhy = heuristic_counts(h_kind, yr, yc, gr, gc)
                     hy = octile_value(shy, dhy)
@@ -1349,7 +1362,7 @@ def best_first(
                     if cmp_g:
                         better = True  # gy < g[y]: tested above
                     else:
-                        better = fy < fval[y]
+                        better = fy < fval[uy]
                     if not better:
                         continue
                     if sy == 2:
@@ -1360,31 +1373,32 @@ def best_first(
                     else:
                         kind = EV_UPDATE
                 if exact:
-                    gbits[y] = pack_counts(sx + 1 - dd, dx + dd)
+                    gbits[uy] = pack_counts(sx + 1 - dd, dx + dd)
                 else:
-                    g[y] = gy
+                    g[uy] = gy
                 if not monotone:  # (monotone: pmove set above, fval never read)
-                    pmove[y] = k
-                    fval[y] = fy
-                mark[y] = open_s
+                    pmove[uy] = k
+                    fval[uy] = fy
+                mark[uy] = open_s
                 if trace_on:
-                    vcell[y] = vy
+                    vcell[uy] = vy
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, hx, vy, fy)
                     ntr += 1
                 if bucket:  # as _bucket_push; f and h are integers here (bucket_ok)
-                    lv = np.int64(fy) % RING
+                    lv = np.uint64(np.int64(fy) % RING)
                     b = np.int64(hy) if by_h else 0
-                    hc[size] = y
-                    hs[size] = -1
-                    i = lv * nh + b
+                    us = np.uint64(size)
+                    hc[us] = y
+                    hs[us] = -1
+                    i = np.uint64(lv * np.uint64(nh) + np.uint64(b))
                     if tie_break == 1:  # LIFO: a stack
-                        hs[size] = bhead[i]
+                        hs[us] = bhead[i]
                         bhead[i] = size
                     elif btail[i] < 0:
                         bhead[i] = size
                         btail[i] = size
                     else:
-                        hs[btail[i]] = size
+                        hs[np.uint64(btail[i])] = size
                         btail[i] = size
                     bcount[lv] += 1
                     bmin[lv] = min(bmin[lv], b)
@@ -1392,41 +1406,42 @@ def best_first(
                 elif layered:
                     if free >= 0:  # a popped entry's slot, else a new one
                         ne = free
-                        free = hs[ne]
+                        free = hs[np.uint64(ne)]
                     else:
                         ne = size
                         size += 1
+                    une = np.uint64(ne)
                     tie = tie_key(tie_break, gy, hy)
-                    hf[ne] = fy
-                    ht[ne] = tie
-                    hc[ne] = y
+                    hf[une] = fy
+                    ht[une] = tie
+                    hc[une] = y
                     if fy == f:  # into the layer, at the front, among its siblings in order
                         prev = -1
                         cur = lhead
                         j = 0
-                        while j < ng and ht[cur] <= tie:
+                        while j < ng and ht[np.uint64(cur)] <= tie:
                             prev = cur
-                            cur = hs[cur]
+                            cur = hs[np.uint64(cur)]
                             j += 1
-                        hs[ne] = cur
+                        hs[une] = cur
                         if prev < 0:
                             lhead = ne
                         else:
-                            hs[prev] = ne
+                            hs[np.uint64(prev)] = ne
                         ng += 1
                     else:  # into the ring, at the end of its bucket (push order)
-                        b = np.int64(fy * LAYER_SCALE) & (LAYER_RING - 1)
-                        hs[ne] = -1
+                        b = np.uint64(np.int64(fy * LAYER_SCALE) & (LAYER_RING - 1))
+                        hs[une] = -1
                         if bhead[b] < 0:
                             bhead[b] = ne
                         else:
-                            hs[btail[b]] = ne
+                            hs[np.uint64(btail[b])] = ne
                         btail[b] = ne
                     in_queue += 1
                 else:
                     key = push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
                     if not by_f:
-                        live[y] = key
+                        live[uy] = key
                 if not layered:  # (the layered queue counts its slots above)
                     size += 1
                 seq += 1
