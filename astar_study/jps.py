@@ -211,9 +211,9 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             if corner != 2:
                 # 2011 rules: a blocked cell behind, orthogonal to the move, with a free
                 # diagonal beyond it.
-                if 0 <= c - dc < cols and 0 <= r + dr < rows:
-                    w = lines[(r >> 6) * s0 + c - dc + 1]
-                    wn = lines[((r + dr) >> 6) * s0 + c - dc + 1]
+                if 0 <= c - dc < cols and 0 <= r + dr < rows:  # (indexes >= 0: unsigned)
+                    w = lines[np.uint64((r >> 6) * s0 + c - dc + 1)]
+                    wn = lines[np.uint64(((r + dr) >> 6) * s0 + c - dc + 1)]
                     if (w >> np.uint64(r & 63)) & _U1 and not (
                         (wn >> np.uint64((r + dr) & 63)) & _U1
                     ):
@@ -221,7 +221,8 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
                 if 0 <= r - dr < rows and 0 <= c + dc < cols:
                     i = ((r - dr) >> 6) * s0 + 1
                     sh = np.uint64((r - dr) & 63)
-                    if (lines[i + c] >> sh) & _U1 and not ((lines[i + c + dc] >> sh) & _U1):
+                    if ((lines[np.uint64(i + c)] >> sh) & _U1
+                            and not ((lines[np.uint64(i + c + dc)] >> sh) & _U1)):
                         return cell, scanned
             axis = 0
         while axis < 2:
@@ -251,24 +252,25 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             # one ahead, the diagonal ahead, is free); ``lower`` when that neighbour is
             # at the lower position x - 1. Off the line counts as blocked.
             lower = (d > 0) == (corner == 2)
+            ustride = np.uint64(stride)
             while w >= 0:  # a forward scan stops at the latest on the padding at ``limit``
-                i = i0 + w * stride
+                i = np.uint64(i0 + w * stride)  # >= 0: unsigned, no negative-index fix-up
                 bw = lines[i]
-                lw = lines[i - 1]
-                hw = lines[i + 1]
+                lw = lines[i - _U1]
+                hw = lines[i + _U1]
                 # The carried bit is read only where the mask keeps the bit it lands on
                 # (bit 0 from below, bit 63 from above): a scan's first word rarely does.
                 if lower:
                     if w > 0 and mask & _U1:
-                        ln = (lw << _U1) | (lines[i - stride - 1] >> _U63)
-                        hn = (hw << _U1) | (lines[i - stride + 1] >> _U63)
+                        ln = (lw << _U1) | (lines[i - ustride - _U1] >> _U63)
+                        hn = (hw << _U1) | (lines[i - ustride + _U1] >> _U63)
                     else:
                         ln = (lw << _U1) | _U1
                         hn = (hw << _U1) | _U1
                 else:
                     if w + 1 < words and mask & _TOP:
-                        ln = (lw >> _U1) | (lines[i + stride - 1] << _U63)
-                        hn = (hw >> _U1) | (lines[i + stride + 1] << _U63)
+                        ln = (lw >> _U1) | (lines[i + ustride - _U1] << _U63)
+                        hn = (hw >> _U1) | (lines[i + ustride + _U1] << _U63)
                     else:
                         ln = (lw >> _U1) | _TOP
                         hn = (hw >> _U1) | _TOP
@@ -304,12 +306,12 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
         # The next diagonal step: in the grid, free, and past its corner.
         if r + dr < 0 or r + dr >= rows or c + dc < 0 or c + dc >= cols:
             return -1, scanned
-        i = ((r + dr) >> 6) * s0 + 1
+        i = ((r + dr) >> 6) * s0 + 1  # (the cells are in the grid: indexes unsigned)
         sh = np.uint64((r + dr) & 63)
-        if (lines[i + c + dc] >> sh) & _U1:
+        if (lines[np.uint64(i + c + dc)] >> sh) & _U1:
             return -1, scanned
-        a = (lines[i + c] >> sh) & _U1 != 0
-        b = (lines[(r >> 6) * s0 + c + dc + 1] >> np.uint64(r & 63)) & _U1 != 0
+        a = (lines[np.uint64(i + c)] >> sh) & _U1 != 0
+        b = (lines[np.uint64((r >> 6) * s0 + c + dc + 1)] >> np.uint64(r & 63)) & _U1 != 0
         if (corner == 2 and (a or b)) or (corner == 1 and a and b):
             return -1, scanned
 
@@ -532,16 +534,17 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                     queued -= size
                 f, x = _heap_pop(hf, ht, hs, hc, size)
                 size -= 1
-            if mark[x] == closed_s or f != fval[x]:
+            ux = np.uint64(x)  # indexes unsigned (see K.best_first's Notes)
+            if mark[ux] == closed_s or f != fval[ux]:
                 continue  # stale
-            mark[x] = closed_s
+            mark[ux] = closed_s
             expanded += 1
-            xr = x // cols
-            xc = x % cols
-            sx, dx = K.unpack_counts(gbits[x])
+            xr = np.int64(ux // np.uint64(cols))
+            xc = np.int64(ux % np.uint64(cols))
+            sx, dx = K.unpack_counts(gbits[ux])
             gx = K.octile_value(sx, dx)
             hx = heuristic(h_kind, xr, xc, gr, gc)
-            px = parent[x]
+            px = parent[ux]
             if trace_on:
                 hpx = heuristic(h_kind, px // cols, px % cols, gr, gc) if px >= 0 else 0.0
                 _record(tr, ntr, K.EV_POP_T, np.int64(x), np.int64(px), gx, hx, hpx, 0.0, f)
@@ -559,7 +562,8 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             for k in range(8):
                 nr = xr + K.DR8[k]
                 nc = xc + K.DC8[k]
-                if nr < 0 or nr >= rows or nc < 0 or nc >= cols or blocked[nr * cols + nc]:
+                if (nr < 0 or nr >= rows or nc < 0 or nc >= cols
+                        or blocked[np.uint64(nr * cols + nc)]):
                     mask |= 1 << k
             # The arrival direction's DR8 index: row-major 3 x 3 without its centre.
             p = 8
@@ -567,15 +571,17 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 p = (pdr + 1) * 3 + pdc + 1
                 p -= 1 if p > 4 else 0
             ng = 0
-            for k in range(succ[corner, p, mask, 8]):
-                dr = K.DR8[succ[corner, p, mask, k]]
-                dc = K.DC8[succ[corner, p, mask, k]]
+            row = succ[np.uint64(corner), np.uint64(p), np.uint64(mask)]
+            for k in range(row[8]):
+                dr = K.DR8[np.uint64(row[np.uint64(k)])]
+                dc = K.DC8[np.uint64(row[np.uint64(k)])]
                 y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
                                  corner)
                 scanned += steps
                 if y < 0:
                     continue
-                my = mark[y]
+                uy = np.uint64(y)  # >= 0 here
+                my = mark[uy]
                 if my == closed_s:
                     continue
                 sy = 1 if my == open_s else 0
@@ -586,7 +592,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)
                 gy = K.octile_value(sx + js, dx + jd)
                 if sy == 1:
-                    sold, dold = K.unpack_counts(gbits[y])
+                    sold, dold = K.unpack_counts(gbits[uy])
                     if gy >= K.octile_value(sold, dold):
                         continue
                 if exact_f:  # h from its counts, as heuristic() builds it
@@ -601,10 +607,10 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                     kind = K.EV_PUSH
                 else:
                     kind = K.EV_UPDATE
-                gbits[y] = K.pack_counts(sx + js, dx + jd)
-                parent[y] = x
-                fval[y] = fy
-                mark[y] = open_s
+                gbits[uy] = K.pack_counts(sx + js, dx + jd)
+                parent[uy] = x
+                fval[uy] = fy
+                mark[uy] = open_s
                 if trace_on:
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, hx, 0.0, fy)
                     ntr += 1

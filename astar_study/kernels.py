@@ -687,11 +687,12 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
     while bhead[cb] < 0:  # fewer than LAYER_RING steps: the ring is not empty
         cb = (cb + 1) & (LAYER_RING - 1)
     e = bhead[cb]
-    fmin = hf[e]
-    while e >= 0:  # a bucket may hold several values of f
-        if hf[e] < fmin:
-            fmin = hf[e]
-        e = hs[e]
+    fmin = hf[np.uint64(e)]
+    while e >= 0:  # a bucket may hold several values of f (indexes >= 0: unsigned)
+        ue = np.uint64(e)
+        if hf[ue] < fmin:
+            fmin = hf[ue]
+        e = hs[ue]
     e = bhead[cb]
     lh = -1  # the layer, then the bucket's rest, both kept in push order
     lt = -1
@@ -700,27 +701,28 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
     m = 0
     stale = 0
     while e >= 0:
-        nx = hs[e]
-        hs[e] = -1
-        if hf[e] == fmin and mark[hc[e]] == closed_s:
-            hs[e] = free
+        ue = np.uint64(e)
+        nx = hs[ue]
+        hs[ue] = -1
+        if hf[ue] == fmin and mark[np.uint64(hc[ue])] == closed_s:
+            hs[ue] = free
             free = e
             stale += 1
-        elif hf[e] == fmin:
+        elif hf[ue] == fmin:
             if m < LAYER_SCRATCH:
-                lkey[m] = ht[e]
+                lkey[m] = ht[ue]
                 lid[m] = e
             m += 1
             if lt < 0:
                 lh = e
             else:
-                hs[lt] = e
+                hs[np.uint64(lt)] = e
             lt = e
         else:
             if rt < 0:
                 rh = e
             else:
-                hs[rt] = e
+                hs[np.uint64(rt)] = e
             rt = e
         e = nx
     bhead[cb] = rh
@@ -1193,18 +1195,19 @@ def best_first(
                     level += 1
                     lv = level % RING
                 b = bmin[lv]
-                while bhead[lv * nh + b] < 0:
+                while bhead[np.uint64(lv * nh + b)] < 0:  # (indexes >= 0: unsigned)
                     b += 1
                 bmin[lv] = b
-                e = bhead[lv * nh + b]
-                bhead[lv * nh + b] = hs[e]
-                if hs[e] < 0:
-                    btail[lv * nh + b] = -1
+                i = np.uint64(lv * nh + b)
+                ue = np.uint64(bhead[i])
+                bhead[i] = hs[ue]
+                if hs[ue] < 0:
+                    btail[i] = -1
                 bcount[lv] -= 1
                 if bcount[lv] == 0:
                     bmin[lv] = nh
                 in_queue -= 1
-                x = hc[e]
+                x = hc[ue]
                 f = float(level)
             elif layered:  # the layer's front, or the next layer (layered_ok says why)
                 key = 0
@@ -1310,7 +1313,7 @@ def best_first(
                     yc = xc + DC8[k]
                     if yr < 0 or yr >= rows or yc < 0 or yc >= cols or blocked[yr * cols + yc]:
                         ob |= np.int64(1) << k
-            moves = np.int64(MOVES[corner, ob]) & conn_bits & ~cl
+            moves = np.int64(MOVES[np.uint64(corner), np.uint64(ob)]) & conn_bits & ~cl
             while moves != 0:
                 k = trailing_zeros(moves)
                 moves &= moves - 1
