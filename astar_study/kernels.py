@@ -1047,7 +1047,7 @@ def best_first(
     ``uy``, ``ue``, ...), all known to be >= 0: Numba gives every signed index a fix-up
     for negative values (add the length), 3-4 instructions and often a reload of the
     length from the stack. Instructions counted by callgrind (4 searches on 256 x 256,
-    20 %): 1,691 -> 1,359 per expansion under MOVINGAI, 1,709 -> 1,374 on pyastar2d's
+    20 %): 1,691 -> 1,353 per expansion under MOVINGAI, 1,709 -> 1,326 on pyastar2d's
     rule; time per expansion 8-15 % less at 64, 256 and 1024 (in-process A/B).
 
     A cell's parent is kept as the move that reached it, ``pmove[cell]`` (k of DR8 /
