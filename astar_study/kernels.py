@@ -277,14 +277,21 @@ def _before_flat(fi, ti, si, fj, tj, sj):
     return (fi < fj) | ((fi == fj) & ((ti < tj) | ((ti == tj) & (si < sj))))
 
 
+#: 0 and 1 as unsigned indexes (see best_first's Notes on unsigned indexes): a literal
+#: would be a signed int64, and Numba compares and adds uint64 with int64 in float64.
+U0 = np.uint64(0)
+U1 = np.uint64(1)
+
+
 # Both sifts move a hole and write the moving entry once. Inlined into the search loops:
 # as calls they cost 10 % of the search (A/B, 215 vs 193 ns per expansion on 64 x 64).
 @njit(inline="always")
 def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
-    """Insert at position ``size`` (capacity is the caller's job) and sift up."""
-    i = size
-    while i > 0:
-        up = (i - 1) >> 1
+    """Insert at position ``size`` (capacity is the caller's job) and sift up. Positions
+    are unsigned (see best_first's Notes on unsigned indexes)."""
+    i = np.uint64(size)
+    while i != U0:
+        up = (i - U1) >> U1
         if not _before(f, tie, seq, hf[up], ht[up], hs[up]):
             break
         hf[i] = hf[up]
@@ -303,19 +310,19 @@ def _heap_pop(hf, ht, hs, hc, size):
     """Remove the top (returned as (f, cell)); ``size`` is the size before the pop."""
     top_f = hf[0]
     top_cell = hc[0]
-    last = size - 1
+    last = np.uint64(size - 1)  # positions unsigned, as in _heap_push
     f = hf[last]
     tie = ht[last]
     seq = hs[last]
     cell = hc[last]
-    i = 0
+    i = U0
     while True:
-        best = 2 * i + 1
+        best = (i << U1) | U1
         if best >= last:
             break
-        if best + 1 < last:
-            r = best + 1
-            best += np.int64(_before_flat(hf[r], ht[r], hs[r], hf[best], ht[best], hs[best]))
+        if best + U1 < last:
+            r = best + U1
+            best += np.uint64(_before_flat(hf[r], ht[r], hs[r], hf[best], ht[best], hs[best]))
         if not _before(hf[best], ht[best], hs[best], f, tie, seq):
             break
         hf[i] = hf[best]
@@ -439,8 +446,6 @@ def _zeros3():
 #: ``pmove`` of a cell with no parent (the start): no move of DR8 / DC8.
 NO_MOVE = 255
 
-#: 1 as an unsigned index step (see best_first's Notes on unsigned indexes).
-U1 = np.uint64(1)
 
 
 @njit(**INNER)
