@@ -280,11 +280,12 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     fresh one per call, a 1024 x 1024 query measured 5.1 M expansions/s for search's 6.1
     M: the page faults of fresh memory).
 
-    This is a best case: repeated back to back, one query is learned by the caches and the
-    branch predictor. On 200 different 20 x 20 maps (MOVINGAI A*, 127 expansions each)
-    it gave 12.7 us per query, while the same 200 queries run one after another in
-    ``search_many`` took 25 us each, and 12.8 us when each was repeated 50 times in a
-    row (``python -m astar_study.bench --batch``). Compare times from one method only.
+    Repeated back to back, one query is learned by the caches and the branch predictor;
+    on very short queries the call's own overhead, spread over a few repeats, counts
+    too. On 200 different 20 x 20 maps (MOVINGAI A*, 127 expansions each) it gave 18.2
+    us per query, and the same queries, distinct, took 15.2 us each in the jitted batch
+    (``python -m astar_study.bench --batch``; 22.5 against 21.2 us in another run). Compare
+    times from one method only.
     """
     arr = as_grid(grid)
     conv, args = _kernel_args(algorithm, conventions, weight, options)

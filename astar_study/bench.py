@@ -1215,9 +1215,11 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                 f"seconds per call: search_many {sc['api_1_s']:.3f} / {sc['api_2_s']:.3f},"
                 f" jitted batch {sc['jit_1_s']:.3f} / {sc['jit_2_s']:.3f}. For the "
                 f"record, `time_query` on the same 20 x 20 maps gives "
-                f"{o['time_query_us']:.2f} us per query: it repeats one query inside one "
-                "call, so caches and the branch predictor learn it; distinct queries "
-                "take longer, and that is what a sweep runs."]
+                f"{o['time_query_us']:.2f} us per query, against {o['kernel_us']:.2f} us "
+                "for the same queries, distinct, in the jitted batch: it repeats one query "
+                "inside one call (caches and the branch predictor learn it), but on "
+                "queries this short its call's own overhead, spread over a few repeats, "
+                "counts too. Compare times from one method only."]
     if startup:
         parts += ["", "## Start-up", "", markdown_table([
             dict(what="empty NUMBA_CACHE_DIR (cold)", s=startup["cold_s"],
