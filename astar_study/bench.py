@@ -65,6 +65,7 @@ import sys
 import tempfile
 import textwrap
 import time
+import timeit
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
@@ -191,13 +192,8 @@ def machine_reference(repeats: int = 5, seed: int = 0) -> dict:
     not show (:class:`StealMeter`: 2-6 % in a run where A* ran at half its best speed);
     these figures, taken at the start and the end of a run, say how fast the machine was.
     """
-    def best(fn):
-        times = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            fn()
-            times.append(time.perf_counter() - t0)
-        return min(times)
+    def best(fn):  # timeit's own loop: the fastest of ``repeats`` single calls
+        return min(timeit.repeat(fn, number=1, repeat=repeats))
 
     n_loop = 1_000_000
     a = np.ones(8 * 2**20)  # 64 MB

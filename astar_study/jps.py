@@ -573,8 +573,9 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             ng = 0
             row = succ[np.uint64(corner), np.uint64(p), np.uint64(mask)]
             for k in range(row[8]):
-                dr = K.DR8[np.uint64(row[np.uint64(k)])]
-                dc = K.DC8[np.uint64(row[np.uint64(k)])]
+                move = np.uint64(row[np.uint64(k)])
+                dr = K.DR8[move]
+                dc = K.DC8[move]
                 y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
                                  corner)
                 scanned += steps

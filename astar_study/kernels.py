@@ -447,7 +447,6 @@ def _zeros3():
 NO_MOVE = 255
 
 
-
 @njit(**INNER)
 def parent_of(pmove, cell, cols):
     """The parent of ``cell`` from its parent move (``pmove``, best_first's Notes), or -1."""
@@ -1398,7 +1397,7 @@ def best_first(
                     us = np.uint64(size)
                     hc[us] = y
                     hs[us] = -1
-                    i = np.uint64(lv * np.uint64(nh) + np.uint64(b))
+                    i = lv * np.uint64(nh) + np.uint64(b)  # (lv is unsigned)
                     if tie_break == 1:  # LIFO: a stack
                         hs[us] = bhead[i]
                         bhead[i] = size
@@ -1479,7 +1478,7 @@ def best_first(
             for i in range(count - 1, 0, -1):
                 path[i, 0] = cur // cols
                 path[i, 1] = cur % cols
-                cur -= DR8[pmove[cur]] * cols + DC8[pmove[cur]]
+                cur = parent_of(pmove, cur, cols)
             path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
             path[0, 1] = start % cols
     return (

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 import astar_study as ast
-from astar_study.bench import StealMeter, _reference_text, machine_reference
+from astar_study.bench import StealMeter, _reference_text, _steal_text, machine_reference
 
 MAPS = ("arena", "8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")
 
@@ -64,8 +64,8 @@ def main() -> None:
     ms = summary["median_ms"].unstack("algorithm")
     print("\nA* median time / JPS median time:")
     print((ms["astar"] / ms["jps"]).round(1).to_string())
-    share = "unknown" if steal.share is None else f"{100 * steal.share:.1f} %"
-    print(f"\nCPU time stolen by the hypervisor during the timings: {share}")
+    print(f"\nCPU time stolen by the hypervisor during the timings: "
+          f"{_steal_text(steal.share)}")
     print(f"The machine (astar_study.bench.machine_reference), at the start: "
           f"{_reference_text(start)}; at the end: {_reference_text(machine_reference())}")
 
