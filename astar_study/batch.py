@@ -165,6 +165,16 @@ def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
     return cell
 
 
+def block_count(n_queries: int, threads: int | None = None) -> int:
+    """How many blocks :func:`astar_study.kernels.batch_search` splits ``n_queries``
+    into: one per thread (``numba.get_num_threads()`` unless given), each with its own
+    workspace. Numba runs ``prange`` iterations statically, one contiguous share per
+    thread, so more blocks would not balance the threads, only take more workspaces;
+    the blocks are strided across the queries instead (``batch_search``)."""
+    threads = numba.get_num_threads() if threads is None else threads
+    return max(1, min(n_queries, threads))
+
+
 def search_many(
     grids_or_grid,
     starts,
@@ -224,16 +234,15 @@ def search_many(
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        # A few blocks per thread balance uneven queries; each block reuses one workspace.
-        chunks = min(len(s), 4 * numba.get_num_threads())
         K.batch_search(search_function(args), flat, offsets, rows, cols, grid_of, s, t, args,
-                       chunks, out_i, out_f)
+                       block_count(len(s)), out_i, out_f)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():
+            # a failed query's block stops there: its later queries are marked unrun too
             raise MemoryError(
-                f"search_many: {int(failed.sum())} of {len(s)} queries (the first: query "
-                f"{int(np.argmax(failed))}) ran out of memory growing the open list or the "
-                "path; run fewer or smaller grids per call, or free memory")
+                f"search_many: query {int(np.argmax(failed))} ran out of memory growing the "
+                f"open list or the path, and {int(failed.sum())} of {len(s)} queries have no "
+                "result; run fewer or smaller grids per call, or free memory")
     cycle = out_i[:, 0] == K.PARENT_CYCLE
     if on_cycle == "raise" and cycle.any():
         from .search import SearchError

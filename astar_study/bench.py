@@ -75,6 +75,7 @@ import numpy as np
 import astar_study as ast
 from astar_study.notebook import atomic_file
 from .conventions import MOVINGAI, Conventions
+from .grids import data_path
 from .notebook import ROOT
 from .search import rows_cols
 
@@ -898,7 +899,8 @@ def _abba(time_a: Callable[[], float], time_b: Callable[[], float]) -> tuple:
 
 
 def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 256,
-                  scaling_queries: int = 64, repeats: int = 7) -> dict:
+                  scaling_queries: int = 64, repeats: int = 7,
+                  scenario_map: Optional[str] = "Berlin_0_256") -> dict:
     """``search_many`` against its targets: thread scaling and per-query overhead.
 
     The maps are the table's seeded instances (``make_instances``, 20 % obstacles,
@@ -910,7 +912,9 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     inside one call, a best case (its branches are learned by the predictor).
     Scaling: ``scaling_queries`` queries on their own ``scaling_size`` maps, with
     ``numba.set_num_threads(1)`` and 2, through ``search_many`` and through the jitted
-    batch alone.
+    batch alone; and, unless ``scenario_map`` is None, through ``search_many`` on every
+    scenario of that map of ``data/movingai/`` in file order, which is sorted by length
+    (the queries of a Moving AI benchmark run, one shared grid).
 
     Both figures are paired: each of ``repeats`` rounds times the two sides back to back
     in the order A, B, B, A (:func:`_abba`), and the figure is the median over rounds of
@@ -935,8 +939,8 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
             out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
             out_f = np.zeros((len(s_cells), 2), dtype=np.float64)
             K.batch_search(B.search_function(args), flat, offsets, rows, cols, grid_of,
-                           s_cells, t_cells, args, min(len(s_cells), 4 * threads), out_i,
-                           out_f)
+                           s_cells, t_cells, args, B.block_count(len(s_cells), threads),
+                           out_i, out_f)
         return run
 
     before = numba.get_num_threads()
@@ -979,10 +983,23 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                 return _timed(functools.partial(calls[side], threads), 1)
             return run
 
-        times = {("api", 1): [], ("api", 2): [], ("jit", 1): [], ("jit", 2): []}
+        sides = ("api", "jit")
+        if scenario_map is not None:
+            from .movingai import read_map, read_scen
+
+            path = data_path("movingai", f"{scenario_map}.map")
+            grid = read_map(path)
+            scen = read_scen(f"{path}.scen", grid)
+            s_rc = scen[["start_row", "start_col"]].to_numpy()
+            t_rc = scen[["goal_row", "goal_col"]].to_numpy()
+            calls["scen"] = lambda threads: ast.search_many(grid, s_rc, t_rc, "astar",
+                                                            "movingai")
+            calls["scen"](1)  # warm-up
+            sides += ("scen",)
+        times = {(side, k): [] for side in sides for k in (1, 2)}
         with StealMeter() as steal_scaling:
             for _ in range(repeats):
-                for side in ("api", "jit"):
+                for side in sides:
                     one, two = _abba(on(1, side), on(2, side))
                     times[(side, 1)].append(one)
                     times[(side, 2)].append(two)
@@ -990,7 +1007,7 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
         numba.set_num_threads(before)
     med = {k: statistics.median(v) for k, v in times.items()}
     ratios = {side: [a / b for a, b in zip(times[(side, 1)], times[(side, 2)])]
-              for side in ("api", "jit")}
+              for side in sides}
     scaling = dict(size=scaling_size, queries=scaling_queries, repeats=repeats,
                    api_1_s=med[("api", 1)], api_2_s=med[("api", 2)],
                    jit_1_s=med[("jit", 1)], jit_2_s=med[("jit", 2)],
@@ -999,6 +1016,12 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                    jit_speedup=statistics.median(ratios["jit"]),
                    jit_speedup_min=min(ratios["jit"]), jit_speedup_max=max(ratios["jit"]),
                    steal=steal_scaling.share)
+    if "scen" in sides:
+        scaling.update(scen_map=scenario_map, scen_queries=len(s_rc),
+                       scen_1_s=med[("scen", 1)], scen_2_s=med[("scen", 2)],
+                       scen_speedup=statistics.median(ratios["scen"]),
+                       scen_speedup_min=min(ratios["scen"]),
+                       scen_speedup_max=max(ratios["scen"]))
     return dict(overhead=overhead, scaling=scaling,
                 target_speedup=TARGET_THREAD_SPEEDUP, target_overhead_us=TARGET_OVERHEAD_US)
 
@@ -1194,6 +1217,12 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                  v=sc["jit_speedup"], span=spread(sc, "jit_speedup", ".2f"), unit="x",
                  target=f">= {batch['target_speedup']:g}",
                  met=sc["jit_speedup"] >= batch["target_speedup"]),
+        ] + ([dict(what=f"2 threads vs 1, `search_many`, the {sc['scen_queries']} "
+                        f"scenarios of {sc['scen_map']} in file order (sorted by length)",
+                   v=sc["scen_speedup"], span=spread(sc, "scen_speedup", ".2f"), unit="x",
+                   target=f">= {batch['target_speedup']:g}",
+                   met=sc["scen_speedup"] >= batch["target_speedup"])]
+             if "scen_speedup" in sc else []) + [
             dict(what=f"overhead per query, 20 x 20 maps, one thread ({o['queries']} "
                       f"queries: {o['search_many_us']:.2f} us each through search_many, "
                       f"{o['kernel_us']:.2f} us in the jitted batch alone)",
@@ -1209,7 +1238,9 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                 f"{_steal_text(sc.get('steal'))} (scaling), "
                 f"{_steal_text(o.get('steal'))} (overhead). Medians of the "
                 f"seconds per call: search_many {sc['api_1_s']:.3f} / {sc['api_2_s']:.3f},"
-                f" jitted batch {sc['jit_1_s']:.3f} / {sc['jit_2_s']:.3f}. For the "
+                f" jitted batch {sc['jit_1_s']:.3f} / {sc['jit_2_s']:.3f}"
+                + (f", the scenarios {sc['scen_1_s']:.3f} / {sc['scen_2_s']:.3f}"
+                   if "scen_1_s" in sc else "") + ". For the "
                 f"record, `time_query` on the same 20 x 20 maps gives "
                 f"{o['time_query_us']:.2f} us per query, against {o['kernel_us']:.2f} us "
                 "for the same queries, distinct, in the jitted batch: it repeats one query "
@@ -1361,7 +1392,7 @@ def main(argv=None) -> int:
     batch = _read_json(Path(f"{stem}_batch.json"))
     if args.batch:
         batch = measure_batch(**(dict(overhead_maps=20, tile=5, scaling_queries=8,
-                                      repeats=2) if args.quick else {}))
+                                      repeats=2, scenario_map=None) if args.quick else {}))
         batch["date"] = info["date"]
         write_atomic(Path(f"{stem}_batch.json"), json.dumps(batch, indent=1) + "\n")
     startup = _read_json(Path(f"{stem}_startup.json"))

@@ -1503,9 +1503,9 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
                  chunks, out_i, out_f):
     """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
 
-    Queries are split into ``chunks`` contiguous blocks, one ``prange`` iteration each,
-    run one after another in one workspace for the block's largest grid, re-stamped per
-    query instead of cleared (per-query allocation made two threads no faster than one
+    Queries are split into ``chunks`` blocks, one ``prange`` iteration each: block ``c``
+    holds queries ``c, c + chunks, c + 2 * chunks, ...``, run one after another in one
+    workspace for the block's largest grid, re-stamped per query instead of cleared (per-query allocation made two threads no faster than one
     in a measured run: the allocator's shared counters). Writes (status, moves, expanded,
     generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``. ``args``
     are best_first's arguments after ``goal``, without ``trace_on``.
@@ -1520,6 +1520,12 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
     the only exception the search can raise) marks its query and the rest of its block
     ``OUT_OF_MEMORY``, and the caller raises.
 
+    Blocks are strided, not contiguous, because Numba schedules ``prange`` statically:
+    thread k of t runs the k-th contiguous t-th of the blocks (seen with
+    ``numba.get_thread_id``, OpenMP layer, ``set_parallel_chunksize`` or not). Moving AI
+    scenario files come sorted by length (bucket), so contiguous blocks gave the second
+    thread most of the work: 1.13-1.15x on 2 threads on 8room, Berlin and random512.
+
     The block's loop is written in the ``prange`` body: a block function between the two
     cost 1.0 s more of a cold start (compile events: 18.4 s in all against 19.4 s).
     """
@@ -1528,17 +1534,15 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
      v_scale, v_upd, cmp_f, reopen) = args
     with_live = not stale_by_f(g_coef, hp, child)
     for c in prange(chunks):
-        lo = c * nq // chunks
-        hi = (c + 1) * nq // chunks
         n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
         span = np.int64(0)  # largest rows + cols, for the bucket arrays
-        for q in range(lo, hi):
+        for q in range(c, nq, chunks):
             n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
             span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
         (g, fval, _, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
          pmove) = workspace_arrays(n, span, with_live, NO_TRACE)
         stamp = np.int64(0)
-        for q in range(lo, hi):
+        for q in range(c, nq, chunks):
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
@@ -1549,7 +1553,7 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
                 stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
             )
             if res[9].shape[0] == 0:  # the call raised (see above): no heap is empty
-                for r in range(q, hi):
+                for r in range(q, nq, chunks):
                     out_i[r, 0] = OUT_OF_MEMORY
                 break
             hf, ht, hs, hc = res[9], res[10], res[11], res[12]

@@ -172,10 +172,14 @@ def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
     assert o["overhead_us_min"] == o["overhead_us"] == o["overhead_us_max"]
     assert s["api_speedup"] == pytest.approx(s["api_1_s"] / s["api_2_s"])
     assert s["jit_speedup"] == pytest.approx(s["jit_1_s"] / s["jit_2_s"])
+    # every scenario of the map, through search_many
+    assert s["scen_map"] == "Berlin_0_256" and s["scen_queries"] == 930
+    assert s["scen_speedup"] == pytest.approx(s["scen_1_s"] / s["scen_2_s"])
     assert all(math.isfinite(v) and v > 0 for v in
                (o["kernel_us"], o["time_query_us"], s["api_1_s"], s["jit_2_s"]))
     md = bench.render_markdown(bench.machine_info(), None, None, None, "", res)
     assert "## Batch (`search_many`)" in md and "2 threads vs 1" in md
+    assert "930 scenarios of Berlin_0_256 in file order" in md
     assert "stolen by the hypervisor" in md
 
 
@@ -195,7 +199,7 @@ def test_batch_figures_are_medians_of_paired_rounds(monkeypatch):
 
     monkeypatch.setattr(bench, "_timed", fake_timed)
     res = bench.measure_batch(overhead_maps=2, tile=1, scaling_size=12, scaling_queries=2,
-                              repeats=3)
+                              repeats=3, scenario_map=None)
     o, s = res["overhead"], res["scaling"]
     per_us = 1e6 / o["queries"]
     assert o["overhead_us"] == pytest.approx(1.0 * per_us)  # diffs 1, 9, 1 (not 20 - 11)

@@ -148,14 +148,18 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
     K.batch_search(Failing(), flat, np.zeros(1, np.int64), np.array([6]), np.array([6]),
                    np.zeros(4, np.int64), np.array([5, 1, 6, 14]), np.full(4, 35), args, 2,
                    out_i, out_f)
-    # block 0 holds queries 0 and 1: query 0 failed, and query 1 was not run; block 1 ran
-    # both of its queries
-    assert out_i[:, 0].tolist() == [K.OUT_OF_MEMORY, K.OUT_OF_MEMORY, K.FOUND, K.FOUND]
-    want = ast.search(grid, (1, 0), (5, 5), "astar", "movingai")
-    assert out_i[2, 2] == want.expanded and out_f[2, 0] == want.cost
+    # blocks are strided: block 0 holds queries 0 and 2: query 0 failed, and query 2 was
+    # not run; block 1 ran both of its queries, 1 and 3
+    assert out_i[:, 0].tolist() == [K.OUT_OF_MEMORY, K.FOUND, K.OUT_OF_MEMORY, K.FOUND]
+    for q, start in ((1, (0, 1)), (3, (2, 2))):
+        want = ast.search(grid, start, (5, 5), "astar", "movingai")
+        assert out_i[q, 2] == want.expanded and out_f[q, 0] == want.cost
 
     monkeypatch.setattr(batch, "search_function", lambda a: Failing())
-    with pytest.raises(MemoryError, match="1 of 4 queries .the first: query 0. ran out"):
+    # block 0 (queries 0, b, 2b, ... of b blocks) is left without results
+    unrun = len(range(0, 4, batch.block_count(4)))
+    with pytest.raises(MemoryError,
+                       match=f"query 0 ran out .* {unrun} of 4 queries have no result"):
         ast.search_many(grid, starts, goals, "astar", "movingai")
 
 
