@@ -447,6 +447,35 @@ def _ours_kernel(state, inst, conv):
                             expanded=res.expanded)
 
 
+def _plain_kernel(state, inst, conv, repeats: int = 5, min_time: float = 2e-4):
+    """The straightforward Numba A* of :mod:`astar_study.plain`, timed as
+    :func:`astar_study.time_query` times ours: the query repeated inside one jitted call
+    (at least ``min_time`` per call) in a workspace already touched, median of
+    ``repeats`` calls."""
+    from .plain import plain_astar, workspace
+
+    rows, cols = inst.grid.shape
+    flat = np.ascontiguousarray(inst.grid, dtype=np.bool_).reshape(-1)
+    s = inst.start[0] * cols + inst.start[1]
+    t = inst.goal[0] * cols + inst.goal[1]
+    ws = workspace(rows * cols)
+    out = []
+
+    def run(times):
+        t0 = time.perf_counter()
+        out[:] = plain_astar(flat, rows, cols, s, t, times, False, *ws)
+        return time.perf_counter() - t0
+
+    run(1)  # compile or load, and touch the workspace
+    one = max(run(1), 1e-7)
+    inner = int(min(10_000, max(1, min_time / one)))
+    samples = [one] if inner == 1 else []
+    samples += [run(inner) / inner for _ in range(repeats - len(samples))]
+    expanded, cost = out
+    return float(np.median(samples)), Outcome(
+        cost=float(cost) if math.isfinite(cost) else math.nan, expanded=int(expanded))
+
+
 # scipy.
 def _scipy_build(inst, conv):
     import scipy.sparse
@@ -560,6 +589,8 @@ def _mcp_query(geometric):
 OURS_ASTAR = "ours astar (search)"
 OURS_KERNEL = "ours astar (kernel)"
 OURS_JPS = "ours jps (search)"
+#: The yardstick of the speed target (:mod:`astar_study.plain`), not a peer to beat.
+PLAIN = "plain Numba A* (kernel)"
 
 
 def engines(rule: str) -> list:
@@ -573,6 +604,9 @@ def engines(rule: str) -> list:
         ours.append(Engine(OURS_JPS, rule, _ours_api("jps")))
     if rule == "octile/no-corner-cut":
         return ours + [
+            Engine(PLAIN, rule, _plain_kernel, kernel_timed=True,
+                   note="astar_study.plain: the speed target's yardstick, timed as "
+                        "time_query"),
             Engine("scipy dijkstra", rule, _scipy_query, _scipy_build, "scipy",
                    note="single-source, all cells; path read from predecessors"),
             Engine("networkx astar_path", rule, _networkx_query, _networkx_build, "networkx",
@@ -719,7 +753,7 @@ def summarize_runs(runs: list) -> list:
     df["exp_per_s"] = df["expanded"].astype(float) / df["seconds"]
     rows = []
     order = {name: i for i, name in enumerate(
-        [OURS_ASTAR, OURS_KERNEL, OURS_JPS])}
+        [OURS_ASTAR, OURS_KERNEL, OURS_JPS, PLAIN])}
     for (rule, size, density, engine), g in df.groupby(
             ["rule", "size", "density", "engine"], sort=False):
         ref_costs = df[(df.engine == OURS_ASTAR) & (df.rule == rule) & (df["size"] == size)
@@ -1139,6 +1173,26 @@ def target_rows(rows: list) -> list:
     return out
 
 
+def yardstick_text(rows: list) -> str:
+    """The sentence that puts the 10 M target beside its own premise measured in this
+    run: the straightforward Numba A* (:data:`PLAIN`) on the same MOVINGAI 1024 x 1024 /
+    20 % instances ("" when the run has no such row)."""
+    def rate(engine):
+        return next((r["exp_per_s"] for r in rows if r["engine"] == engine
+                     and r["rule"] == "octile/no-corner-cut" and r["size"] == 1024
+                     and abs(r["density"] - 0.2) < 1e-9), None)
+
+    plain, ours = rate(PLAIN), rate(OURS_KERNEL)
+    if not plain or not ours:
+        return ""
+    return (f"The target's yardstick, a straightforward Numba A* (`astar_study.plain`), "
+            f"ran at {plain / 1e6:.2f} M expansions/s on the same 1024 x 1024 / 20 % "
+            f"instances in this run, where the issue expects \"about 6 million on such a "
+            f"machine\"; ours (kernel) ran at {ours / 1e6:.2f} M, {ours / plain:.2f} times "
+            f"the yardstick (medians). The target asks for {TARGET_EXP_PER_S / 6e6:.2f} "
+            f"times the premise's 6 M.")
+
+
 def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                     startup: Optional[dict], args_line: str,
                     batch: Optional[dict] = None) -> str:
@@ -1184,6 +1238,9 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                 ("target", "target"), ("wanted", "wanted"),
                 ("achieved", "achieved (median over densities)"),
                 ("range", "range over densities"), ("met", "met at every density")])]
+        yardstick = yardstick_text(rows)
+        if yardstick:
+            parts += ["", yardstick]
     if memory:
         parts += ["", "## Memory", "", markdown_table([dict(
             what=f"one A* search, MOVINGAI, {memory['size']} x {memory['size']}, "

@@ -133,7 +133,8 @@ def test_missing_peer_is_skipped_with_one_line(monkeypatch, capsys):
     monkeypatch.setattr(bench.importlib, "import_module", fake)
     runs, problems = bench.run_cell("octile/no-corner-cut", 12, 0.2, 1, 1e-4, 1)
     assert problems == []
-    assert {r["engine"] for r in runs} == {bench.OURS_ASTAR, bench.OURS_KERNEL, bench.OURS_JPS}
+    assert {r["engine"] for r in runs} == {bench.OURS_ASTAR, bench.OURS_KERNEL, bench.OURS_JPS,
+                                           bench.PLAIN}  # the yardstick needs only numba
     err = capsys.readouterr().err.splitlines()
     hints = [line for line in err if line.startswith("skipping")]
     assert len(hints) == 3 and all(bench.INSTALL_HINT in line for line in hints)
@@ -259,3 +260,36 @@ def test_machine_reference_is_positive_and_reaches_the_header():
     md = bench.render_markdown(info, None, None, None, "", None)
     assert f"{ref['copy_gb_s']:.1f} GB/s" in md and "stolen by the hypervisor" in md
     assert "2.0 %" in md and "1.0 % to 5.0 % by cell" in md
+
+
+@pytest.mark.parametrize("ties", [False, True])
+def test_plain_astar_finds_our_optimal_costs(ties):
+    """The yardstick A* is a real A*: on seeded MOVINGAI instances its cost is ours (to
+    rounding), its expansions are near ours (ties differ), and an unreachable goal gives
+    inf; a reused workspace gives the same answer again."""
+    from astar_study.plain import plain_astar, workspace
+
+    for inst in bench.make_instances(24, 0.3, 4, "movingai"):
+        rows, cols = inst.grid.shape
+        flat = inst.grid.reshape(-1)
+        s = inst.start[0] * cols + inst.start[1]
+        t = inst.goal[0] * cols + inst.goal[1]
+        ws = workspace(rows * cols, ties)
+        exp, cost = plain_astar(flat, rows, cols, s, t, 2, ties, *ws)
+        ours = ast.search(inst.grid, inst.start, inst.goal, "astar", "movingai")
+        assert cost == pytest.approx(ours.cost, rel=1e-12)
+        assert 0.8 * ours.expanded <= exp <= 1.25 * ours.expanded
+        assert plain_astar(flat, rows, cols, s, t, 1, ties, *ws) == (exp, cost)
+    walled = np.zeros((5, 5), bool)
+    walled[:, 2] = True
+    exp, cost = plain_astar(walled.reshape(-1), 5, 5, 0, 24, 1, ties, *workspace(25, ties))
+    assert cost == math.inf and exp == 10  # every free cell left of the wall
+
+
+def test_yardstick_sentence_puts_the_target_beside_its_premise():
+    rows = [dict(engine=e, rule="octile/no-corner-cut", size=1024, density=0.2,
+                 exp_per_s=v) for e, v in ((bench.PLAIN, 3.5e6), (bench.OURS_KERNEL, 7e6))]
+    text = bench.yardstick_text(rows)
+    assert "3.50 M expansions/s" in text and "7.00 M, 2.00 times the yardstick" in text
+    assert "1.67 times the premise" in text
+    assert bench.yardstick_text(rows[:1]) == ""  # no row of ours: no sentence
