@@ -1,9 +1,10 @@
 """Many queries in one jitted call: ``search_many`` and the kernel timer.
 
 The batch driver runs the same core as :func:`astar_study.search` over ``prange``
-(``parallel=True``); each block of queries reuses one workspace of its own, re-stamped per
-query (``kernels.restamp``), so queries are independent and the result does not depend on
-the number of threads.
+(``parallel=True``), in one block of queries per thread, strided (queries k, k + t, k +
+2t, ... on thread k of t: :func:`block_count`); each block reuses one workspace of its own,
+re-stamped per query (``kernels.restamp``), so queries are independent and the result does
+not depend on the number of threads.
 """
 
 from __future__ import annotations

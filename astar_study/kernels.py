@@ -644,7 +644,7 @@ def _sort_scratch(key, idx, m):
     20 %: 2.4 inversions per entry at 256 x 256, 4.1 at 1024 x 1024, layers of 26 and
     40 live entries), so the first pass usually finishes (8 % less time per expansion
     at 1024 x 1024, in-process A/B)."""
-    if _insertion_sort(key, idx, 0, m, 8 * m) >= m:
+    if _insertion_sort(key, idx, np.int64(0), m, 8 * m) >= m:
         return
     # far from sorted: the runs and merges, from the order the first pass left
     for lo in range(0, m, _RUN):
@@ -1263,7 +1263,7 @@ def best_first(
             else:
                 hx = heuristic(h_kind, xr, xc, gr, gc)
             if trace_on:
-                px = parent_of(pmove, x, cols)
+                px = parent_of(pmove, np.int64(x), cols)
                 hpx = 0.0
                 if px >= 0:
                     hpx = heuristic(h_kind, px // cols, px % cols, gr, gc)
@@ -1273,7 +1273,7 @@ def best_first(
             if goal_test == 1 and x == goal:
                 status = FOUND
                 if trace_on:
-                    px = parent_of(pmove, x, cols)
+                    px = parent_of(pmove, np.int64(x), cols)
                     _record(tr, ntr, EV_GOAL_T, np.int64(x), np.int64(px),
                             gx, hx, 0.0, vcell[x], f)
                     if px >= 0:
