@@ -287,3 +287,12 @@ def test_random_instances_random_endpoints():
         np.testing.assert_array_equal(a.grid, b.grid)
         assert not a.grid[a.start] and not a.grid[a.goal]
         assert ast.search(a.grid, a.start, a.goal, "bfs").found
+
+
+def test_block_count_is_one_block_per_thread_and_never_zero():
+    from astar_study.batch import block_count
+
+    assert block_count(5, threads=2) == 2
+    assert block_count(1, threads=2) == 1  # never more blocks than queries
+    assert block_count(0, threads=2) == 1  # (batch_search is not called then)
+    assert block_count(1000, threads=8) == 8
