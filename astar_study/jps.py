@@ -571,9 +571,14 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 p = (pdr + 1) * 3 + pdc + 1
                 p -= 1 if p > 4 else 0
             ng = 0
-            row = succ[np.uint64(corner), np.uint64(p), np.uint64(mask)]
-            for k in range(row[8]):
-                move = np.uint64(row[np.uint64(k)])
+            # succ indexed whole, not through a row view: a view took a reference on
+            # succ's memory and gave it back after the loop, an atomic incref and decref
+            # per expansion (11 % of the samples in perf on 8room; 0.985 of the time)
+            uc = np.uint64(corner)
+            upp = np.uint64(p)
+            um = np.uint64(mask)
+            for k in range(succ[uc, upp, um, np.uint64(8)]):
+                move = np.uint64(succ[uc, upp, um, np.uint64(k)])
                 dr = K.DR8[move]
                 dc = K.DC8[move]
                 y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
