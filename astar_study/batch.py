@@ -316,6 +316,16 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
         ws.keep_heap(*heap)
         return sec
 
+    return repeat_timed(run, repeats, min_time)
+
+
+def repeat_timed(run, repeats: int = 5, min_time: float = 2e-4) -> float:
+    """Median seconds per query of ``run(times)``, a call that runs one query ``times``
+    times inside one jitted call and returns its wall seconds: :func:`time_query`'s
+    method (the bench times its yardstick A* with it too). ``run(1)`` first, untimed
+    (compile, warm caches and workspace); then ``inner`` is chosen so that a call lasts
+    at least ``min_time``, and the median over ``repeats`` calls of seconds / ``inner``
+    is returned."""
     run(1)  # compile / warm caches and the workspace
     one = max(run(1), 1e-7)
     inner = int(min(10_000, max(1, min_time / one)))

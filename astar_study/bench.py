@@ -447,11 +447,11 @@ def _ours_kernel(state, inst, conv):
                             expanded=res.expanded)
 
 
-def _plain_kernel(state, inst, conv, repeats: int = 5, min_time: float = 2e-4):
+def _plain_kernel(state, inst, conv):
     """The straightforward Numba A* of :mod:`astar_study.plain`, timed as
-    :func:`astar_study.time_query` times ours: the query repeated inside one jitted call
-    (at least ``min_time`` per call) in a workspace already touched, median of
-    ``repeats`` calls."""
+    :func:`astar_study.time_query` times ours (:func:`astar_study.batch.repeat_timed`):
+    the query repeated inside one jitted call, in a workspace already touched."""
+    from .batch import repeat_timed
     from .plain import plain_astar, workspace
 
     rows, cols = inst.grid.shape
@@ -466,14 +466,10 @@ def _plain_kernel(state, inst, conv, repeats: int = 5, min_time: float = 2e-4):
         out[:] = plain_astar(flat, rows, cols, s, t, times, False, *ws)
         return time.perf_counter() - t0
 
-    run(1)  # compile or load, and touch the workspace
-    one = max(run(1), 1e-7)
-    inner = int(min(10_000, max(1, min_time / one)))
-    samples = [one] if inner == 1 else []
-    samples += [run(inner) / inner for _ in range(repeats - len(samples))]
+    seconds = repeat_timed(run)
     expanded, cost = out
-    return float(np.median(samples)), Outcome(
-        cost=float(cost) if math.isfinite(cost) else math.nan, expanded=int(expanded))
+    return seconds, Outcome(cost=float(cost) if math.isfinite(cost) else math.nan,
+                            expanded=int(expanded))
 
 
 # scipy.
