@@ -97,6 +97,8 @@ RULES: dict[str, Conventions] = {
 
 #: Targets of the performance issue (README "Performance").
 TARGET_EXP_PER_S = 10e6  # A*, MOVINGAI, 1024 x 1024 at 20 %
+#: The target's premise: "a straightforward Numba A* reaches about 6 million" (PLAIN).
+PREMISE_EXP_PER_S = 6e6
 TARGET_PYASTAR2D = 0.67  # our time / pyastar2d's, at 256 and 1024, on its rule
 TARGET_PATHFINDING = 100.0  # python-pathfinding's time / ours
 TARGET_SCIPY = 5.0  # scipy dijkstra's time / ours
@@ -1185,8 +1187,9 @@ def yardstick_text(rows: list) -> str:
             f"ran at {plain / 1e6:.2f} M expansions/s on the same 1024 x 1024 / 20 % "
             f"instances in this run, where the issue expects \"about 6 million on such a "
             f"machine\"; ours (kernel) ran at {ours / 1e6:.2f} M, {ours / plain:.2f} times "
-            f"the yardstick (medians). The target asks for {TARGET_EXP_PER_S / 6e6:.2f} "
-            f"times the premise's 6 M.")
+            f"the yardstick (medians). The target asks for "
+            f"{TARGET_EXP_PER_S / PREMISE_EXP_PER_S:.2f} times the premise's "
+            f"{PREMISE_EXP_PER_S / 1e6:g} M.")
 
 
 def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],

@@ -1505,8 +1505,9 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
 
     Queries are split into ``chunks`` blocks, one ``prange`` iteration each: block ``c``
     holds queries ``c, c + chunks, c + 2 * chunks, ...``, run one after another in one
-    workspace for the block's largest grid, re-stamped per query instead of cleared (per-query allocation made two threads no faster than one
-    in a measured run: the allocator's shared counters). Writes (status, moves, expanded,
+    workspace for the block's largest grid, re-stamped per query instead of cleared
+    (per-query allocation made two threads no faster than one in a measured run: the
+    allocator's shared counters). Writes (status, moves, expanded,
     generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``. ``args``
     are best_first's arguments after ``goal``, without ``trace_on``.
 
