@@ -1,10 +1,11 @@
 """Many queries in one jitted call: ``search_many`` and the kernel timer.
 
 The batch driver runs the same core as :func:`astar_study.search` over ``prange``
-(``parallel=True``), in one block of queries per thread, strided (queries k, k + t, k +
-2t, ... on thread k of t: :func:`block_count`); each block reuses one workspace of its own,
-re-stamped per query (``kernels.restamp``), so queries are independent and the result does
-not depend on the number of threads.
+(``parallel=True``): one worker per thread (:func:`worker_count`), each taking the next
+query not yet taken until none is left (``kernels.batch_search``); each worker reuses one
+workspace of its own, re-stamped per query (``kernels.restamp``), so queries are
+independent and the result does not depend on the number of threads or on which thread
+ran which query.
 """
 
 from __future__ import annotations
@@ -166,12 +167,11 @@ def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
     return cell
 
 
-def block_count(n_queries: int, threads: int | None = None) -> int:
-    """How many blocks :func:`astar_study.kernels.batch_search` splits ``n_queries``
-    into: one per thread (``numba.get_num_threads()`` unless given), each with its own
-    workspace. Numba runs ``prange`` iterations statically, one contiguous share per
-    thread, so more blocks would not balance the threads, only take more workspaces;
-    the blocks are strided across the queries instead (``batch_search``)."""
+def worker_count(n_queries: int, threads: int | None = None) -> int:
+    """How many workers :func:`astar_study.kernels.batch_search` runs ``n_queries`` on:
+    one per thread (``numba.get_num_threads()`` unless given), never more than the
+    queries, each with its own workspace. Workers take queries one at a time from a
+    shared counter, so uneven queries balance without more workers than threads."""
     threads = numba.get_num_threads() if threads is None else threads
     return max(1, min(n_queries, threads))
 
@@ -236,10 +236,11 @@ def search_many(
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
         K.batch_search(search_function(args), flat, offsets, rows, cols, grid_of, s, t, args,
-                       block_count(len(s)), out_i, out_f)
+                       worker_count(len(s)), out_i, out_f)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():
-            # a failed query's block stops there: its later queries are marked unrun too
+            # the first is the query that failed (a query taken later was not run: a
+            # failure stops every worker), the others were not run
             raise MemoryError(
                 f"search_many: query {int(np.argmax(failed))} ran out of memory growing the "
                 f"open list or the path, and {int(failed.sum())} of {len(s)} queries have no "

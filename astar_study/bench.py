@@ -971,7 +971,7 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
             out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
             out_f = np.zeros((len(s_cells), 2), dtype=np.float64)
             K.batch_search(B.search_function(args), flat, offsets, rows, cols, grid_of,
-                           s_cells, t_cells, args, B.block_count(len(s_cells), threads),
+                           s_cells, t_cells, args, B.worker_count(len(s_cells), threads),
                            out_i, out_f)
         return run
 

@@ -65,6 +65,37 @@ else:
     trailing_zeros = _bits.trailing_zeros
     leading_zeros = _bits.leading_zeros
 
+
+def _fetch_add_py(counter, value):
+    """``counter[0] += value``, returning the old ``counter[0]`` (as Python: one thread)."""
+    old = int(counter[0])
+    counter[0] = old + int(value)
+    return old
+
+
+if numba.config.DISABLE_JIT:
+    fetch_add = _fetch_add_py
+else:
+    from numba.core import types as _types
+    from numba.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def fetch_add(typingctx, counter, value):
+        """Atomically ``counter[0] += value`` (an int64 array shared by the threads of a
+        ``prange``) and return the old ``counter[0]``: one ``lock xadd``, so two threads
+        never take the same value. Numba has no atomics of its own."""
+        if not (isinstance(counter, _types.Array) and counter.dtype == _types.int64
+                and isinstance(value, _types.Integer)):
+            return None
+        sig = _types.int64(counter, value)
+
+        def codegen(context, builder, signature, args):
+            ary = context.make_array(signature.args[0])(context, builder, args[0])
+            add = context.cast(builder, args[1], signature.args[1], _types.int64)
+            return builder.atomic_rmw("add", ary.data, add, "seq_cst")
+
+        return sig, codegen
+
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller in
 # another module keeps a stale compiled copy of a kernel changed here. So every jitted
 # function that calls best_first lives in this file.
@@ -1500,16 +1531,17 @@ def best_first(
 
 @njit(parallel=True, **JIT)
 def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, args,
-                 chunks, out_i, out_f):
+                 workers, out_i, out_f):
     """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
 
-    Queries are split into ``chunks`` blocks, one ``prange`` iteration each: block ``c``
-    holds queries ``c, c + chunks, c + 2 * chunks, ...``, run one after another in one
-    workspace for the block's largest grid, re-stamped per query instead of cleared
-    (per-query allocation made two threads no faster than one in a measured run: the
-    allocator's shared counters). Writes (status, moves, expanded,
-    generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``. ``args``
-    are best_first's arguments after ``goal``, without ``trace_on``.
+    ``workers`` ``prange`` iterations (one per thread) each take the next query not yet
+    taken, from a counter shared by all and advanced atomically (:func:`fetch_add`), until
+    none is left; each runs its queries one after another in one workspace of its own for
+    the largest grid, re-stamped per query instead of cleared (per-query allocation made
+    two threads no faster than one in a measured run: the allocator's shared counters).
+    Writes (status, moves, expanded, generated, pushes, reopened) to ``out_i`` and (cost,
+    length) to ``out_f``, by query, so the result does not depend on which worker ran
+    what. ``args`` are best_first's arguments after ``goal``, without ``trace_on``.
 
     ``search_fn`` is :func:`best_first` itself or, as :func:`astar_study.batch.search_many`
     passes it, its first-class function (:func:`astar_study.batch.search_function`),
@@ -1518,32 +1550,37 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
     function's first compile took 2.0-2.2 instead of 6.0-6.2 s (AMD EPYC VM). Through
     an address an exception inside the call is printed, ignored and returned as zeros,
     so a call that returns an empty heap (a MemoryError while growing it or the path:
-    the only exception the search can raise) marks its query and the rest of its block
-    ``OUT_OF_MEMORY``, and the caller raises.
+    the only exception the search can raise) marks its query ``OUT_OF_MEMORY`` and
+    stops every worker; queries not run keep ``OUT_OF_MEMORY`` too, and the caller raises.
 
-    Blocks are strided, not contiguous, because Numba schedules ``prange`` statically:
-    thread k of t runs the k-th contiguous t-th of the blocks (seen with
-    ``numba.get_thread_id``, OpenMP layer, ``set_parallel_chunksize`` or not). Moving AI
-    scenario files come sorted by length (bucket), so contiguous blocks gave the second
-    thread most of the work: 1.13-1.15x on 2 threads on 8room, Berlin and random512.
+    Queries are taken one at a time, not in fixed shares, because Numba schedules
+    ``prange`` statically (thread k of t runs the k-th contiguous t-th of the iterations;
+    seen with ``numba.get_thread_id``, OpenMP layer, ``set_parallel_chunksize`` or not),
+    and queries differ in cost: contiguous shares gave the second thread most of a Moving
+    AI scenario file (sorted by length), 1.13-1.15x on 2 threads on 8room, Berlin and
+    random512; strided shares (k, k + t, ...) 1.82-1.88x there, but 1.60-1.91x on 64
+    seeded 256 x 256 queries, whose costs vary at random between the shares.
 
-    The block's loop is written in the ``prange`` body: a block function between the two
-    cost 1.0 s more of a cold start (compile events: 18.4 s in all against 19.4 s).
+    The worker's loop is written in the ``prange`` body: a function between the two cost
+    1.0 s more of a cold start (compile events: 18.4 s in all against 19.4 s).
     """
     nq = starts.shape[0]
     (conn, cost_kind, h_kind, corner, goal_test, tie, unit, g_coef, w, hp, child,
      v_scale, v_upd, cmp_f, reopen) = args
     with_live = not stale_by_f(g_coef, hp, child)
-    for c in prange(chunks):
-        n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
-        span = np.int64(0)  # largest rows + cols, for the bucket arrays
-        for q in range(c, nq, chunks):
-            n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
-            span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
+    n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
+    span = np.int64(0)  # largest rows + cols, for the bucket arrays
+    for q in range(nq):  # any worker may take any query
+        n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
+        span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
+        out_i[q, 0] = OUT_OF_MEMORY  # until the query is run
+    taken = np.zeros(1, dtype=np.int64)  # queries taken so far, shared (fetch_add)
+    for c in prange(workers):
         (g, fval, _, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
          pmove) = workspace_arrays(n, span, with_live, NO_TRACE)
         stamp = np.int64(0)
-        for q in range(c, nq, chunks):
+        q = fetch_add(taken, 1)
+        while q < nq:
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
@@ -1554,12 +1591,10 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
                 stamp, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
             )
             if res[9].shape[0] == 0:  # the call raised (see above): no heap is empty
-                for r in range(q, nq, chunks):
-                    out_i[r, 0] = OUT_OF_MEMORY
+                fetch_add(taken, nq)  # no worker takes another query
                 break
             hf, ht, hs, hc = res[9], res[10], res[11], res[12]
             stamp = restamp(mark, stamp)
-            out_i[q, 0] = res[0]
             out_i[q, 1] = res[1].shape[0] - 1 if res[0] == FOUND else -1
             out_i[q, 2] = res[4]
             out_i[q, 3] = res[5]
@@ -1567,6 +1602,8 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
             out_i[q, 5] = res[7]
             out_f[q, 0] = res[2]
             out_f[q, 1] = res[3]
+            out_i[q, 0] = res[0]
+            q = fetch_add(taken, 1)
 
 
 @njit(**JIT)

@@ -119,15 +119,16 @@ def _search_or_fail(blocked, rows, cols, start, goal, connectivity, cost_kind, h
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
     """Through an address, an exception inside the search is printed and returned as
-    zeros; the batch marks that query and the rest of its block, and search_many raises
-    MemoryError instead of returning zeros."""
+    zeros; the batch marks that query, stops every worker (queries not taken keep the
+    mark), and search_many raises MemoryError naming that query instead of returning
+    zeros."""
     from numba.core.types import WrapperAddressProtocol
     from numba.experimental.function_type import _get_wrapper_address
 
     from astar_study import batch
 
     grid = np.zeros((6, 6), bool)
-    starts = [(0, 5), (0, 1), (1, 0), (2, 2)]  # cells 5, 1, 6, 14
+    starts = [(0, 1), (0, 5), (1, 0), (2, 2)]  # cells 1, 5 (fails), 6, 14
     goals = [(5, 5)] * 4
     _, args = batch._kernel_args("astar", "movingai", 1.0, {})
     real = batch.search_function(args)
@@ -143,24 +144,55 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
             return sig
 
     flat = grid.reshape(-1)
-    out_i = np.zeros((4, 6), np.int64)
-    out_f = np.zeros((4, 2))
-    K.batch_search(Failing(), flat, np.zeros(1, np.int64), np.array([6]), np.array([6]),
-                   np.zeros(4, np.int64), np.array([5, 1, 6, 14]), np.full(4, 35), args, 2,
-                   out_i, out_f)
-    # blocks are strided: block 0 holds queries 0 and 2: query 0 failed, and query 2 was
-    # not run; block 1 ran both of its queries, 1 and 3
-    assert out_i[:, 0].tolist() == [K.OUT_OF_MEMORY, K.FOUND, K.OUT_OF_MEMORY, K.FOUND]
-    for q, start in ((1, (0, 1)), (3, (2, 2))):
-        want = ast.search(grid, start, (5, 5), "astar", "movingai")
-        assert out_i[q, 2] == want.expanded and out_f[q, 0] == want.cost
+    wants = [ast.search(grid, s, (5, 5), "astar", "movingai") for s in starts]
+
+    def run(workers):
+        out_i = np.zeros((4, 6), np.int64)
+        out_f = np.zeros((4, 2))
+        K.batch_search(Failing(), flat, np.zeros(1, np.int64), np.array([6]),
+                       np.array([6]), np.zeros(4, np.int64), np.array([1, 5, 6, 14]),
+                       np.full(4, 35), args, workers, out_i, out_f)
+        return out_i, out_f
+
+    # One worker takes the queries in order: 0 runs, 1 fails, 2 and 3 are never taken.
+    out_i, out_f = run(1)
+    assert out_i[:, 0].tolist() == [K.FOUND, K.OUT_OF_MEMORY, K.OUT_OF_MEMORY,
+                                    K.OUT_OF_MEMORY]
+    assert out_i[0, 2] == wants[0].expanded and out_f[0, 0] == wants[0].cost
+    # Two workers: query 0 was taken before query 1 failed, so it ran; 2 and 3 ran or
+    # were never taken, depending on the threads' timing, and then hold their results.
+    for _ in range(20):
+        out_i, out_f = run(2)
+        assert out_i[0, 0] == K.FOUND and out_i[1, 0] == K.OUT_OF_MEMORY
+        for q in (0, 2, 3):
+            if out_i[q, 0] != K.OUT_OF_MEMORY:
+                assert out_i[q, 0] == K.FOUND
+                assert out_i[q, 2] == wants[q].expanded and out_f[q, 0] == wants[q].cost
 
     monkeypatch.setattr(batch, "search_function", lambda a: Failing())
-    # block 0 (queries 0, b, 2b, ... of b blocks) is left without results
-    unrun = len(range(0, 4, batch.block_count(4)))
     with pytest.raises(MemoryError,
-                       match=f"query 0 ran out .* {unrun} of 4 queries have no result"):
+                       match=r"query 1 ran out .* [1-3] of 4 queries have no result"):
         ast.search_many(grid, starts, goals, "astar", "movingai")
+
+
+def test_fetch_add_never_gives_two_threads_the_same_value():
+    """The batch's shared counter: every prange iteration takes values from one counter;
+    with a plain (non-atomic) read and write, two threads would take the same value and
+    the counter would end short of the total."""
+    counter, taken = _take_all(np.zeros(1, np.int64), 200_000)
+    assert counter[0] == 200_000
+    assert np.array_equal(np.sort(taken), np.arange(200_000))
+    assert K._fetch_add_py(np.array([5], np.int64), 3) == 5  # the DISABLE_JIT fallback
+
+
+@numba.njit(parallel=True)
+def _take_all(counter, total):
+    taken = np.empty(total, np.int64)
+    workers = numba.get_num_threads()
+    for w in numba.prange(workers):
+        for i in range(w, total, workers):  # each iteration takes total / workers values
+            taken[i] = K.fetch_add(counter, 1)
+    return counter, taken
 
 
 def test_time_query_positive():
@@ -289,10 +321,10 @@ def test_random_instances_random_endpoints():
         assert ast.search(a.grid, a.start, a.goal, "bfs").found
 
 
-def test_block_count_is_one_block_per_thread_and_never_zero():
-    from astar_study.batch import block_count
+def test_worker_count_is_one_worker_per_thread_and_never_zero():
+    from astar_study.batch import worker_count
 
-    assert block_count(5, threads=2) == 2
-    assert block_count(1, threads=2) == 1  # never more blocks than queries
-    assert block_count(0, threads=2) == 1  # (batch_search is not called then)
-    assert block_count(1000, threads=8) == 8
+    assert worker_count(5, threads=2) == 2
+    assert worker_count(1, threads=2) == 1  # never more workers than queries
+    assert worker_count(0, threads=2) == 1  # (batch_search is not called then)
+    assert worker_count(1000, threads=8) == 8

@@ -145,7 +145,7 @@ def test_threads_have_workspaces_of_their_own():
 
 @pytest.mark.parametrize("algorithm", ["astar", "modified_astar"])
 def test_batch_and_timer_workspaces_agree_with_search(algorithm):
-    """``search_many`` blocks and the ``time_query`` loop reuse workspaces of their own
+    """``search_many``'s workers and the ``time_query`` loop reuse workspaces of their own
     inside one jitted call; their counts equal ``search``'s, query by query."""
     from astar_study.search import algorithm_codes, kernel_args
 
