@@ -184,6 +184,32 @@ def _chase(nxt: np.ndarray, steps: int) -> int:
     return _CHASE(nxt, steps)
 
 
+_CHASE_ROWS = None
+
+
+def _chase_rows(nxt_rows: np.ndarray, steps: int) -> np.ndarray:
+    """:func:`_chase` through each row of ``nxt_rows`` (one permutation per row), the rows
+    spread over Numba's threads by ``prange``: the same work on 1 thread or 2, none of it
+    ours, so its 2-thread speed-up is what the machine allows a memory-bound loop at that
+    moment (jitted on first use)."""
+    global _CHASE_ROWS
+    if _CHASE_ROWS is None:
+        import numba
+
+        @numba.njit(parallel=True, cache=False)
+        def chase_rows(nxt_rows, steps):
+            out = np.empty(nxt_rows.shape[0], np.int64)
+            for r in numba.prange(nxt_rows.shape[0]):
+                i = 0
+                for _ in range(steps):
+                    i = nxt_rows[r, i]
+                out[r] = i
+            return out
+
+        _CHASE_ROWS = chase_rows
+    return _CHASE_ROWS(nxt_rows, steps)
+
+
 def machine_reference(repeats: int = 5, seed: int = 0) -> dict:
     """The machine's own speed, by three fixed workloads that run none of our code: a
     pure-Python loop (ns per iteration: the interpreter, i.e. the core's clock), one
@@ -1015,7 +1041,13 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                 return _timed(functools.partial(calls[side], threads), 1)
             return run
 
-        sides = ("api", "jit")
+        # The machine's own 2-thread speed-up in the same rounds: a dependent-load chase
+        # through 2 MB per thread (a 256 x 256 search's workspace is about 1.4 MB).
+        rng = np.random.default_rng(0)
+        nxt_rows = np.stack([rng.permutation(2**18) for _ in range(2)]).astype(np.int64)
+        calls["ref"] = lambda threads: _chase_rows(nxt_rows, 2**21)
+        calls["ref"](1)  # compile outside the rounds
+        sides = ("api", "jit", "ref")
         if scenario_map is not None:
             from .movingai import read_map, read_scen
 
@@ -1047,6 +1079,8 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                    api_speedup_min=min(ratios["api"]), api_speedup_max=max(ratios["api"]),
                    jit_speedup=statistics.median(ratios["jit"]),
                    jit_speedup_min=min(ratios["jit"]), jit_speedup_max=max(ratios["jit"]),
+                   ref_speedup=statistics.median(ratios["ref"]),
+                   ref_speedup_min=min(ratios["ref"]), ref_speedup_max=max(ratios["ref"]),
                    steal=steal_scaling.share)
     if "scen" in sides:
         scaling.update(scen_map=scenario_map, scen_queries=len(s_rc),
@@ -1278,7 +1312,13 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                    v=sc["scen_speedup"], span=spread(sc, "scen_speedup", ".2f"), unit="x",
                    target=f">= {batch['target_speedup']:g}",
                    met=sc["scen_speedup"] >= batch["target_speedup"])]
-             if "scen_speedup" in sc else []) + [
+             if "scen_speedup" in sc else []) + ([
+            dict(what="2 threads vs 1, the machine itself: a chase of dependent loads "
+                      "through 2 MB per thread, none of our code (what the machine allowed "
+                      "a memory-bound loop in the same rounds)",
+                 v=sc["ref_speedup"], span=spread(sc, "ref_speedup", ".2f"), unit="x",
+                 target="(reference)", met="")]
+             if "ref_speedup" in sc else []) + [
             dict(what=f"overhead per query, 20 x 20 maps, one thread ({o['queries']} "
                       f"queries: {o['search_many_us']:.2f} us each through search_many, "
                       f"{o['kernel_us']:.2f} us in the jitted batch alone)",

@@ -181,6 +181,7 @@ def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
     md = bench.render_markdown(bench.machine_info(), None, None, None, "", res)
     assert "## Batch (`search_many`)" in md and "2 threads vs 1" in md
     assert "930 scenarios of Berlin_0_256 in file order" in md
+    assert s["ref_speedup"] > 0 and "the machine itself" in md
     assert "stolen by the hypervisor" in md
 
 
@@ -193,9 +194,13 @@ def test_batch_figures_are_medians_of_paired_rounds(monkeypatch):
     api = iter([10.0, 10.0, 20.0, 20.0, 30.0, 30.0] + [4.0, 2.0, 2.0, 4.0] + [3.0, 1.0, 1.0, 3.0]
                + [8.0, 2.0, 2.0, 8.0])
     jit = iter([9.0, 9.0, 11.0, 11.0, 29.0, 29.0] + [2.0, 1.0, 1.0, 2.0] * 3)
+    # and of the machine's own reference (a chase of loads, 1 thread then 2)
+    ref = iter([3.0, 2.0, 2.0, 3.0] + [4.0, 2.0, 2.0, 4.0] + [3.0, 3.0, 3.0, 3.0])
 
-    def fake_timed(fn, repeats):  # the side from the callable: search_many or jitted
+    def fake_timed(fn, repeats):  # the side from the callable: search_many, jitted, ref
         code = getattr(fn, "func", fn).__code__  # (a functools.partial's function)
+        if "_chase_rows" in code.co_names:
+            return next(ref)
         return next(api if "search_many" in code.co_names else jit)
 
     monkeypatch.setattr(bench, "_timed", fake_timed)
@@ -209,7 +214,9 @@ def test_batch_figures_are_medians_of_paired_rounds(monkeypatch):
     assert (s["api_1_s"], s["api_2_s"]) == (4.0, 2.0)
     assert (s["api_speedup_min"], s["api_speedup_max"]) == pytest.approx((2.0, 4.0))
     assert s["jit_speedup"] == pytest.approx(2.0)
-    assert next(api, None) is None and next(jit, None) is None  # every call was timed
+    assert s["ref_speedup"] == pytest.approx(1.5)  # ratios 1.5, 2, 1
+    assert (s["ref_speedup_min"], s["ref_speedup_max"]) == pytest.approx((1.0, 2.0))
+    assert all(next(it, None) is None for it in (api, jit, ref))  # every call was timed
 
 
 def test_cpu_jiffies_reads_the_cpu_line(tmp_path):
