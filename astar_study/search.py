@@ -108,10 +108,12 @@ class SearchResult:
         ``object.__setattr__``, 3-4 us of a 20 x 20 search's 35 (its callers pass every
         field but ``scanned``, already converted)."""
         obj = object.__new__(cls)
-        obj.__dict__.update(
-            found=found, path=path, cost=cost, moves=moves, length=length,
-            expanded=expanded, generated=generated, pushes=pushes, reopened=reopened,
-            trace=trace, algorithm=algorithm, conventions=conventions, scanned=scanned)
+        # one dict literal: update(**fields) built a second dict (0.3 us)
+        obj.__dict__.update({
+            "found": found, "path": path, "cost": cost, "moves": moves, "length": length,
+            "expanded": expanded, "generated": generated, "pushes": pushes,
+            "reopened": reopened, "trace": trace, "algorithm": algorithm,
+            "conventions": conventions, "scanned": scanned})
         return obj
 
 
@@ -412,20 +414,14 @@ def _result(out, cols, algorithm, conv, trace) -> SearchResult:
             trace=trace_frame(tr, cols) if trace else None,
         )
     found = status == K.FOUND  # path: (row, col) cells from the kernel, (0, 2) if not
-    return SearchResult._of(
-        found=found,
-        path=path,
-        cost=float(cost) if found else math.nan,
-        moves=len(path) - 1 if found else -1,
-        length=float(length) if found else math.nan,
-        expanded=int(expanded),
-        generated=int(generated),
-        pushes=int(pushes),
-        reopened=int(reopened),
-        trace=trace_frame(tr, cols) if trace else None,
-        algorithm=algorithm,
-        conventions=conv,
-    )
+    # Numba returns its int64 and float64 results as Python int and float already.
+    if found:
+        return SearchResult._of(True, path, cost, len(path) - 1, length, expanded,
+                                generated, pushes, reopened,
+                                trace_frame(tr, cols) if trace else None, algorithm, conv)
+    return SearchResult._of(False, path, math.nan, -1, math.nan, expanded, generated,
+                            pushes, reopened, trace_frame(tr, cols) if trace else None,
+                            algorithm, conv)
 
 
 def rows_cols(flat: np.ndarray, cols: int) -> np.ndarray:

@@ -95,8 +95,10 @@ class Workspace:
         self._ring = None
 
     def keep_heap(self, hf, ht, hs, hc) -> None:
-        """Keep the heap arrays a search returned (grown if it needed more room)."""
-        self.arrays[6:10] = [hf, ht, hs, hc]
+        """Keep the heap arrays a search returned (grown if it needed more room: the four
+        grow together, so ``hf`` tells)."""
+        if hf is not self.arrays[6]:
+            self.arrays[6:10] = [hf, ht, hs, hc]
 
 
 def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Workspace:
