@@ -958,7 +958,8 @@ def _abba(time_a: Callable[[], float], time_b: Callable[[], float]) -> tuple:
 
 def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 256,
                   scaling_queries: int = 64, repeats: int = 7,
-                  scenario_map: Optional[str] = "Berlin_0_256") -> dict:
+                  scenario_map: Optional[str] = "Berlin_0_256",
+                  uneven: Optional[tuple] = (512, 64, 16)) -> dict:
     """``search_many`` against its targets: thread scaling and per-query overhead.
 
     The maps are the table's seeded instances (``make_instances``, 20 % obstacles,
@@ -972,7 +973,11 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     ``numba.set_num_threads(1)`` and 2, through ``search_many`` and through the jitted
     batch alone; and, unless ``scenario_map`` is None, through ``search_many`` on every
     scenario of that map of ``data/movingai/`` in file order, which is sorted by length
-    (the queries of a Moving AI benchmark run, one shared grid).
+    (the queries of a Moving AI benchmark run, one shared grid); and, unless ``uneven`` is
+    None, through ``search_many`` on ``uneven = (large, small, pairs)``: ``pairs`` large
+    maps alternating with as many small ones, a batch whose costs depend on the position
+    (fixed shares of the queries, as 1, 3, 5, ... on one thread, would give one thread
+    every large map).
 
     Both figures are paired: each of ``repeats`` rounds times the two sides back to back
     in the order A, B, B, A (:func:`_abba`), and the figure is the median over rounds of
@@ -1048,6 +1053,16 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
         calls["ref"] = lambda threads: _chase_rows(nxt_rows, 2**21)
         calls["ref"](1)  # compile outside the rounds
         sides = ("api", "jit", "ref")
+        if uneven is not None:
+            large, small, pairs = uneven
+            mix = [i for two in zip(make_instances(large, 0.2, pairs, "movingai"),
+                                    make_instances(small, 0.2, pairs, "movingai"))
+                   for i in two]
+            m_grids, m_starts, m_goals = _query_arrays(mix)
+            calls["uneven"] = lambda threads: ast.search_many(m_grids, m_starts, m_goals,
+                                                              "astar", "movingai")
+            calls["uneven"](1)  # warm-up
+            sides += ("uneven",)
         if scenario_map is not None:
             from .movingai import read_map, read_scen
 
@@ -1082,6 +1097,13 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
                    ref_speedup=statistics.median(ratios["ref"]),
                    ref_speedup_min=min(ratios["ref"]), ref_speedup_max=max(ratios["ref"]),
                    steal=steal_scaling.share)
+    if "uneven" in sides:
+        scaling.update(uneven_large=uneven[0], uneven_small=uneven[1],
+                       uneven_pairs=uneven[2], uneven_1_s=med[("uneven", 1)],
+                       uneven_2_s=med[("uneven", 2)],
+                       uneven_speedup=statistics.median(ratios["uneven"]),
+                       uneven_speedup_min=min(ratios["uneven"]),
+                       uneven_speedup_max=max(ratios["uneven"]))
     if "scen" in sides:
         scaling.update(scen_map=scenario_map, scen_queries=len(s_rc),
                        scen_1_s=med[("scen", 1)], scen_2_s=med[("scen", 2)],
@@ -1313,6 +1335,14 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                    target=f">= {batch['target_speedup']:g}",
                    met=sc["scen_speedup"] >= batch["target_speedup"])]
              if "scen_speedup" in sc else []) + ([
+            dict(what=f"2 threads vs 1, `search_many`, {sc['uneven_pairs']} "
+                      f"{sc['uneven_large']} x {sc['uneven_large']} maps alternating with "
+                      f"{sc['uneven_pairs']} of {sc['uneven_small']} x "
+                      f"{sc['uneven_small']} (costs uneven by position)",
+                 v=sc["uneven_speedup"], span=spread(sc, "uneven_speedup", ".2f"),
+                 unit="x", target=f">= {batch['target_speedup']:g}",
+                 met=sc["uneven_speedup"] >= batch["target_speedup"])]
+             if "uneven_speedup" in sc else []) + ([
             dict(what="2 threads vs 1, the machine itself: a chase of dependent loads "
                       "through 2 MB per thread, none of our code (what the machine allowed "
                       "a memory-bound loop in the same rounds)",
@@ -1488,7 +1518,8 @@ def main(argv=None) -> int:
     batch = _read_json(Path(f"{stem}_batch.json"))
     if args.batch:
         batch = measure_batch(**(dict(overhead_maps=20, tile=5, scaling_queries=8,
-                                      repeats=2, scenario_map=None) if args.quick else {}))
+                                      repeats=2, scenario_map=None, uneven=(128, 16, 2))
+                                 if args.quick else {}))
         batch["date"] = info["date"]
         write_atomic(Path(f"{stem}_batch.json"), json.dumps(batch, indent=1) + "\n")
     startup = _read_json(Path(f"{stem}_startup.json"))

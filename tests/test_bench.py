@@ -164,7 +164,7 @@ def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
 
     before = numba.get_num_threads()
     res = bench.measure_batch(overhead_maps=3, tile=2, scaling_size=16, scaling_queries=4,
-                              repeats=1)
+                              repeats=1, uneven=(24, 8, 2))
     assert numba.get_num_threads() == before
     o, s = res["overhead"], res["scaling"]
     assert o["queries"] == 6
@@ -182,6 +182,8 @@ def test_batch_measure_runs_and_restores_the_thread_count(tmp_path):
     assert "## Batch (`search_many`)" in md and "2 threads vs 1" in md
     assert "930 scenarios of Berlin_0_256 in file order" in md
     assert s["ref_speedup"] > 0 and "the machine itself" in md
+    assert s["uneven_speedup"] == pytest.approx(s["uneven_1_s"] / s["uneven_2_s"])
+    assert "2 24 x 24 maps alternating with 2 of 8 x 8" in md
     assert "stolen by the hypervisor" in md
 
 
@@ -205,7 +207,7 @@ def test_batch_figures_are_medians_of_paired_rounds(monkeypatch):
 
     monkeypatch.setattr(bench, "_timed", fake_timed)
     res = bench.measure_batch(overhead_maps=2, tile=1, scaling_size=12, scaling_queries=2,
-                              repeats=3, scenario_map=None)
+                              repeats=3, scenario_map=None, uneven=None)
     o, s = res["overhead"], res["scaling"]
     per_us = 1e6 / o["queries"]
     assert o["overhead_us"] == pytest.approx(1.0 * per_us)  # diffs 1, 9, 1 (not 20 - 11)
