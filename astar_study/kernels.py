@@ -1558,8 +1558,10 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
     seen with ``numba.get_thread_id``, OpenMP layer, ``set_parallel_chunksize`` or not),
     and queries differ in cost: contiguous shares gave the second thread most of a Moving
     AI scenario file (sorted by length), 1.13-1.15x on 2 threads on 8room, Berlin and
-    random512; strided shares (k, k + t, ...) 1.82-1.88x there, but 1.60-1.91x on 64
-    seeded 256 x 256 queries, whose costs vary at random between the shares.
+    random512. Strided shares (k, k + t, ...) balanced those (1.82-1.88x), but not a
+    batch whose costs depend on the position: 16 512 x 512 maps alternating with 16 of
+    64 x 64 ran 1.02x faster on 2 threads than on 1 (every large map on one thread), and
+    1.60x with the counter (in-process A/B, 5 paired rounds).
 
     The worker's loop is written in the ``prange`` body: a function between the two cost
     1.0 s more of a cold start (compile events: 18.4 s in all against 19.4 s).
