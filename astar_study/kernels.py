@@ -648,15 +648,17 @@ def _insertion_sort(key, idx, lo, hi, budget):
     ``key[lo:i]`` is sorted, and all of it once i >= hi."""
     i = lo + 1
     while i < hi:
-        k = key[i]
-        e = idx[i]
+        # indexes unsigned (all >= lo >= 0): no negative-index fix-up (see best_first)
+        k = key[np.uint64(i)]
+        e = idx[np.uint64(i)]
         j = i
-        while j > lo and key[j - 1] > k:  # strict: equal keys keep their order
-            key[j] = key[j - 1]
-            idx[j] = idx[j - 1]
+        while j > lo and key[np.uint64(j - 1)] > k:  # strict: equal keys keep their order
+            uj = np.uint64(j)
+            key[uj] = key[uj - U1]
+            idx[uj] = idx[uj - U1]
             j -= 1
-        key[j] = k
-        idx[j] = e
+        key[np.uint64(j)] = k
+        idx[np.uint64(j)] = e
         budget -= i - j
         i += 1
         if budget < 0:
@@ -719,16 +721,16 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
     the search would pop and skip (30 % of the pushes on MOVINGAI 256 x 256 maps at
     20 %). Returns (head of the layer, or -1 if every entry was stale; live entries in
     it; ring position; stale entries dropped; head of the free list)."""
-    while bhead[cb] < 0:  # fewer than LAYER_RING steps: the ring is not empty
+    while bhead[np.uint64(cb)] < 0:  # fewer than LAYER_RING steps: the ring is not empty
         cb = (cb + 1) & (LAYER_RING - 1)
-    e = bhead[cb]
+    e = bhead[np.uint64(cb)]
     fmin = hf[np.uint64(e)]
     while e >= 0:  # a bucket may hold several values of f (indexes >= 0: unsigned)
         ue = np.uint64(e)
         if hf[ue] < fmin:
             fmin = hf[ue]
         e = hs[ue]
-    e = bhead[cb]
+    e = bhead[np.uint64(cb)]
     lh = -1  # the layer, then the bucket's rest, both kept in push order
     lt = -1
     rh = -1
@@ -745,8 +747,8 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
             stale += 1
         elif hf[ue] == fmin:
             if m < LAYER_SCRATCH:
-                lkey[m] = ht[ue]
-                lid[m] = e
+                lkey[np.uint64(m)] = ht[ue]
+                lid[np.uint64(m)] = e
             m += 1
             if lt < 0:
                 lh = e
@@ -760,16 +762,17 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
                 hs[np.uint64(rt)] = e
             rt = e
         e = nx
-    bhead[cb] = rh
-    btail[cb] = rt
+    bhead[np.uint64(cb)] = rh
+    btail[np.uint64(cb)] = rt
     if m == 0:
         return np.int64(-1), m, cb, stale, free
     if m > LAYER_SCRATCH:
         return np.int64(_sort_layer(lh, ht, hs)), m, cb, stale, free
     _sort_scratch(lkey, lid, m)
-    for i in range(m - 1):
-        hs[lid[i]] = lid[i + 1]
-    hs[lid[m - 1]] = -1
+    for i in range(m - 1):  # entry ids are >= 0: unsigned
+        ui = np.uint64(i)
+        hs[np.uint64(lid[ui])] = lid[ui + U1]
+    hs[np.uint64(lid[np.uint64(m - 1)])] = -1
     return np.int64(lid[0]), m, cb, stale, free
 
 
