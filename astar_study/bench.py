@@ -153,7 +153,9 @@ class StealMeter:
         return False
 
 
-def _steal_text(share: Optional[float]) -> str:
+def steal_text(share: Optional[float]) -> str:
+    """A :class:`StealMeter` share as text: ``"1.6 %"``, or ``"unknown"`` where the
+    machine does not report stolen time (``None``)."""
     return "unknown" if share is None else f"{100 * share:.1f} %"
 
 
@@ -235,7 +237,9 @@ def machine_reference(repeats: int = 5, seed: int = 0) -> dict:
                 chase_ns=best(lambda: _chase(nxt, steps)) / steps * 1e9)
 
 
-def _reference_text(ref: Optional[dict]) -> str:
+def reference_text(ref: Optional[dict]) -> str:
+    """A :func:`machine_reference` reading as one line of text (``"not measured"`` for
+    none), as the bench's markdown and the benchmark scripts print it."""
     if not ref:
         return "not measured"
     return (f"Python loop {ref['python_loop_ns']:.1f} ns/iteration, copy "
@@ -1276,13 +1280,13 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
     if info.get("reference_start"):
         parts += ["", "The machine's own speed (`bench.machine_reference`: workloads that run "
                   "none of our code; a slower machine shows more ns and fewer GB/s), at the "
-                  f"start: {_reference_text(info['reference_start'])}; at the end: "
-                  f"{_reference_text(info.get('reference_end'))}."]
+                  f"start: {reference_text(info['reference_start'])}; at the end: "
+                  f"{reference_text(info.get('reference_end'))}."]
     if info.get("steal_cells"):
         lo, hi = info["steal_cells"]
         parts[-1] += (f" CPU time stolen by the hypervisor during the table: "
-                      f"{_steal_text(info.get('steal'))} ({_steal_text(lo)} to "
-                      f"{_steal_text(hi)} by cell; see `StealMeter`).")
+                      f"{steal_text(info.get('steal'))} ({steal_text(lo)} to "
+                      f"{steal_text(hi)} by cell; see `StealMeter`).")
     if rows:
         for r in rows:
             r["queries_label"] = f"{r['queries']}*" if r["capped"] else str(r["queries"])
@@ -1361,8 +1365,8 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                 "figure: one round times both sides back to back in the order A, B, B, A "
                 "(1 and 2 threads; search_many and the jitted batch). CPU time stolen by "
                 "the hypervisor meanwhile: "
-                f"{_steal_text(sc.get('steal'))} (scaling), "
-                f"{_steal_text(o.get('steal'))} (overhead). Medians of the "
+                f"{steal_text(sc.get('steal'))} (scaling), "
+                f"{steal_text(o.get('steal'))} (overhead). Medians of the "
                 f"seconds per call: search_many {sc['api_1_s']:.3f} / {sc['api_2_s']:.3f},"
                 f" jitted batch {sc['jit_1_s']:.3f} / {sc['jit_2_s']:.3f}"
                 + (f", the scenarios {sc['scen_1_s']:.3f} / {sc['scen_2_s']:.3f}"
@@ -1386,8 +1390,8 @@ def render_markdown(info: dict, rows: Optional[list], memory: Optional[dict],
                 "imports the package and runs the first search of astar, bfs, "
                 "modified_astar, jps, theta_star and search_many on an 8 x 8 grid. CPU "
                 "time stolen by the hypervisor: "
-                f"{_steal_text(startup.get('cold_steal'))} (cold), "
-                f"{_steal_text(startup.get('warm_steal'))} (warm). "
+                f"{steal_text(startup.get('cold_steal'))} (cold), "
+                f"{steal_text(startup.get('warm_steal'))} (warm). "
                 "Seconds per step, seen from inside the process:"]
         for label, key in (("cold", "cold_steps"), ("warm", "warm_steps")):
             steps = startup.get(key) or {}
@@ -1470,7 +1474,7 @@ def main(argv=None) -> int:
     print(f"# {info['cpu']}, {info['cores']} cores, numba {info['numba']}, "
           f"numpy {info['numpy']}, python {info['python']}", file=sys.stderr)
     info["reference_start"] = machine_reference()
-    print(f"  machine at the start: {_reference_text(info['reference_start'])}",
+    print(f"  machine at the start: {reference_text(info['reference_start'])}",
           file=sys.stderr)
     rows, problems = None, []
     if args.table:
@@ -1494,12 +1498,12 @@ def main(argv=None) -> int:
                         cell_steal.append(steal.share)
                         print(f"  {rule:26s} {size:5d} {density:.2f}: "
                               f"{time.perf_counter() - t0:6.1f} s, stolen "
-                              f"{_steal_text(steal.share)}", file=sys.stderr)
+                              f"{steal_text(steal.share)}", file=sys.stderr)
         known = [v for v in cell_steal if v is not None]
         info["steal"] = table_steal.share
         info["steal_cells"] = (min(known), max(known)) if known else None
         print(f"  table: {time.perf_counter() - t_start:.0f} s, stolen "
-              f"{_steal_text(table_steal.share)}", file=sys.stderr)
+              f"{steal_text(table_steal.share)}", file=sys.stderr)
         rows = summarize_runs(runs)
         write_atomic(Path(f"{stem}_runs.csv"), _csv(runs))
         write_atomic(Path(f"{stem}.csv"), _csv(rows))
@@ -1528,7 +1532,7 @@ def main(argv=None) -> int:
         startup["date"] = info["date"]
         write_atomic(Path(f"{stem}_startup.json"), json.dumps(startup, indent=1) + "\n")
     info["reference_end"] = machine_reference()
-    print(f"  machine at the end: {_reference_text(info['reference_end'])}",
+    print(f"  machine at the end: {reference_text(info['reference_end'])}",
           file=sys.stderr)
     argv_line = "" if argv is None and len(sys.argv) <= 1 else " " + " ".join(
         sys.argv[1:] if argv is None else argv)

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 import astar_study as ast
-from astar_study.bench import StealMeter, _reference_text, _steal_text, machine_reference
+from astar_study.bench import StealMeter, reference_text, steal_text, machine_reference
 
 MAPS = ("arena", "8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")
 
@@ -65,9 +65,9 @@ def main() -> None:
     print("\nA* median time / JPS median time:")
     print((ms["astar"] / ms["jps"]).round(1).to_string())
     print(f"\nCPU time stolen by the hypervisor during the timings: "
-          f"{_steal_text(steal.share)}")
+          f"{steal_text(steal.share)}")
     print(f"The machine (astar_study.bench.machine_reference), at the start: "
-          f"{_reference_text(start)}; at the end: {_reference_text(machine_reference())}")
+          f"{reference_text(start)}; at the end: {reference_text(machine_reference())}")
 
 
 if __name__ == "__main__":
