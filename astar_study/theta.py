@@ -115,8 +115,9 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
             c += sc
             j += 1
         else:  # through the corner shared by (r, c), (r + sr, c), (r, c + sc), (r+sr, c+sc)
-            a = blocked[(r + sr) * cols + c]
-            b = blocked[r * cols + c + sc]
+            # cells of the grid: ids >= 0, indexed unsigned (no negative-index fix-up)
+            a = blocked[np.uint64((r + sr) * cols + c)]
+            b = blocked[np.uint64(r * cols + c + sc)]
             if corner == 2 and (a or b):
                 return False
             if corner == 1 and a and b:
@@ -125,7 +126,7 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
             c += sc
             i += 1
             j += 1
-        if blocked[r * cols + c]:
+        if blocked[np.uint64(r * cols + c)]:
             return False
     return True
 
@@ -199,12 +200,15 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 break
             f, x = _heap_pop(hf, ht, hs, hc, size)
             size -= 1
-            if mark[x] == closed_s or f != fval[x]:
+            # Cell ids are >= 0: per-cell arrays are indexed through unsigned copies, as
+            # in kernels.best_first (Numba gives a signed index a negative-index fix-up).
+            ux = np.uint64(x)
+            if mark[ux] == closed_s or f != fval[ux]:
                 continue  # stale
             xr = x // cols
             xc = x % cols
-            if lazy and parent[x] != x:
-                p = parent[x]
+            if lazy and parent[ux] != x:
+                p = parent[ux]
                 checks += 1
                 if not line_of_sight(blocked, cols, p // cols, p % cols, xr, xc, corner):
                     # SetVertex: the assumed parent is not visible; take the best closed
@@ -219,21 +223,22 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                         if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
                             continue
                         y = yr * cols + yc
-                        if blocked[y] or mark[y] != closed_s:
+                        uy = np.uint64(y)
+                        if blocked[uy] or mark[uy] != closed_s:
                             continue
                         if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
                             continue
-                        val = g[y] + step_cost(np.int64(1), dr, dc)
+                        val = g[uy] + step_cost(np.int64(1), dr, dc)
                         if val < best:
                             best = val
                             best_p = y
-                    g[x] = best
-                    parent[x] = best_p
-            mark[x] = closed_s
+                    g[ux] = best
+                    parent[ux] = best_p
+            mark[ux] = closed_s
             expanded += 1
-            gx = g[x]
+            gx = g[ux]
             hx = heuristic(EUCLIDEAN, xr, xc, gr, gc)
-            px = parent[x]
+            px = parent[ux]
             if trace_on:
                 hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
                 _record(tr, ntr, K.EV_POP_T, np.int64(x), np.int64(px if px != x else -1),
@@ -244,7 +249,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 break
             pr = px // cols
             pc = px % cols
-            gp = g[px]
+            gp = g[np.uint64(px)]
             for k in range(8):
                 dr = K.DR8[k]
                 dc = K.DC8[k]
@@ -253,7 +258,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
                     continue
                 y = yr * cols + yc
-                if blocked[y] or mark[y] == closed_s:
+                uy = np.uint64(y)
+                if blocked[uy] or mark[uy] == closed_s:
                     continue
                 if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
                     continue
@@ -273,8 +279,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 else:
                     gy = gx + step_cost(np.int64(1), dr, dc)
                     py = x
-                sy = 1 if mark[y] == open_s else 0  # not closed (tested above)
-                if sy == 1 and gy >= g[y]:
+                sy = 1 if mark[uy] == open_s else 0  # not closed (tested above)
+                if sy == 1 and gy >= g[uy]:
                     continue
                 hy = heuristic(EUCLIDEAN, yr, yc, gr, gc)
                 fy = gy + hy
@@ -283,10 +289,10 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                     kind = K.EV_PUSH
                 else:
                     kind = K.EV_UPDATE
-                g[y] = gy
-                parent[y] = py
-                fval[y] = fy
-                mark[y] = open_s
+                g[uy] = gy
+                parent[uy] = py
+                fval[uy] = fy
+                mark[uy] = open_s
                 if trace_on:
                     hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
                     _record(tr, ntr, kind, np.int64(y), np.int64(py), gy, hy, hpy, 0.0, fy)
