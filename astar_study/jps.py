@@ -382,6 +382,26 @@ def successor_table() -> np.ndarray:
     return table
 
 
+@njit(**K.JIT)  # JIT, not INNER: its np.empty calls share the kernel's compiles
+def _grow_pool(rf, rt, rs, rc, rn):
+    """The ring's entry pool (one length), doubled; one call, with the dtype classes of
+    its allocation (see :func:`astar_study.kernels._grow_rows`). Written in the kernel,
+    the copy made JPS 3-4 % slower on 8room (code layout: in-process A/B)."""
+    m = 2 * rf.shape[0]
+    nf = np.empty(m, dtype=np.float64)
+    nt = np.empty(m, dtype=np.float64)
+    ns = np.empty(m, dtype=np.int64)
+    nc = np.empty(m, dtype=np.int32)
+    nn = np.empty(m, dtype=np.int32)
+    for i in range(rf.shape[0]):  # a loop, not slices (see kernels._grow_rows)
+        nf[i] = rf[i]
+        nt[i] = rt[i]
+        ns[i] = rs[i]
+        nc[i] = rc[i]
+        nn[i] = rn[i]
+    return nf, nt, ns, nc, nn
+
+
 @njit(**K.INNER)
 def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free):
     """Move the ring's next non-empty bucket after ``bucket`` into the empty heap (room is
@@ -657,11 +677,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size + used, ntr,
                                            np.int64(8), trace_on)
             if used + 8 > rf.shape[0]:
-                rf = K._grow(rf, 2 * rf.shape[0])
-                rt = K._grow(rt, rf.shape[0])
-                rs = K._grow(rs, rf.shape[0])
-                rc = K._grow(rc, rf.shape[0])
-                rn = K._grow(rn, rf.shape[0])
+                rf, rt, rs, rc, rn = _grow_pool(rf, rt, rs, rc, rn)
 
     # Leave the ring empty for the next query: every non-empty bucket's head is a slot
     # this query took (setting all 65,536 buckets per query at 512 x 512 cost 8 us).

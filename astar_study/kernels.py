@@ -394,19 +394,16 @@ def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
     return key
 
 
-# The copies below are loops, not ``b[:m] = a``: a slice assignment compiles Numba's
-# shape-mismatch error path (string formatting), 4.5 s of a cold start in a measured run.
-@njit(**INNER)
-def _grow(a, n):
-    b = np.empty(n, dtype=a.dtype)
-    for i in range(a.shape[0]):
-        b[i] = a[i]
-    return b
-
-
+# The copies in the growing functions are loops, not ``b[:m] = a``: a slice assignment
+# compiles Numba's shape-mismatch error path (string formatting), 4.5 s of a cold start in
+# a measured run. They allocate with the dtype classes the workspace uses, not
+# ``dtype=a.dtype``: each dtype object compiles an ``np.empty`` of its own, and a copy
+# helper generic over its array compiled once per dtype (7 compiles of a cold start, about
+# 0.4 s in compile events, for the heap's and JPS's pool's growth).
 @njit(**INNER)
 def _grow_rows(a):
-    b = np.empty((2 * a.shape[0], a.shape[1]), dtype=a.dtype)
+    """A float64 trace ``a`` with twice the rows, ``a`` copied into its first half."""
+    b = np.empty((2 * a.shape[0], a.shape[1]), dtype=np.float64)
     for i in range(a.shape[0]):
         for j in range(a.shape[1]):
             b[i, j] = a[i, j]
@@ -887,11 +884,14 @@ def push_start(tr, g, fval, parent, mark, open_s, start, h0, start_parent, hf, h
 def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     """Double the heap if ``room`` more entries might not fit, and the trace if
     ``room + 2`` more rows might not; called outside the hot loops, never inside."""
-    if size + room > hf.shape[0]:
-        hf = _grow(hf, 2 * hf.shape[0])
-        ht = _grow(ht, 2 * ht.shape[0])
-        hs = _grow(hs, 2 * hs.shape[0])
-        hc = _grow(hc, 2 * hc.shape[0])
+    if size + room > hf.shape[0]:  # the four have one length (heap_arrays)
+        nf, nt, ns, nc = heap_arrays(2 * hf.shape[0])
+        for i in range(hf.shape[0]):  # a loop, not slices (see _grow_rows)
+            nf[i] = hf[i]
+            nt[i] = ht[i]
+            ns[i] = hs[i]
+            nc[i] = hc[i]
+        hf, ht, hs, hc = nf, nt, ns, nc
     if trace_on and ntr + room + 2 > tr.shape[0]:
         tr = _grow_rows(tr)
     return hf, ht, hs, hc, tr
@@ -970,7 +970,7 @@ def restamp(mark, stamp):
     over: the query on base ``stamp`` then stamps a cleared ``mark``, and ``stamp``, at
     most ``STAMP_LIMIT + 2``, leaves stamps of at most ``STAMP_LIMIT + 4`` < 256."""
     if stamp > STAMP_LIMIT:
-        for i in range(mark.shape[0]):  # a loop, not a slice fill (see _grow)
+        for i in range(mark.shape[0]):  # a loop, not a slice fill (see _grow_rows)
             mark[i] = 0
         return np.int64(0)
     return stamp + 2
@@ -1169,7 +1169,7 @@ def best_first(
         level = np.int64(f0 * LAYER_SCALE) & (LAYER_RING - 1)
     elif bucket:
         nh = rows + cols + 1
-        for i in range(RING * nh):  # loops, not slice fills (see _grow)
+        for i in range(RING * nh):  # loops, not slice fills (see _grow_rows)
             bhead[i] = -1
             btail[i] = -1
         for i in range(RING):
@@ -1579,7 +1579,10 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, a
         n = max(n, rows[grid_of[q]] * cols[grid_of[q]])
         span = max(span, rows[grid_of[q]] + cols[grid_of[q]])
         out_i[q, 0] = OUT_OF_MEMORY  # until the query is run
-    taken = np.zeros(1, dtype=np.int64)  # queries taken so far, shared (fetch_add)
+    # queries taken so far, shared (fetch_add); np.empty and a store, not np.zeros (its
+    # overload compiles np.empty and a zero fill once more: 0.15 s of a cold start)
+    taken = np.empty(1, dtype=np.int64)
+    taken[0] = 0
     for c in prange(workers):
         (g, fval, _, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
          pmove) = workspace_arrays(n, span, with_live, NO_TRACE)
