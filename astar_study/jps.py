@@ -384,20 +384,13 @@ def successor_table() -> np.ndarray:
 
 @njit(**K.JIT)  # JIT, not INNER: its np.empty calls share the kernel's compiles
 def _grow_pool(rf, rt, rs, rc, rn):
-    """The ring's entry pool (one length), doubled; one call, with the dtype classes of
-    its allocation (see :func:`astar_study.kernels._grow_rows`). Written in the kernel,
-    the copy made JPS 3-4 % slower on 8room (code layout: in-process A/B)."""
-    m = 2 * rf.shape[0]
-    nf = np.empty(m, dtype=np.float64)
-    nt = np.empty(m, dtype=np.float64)
-    ns = np.empty(m, dtype=np.int64)
-    nc = np.empty(m, dtype=np.int32)
-    nn = np.empty(m, dtype=np.int32)
-    for i in range(rf.shape[0]):  # a loop, not slices (see kernels._grow_rows)
-        nf[i] = rf[i]
-        nt[i] = rt[i]
-        ns[i] = rs[i]
-        nc[i] = rc[i]
+    """The ring's entry pool (one length), doubled: its first four arrays have the
+    heap's dtypes and grow as the heap does (:func:`astar_study.kernels.grown_heap`).
+    Written in the kernel, the copy made JPS 3-4 % slower on 8room (code layout:
+    in-process A/B)."""
+    nf, nt, ns, nc = K.grown_heap(rf, rt, rs, rc)  # the heap's dtypes and growth
+    nn = np.empty(nf.shape[0], dtype=np.int32)
+    for i in range(rn.shape[0]):  # a loop, not slices (see kernels._grow_rows)
         nn[i] = rn[i]
     return nf, nt, ns, nc, nn
 

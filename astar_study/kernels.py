@@ -881,17 +881,25 @@ def push_start(tr, g, fval, parent, mark, open_s, start, h0, start_parent, hf, h
 
 
 @njit(**INNER)
+def grown_heap(hf, ht, hs, hc):
+    """Four arrays of one length with :func:`heap_arrays`' dtypes (f, tie key, sequence,
+    cell: the heap's, and the first four of JPS's ring pool), doubled, their entries
+    copied (a loop, not slices: see :func:`_grow_rows`)."""
+    nf, nt, ns, nc = heap_arrays(2 * hf.shape[0])
+    for i in range(hf.shape[0]):
+        nf[i] = hf[i]
+        nt[i] = ht[i]
+        ns[i] = hs[i]
+        nc[i] = hc[i]
+    return nf, nt, ns, nc
+
+
+@njit(**INNER)
 def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     """Double the heap if ``room`` more entries might not fit, and the trace if
     ``room + 2`` more rows might not; called outside the hot loops, never inside."""
-    if size + room > hf.shape[0]:  # the four have one length (heap_arrays)
-        nf, nt, ns, nc = heap_arrays(2 * hf.shape[0])
-        for i in range(hf.shape[0]):  # a loop, not slices (see _grow_rows)
-            nf[i] = hf[i]
-            nt[i] = ht[i]
-            ns[i] = hs[i]
-            nc[i] = hc[i]
-        hf, ht, hs, hc = nf, nt, ns, nc
+    if size + room > hf.shape[0]:
+        hf, ht, hs, hc = grown_heap(hf, ht, hs, hc)
     if trace_on and ntr + room + 2 > tr.shape[0]:
         tr = _grow_rows(tr)
     return hf, ht, hs, hc, tr
