@@ -52,7 +52,7 @@ reproduce: $(VENV)/.installed-reproduce numba-cache
 # Speed against the peers (pyastar2d, python-pathfinding, networkx, scipy, scikit-image).
 # Installs nothing itself: first `.venv/bin/pip install -e ".[bench]"`.
 bench: numba-cache
-	$(BIN)/python -m astar_study.bench
+	$(BIN)/python benchmarks/bench.py
 
 # Load test, not in the default run: a million queries through search_many.
 soak: $(VENV)/.installed-test numba-cache

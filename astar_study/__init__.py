@@ -17,7 +17,7 @@ from .errors import (
     UnsolvableError,
 )
 from .batch import BatchResult, search_many, time_query
-from .experiment import (
+from .study.experiment import (
     AlgorithmSpec,
     Instance,
     random_instances,
@@ -25,15 +25,17 @@ from .experiment import (
     summarize,
     write_results,
 )
-from .grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
-from .movingai import read_map, read_scen
-from .scenarios import run_scenarios
-from .search import ALGORITHMS, SearchError, SearchResult, search
+from .maps.grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
+from .maps.movingai import read_map, read_scen
+from .study.scenarios import run_scenarios
+from .errors import SearchError
+from .results import SearchResult
+from .search import ALGORITHMS, search
 
 __version__ = "0.1.0"
 
-from .notebook import fast_mode, figures_dir, results_dir, save_figure
-from . import paper  # noqa: E402  (the thesis's numbers as data)
+from .study.outputs import fast_mode, figures_dir, results_dir, save_figure
+from .study import paper  # noqa: E402  (the thesis's numbers as data)
 
 __all__ = [
     "AlgorithmSpec",

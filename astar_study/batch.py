@@ -16,9 +16,9 @@ from typing import Optional
 
 import numba
 import numpy as np
-from . import kernels as K
+from .kernels import core as K
 from .conventions import as_conventions
-from .errors import AlgorithmError, EndpointError, GridError
+from .errors import AlgorithmError, EndpointError, GridError, SearchError
 from .search import SPECIAL, as_grid, kernel_plan
 from .workspace import for_best_first
 
@@ -247,7 +247,6 @@ def search_many(
                 "result; run fewer or smaller grids per call, or free memory")
     cycle = out_i[:, 0] == K.PARENT_CYCLE
     if on_cycle == "raise" and cycle.any():
-        from .search import SearchError
 
         q = int(np.argmax(cycle))
         raise SearchError(f"query {q}: parent pointers form a cycle (compare='f'); use compare='g'")

@@ -63,13 +63,13 @@ def build_parser() -> argparse.ArgumentParser:
 def _scen(args) -> int:
     import pandas as pd
 
-    from .scenarios import OPTIMAL, run_scenarios, summary
+    from .study.scenarios import OPTIMAL, run_scenarios, summary
 
     algorithms = args.algorithm or ["astar"]
     df = run_scenarios(args.map, args.scen, algorithms, args.buckets, args.limit,
                        args.conventions, progress=sys.stderr.isatty())
     if args.csv:
-        from .experiment import write_results
+        from .study.experiment import write_results
 
         write_results(df, args.csv)
     with pd.option_context("display.width", 120):
@@ -85,7 +85,7 @@ def _scen(args) -> int:
 
 
 def _search(args) -> int:
-    from .movingai import read_map
+    from .maps.movingai import read_map
     from .search import search
 
     grid = read_map(args.map)
@@ -116,7 +116,7 @@ def main(argv=None) -> int:
             return _scen(args)
         if args.command == "search":
             return _search(args)
-        from .reproduce import main as reproduce
+        from .study.reproduce import main as reproduce
 
         return reproduce([])
     except _UsageError as exc:

@@ -35,3 +35,14 @@ class ScenarioFormatError(AstarStudyError):
 
 class UnsolvableError(AstarStudyError):
     """No solvable random map was drawn within the allowed number of draws."""
+
+
+class SearchError(AstarStudyError):
+    """The search itself went wrong (not an input error); see the message.
+
+    ``trace`` holds the event log up to the failure when the search was traced, else None.
+    """
+
+    def __init__(self, message: str, trace=None):
+        super().__init__(message)
+        self.trace = trace

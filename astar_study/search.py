@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 from .lazy import pd
 
-from . import kernels as K
+from .kernels import core as K
+from .kernels import jps, theta
 from .conventions import Conventions, as_conventions
-from .errors import AlgorithmError, EndpointError, GridError
+from .errors import AlgorithmError, EndpointError, GridError, SearchError
+from .results import SearchResult, trace_frame
 from .workspace import for_best_first, needs_live
 
 ALGORITHMS = (
@@ -27,9 +27,9 @@ ALGORITHMS = (
     "lazy_theta_star",
 )
 
-#: Algorithms with kernels of their own (literature issue): name -> module of the package
-#: whose ``run(algorithm, grid, start, goal, conventions, trace)`` returns a SearchResult.
-SPECIAL = {"jps": "jps", "theta_star": "theta", "lazy_theta_star": "theta"}
+#: Algorithms with kernels of their own: name -> ``run(algorithm, grid, start, goal,
+#: conventions, trace)`` returning a SearchResult.
+SPECIAL = {"jps": jps.run, "theta_star": theta.run, "lazy_theta_star": theta.run}
 
 #: Algorithms that take ``weight``; the others require weight = 1.
 WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")
@@ -37,84 +37,6 @@ WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")
 #: Options of the thesis's two variants (SPEC.md "Ambiguities"), with their defaults.
 OPTIMAL_CHILD = {"min_h": K.CHILD_MIN_H, "min_f": K.CHILD_MIN_F, "min_h_any": K.CHILD_MIN_H_ANY}
 COMPARE = ("g", "f")
-
-EVENTS = {K.EV_PUSH: "push", K.EV_UPDATE: "update", K.EV_POP: "pop", K.EV_REOPEN: "reopen",
-          K.EV_GOAL: "goal"}
-
-
-class SearchError(RuntimeError):
-    """The search itself went wrong (not an input error); see the message.
-
-    ``trace`` holds the event log up to the failure when the search was traced, else None.
-    """
-
-    def __init__(self, message: str, trace=None):
-        super().__init__(message)
-        self.trace = trace
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """Outcome of one search.
-
-    Attributes
-    ----------
-    found : bool
-    path : ndarray of int64, shape (k, 2)
-        (row, col) cells, start first; shape (0, 2) when not found.
-    cost : float
-        Sum of the step costs of ``path`` under the conventions (``nan`` if not found).
-    moves : int
-        ``k - 1`` (``-1`` if not found).
-    length : float
-        Euclidean length of the path (``nan`` if not found).
-    expanded : int
-        Expansions: cells closed, re-expansions of reopened cells included.
-    generated : int
-        Distinct cells ever put in the open list (the start and, with goal-on-generate,
-        the goal included).
-    pushes : int
-        All open-list insertions, duplicates (improved entries) included.
-    reopened : int
-        Closed cells moved back to the open list.
-    trace : pandas.DataFrame or None
-        With ``trace=True``: one row per event (push, update, pop, reopen, goal).
-    algorithm : str
-    conventions : Conventions
-    scanned : int
-        JPS only: cells stepped onto by its jumps (repeated scans included); ``-1`` for
-        the algorithms where it does not apply.
-    """
-
-    found: bool
-    path: np.ndarray = field(repr=False)
-    cost: float
-    moves: int
-    length: float
-    expanded: int
-    generated: int
-    pushes: int
-    reopened: int
-    trace: Optional[pd.DataFrame] = field(default=None, repr=False)
-    algorithm: str = "astar"
-    conventions: Conventions = field(default_factory=Conventions, repr=False)
-    scanned: int = -1
-
-    @classmethod
-    def _of(cls, found, path, cost, moves, length, expanded, generated, pushes, reopened,
-            trace, algorithm, conventions, scanned=-1) -> "SearchResult":
-        """The package's own constructor: the same frozen record, its fields written to
-        its ``__dict__`` in one step. The frozen ``__init__`` sets them one by one through
-        ``object.__setattr__``, 3-4 us of a 20 x 20 search's 35 (its callers pass every
-        field but ``scanned``, already converted)."""
-        obj = object.__new__(cls)
-        # one dict literal: update(**fields) built a second dict (0.3 us)
-        obj.__dict__.update({
-            "found": found, "path": path, "cost": cost, "moves": moves, "length": length,
-            "expanded": expanded, "generated": generated, "pushes": pushes,
-            "reopened": reopened, "trace": trace, "algorithm": algorithm,
-            "conventions": conventions, "scanned": scanned})
-        return obj
 
 
 _BOOL = np.dtype(np.bool_)
@@ -384,10 +306,7 @@ def search(
     args, live = kernel_plan(algorithm, conv, weight, optimal_child, compare, reopen,
                              penalty_on_update, penalty_scale)
     if algorithm in SPECIAL:
-        import importlib
-
-        module = importlib.import_module(f".{SPECIAL[algorithm]}", __package__)
-        return module.run(algorithm, arr, s, t, conv, bool(trace))
+        return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
     ws = for_best_first(rows, cols, args, trace, live)
     out = K.best_first(
@@ -422,32 +341,3 @@ def _result(out, cols, algorithm, conv, trace) -> SearchResult:
     return SearchResult._of(False, path, math.nan, -1, math.nan, expanded, generated,
                             pushes, reopened, trace_frame(tr, cols) if trace else None,
                             algorithm, conv)
-
-
-def rows_cols(flat: np.ndarray, cols: int) -> np.ndarray:
-    """Flat cell ids -> a (k, 2) int64 array of (row, col); one divmod into the result
-    (a third of the time of stacking ``flat // cols`` and ``flat % cols``)."""
-    out = np.empty((len(flat), 2), np.int64)
-    np.divmod(flat, cols, out=(out[:, 0], out[:, 1]))
-    return out
-
-
-def trace_frame(tr: np.ndarray, cols: int) -> pd.DataFrame:
-    """The kernel's trace array as a DataFrame with 0-based (row, col) cells."""
-    cell = tr[:, 1].astype(np.int64)
-    parent = tr[:, 2].astype(np.int64)
-    has_parent = parent >= 0
-    return pd.DataFrame(
-        {
-            "event": [EVENTS[int(k)] for k in tr[:, 0]],
-            "row": cell // cols,
-            "col": cell % cols,
-            "parent_row": np.where(has_parent, parent // cols, -1),
-            "parent_col": np.where(has_parent, parent % cols, -1),
-            "g": tr[:, 3],
-            "h": tr[:, 4],
-            "h_parent": tr[:, 5],
-            "V": tr[:, 6],
-            "f": tr[:, 7],
-        }
-    )

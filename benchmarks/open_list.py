@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 import astar_study as ast
-from astar_study import kernels as K
+from astar_study.kernels import core as K
 
 OCTILE = np.int64(3)  # Heuristic.OCTILE
 NEVER = np.int64(2)  # CornerRule.NEVER

@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 
 import astar_study as ast
-from astar_study import bench
-from astar_study import kernels as K
+import bench
+from astar_study.kernels import core as K
 
 SQRT2 = math.sqrt(2.0)
 

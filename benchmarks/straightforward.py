@@ -2,9 +2,9 @@
 
 The performance issue sets 10 M expansions/s for A* under MOVINGAI on 1024 x 1024 maps at
 20 % and says a straightforward Numba A* reaches about 6 M. This script times, on the
-bench's own seeded instances (``astar_study.bench.make_instances``):
+bench's own seeded instances (``bench.make_instances``):
 
-1. ``plain``: a straightforward Numba A* (``astar_study.plain``): 8 neighbours, no
+1. ``plain``: a straightforward Numba A* (``astar_study.kernels.plain``): 8 neighbours, no
    corner cutting, octile costs summed move by move, a binary heap on f alone (ties in
    whatever order the heap leaves them), a closed flag, g reset to inf before each run.
    The bench times it too, beside ours.
@@ -29,8 +29,8 @@ import time
 import numpy as np
 
 import astar_study as ast
-from astar_study import bench
-from astar_study.plain import plain_astar, workspace
+import bench
+from astar_study.kernels.plain import plain_astar, workspace
 
 
 def _timed(fn, reps):

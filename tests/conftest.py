@@ -23,6 +23,8 @@ from hypothesis import strategies as st
 
 # tests/ is not a package: make reference.py and invariants.py importable.
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+# the peer benchmark lives beside the package, not in it (benchmarks/bench.py)
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 
 import astar_study as ast  # noqa: E402
 

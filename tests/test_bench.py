@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import astar_study as ast
-from astar_study import bench
+import bench
 
 
 def test_instances_are_seeded_corner_to_corner_and_solvable():
@@ -276,7 +276,7 @@ def test_plain_astar_finds_our_optimal_costs(ties):
     """The yardstick A* is a real A*: on seeded MOVINGAI instances its cost is ours (to
     rounding), its expansions are near ours (ties differ), and an unreachable goal gives
     inf; a reused workspace gives the same answer again."""
-    from astar_study.plain import plain_astar, workspace
+    from astar_study.kernels.plain import plain_astar, workspace
 
     for inst in bench.make_instances(24, 0.3, 4, "movingai"):
         rows, cols = inst.grid.shape

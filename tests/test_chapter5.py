@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import astar_study as ast
-from astar_study import chapter5 as c5
+from astar_study.study import chapter5 as c5
 
 
 @pytest.fixture(scope="module")

@@ -30,12 +30,12 @@ def test_error_hierarchy():
         ast.MapFormatError,
         ast.ScenarioFormatError,
         ast.UnsolvableError,
+        ast.SearchError,
     ):
         assert issubclass(cls, ast.AstarStudyError) and issubclass(cls, ValueError), cls
     assert issubclass(ast.AstarStudyError, ValueError)
-    # a parent cycle is not an input error
-    assert issubclass(ast.SearchError, RuntimeError)
-    assert not issubclass(ast.SearchError, ValueError)
+    # one except clause catches every error of the package, a parent cycle included
+    assert issubclass(ast.SearchError, ast.AstarStudyError)
 
 
 # --- the grid ---------------------------------------------------------------------------

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 import astar_study as ast
-from astar_study import kernels as K
+import astar_study.study.experiment as E
+from astar_study.kernels import core as K
 from cases import assert_batch_equals_search
 
 ALGS = ["astar", "dijkstra", "bfs", "greedy", "weighted_astar", "improved_astar", "modified_astar"]
@@ -212,7 +213,7 @@ def table():
 def test_run_experiment_table(table):
     insts, algs, df = table
     assert len(df) == len(insts) * len(algs)
-    assert list(df.columns[-len(ast.experiment.COLUMNS):]) == ast.experiment.COLUMNS
+    assert list(df.columns[-len(E.COLUMNS):]) == E.COLUMNS
     assert set(df["algorithm"]) == {"astar", "mod_w2", "improved_astar"}
     assert (df["test"] == 3).all() and df["found"].all()
     # optimum is Dijkstra's, checked independently here by BFS on unit steps
@@ -282,7 +283,7 @@ def test_run_experiment_search_timer_times_every_algorithm_around_search(table, 
     # timer="search" times each algorithm around search() (jps too, with the same
     # method), never through the kernel timer; every other column is as with "kernel".
     insts, algs, df = table
-    import astar_study.experiment as E
+    import astar_study.study.experiment as E
 
     def no_kernel_timer(*args, **kwargs):
         raise AssertionError("time_query called with timer='search'")

@@ -16,8 +16,8 @@ from numba import njit
 
 import astar_study as ast
 import test_differential as td
-from astar_study import jps
-from astar_study import kernels as K
+from astar_study.kernels import jps
+from astar_study.kernels import core as K
 from astar_study import workspace as W
 from astar_study.workspace import Workspace
 from cases import (assert_batch_equals_search, load, queue_of, random_instance,

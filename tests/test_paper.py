@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from astar_study import paper
+from astar_study.study import paper
 
 
 def manhattan(a, b):

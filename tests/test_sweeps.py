@@ -11,8 +11,8 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 import astar_study as ast  # noqa: E402
-from astar_study import paper  # noqa: E402
-from astar_study import sweeps as sw  # noqa: E402
+from astar_study.study import paper  # noqa: E402
+from astar_study.study import sweeps as sw  # noqa: E402
 
 ALGS = ["astar", "improved_astar", "modified_astar"]
 SIZES = [(8, 9), (12, 12)]

@@ -21,7 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import astar_study as ast
-from astar_study.theta import line_of_sight
+from astar_study.kernels.theta import line_of_sight
 import cases
 from cases import load, spread
 

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from . import kernels as K
+from . import core as K
 
 SQRT2 = math.sqrt(2.0)
 

@@ -12,9 +12,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-from .lazy import pd
+from ..lazy import pd
 
-from .errors import MapFormatError, ScenarioFormatError
+from ..errors import MapFormatError, ScenarioFormatError
 
 #: Passable terrain in the benchmark's octile setting: ground, and swamp (S).
 PASSABLE = frozenset(".GS")
@@ -196,7 +196,7 @@ def read_scen(path, grid: np.ndarray | None = None, map_name: str | None = None)
                 f"{path}: scenarios name map {wrong.iloc[0]!r}, not {os.path.basename(str(map_name))!r}"
             )
     if grid is not None:
-        from .search import as_grid
+        from ..search import as_grid
 
         _check_against_grid(df, as_grid(grid), path)
     df["start"] = list(zip(df["start_row"], df["start_col"]))

@@ -61,11 +61,12 @@ import math
 import numpy as np
 from numba import njit
 
-from . import kernels as K
-from .conventions import Conventions
-from .errors import AlgorithmError
-from .workspace import workspace
-from .kernels import (
+from . import core as K
+from ..conventions import Conventions
+from ..errors import AlgorithmError
+from ..results import SearchResult, rows_cols, trace_frame
+from ..workspace import workspace
+from .core import (
     make_room,
     push_entry,
     JIT,
@@ -782,7 +783,6 @@ def run(algorithm, grid, start, goal, conventions, trace):
     AlgorithmError
         Conventions JPS does not support (see :func:`check_conventions`).
     """
-    from .search import SearchResult, rows_cols, trace_frame
 
     check_conventions(conventions)
     _, _, h_kind, corner, _, tie = conventions.codes()

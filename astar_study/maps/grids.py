@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .conventions import as_conventions
-from .errors import AstarStudyError, EndpointError, GridError, UnsolvableError
-from .search import as_cell, as_grid, search
+from ..conventions import as_conventions
+from ..errors import AstarStudyError, EndpointError, GridError, UnsolvableError
+from ..search import as_cell, as_grid, search
 
-DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 
 
 def data_path(*parts: str) -> Path:

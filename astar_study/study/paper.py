@@ -22,9 +22,9 @@ import json
 from pathlib import Path
 
 import numpy as np
-from .lazy import pd
+from ..lazy import pd
 
-from .errors import AstarStudyError
+from ..errors import AstarStudyError
 
 __all__ = [
     "THESIS_TO_PACKAGE",
@@ -61,7 +61,7 @@ SUMMARY_METHODS = ("mean_of_ratios", "ratio_of_means", "mean_difference")
 #: (0-based (row, col)); data/maps/fig46_reconstructed.md gives the reasons.
 _FIG46_GUESSED = ((3, 18),)
 
-_REPO = Path(__file__).resolve().parent.parent
+_REPO = Path(__file__).resolve().parents[2]
 
 
 def _data_dir(name: str) -> Path:

@@ -15,14 +15,14 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 import numpy as np
-from .lazy import pd
+from ..lazy import pd
 
-from .batch import search_many, time_query
-from .conventions import PRESETS, Conventions, as_conventions
-from .errors import AlgorithmError, AstarStudyError
-from .grids import random_free_cell, random_grid
-from .notebook import atomic_file
-from .search import SPECIAL, algorithm_codes, as_cell, as_grid, search
+from ..batch import search_many, time_query
+from ..conventions import PRESETS, Conventions, as_conventions
+from ..errors import AlgorithmError, AstarStudyError
+from ..maps.grids import random_free_cell, random_grid
+from .outputs import atomic_file
+from ..search import SPECIAL, algorithm_codes, as_cell, as_grid, search
 
 #: Result columns, in order, after the instance's own metadata columns.
 COLUMNS = [
@@ -360,7 +360,7 @@ def results_path(out) -> Path:
     ``reports/fast/results/`` in fast mode); any other path is used as given."""
     p = Path(out)
     if p.parent == Path(".") and p.suffix == "":
-        from .notebook import results_dir
+        from .outputs import results_dir
 
         p = results_dir() / f"{p.name}.csv"
     return p

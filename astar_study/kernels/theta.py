@@ -66,11 +66,12 @@ import math
 import numpy as np
 from numba import njit
 
-from . import kernels as K
-from .conventions import Conventions
-from .errors import AlgorithmError
-from .workspace import workspace
-from .kernels import (
+from . import core as K
+from ..conventions import Conventions
+from ..errors import AlgorithmError
+from ..results import SearchResult, rows_cols, trace_frame
+from ..workspace import workspace
+from .core import (
     make_room,
     push_entry,
     JIT,
@@ -373,7 +374,6 @@ def run(algorithm, grid, start, goal, conventions, trace):
     AlgorithmError
         Conventions Theta* does not support (see :func:`check_conventions`).
     """
-    from .search import SearchResult, rows_cols, trace_frame
 
     if algorithm not in ("theta_star", "lazy_theta_star"):
         raise AlgorithmError(f"theta.run: unknown algorithm {algorithm!r}")

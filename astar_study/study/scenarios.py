@@ -10,11 +10,11 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from .lazy import pd
+from ..lazy import pd
 
-from .errors import AstarStudyError
+from ..errors import AstarStudyError
 from .experiment import Instance, as_spec, run_experiment
-from .movingai import read_map, read_scen
+from ..maps.movingai import read_map, read_scen
 
 #: Algorithms whose cost must equal the scenario's optimum under MOVINGAI conventions.
 OPTIMAL = ("astar", "dijkstra", "jps")

@@ -30,13 +30,13 @@ import warnings
 from typing import Iterable, Sequence
 
 import numpy as np
-from .lazy import pd
+from ..lazy import pd
 import scipy.stats
 
 from . import paper
-from .batch import search_many
-from .conventions import THESIS, Conventions, as_conventions
-from .errors import AstarStudyError, UnsolvableError
+from ..batch import search_many
+from ..conventions import THESIS, Conventions, as_conventions
+from ..errors import AstarStudyError, UnsolvableError
 from .experiment import (
     Instance,
     conventions_label,

@@ -28,11 +28,12 @@ import math
 from typing import Iterable, Mapping, Optional
 
 import numpy as np
-from .lazy import pd
+from ..lazy import pd
 
-from .errors import AstarStudyError
-from .grids import random_grid
-from .search import WEIGHTED, SearchResult, as_cell, as_grid, search
+from ..errors import AstarStudyError
+from ..maps.grids import random_grid
+from ..results import SearchResult
+from ..search import WEIGHTED, as_cell, as_grid, search
 
 __all__ = [
     "TraceError",
