@@ -16,7 +16,7 @@ from typing import Optional
 
 import numba
 import numpy as np
-from .kernels import core as K
+from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError, SearchError
 from .search import SPECIAL, as_grid, kernel_plan

@@ -8,7 +8,7 @@ from typing import Optional
 import numpy as np
 
 from .conventions import Conventions
-from .kernels import core as K
+from . import kernels as K
 from .lazy import pd
 
 EVENTS = {K.EV_PUSH: "push", K.EV_UPDATE: "update", K.EV_POP: "pop", K.EV_REOPEN: "reopen",

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from .lazy import pd
 
-from .kernels import core as K
+from . import kernels as K
 from .kernels import jps, theta
 from .conventions import Conventions, as_conventions
 from .errors import AlgorithmError, EndpointError, GridError, SearchError

@@ -24,7 +24,7 @@ from typing import Optional
 
 import numpy as np
 
-from .kernels import core as K
+from . import kernels as K
 
 #: Grids of up to this many cells (2048 x 2048) reuse their thread's workspace, which
 #: then holds about 100 MB; larger grids get a fresh workspace per search.

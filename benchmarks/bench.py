@@ -991,7 +991,7 @@ def measure_batch(overhead_maps: int = 200, tile: int = 50, scaling_size: int = 
     import numba
 
     from astar_study import batch as B
-    from astar_study.kernels import core as K
+    from astar_study import kernels as K
 
     _, args = B._kernel_args("astar", "movingai", 1.0, {})
 

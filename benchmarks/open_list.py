@@ -4,7 +4,7 @@ Three measurements, each on seeded random maps at 20 % obstacles, corner to corn
 
 1. **Heap share.** A bare MOVINGAI A* records the exact sequence of its open-list
    operations (pushes with their keys, pops); replaying that sequence through the
-   package's heap (``kernels._heap_push`` / ``_heap_pop``) alone gives the heap's time
+   package's heap (``kernels.queues._heap_push`` / ``_heap_pop``) alone gives the heap's time
    per expansion, next to the full search's (``astar_study.time_query``).
 2. **Heap variants** on the same replayed sequence: branch-free key comparison, sifts that
    move a hole instead of swapping, Floyd's pop, a 4-ary heap. Every variant must pop in
@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 import astar_study as ast
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 
 OCTILE = np.int64(3)  # Heuristic.OCTILE
 NEVER = np.int64(2)  # CornerRule.NEVER
@@ -51,12 +51,12 @@ def record_ops(blocked, rows, cols, start, goal):
     gr, gc = goal // cols, goal % cols
     g[start] = 0.0
     h0 = K.heuristic(OCTILE, start // cols, start % cols, gr, gc)
-    K._heap_push(hf, ht, hs, hc, 0, h0, 0.0, 0, start)
+    K.queues._heap_push(hf, ht, hs, hc, 0, h0, 0.0, 0, start)
     ops[0, 0], ops[0, 1], ops[0, 2] = 0.0, h0, 0.0
     no = 1
     size, seq, biggest = 1, 1, 1
     while size > 0:
-        f, x = K._heap_pop(hf, ht, hs, hc, size)
+        f, x = K.queues._heap_pop(hf, ht, hs, hc, size)
         size -= 1
         ops[no, 0] = 1.0
         no += 1
@@ -79,7 +79,7 @@ def record_ops(blocked, rows, cols, start, goal):
                 continue
             g[y] = gy
             fy = gy + K.heuristic(OCTILE, yr, yc, gr, gc)
-            K._heap_push(hf, ht, hs, hc, size, fy, -gy, seq, y)
+            K.queues._heap_push(hf, ht, hs, hc, size, fy, -gy, seq, y)
             size += 1
             seq += 1
             biggest = max(biggest, size)
@@ -91,15 +91,15 @@ def record_ops(blocked, rows, cols, start, goal):
 # --------------------------------------------------------------------------- 2. variants
 
 
-# The variants compare keys with the package's own comparisons (inlined): K._before,
-# with branches, and K._before_flat, without.
+# The variants compare keys with the package's own comparisons (inlined): K.queues._before,
+# with branches, and K.queues._before_flat, without.
 
 
 @njit(inline="always")
 def _hole_up(hf, ht, hs, hc, i, f, t, s, c, arity):
     while i > 0:
         p = (i - 1) // arity
-        if not K._before(f, t, s, hf[p], ht[p], hs[p]):
+        if not K.queues._before(f, t, s, hf[p], ht[p], hs[p]):
             break
         hf[i], ht[i], hs[i], hc[i] = hf[p], ht[p], hs[p], hc[p]
         i = p
@@ -118,11 +118,11 @@ def _hole_pop(hf, ht, hs, hc, size, arity, branchfree):
             break
         for k in range(b + 1, min(b + arity, last)):
             if branchfree:
-                b += np.int64(K._before_flat(hf[k], ht[k], hs[k], hf[b], ht[b],
+                b += np.int64(K.queues._before_flat(hf[k], ht[k], hs[k], hf[b], ht[b],
                                              hs[b])) * (k - b)
-            elif K._before(hf[k], ht[k], hs[k], hf[b], ht[b], hs[b]):
+            elif K.queues._before(hf[k], ht[k], hs[k], hf[b], ht[b], hs[b]):
                 b = k
-        if not K._before(hf[b], ht[b], hs[b], f, t, s):
+        if not K.queues._before(hf[b], ht[b], hs[b], f, t, s):
             break
         hf[i], ht[i], hs[i], hc[i] = hf[b], ht[b], hs[b], hc[b]
         i = b
@@ -139,7 +139,7 @@ def _floyd_pop(hf, ht, hs, hc, size):
         b = 2 * i + 1
         if b >= last:
             break
-        if b + 1 < last and K._before(hf[b + 1], ht[b + 1], hs[b + 1], hf[b], ht[b], hs[b]):
+        if b + 1 < last and K.queues._before(hf[b + 1], ht[b + 1], hs[b + 1], hf[b], ht[b], hs[b]):
             b += 1
         hf[i], ht[i], hs[i], hc[i] = hf[b], ht[b], hs[b], hc[b]
         i = b
@@ -166,14 +166,14 @@ def make_replay(variant):
             for i in range(ops.shape[0]):
                 if ops[i, 0] == 0.0:
                     if variant == 0:
-                        K._heap_push(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i)
+                        K.queues._heap_push(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i)
                     else:
                         _hole_up(hf, ht, hs, hc, size, ops[i, 1], ops[i, 2], seq, i, arity)
                     size += 1
                     seq += 1
                 else:
                     if variant == 0:
-                        f, x = K._heap_pop(hf, ht, hs, hc, size)
+                        f, x = K.queues._heap_pop(hf, ht, hs, hc, size)
                         check += f * x
                     elif variant == 3:
                         check += _floyd_pop(hf, ht, hs, hc, size)
@@ -206,11 +206,11 @@ def heap_unit_astar(blocked, rows, cols, start, goal):
     hf, ht, hs, hc = K.heap_arrays(max(1024, n // 4))
     gr, gc = goal // cols, goal % cols
     g[start] = 0
-    K._heap_push(hf, ht, hs, hc, 0, float(_cheb(start // cols, start % cols, gr, gc)), 0.0,
+    K.queues._heap_push(hf, ht, hs, hc, 0, float(_cheb(start // cols, start % cols, gr, gc)), 0.0,
                  0, start)
     size, seq, expanded = 1, 1, 0
     while size > 0:
-        f, x = K._heap_pop(hf, ht, hs, hc, size)
+        f, x = K.queues._heap_pop(hf, ht, hs, hc, size)
         size -= 1
         xr, xc = x // cols, x % cols
         if closed[x] or f != g[x] + _cheb(xr, xc, gr, gc):
@@ -230,7 +230,7 @@ def heap_unit_astar(blocked, rows, cols, start, goal):
             if size >= hf.shape[0]:
                 hf, ht, hs, hc, _ = K.make_room(hf, ht, hs, hc, np.empty((1, 8)), size,
                                                 np.int64(0), np.int64(8), K.NO_TRACE)
-            K._heap_push(hf, ht, hs, hc, size, float(g[y] + _cheb(yr, yc, gr, gc)), 0.0, seq,
+            K.queues._heap_push(hf, ht, hs, hc, size, float(g[y] + _cheb(yr, yc, gr, gc)), 0.0, seq,
                          y)
             size += 1
             seq += 1

@@ -23,7 +23,7 @@ from numba import njit
 
 import astar_study as ast
 import bench
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 
 SQRT2 = math.sqrt(2.0)
 

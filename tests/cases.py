@@ -3,7 +3,7 @@
 import numpy as np
 
 import astar_study as ast
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 from astar_study.search import algorithm_codes, kernel_args
 
 

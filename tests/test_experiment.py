@@ -10,7 +10,7 @@ import pytest
 
 import astar_study as ast
 import astar_study.study.experiment as E
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 from cases import assert_batch_equals_search
 
 ALGS = ["astar", "dijkstra", "bfs", "greedy", "weighted_astar", "improved_astar", "modified_astar"]
@@ -183,7 +183,7 @@ def test_fetch_add_never_gives_two_threads_the_same_value():
     counter, taken = _take_all(np.zeros(1, np.int64), 200_000)
     assert counter[0] == 200_000
     assert np.array_equal(np.sort(taken), np.arange(200_000))
-    assert K._fetch_add_py(np.array([5], np.int64), 3) == 5  # the DISABLE_JIT fallback
+    assert K.jit._fetch_add_py(np.array([5], np.int64), 3) == 5  # the DISABLE_JIT fallback
 
 
 @numba.njit(parallel=True)

@@ -16,7 +16,7 @@ from numba import njit
 
 import astar_study as ast
 from astar_study.kernels import jps
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 from invariants import check_result
 from reference import scipy_cost
 import cases

@@ -17,7 +17,7 @@ from numba import njit
 import astar_study as ast
 import test_differential as td
 from astar_study.kernels import jps
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 from astar_study import workspace as W
 from astar_study.workspace import Workspace
 from cases import (assert_batch_equals_search, load, queue_of, random_instance,
@@ -225,7 +225,7 @@ def _scratch_order(keys):
     for i in range(m):
         key[i] = keys[i]
         idx[i] = i
-    K._sort_scratch(key, idx, m)
+    K.queues._sort_scratch(key, idx, m)
     return idx[:m].copy()
 
 
@@ -253,7 +253,7 @@ def _walk(e, nxt):
 @njit
 def _list_order(keys):
     nxt = _chain(keys.shape[0])
-    return _walk(K._sort_layer(np.int64(0), keys, nxt), nxt)
+    return _walk(K.queues._sort_layer(np.int64(0), keys, nxt), nxt)
 
 
 CLOSED = 9  # the closed stamp of the hand-overs below; cells not stamped so are open
@@ -275,7 +275,7 @@ def _hand_over(fs, ties, cb, closed):
     btail[cb] = m - 1
     lkey = np.empty(2 * K.LAYER_SCRATCH)
     lid = np.empty(2 * K.LAYER_SCRATCH, np.int64)
-    e, count, pos, stale, free = K._next_layer(fs, ties, hs, hc, bhead, btail, np.int64(0),
+    e, count, pos, stale, free = K.queues._next_layer(fs, ties, hs, hc, bhead, btail, np.int64(0),
                                                lkey, lid, mark, CLOSED, np.int64(-1))
     return (_walk(e, hs), count, pos, _walk(np.int64(bhead[cb]), hs), stale,
             _walk(free, hs))

@@ -18,7 +18,7 @@ import pytest
 from numba import njit
 
 import astar_study as ast
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 
 from reference import Octile
 from test_differential import compare_with_reference

@@ -487,7 +487,7 @@ def test_public_inputs_never_add_a_kernel_specialisation():
     compiled signature per process (each new one costs seconds of JIT): read-only grids
     (np.load(mmap_mode='r'), setflags), numpy scalars for endpoints and options,
     float connectivity, truthy non-bool flags."""
-    from astar_study.kernels import core as kernels
+    from astar_study import kernels
 
     kernel = getattr(kernels, "best_first", None)
     if kernel is None or not hasattr(kernel, "signatures"):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import astar_study as ast
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 from astar_study import workspace as W
 from cases import assert_batch_equals_search, random_instance, random_queries
 from invariants import digest

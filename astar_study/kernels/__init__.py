@@ -1,5 +1,98 @@
 """The jitted code: arrays and integer codes in, arrays and counts out.
 
-Nothing here validates its input (Numba does no bounds checks); the public functions
-of :mod:`astar_study.search` and :mod:`astar_study.batch` convert and check first.
+Nothing here validates its input (Numba does no bounds checks); the public functions of
+:mod:`astar_study.search` and :mod:`astar_study.batch` convert and check first.
+
+Modules, from the bottom up: :mod:`.jit` (options, intrinsics, codes), :mod:`.moves`
+(neighbours, corner rules, costs, heuristics, exact octile arithmetic), :mod:`.paths`
+(trace rows, path read-back), :mod:`.queues` (the open lists), :mod:`.state` (the
+workspace arrays), :mod:`.core` (the best-first search), :mod:`.batch` (many queries per
+call); :mod:`.jps` and :mod:`.theta` (kernels of their own) and :mod:`.plain` (the
+straightforward yardstick) build on them.
 """
+
+from . import batch, core, jit, moves, paths, queues, state  # noqa: F401
+from .batch import (  # noqa: F401
+    batch_search,
+    repeat_search,
+)
+from .core import (  # noqa: F401
+    CHILD_MIN_F,
+    CHILD_MIN_H,
+    CHILD_MIN_H_ANY,
+    CHILD_NONE,
+    best_first,
+)
+from .jit import (  # noqa: F401
+    EV_GOAL,
+    EV_GOAL_T,
+    EV_POP,
+    EV_POP_T,
+    EV_PUSH,
+    EV_PUSH_T,
+    EV_REOPEN,
+    EV_UPDATE,
+    FOUND,
+    INNER,
+    JIT,
+    NO_CELL,
+    NO_ROW,
+    NO_TRACE,
+    NOT_FOUND,
+    OUT_OF_MEMORY,
+    PARENT_CYCLE,
+    TRACE_COLUMNS,
+    U0,
+    U1,
+    fetch_add,
+    leading_zeros,
+    trailing_zeros,
+)
+from .moves import (  # noqa: F401
+    CONN4_BITS,
+    COUNT_MASK,
+    DC4,
+    DC8,
+    DR4,
+    DR8,
+    MAX_SCALE,
+    MOVES,
+    SQRT2,
+    corner_ok,
+    corner_ok_py,
+    count_scale,
+    counts_priority,
+    heuristic,
+    heuristic_counts,
+    octile_value,
+    pack_counts,
+    priority_from_counts,
+    step_cost,
+    unpack_counts,
+)
+from .paths import (  # noqa: F401
+    NO_MOVE,
+    parent_of,
+    path_metrics,
+    walk_back,
+)
+from .queues import (  # noqa: F401
+    LAYER_RING,
+    LAYER_SCALE,
+    LAYER_SCRATCH,
+    RING,
+    bucket_ok,
+    grown_heap,
+    heap_arrays,
+    layered_ok,
+    make_room,
+    push_entry,
+    push_start,
+    stale_by_f,
+    tie_key,
+)
+from .state import (  # noqa: F401
+    STAMP_LIMIT,
+    restamp,
+    workspace_arrays,
+)

@@ -61,22 +61,43 @@ import math
 import numpy as np
 from numba import njit
 
-from . import core as K
 from ..conventions import Conventions
 from ..errors import AlgorithmError
 from ..results import SearchResult, rows_cols, trace_frame
 from ..workspace import workspace
-from .core import (
+from . import queues
+from .jit import (
+    EV_POP_T,
+    EV_PUSH,
+    EV_UPDATE,
+    INNER,
+    JIT,
+    NO_TRACE,
+    TRACE_COLUMNS,
+    U1,
+    leading_zeros,
+    trailing_zeros,
+)
+from .moves import (
+    DC8,
+    DR8,
+    corner_ok_py,
+    counts_priority,
+    heuristic,
+    heuristic_counts,
+    octile_value,
+    pack_counts,
+    unpack_counts,
+)
+from .paths import _record, path_metrics
+from .queues import (
+    _heap_pop,
+    _heap_push,
+    grown_heap,
     make_room,
     push_entry,
-    JIT,
-    _heap_pop,
-    _record,
-    heuristic,
-    leading_zeros,
     push_start,
-    path_metrics,
-    trailing_zeros,
+    tie_key,
 )
 
 #: What JPS supports (besides connectivity 8 and octile steps); named in the errors.
@@ -90,12 +111,12 @@ RING_SCALE = 32
 
 #: Bit constants, typed: Numba mixes uint64 with int64 into float64.
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
-_U1 = K.U1
+_U1 = U1
 _U63 = np.uint64(63)
 _TOP = np.uint64(1) << np.uint64(63)
 
 
-@njit(**K.INNER)
+@njit(**INNER)
 def _line_words(rows, cols):
     """Length of the array :func:`_pack_lines` fills."""
     return (rows // 64 + 1) * (cols + 2) + (cols // 64 + 1) * (rows + 2)
@@ -114,7 +135,7 @@ def row_words(grid):
     return out.view("<u8").astype(np.uint64, copy=False)
 
 
-@njit(**K.INNER)
+@njit(**INNER)
 def _pack_lines(row_words, rows, cols, lines, blk):
     """Write the obstacle map as bit lines into ``lines``, for the scans of :func:`_jump`.
 
@@ -172,7 +193,7 @@ def _pack_lines(row_words, rows, cols, lines, blk):
         lines[(w0 - 1) * s0 + i] |= pad
 
 
-@njit(**K.INNER)
+@njit(**INNER)
 def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
     """Jump from (r, c) in direction (dr, dc); a diagonal's first step is legal (caller),
     a straight jump's first step is checked here. ``lines`` is the map as
@@ -317,7 +338,7 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             return -1, scanned
 
 
-@njit(**K.INNER)
+@njit(**INNER)
 def _sign(v):
     if v > 0:
         return 1
@@ -331,7 +352,7 @@ def _pruned(corner, pdr, pdc, blocked):
     start), natural ones then forced ones, whose first move is legal. ``blocked(dr, dc)``
     tells whether the neighbour at that offset is an obstacle or off the grid."""
     if pdr == 0 and pdc == 0:
-        cand = list(zip(K.DR8.tolist(), K.DC8.tolist()))
+        cand = list(zip(DR8.tolist(), DC8.tolist()))
     elif pdr != 0 and pdc != 0:
         cand = [(pdr, 0), (0, pdc), (pdr, pdc)]
         if corner != 2:  # 2011 rules: a blocked cell behind, orthogonal to the move
@@ -353,11 +374,11 @@ def _pruned(corner, pdr, pdc, blocked):
                 cand.append((pdr + o[0], pdc + o[1]))
 
     # The 3 x 3 block as a flat map (centre free), for the A* loop's own corner rule,
-    # kernels.corner_ok, run as Python (K.corner_ok_py).
+    # kernels.corner_ok, run as Python (corner_ok_py).
     block = [False if dr == dc == 0 else blocked(dr, dc) for dr in (-1, 0, 1)
              for dc in (-1, 0, 1)]
     return [(dr, dc) for dr, dc in cand
-            if not blocked(dr, dc) and K.corner_ok_py(block, 3, 1, 1, dr, dc, corner)]
+            if not blocked(dr, dc) and corner_ok_py(block, 3, 1, 1, dr, dc, corner)]
 
 
 @functools.lru_cache(maxsize=None)
@@ -369,11 +390,11 @@ def successor_table() -> np.ndarray:
 
     Pruning reads only the 3 x 3 neighbourhood, so the table is exact; built in Python
     once (6,912 cases), it replaces a jitted function that cost 0.4 s of a cold start."""
-    index = {(int(dr), int(dc)): k for k, (dr, dc) in enumerate(zip(K.DR8, K.DC8))}
+    index = {(int(dr), int(dc)): k for k, (dr, dc) in enumerate(zip(DR8, DC8))}
     table = np.zeros((3, 9, 256, 9), dtype=np.int8)
     for corner in range(3):
         for p in range(9):
-            pdr, pdc = (0, 0) if p == 8 else (int(K.DR8[p]), int(K.DC8[p]))
+            pdr, pdc = (0, 0) if p == 8 else (int(DR8[p]), int(DC8[p]))
             for mask in range(256):
                 dirs = _pruned(corner, pdr, pdc,
                                lambda dr, dc: bool(mask >> index[dr, dc] & 1))
@@ -383,20 +404,20 @@ def successor_table() -> np.ndarray:
     return table
 
 
-@njit(**K.JIT)  # JIT, not INNER: its np.empty calls share the kernel's compiles
+@njit(**JIT)  # JIT, not INNER: its np.empty calls share the kernel's compiles
 def _grow_pool(rf, rt, rs, rc, rn):
     """The ring's entry pool (one length), doubled: its first four arrays have the
     heap's dtypes and grow as the heap does (:func:`astar_study.kernels.grown_heap`).
     Written in the kernel, the copy made JPS 3-4 % slower on 8room (code layout:
     in-process A/B)."""
-    nf, nt, ns, nc = K.grown_heap(rf, rt, rs, rc)  # the heap's dtypes and growth
+    nf, nt, ns, nc = grown_heap(rf, rt, rs, rc)  # the heap's dtypes and growth
     nn = np.empty(nf.shape[0], dtype=np.int32)
     for i in range(rn.shape[0]):  # a loop, not slices (see kernels._grow_rows)
         nn[i] = rn[i]
     return nf, nt, ns, nc, nn
 
 
-@njit(**K.INNER)
+@njit(**INNER)
 def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free):
     """Move the ring's next non-empty bucket after ``bucket`` into the empty heap (room is
     the caller's job); its slots go on the free list. Every queued f lies within the ring's
@@ -411,7 +432,7 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free
     bhead[bucket & rmask] = -1
     size = 0
     while e >= 0:
-        K._heap_push(hf, ht, hs, hc, size, rf[e], rt[e], rs[e], rc[e])
+        _heap_push(hf, ht, hs, hc, size, rf[e], rt[e], rs[e], rc[e])
         size += 1
         nx = rn[e]
         rn[e] = free
@@ -491,7 +512,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     keeps it, see :func:`ring_args`).
     """
     h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
+    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, np.int64(-1), hf, ht,
                      hs, hc, tie_break, trace_on)
     gbits = g.view(np.int64)  # packed counts; push_start's g = 0.0 is (0, 0) packed
@@ -500,10 +521,10 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     gr = goal // cols
     gc = goal % cols
     lines = np.empty(_line_words(rows, cols), dtype=np.uint64)
-    # the transposes' scratch; a typed 64, not a literal (see K.NO_TRACE)
+    # the transposes' scratch; a typed 64, not a literal (see NO_TRACE)
     _pack_lines(row_bits, rows, cols, lines, np.empty(np.int64(64), dtype=np.uint64))
     size = 1  # the heap holds the start (push_start)
-    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see K.NO_TRACE)
+    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1
@@ -513,7 +534,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
     grp_t = np.empty(8, dtype=np.float64)
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
-    exact_f = K.counts_priority(np.int64(1), K.NO_TRACE, h_kind, 1.0, 1.0, 0.0)
+    exact_f = counts_priority(np.int64(1), NO_TRACE, h_kind, 1.0, 1.0, 0.0)
     # The ring (layered only): buckets of f at RING_SCALE per unit, entries (rf, rt, rs,
     # rc) linked through rn from bhead, a free list through rn from ``free``. ``bucket`` is
     # the bucket whose entries are in the heap (unwrapped index).
@@ -548,20 +569,20 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                     queued -= size
                 f, x = _heap_pop(hf, ht, hs, hc, size)
                 size -= 1
-            ux = np.uint64(x)  # indexes unsigned (see K.best_first's Notes)
+            ux = np.uint64(x)  # indexes unsigned (see best_first's Notes)
             if mark[ux] == closed_s or f != fval[ux]:
                 continue  # stale
             mark[ux] = closed_s
             expanded += 1
             xr = np.int64(ux // np.uint64(cols))
             xc = np.int64(ux % np.uint64(cols))
-            sx, dx = K.unpack_counts(gbits[ux])
-            gx = K.octile_value(sx, dx)
+            sx, dx = unpack_counts(gbits[ux])
+            gx = octile_value(sx, dx)
             hx = heuristic(h_kind, xr, xc, gr, gc)
             px = parent[ux]
             if trace_on:
                 hpx = heuristic(h_kind, px // cols, px % cols, gr, gc) if px >= 0 else 0.0
-                _record(tr, ntr, K.EV_POP_T, np.int64(x), np.int64(px), gx, hx, hpx, 0.0, f)
+                _record(tr, ntr, EV_POP_T, np.int64(x), np.int64(px), gx, hx, hpx, 0.0, f)
                 ntr += 1
             if x == goal:
                 found = 1
@@ -574,8 +595,8 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 pdc = 0
             mask = 0  # the obstacle mask of the 8 neighbours (successor_table)
             for k in range(8):
-                nr = xr + K.DR8[k]
-                nc = xc + K.DC8[k]
+                nr = xr + DR8[k]
+                nc = xc + DC8[k]
                 if (nr < 0 or nr >= rows or nc < 0 or nc >= cols
                         or blocked[np.uint64(nr * cols + nc)]):
                     mask |= 1 << k
@@ -593,8 +614,8 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             um = np.uint64(mask)
             for k in range(succ[uc, upp, um, np.uint64(8)]):
                 move = np.uint64(succ[uc, upp, um, np.uint64(k)])
-                dr = K.DR8[move]
-                dc = K.DC8[move]
+                dr = DR8[move]
+                dc = DC8[move]
                 y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
                                  corner)
                 scanned += steps
@@ -608,26 +629,26 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 yr = y // cols
                 yc = y % cols
                 # Along a straight or diagonal run the octile distance is the cost.
-                # octile kind, typed (see K.NO_TRACE)
-                js, jd = K.heuristic_counts(np.int64(3), xr, xc, yr, yc)
-                gy = K.octile_value(sx + js, dx + jd)
+                # octile kind, typed (see NO_TRACE)
+                js, jd = heuristic_counts(np.int64(3), xr, xc, yr, yc)
+                gy = octile_value(sx + js, dx + jd)
                 if sy == 1:
-                    sold, dold = K.unpack_counts(gbits[uy])
-                    if gy >= K.octile_value(sold, dold):
+                    sold, dold = unpack_counts(gbits[uy])
+                    if gy >= octile_value(sold, dold):
                         continue
                 if exact_f:  # h from its counts, as heuristic() builds it
-                    hsy, hdy = K.heuristic_counts(h_kind, yr, yc, gr, gc)
-                    hy = K.octile_value(hsy, hdy)
-                    fy = K.octile_value(sx + js + hsy, dx + jd + hdy)
+                    hsy, hdy = heuristic_counts(h_kind, yr, yc, gr, gc)
+                    hy = octile_value(hsy, hdy)
+                    fy = octile_value(sx + js + hsy, dx + jd + hdy)
                 else:
                     hy = heuristic(h_kind, yr, yc, gr, gc)
                     fy = gy + hy
                 if sy == 0:
                     generated += 1
-                    kind = K.EV_PUSH
+                    kind = EV_PUSH
                 else:
-                    kind = K.EV_UPDATE
-                gbits[uy] = K.pack_counts(sx + js, dx + jd)
+                    kind = EV_UPDATE
+                gbits[uy] = pack_counts(sx + js, dx + jd)
                 parent[uy] = x
                 fval[uy] = fy
                 mark[uy] = open_s
@@ -635,7 +656,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, hx, 0.0, fy)
                     ntr += 1
                 if layered and fy == f:
-                    tie = K.tie_key(tie_break, gy, hy)
+                    tie = tie_key(tie_break, gy, hy)
                     j = ng
                     while j > 0 and grp_t[j - 1] > tie:  # stable: push order among equals
                         grp_t[j] = grp_t[j - 1]
@@ -652,7 +673,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                         e = used
                         used += 1
                     rf[e] = fy
-                    rt[e] = K.tie_key(tie_break, gy, hy)
+                    rt[e] = tie_key(tie_break, gy, hy)
                     rs[e] = seq  # larger_g and smaller_h: the key is the sequence number
                     rc[e] = y
                     b = np.int64(fy * RING_SCALE) & rmask
@@ -714,7 +735,7 @@ def layered_ok(h_kind: int, tie: int) -> bool:
     """Whether JPS may use its layer stack under these heuristic and tie codes (octile
     costs on 8 neighbours, the A* kernel's :func:`~astar_study.kernels.layered_ok`);
     cached, as the convention codes are, so a query pays no extra jitted call."""
-    return bool(K.layered_ok(8, 1, h_kind, False, 1.0, 1.0, 0.0, 0, tie))
+    return bool(queues.layered_ok(8, 1, h_kind, False, 1.0, 1.0, 0.0, 0, tie))
 
 
 def check_conventions(conv: Conventions) -> None:

@@ -24,7 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
-from . import core as K
+from .moves import DC8, DR8
+from .queues import _heap_pop, _heap_push, heap_arrays
 
 SQRT2 = math.sqrt(2.0)
 
@@ -81,7 +82,7 @@ def workspace(n: int, ties: bool = False) -> tuple:
     that ``ties`` uses is that large."""
     cap, cap_ties = (1, 8 * n) if ties else (8 * n, 1)
     return (np.empty(n), np.empty(n, np.bool_), np.empty(cap), np.empty(cap, np.int64)
-            ) + tuple(K.heap_arrays(cap_ties))
+            ) + tuple(heap_arrays(cap_ties))
 
 
 @njit(cache=True, nogil=True)
@@ -99,7 +100,7 @@ def plain_astar(blocked, rows, cols, start, goal, reps, ties, g, closed, hf, hc,
         g[start] = 0.0
         h0 = _octile(start // cols, start % cols, gr, gc)
         if ties:
-            K._heap_push(tf, tt, ts, tc, 0, h0, -0.0, 0, start)
+            _heap_push(tf, tt, ts, tc, 0, h0, -0.0, 0, start)
         else:
             _push(hf, hc, 0, h0, start)
         size = 1
@@ -107,7 +108,7 @@ def plain_astar(blocked, rows, cols, start, goal, reps, ties, g, closed, hf, hc,
         expanded = 0
         while size > 0:
             if ties:
-                _, x = K._heap_pop(tf, tt, ts, tc, size)
+                _, x = _heap_pop(tf, tt, ts, tc, size)
             else:
                 x = _pop(hf, hc, size)
             size -= 1
@@ -120,8 +121,8 @@ def plain_astar(blocked, rows, cols, start, goal, reps, ties, g, closed, hf, hc,
             xr = x // cols
             xc = x % cols
             for k in range(8):
-                dr = K.DR8[k]
-                dc = K.DC8[k]
+                dr = DR8[k]
+                dc = DC8[k]
                 yr = xr + dr
                 yc = xc + dc
                 if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
@@ -139,7 +140,7 @@ def plain_astar(blocked, rows, cols, start, goal, reps, ties, g, closed, hf, hc,
                     g[y] = gy
                     fy = gy + _octile(yr, yc, gr, gc)
                     if ties:
-                        K._heap_push(tf, tt, ts, tc, size, fy, -gy, seq, y)
+                        _heap_push(tf, tt, ts, tc, size, fy, -gy, seq, y)
                     else:
                         _push(hf, hc, size, fy, y)
                     size += 1

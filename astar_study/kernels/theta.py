@@ -66,24 +66,16 @@ import math
 import numpy as np
 from numba import njit
 
-from . import core as K
 from ..conventions import Conventions
 from ..errors import AlgorithmError
 from ..results import SearchResult, rows_cols, trace_frame
 from ..workspace import workspace
-from .core import (
-    make_room,
-    push_entry,
-    JIT,
-    _heap_pop,
-    _record,
-    corner_ok,
-    heuristic,
-    push_start,
-    step_cost,
-)
+from .jit import EV_POP_T, EV_PUSH, EV_UPDATE, INNER, JIT, TRACE_COLUMNS
+from .moves import DC8, DR8, corner_ok, heuristic, step_cost
+from .paths import _record
+from .queues import _heap_pop, make_room, push_entry, push_start
 
-EUCLIDEAN = np.int64(2)  # Heuristic.EUCLIDEAN (typed, not a literal: see K.NO_TRACE)
+EUCLIDEAN = np.int64(2)  # Heuristic.EUCLIDEAN (typed, not a literal: see NO_TRACE)
 
 
 @njit(**JIT)
@@ -132,7 +124,7 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
     return True
 
 
-@njit(**K.INNER)
+@njit(**INNER)
 def _dist(a, b, cols):
     dr = a // cols - b // cols
     dc = a % cols - b % cols
@@ -178,7 +170,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     """
     h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
     # The papers' convention: the start is its own parent.
-    tr = np.empty((256 if trace_on else 1, K.TRACE_COLUMNS), dtype=np.float64)
+    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, start, hf, ht, hs, hc,
                      tie_break, trace_on)
     open_s = base + 1
@@ -186,7 +178,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
     gr = goal // cols
     gc = goal % cols
     size = 1  # the heap holds the start (push_start)
-    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see K.NO_TRACE)
+    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1
@@ -217,8 +209,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                     best = np.inf
                     best_p = -1
                     for k in range(8):
-                        dr = K.DR8[k]
-                        dc = K.DC8[k]
+                        dr = DR8[k]
+                        dc = DC8[k]
                         yr = xr + dr
                         yc = xc + dc
                         if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
@@ -242,7 +234,7 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             px = parent[ux]
             if trace_on:
                 hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
-                _record(tr, ntr, K.EV_POP_T, np.int64(x), np.int64(px if px != x else -1),
+                _record(tr, ntr, EV_POP_T, np.int64(x), np.int64(px if px != x else -1),
                         gx, hx, hpx, 0.0, f)
                 ntr += 1
             if x == goal:
@@ -252,8 +244,8 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             pc = px % cols
             gp = g[np.uint64(px)]
             for k in range(8):
-                dr = K.DR8[k]
-                dc = K.DC8[k]
+                dr = DR8[k]
+                dc = DC8[k]
                 yr = xr + dr
                 yc = xc + dc
                 if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
@@ -287,9 +279,9 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 fy = gy + hy
                 if sy == 0:
                     generated += 1
-                    kind = K.EV_PUSH
+                    kind = EV_PUSH
                 else:
-                    kind = K.EV_UPDATE
+                    kind = EV_UPDATE
                 g[uy] = gy
                 parent[uy] = py
                 fval[uy] = fy

@@ -1,0 +1,91 @@
+"""What every kernel shares: the JIT options, bit and atomic intrinsics, status and
+trace event codes."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba.cpython.unsafe import numbers as _bits
+
+if numba.config.DISABLE_JIT:  # Numba's bit intrinsics do not run as Python
+    def trailing_zeros(x):
+        """Zero bits below the lowest set bit of a nonzero 64-bit ``x``."""
+        v = int(x)
+        return (v & -v).bit_length() - 1
+
+    def leading_zeros(x):
+        """Zero bits above the highest set bit of a nonzero 64-bit ``x``."""
+        return 64 - int(x).bit_length()
+else:
+    trailing_zeros = _bits.trailing_zeros
+    leading_zeros = _bits.leading_zeros
+
+
+def _fetch_add_py(counter, value):
+    """``counter[0] += value``, returning the old ``counter[0]`` (as Python: one thread)."""
+    old = int(counter[0])
+    counter[0] = old + int(value)
+    return old
+
+
+if numba.config.DISABLE_JIT:
+    fetch_add = _fetch_add_py
+else:
+    from numba.core import types as _types
+    from numba.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def fetch_add(typingctx, counter, value):
+        """Atomically ``counter[0] += value`` (an int64 array shared by the threads of a
+        ``prange``) and return the old ``counter[0]``: one ``lock xadd``, so two threads
+        never take the same value. Numba has no atomics of its own."""
+        if not (isinstance(counter, _types.Array) and counter.dtype == _types.int64
+                and isinstance(value, _types.Integer)):
+            return None
+        sig = _types.int64(counter, value)
+
+        def codegen(context, builder, signature, args):
+            ary = context.make_array(signature.args[0])(context, builder, args[0])
+            add = context.cast(builder, args[1], signature.args[1], _types.int64)
+            return builder.atomic_rmw("add", ary.data, add, "seq_cst")
+
+        return sig, codegen
+
+
+# Numba's on-disk cache keys a function on its own source file only: a jitted caller keeps
+# a stale compiled copy of a callee changed in another module of this folder. `make`
+# therefore drops the whole cache whenever any source of the package is newer than it.
+#: One place for JIT options. No fastmath: the kernels compare floats for equality
+#: (stale heap entries) and against inf.
+JIT = dict(cache=True, nogil=True)
+#: For functions called only from other jitted functions: no CPython wrapper (the code
+#: that converts Python arguments and results) is compiled for them. Calling one from
+#: Python raises.
+INNER = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+
+# Numba compiles a callee once per argument-type signature, and a literal argument (1,
+# False) is its own type (Literal[int](1)), so a literal where another caller passes a
+# variable compiles the callee again (the whole search loop: 3 s, measured). Calls
+# between jitted functions therefore pass np.int64(...) or this typed False, never a
+# literal (a global np.int64 is typed int64, not literal).
+NO_TRACE = np.bool_(False)
+
+# Status codes returned by the core.
+NOT_FOUND = 0
+FOUND = 1
+PARENT_CYCLE = 2  # only possible when entries are compared on f (compare="f")
+OUT_OF_MEMORY = -1  # batch_search only: the search raised (see there)
+
+# Trace event kinds (columns of the trace array: kind, cell, parent, g, h, h_parent, V, f).
+EV_PUSH, EV_UPDATE, EV_POP, EV_REOPEN, EV_GOAL = 0, 1, 2, 3, 4
+#: The same kinds typed, and the first trace row and a missing cell, for _record's calls.
+EV_PUSH_T, EV_POP_T, EV_GOAL_T = np.int64(EV_PUSH), np.int64(EV_POP), np.int64(EV_GOAL)
+NO_ROW = np.int64(0)
+NO_CELL = np.int64(-1)
+TRACE_COLUMNS = 8
+
+
+#: 0 and 1 as unsigned indexes (see best_first's Notes on unsigned indexes): a literal
+#: would be a signed int64, and Numba compares and adds uint64 with int64 in float64.
+U0 = np.uint64(0)
+U1 = np.uint64(1)

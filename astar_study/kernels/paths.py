@@ -1,0 +1,124 @@
+"""Trace rows and reading a path back from its parent moves."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .jit import FOUND, INNER, PARENT_CYCLE
+from .moves import DC8, DR8, SQRT2
+
+
+# The copies in the growing functions are loops, not ``b[:m] = a``: a slice assignment
+# compiles Numba's shape-mismatch error path (string formatting), 4.5 s of a cold start in
+# a measured run. They allocate with the dtype classes the workspace uses, not
+# ``dtype=a.dtype``: each dtype object compiles an ``np.empty`` of its own, and a copy
+# helper generic over its array compiled once per dtype (7 compiles of a cold start, about
+# 0.4 s in compile events, for the heap's and JPS's pool's growth).
+@njit(**INNER)
+def _grow_rows(a):
+    """A float64 trace ``a`` with twice the rows, ``a`` copied into its first half."""
+    b = np.empty((2 * a.shape[0], a.shape[1]), dtype=np.float64)
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
+    return b
+
+
+# Trace only, so a call: inlined at its 11 sites it cost 0.3 s of a cold start. Its
+# literal arguments are typed at the call (each literal value would compile a copy).
+@njit(**INNER)
+def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
+    # The caller guarantees room (see best_first); nothing grows here, so that no array
+    # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).
+    tr[n, 0] = kind
+    tr[n, 1] = cell
+    tr[n, 2] = parent
+    tr[n, 3] = g
+    tr[n, 4] = h
+    tr[n, 5] = hp
+    tr[n, 6] = v
+    tr[n, 7] = f
+
+
+@njit(**INNER)
+def _add_step(dr, dc, acc):
+    # acc = (straight moves, diagonal moves, Euclidean length of longer segments)
+    dr = abs(dr)
+    dc = abs(dc)
+    if dr + dc == 1:
+        acc[0] += 1.0
+    elif dr == 1 and dc == 1:
+        acc[1] += 1.0
+    elif dr + dc > 0:
+        acc[2] += math.sqrt(float(dr * dr + dc * dc))
+
+
+@njit(**INNER)
+def _cost_length(acc, cost_kind):
+    # Moves are counted and multiplied once, so the cost does not depend on the order of
+    # summation: a path read forwards (search) or backwards (batch) gives the same bits.
+    diag = SQRT2 if cost_kind == 1 else 1.0
+    return acc[0] + diag * acc[1] + acc[2], acc[0] + SQRT2 * acc[1] + acc[2]
+
+
+@njit(**INNER)
+def path_metrics(path, cols, cost_kind):
+    """(cost, Euclidean length) of a path of flat cell ids.
+
+    Neighbour steps are counted (straight and diagonal) and costed once at the end;
+    longer segments (any-angle paths) add their Euclidean length to both.
+    """
+    acc = _zeros3()
+    for i in range(1, path.shape[0]):
+        _add_step(path[i] // cols - path[i - 1] // cols, path[i] % cols - path[i - 1] % cols,
+                  acc)
+    return _cost_length(acc, cost_kind)
+
+
+@njit(**INNER)
+def _zeros3():
+    # np.empty and a loop, not np.zeros: every allocator and dtype pair compiles its own
+    # overload on a cold start (np.zeros's cost 0.06-0.16 s each, Numba's compile events).
+    acc = np.empty(3, dtype=np.float64)
+    for i in range(3):
+        acc[i] = 0.0
+    return acc
+
+
+#: ``pmove`` of a cell with no parent (the start): no move of DR8 / DC8.
+NO_MOVE = 255
+
+
+@njit(**INNER)
+def parent_of(pmove, cell, cols):
+    """The parent of ``cell`` from its parent move (``pmove``, best_first's Notes), or -1."""
+    k = pmove[cell]
+    if k == NO_MOVE:
+        return np.int64(-1)
+    return cell - (DR8[k] * cols + DC8[k])
+
+
+@njit(**INNER)
+def walk_back(pmove, start, goal, n, cols, cost_kind):
+    """Follow the parent moves (``pmove``) from ``goal`` to ``start`` without allocating
+    a path.
+
+    Returns (status, cells on the path, cost, length): status ``FOUND``, or
+    ``PARENT_CYCLE`` with cost and length 0 when the pointers form a cycle (possible only
+    with compare on f; cells is then ``n + 1``).
+    """
+    acc = _zeros3()
+    count = 1
+    cur = goal
+    while cur != start and count <= n:
+        k = pmove[cur]
+        _add_step(DR8[k], DC8[k], acc)
+        cur -= DR8[k] * cols + DC8[k]
+        count += 1
+    if count > n:
+        return PARENT_CYCLE, count, 0.0, 0.0
+    cost, length = _cost_length(acc, cost_kind)
+    return FOUND, count, cost, length

@@ -1,0 +1,452 @@
+"""The open lists: a binary heap of parallel arrays with lazy deletion, a bucket queue for
+integer priorities, and a layered queue for exact, consistent f; all pop in (f, tie key,
+sequence) order."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .jit import EV_PUSH_T, INNER, JIT, NO_CELL, NO_ROW, U0, U1
+from .moves import counts_priority
+from .paths import _grow_rows, _record
+
+
+@njit(inline="always")
+def _before(fi, ti, si, fj, tj, sj):
+    # Heap order: smaller f, then smaller tie key, then smaller sequence number.
+    if fi != fj:
+        return fi < fj
+    if ti != tj:
+        return ti < tj
+    return si < sj
+
+
+@njit(inline="always")
+def _before_flat(fi, ti, si, fj, tj, sj):
+    # _before without branches, for the choice between two children: that choice is a
+    # coin flip for the branch predictor (benchmarks/open_list.py).
+    return (fi < fj) | ((fi == fj) & ((ti < tj) | ((ti == tj) & (si < sj))))
+
+
+# Both sifts move a hole and write the moving entry once. Inlined into the search loops:
+# as calls they cost 10 % of the search (A/B, 215 vs 193 ns per expansion on 64 x 64).
+@njit(inline="always")
+def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
+    """Insert at position ``size`` (capacity is the caller's job) and sift up. Positions
+    are unsigned (see best_first's Notes on unsigned indexes)."""
+    i = np.uint64(size)
+    while i != U0:
+        up = (i - U1) >> U1
+        if not _before(f, tie, seq, hf[up], ht[up], hs[up]):
+            break
+        hf[i] = hf[up]
+        ht[i] = ht[up]
+        hs[i] = hs[up]
+        hc[i] = hc[up]
+        i = up
+    hf[i] = f
+    ht[i] = tie
+    hs[i] = seq
+    hc[i] = cell
+
+
+@njit(inline="always")
+def _heap_pop(hf, ht, hs, hc, size):
+    """Remove the top (returned as (f, cell)); ``size`` is the size before the pop."""
+    top_f = hf[0]
+    top_cell = hc[0]
+    last = np.uint64(size - 1)  # positions unsigned, as in _heap_push
+    f = hf[last]
+    tie = ht[last]
+    seq = hs[last]
+    cell = hc[last]
+    i = U0
+    while True:
+        best = (i << U1) | U1
+        if best >= last:
+            break
+        if best + U1 < last:
+            r = best + U1
+            best += np.uint64(_before_flat(hf[r], ht[r], hs[r], hf[best], ht[best], hs[best]))
+        if not _before(hf[best], ht[best], hs[best], f, tie, seq):
+            break
+        hf[i] = hf[best]
+        ht[i] = ht[best]
+        hs[i] = hs[best]
+        hc[i] = hc[best]
+        i = best
+    hf[i] = f  # with size 1 this rewrites slot 0, now outside the heap
+    ht[i] = tie
+    hs[i] = seq
+    hc[i] = cell
+    return top_f, top_cell
+
+
+# tie_key and push_entry are calls (INNER), not inlined in Numba's IR as the heap's sifts
+# are: inlined, they cost 0.5 s more of a cold start (compile events, 2 alternations) for
+# the same speed (A/B: THESIS A* and JPS on the Moving AI maps equal within 2 %).
+@njit(**INNER)
+def tie_key(tie_break, g, h):
+    """The tie key of an entry with ``g`` and ``h`` under ``tie_break`` (a TieBreak code),
+    smaller first: -g for larger g, h for smaller h, 0 for FIFO and LIFO (their order is
+    the sequence number's). The heap, the layered queue and JPS's layer stack all use it."""
+    if tie_break == 2:
+        return -g
+    if tie_break == 3:
+        return h
+    return 0.0
+
+
+@njit(**INNER)
+def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
+    """Push an open-list entry with the tie key of ``tie_break`` (:func:`tie_key`): FIFO
+    by sequence number, LIFO by its negation. Returns the sequence key stored (``seq`` or
+    ``-seq``)."""
+    tie = tie_key(tie_break, g, h)
+    key = -seq if tie_break == 1 else seq
+    _heap_push(hf, ht, hs, hc, size, f, tie, key, cell)
+    return key
+
+
+@njit(**JIT)
+def stale_by_f(g_coef, hp_coef, child_rule):
+    """Whether f tells stale heap entries exactly: every improvement strictly lowers f
+    (module docstring). Distinct path costs differ by far more than an ulp of f (sums of
+    1 and sqrt 2), so the rounded f drops too. Otherwise ``live`` must hold every cell."""
+    return g_coef > 0.0 and hp_coef == 0.0 and child_rule == 0
+
+
+#: Levels of the bucket queue's ring: while level F is expanded every live entry has
+#: f in [F, F + 2] (bucket_ok), so 4 levels never mix two values of f.
+RING = 4
+
+
+@njit(**JIT)
+def bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp_coef,
+              child_rule):
+    """Whether the open list can be a bucket queue, with the heap's exact pop order.
+
+    It can when every priority is an integer and a move changes it by 0, 1 or 2: unit
+    steps in the priority, f = g + h, and h zero, Chebyshev on 8 neighbours or Manhattan
+    on 4 (each changes by at most 1 per move, so f never drops). Then a ring of RING
+    levels of f, each split by h (the larger_g / smaller_h ties: at one f, smaller h is
+    larger g) into FIFO lists (stacks for LIFO), pops in (f, tie key, sequence) order.
+    pyastar2d's rule, BFS and unit-cost Dijkstra qualify; octile costs and THESIS's
+    Manhattan on 8 neighbours do not. On pyastar2d's rule with larger_g ties, A* took
+    1.8-2.2x less time per expansion than with the heap (A/B, distinct queries on 64 to
+    1024 maps); 2.3-3.3x in a bare A* (benchmarks/open_list.py).
+    """
+    unit = priority_unit or cost_kind == 0
+    h_ok = h_kind == 0 or (h_kind == 4 and connectivity == 8) or (
+        h_kind == 1 and connectivity == 4)
+    return (unit and h_ok and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0
+            and child_rule == 0)
+
+
+#: Buckets of the layered queue's ring, and buckets per unit of f: while layer F is
+#: expanded every queued f lies in [F, F + 2 sqrt 2] (layered_ok), inside the ring's
+#: span of LAYER_RING / LAYER_SCALE = 4, so the ring never wraps onto itself.
+LAYER_RING = 256
+LAYER_SCALE = 64.0
+
+
+@njit(**JIT)
+def layered_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp_coef,
+               child_rule, tie_break):
+    """Whether the open list can be the layered queue, with the heap's exact pop order.
+
+    It can when f = g + h is exact (integer counts, :func:`counts_priority`, or whole
+    numbers), h is consistent for the moves (so f never drops along a move, and no closed
+    cell is ever improved), and ties go to the larger g (``larger_g``, or ``smaller_h``,
+    the same order when f is equal and exact). MOVINGAI's A* and Dijkstra qualify.
+
+    The queue, in pop order, is the current layer (a list of entries, all at the f of
+    the cell being expanded, sorted by tie key and sequence) and then a ring of
+    buckets of f holding every entry with a larger f. Why the layer can be a list: a
+    child at its parent's f has a larger g than the parent, which was the smallest of
+    the whole queue, so the child comes before every queued entry and is put at the
+    front (among its siblings, in tie order); a layer's other entries were pushed from
+    smaller f, and are sorted once, when the ring hands the layer over. On MOVINGAI
+    1024 x 1024 maps at 20 %, 29 % of pushes stay in the layer, and layers average 60-70
+    entries.
+    """
+    unit = priority_unit or cost_kind == 0
+    if connectivity == 4:
+        consistent = h_kind != 2
+    elif unit:
+        consistent = h_kind == 0 or h_kind == 4
+    else:
+        consistent = h_kind == 0 or h_kind == 3 or h_kind == 4
+    exact = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef) or (
+        unit and h_kind != 2 and h_kind != 3)
+    return (consistent and exact and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0
+            and child_rule == 0 and (tie_break == 2 or tie_break == 3))
+
+
+@njit(**INNER)
+def _sort_layer(head, key, nxt):
+    """Sort the linked list from ``head`` (successors in ``nxt``) by ``key``, stably,
+    and return its new head: a bottom-up merge sort (S. Tatham's), in place, O(m log m).
+    The list comes in push order, so stability keeps the sequence order of equal keys."""
+    if head < 0:
+        return head
+    k = 1
+    while True:
+        p = head
+        head = -1
+        tail = -1
+        merges = 0
+        while p >= 0:
+            merges += 1
+            q = p
+            psize = 0
+            for _ in range(k):
+                psize += 1
+                q = nxt[q]
+                if q < 0:
+                    break
+            qsize = k
+            while psize > 0 or (qsize > 0 and q >= 0):
+                if psize == 0:
+                    e = q
+                    q = nxt[q]
+                    qsize -= 1
+                elif qsize == 0 or q < 0 or key[p] <= key[q]:
+                    e = p
+                    p = nxt[p]
+                    psize -= 1
+                else:
+                    e = q
+                    q = nxt[q]
+                    qsize -= 1
+                if tail < 0:
+                    head = e
+                else:
+                    nxt[tail] = e
+                tail = e
+            p = q
+        nxt[tail] = -1
+        if merges <= 1:
+            return head
+        k *= 2
+
+
+#: Layers of up to this many entries are sorted in a contiguous scratch (keys copied
+#: once), larger ones as a linked list (:func:`_sort_layer`); on MOVINGAI 1024 x 1024
+#: maps at 20 % layers average 60-70 entries and the largest held about 900.
+LAYER_SCRATCH = 2048
+#: Runs of this many scratch entries are insertion-sorted before the merges.
+_RUN = 16
+
+
+@njit(**INNER)
+def _insertion_sort(key, idx, lo, hi, budget):
+    """Insertion sort of ``key[lo:hi]`` (and ``idx`` with it), stable, stopping once it
+    has moved entries more than ``budget`` places in all. Returns where it stopped, i:
+    ``key[lo:i]`` is sorted, and all of it once i >= hi."""
+    i = lo + 1
+    while i < hi:
+        # indexes unsigned (all >= lo >= 0): no negative-index fix-up (see best_first)
+        k = key[np.uint64(i)]
+        e = idx[np.uint64(i)]
+        j = i
+        while j > lo and key[np.uint64(j - 1)] > k:  # strict: equal keys keep their order
+            uj = np.uint64(j)
+            key[uj] = key[uj - U1]
+            idx[uj] = idx[uj - U1]
+            j -= 1
+        key[np.uint64(j)] = k
+        idx[np.uint64(j)] = e
+        budget -= i - j
+        i += 1
+        if budget < 0:
+            break
+    return i
+
+
+@njit(**INNER)
+def _sort_scratch(key, idx, m):
+    """Sort ``key[:m]`` (and ``idx`` with it) ascending and stably: insertion sort of the
+    whole while it moves fewer than 8 entries per entry, else insertion sort on runs of
+    _RUN, then bottom-up merges through the scratch's second half (``key`` and ``idx``
+    hold 2 * LAYER_SCRATCH).
+
+    Live layers come nearly sorted: pushed later, mostly at a smaller g (MOVINGAI,
+    20 %: 2.4 inversions per entry at 256 x 256, 4.1 at 1024 x 1024, layers of 26 and
+    40 live entries), so the first pass usually finishes (8 % less time per expansion
+    at 1024 x 1024, in-process A/B)."""
+    if _insertion_sort(key, idx, np.int64(0), m, 8 * m) >= m:
+        return
+    # far from sorted: the runs and merges, from the order the first pass left
+    for lo in range(0, m, _RUN):
+        # a run moves fewer than _RUN ** 2 / 2 entries: this budget never runs out
+        _insertion_sort(key, idx, lo, min(lo + _RUN, m), _RUN * _RUN)
+    src = 0
+    dst = LAYER_SCRATCH
+    width = _RUN
+    while width < m:
+        for lo in range(0, m, 2 * width):
+            mid = min(lo + width, m)
+            hi = min(lo + 2 * width, m)
+            i = lo
+            j = mid
+            for o in range(lo, hi):
+                if j >= hi or (i < mid and key[src + i] <= key[src + j]):
+                    key[dst + o] = key[src + i]
+                    idx[dst + o] = idx[src + i]
+                    i += 1
+                else:
+                    key[dst + o] = key[src + j]
+                    idx[dst + o] = idx[src + j]
+                    j += 1
+        src, dst = dst, src
+        width *= 2
+    if src != 0:
+        for i in range(m):
+            key[i] = key[src + i]
+            idx[i] = idx[src + i]
+
+
+@njit(**INNER)
+def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, free):
+    """Hand the ring's smallest f over as the new layer: every live entry at that f,
+    sorted by tie key and sequence (``lkey``, ``lid``: scratch of 2 * LAYER_SCRATCH).
+
+    An entry whose cell is closed (``mark`` holds ``closed_s``) is stale, and its slot
+    goes to the free list from ``free`` instead of the sort: under this queue's
+    conditions (:func:`layered_ok`) a cell improved after its push has a newer entry at
+    a smaller f, popped and closed before this layer, so these are exactly the entries
+    the search would pop and skip (30 % of the pushes on MOVINGAI 256 x 256 maps at
+    20 %). Returns (head of the layer, or -1 if every entry was stale; live entries in
+    it; ring position; stale entries dropped; head of the free list)."""
+    while bhead[np.uint64(cb)] < 0:  # fewer than LAYER_RING steps: the ring is not empty
+        cb = (cb + 1) & (LAYER_RING - 1)
+    e = bhead[np.uint64(cb)]
+    fmin = hf[np.uint64(e)]
+    while e >= 0:  # a bucket may hold several values of f (indexes >= 0: unsigned)
+        ue = np.uint64(e)
+        if hf[ue] < fmin:
+            fmin = hf[ue]
+        e = hs[ue]
+    e = bhead[np.uint64(cb)]
+    lh = -1  # the layer, then the bucket's rest, both kept in push order
+    lt = -1
+    rh = -1
+    rt = -1
+    m = 0
+    stale = 0
+    while e >= 0:
+        ue = np.uint64(e)
+        nx = hs[ue]
+        hs[ue] = -1
+        if hf[ue] == fmin and mark[np.uint64(hc[ue])] == closed_s:
+            hs[ue] = free
+            free = e
+            stale += 1
+        elif hf[ue] == fmin:
+            if m < LAYER_SCRATCH:
+                lkey[np.uint64(m)] = ht[ue]
+                lid[np.uint64(m)] = e
+            m += 1
+            if lt < 0:
+                lh = e
+            else:
+                hs[np.uint64(lt)] = e
+            lt = e
+        else:
+            if rt < 0:
+                rh = e
+            else:
+                hs[np.uint64(rt)] = e
+            rt = e
+        e = nx
+    bhead[np.uint64(cb)] = rh
+    btail[np.uint64(cb)] = rt
+    if m == 0:
+        return np.int64(-1), m, cb, stale, free
+    if m > LAYER_SCRATCH:
+        return np.int64(_sort_layer(lh, ht, hs)), m, cb, stale, free
+    _sort_scratch(lkey, lid, m)
+    for i in range(m - 1):  # entry ids are >= 0: unsigned
+        ui = np.uint64(i)
+        hs[np.uint64(lid[ui])] = lid[ui + U1]
+    hs[np.uint64(lid[np.uint64(m - 1)])] = -1
+    return np.int64(lid[0]), m, cb, stale, free
+
+
+@njit(**INNER)
+def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bmin):
+    """Make entry ``e`` for ``cell`` with integer priority ``f``: its level's list for h
+    (``by_h``, the larger_g / smaller_h ties) or its only list, at the end (FIFO) or the
+    front (``lifo``). For the start entry. The search loop writes the same steps (and the
+    pop) in place, on purpose: with this function inlined there instead, A* on
+    pyastar2d's rule took 180 instead of 110 ns per expansion on 64 x 64 maps (A/B)."""
+    lv = f % RING
+    b = h if by_h else 0
+    hc[e] = cell
+    hs[e] = -1
+    i = lv * nh + b
+    if lifo:
+        hs[e] = bhead[i]
+        bhead[i] = e
+    elif btail[i] < 0:
+        bhead[i] = e
+        btail[i] = e
+    else:
+        hs[btail[i]] = e
+        btail[i] = e
+    bcount[lv] += 1
+    bmin[lv] = min(bmin[lv], b)
+
+
+@njit(**JIT)  # JIT, not INNER: its np.empty calls share workspace_arrays' compiles
+def heap_arrays(cap):
+    """An empty open list of capacity ``cap``: f, tie key, sequence number, cell."""
+    return (np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
+            np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int32))
+
+
+@njit(**INNER)
+def push_start(tr, g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
+               hc, tie_break, trace_on):
+    """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
+    (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):
+    the start is open with g = 0, f = ``h0`` and parent ``start_parent``, the heap's one
+    entry. Returns the trace rows used: the start's push is recorded in ``tr`` (the
+    caller's, at least 1 row) when ``trace_on``."""
+    g[start] = 0.0
+    parent[start] = start_parent
+    fval[start] = h0
+    mark[start] = open_s
+    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
+    ntr = 0
+    if trace_on:
+        _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, h0)
+        ntr = 1
+    return ntr
+
+
+@njit(**INNER)
+def grown_heap(hf, ht, hs, hc):
+    """Four arrays of one length with :func:`heap_arrays`' dtypes (f, tie key, sequence,
+    cell: the heap's, and the first four of JPS's ring pool), doubled, their entries
+    copied (a loop, not slices: see :func:`_grow_rows`)."""
+    nf, nt, ns, nc = heap_arrays(2 * hf.shape[0])
+    for i in range(hf.shape[0]):
+        nf[i] = hf[i]
+        nt[i] = ht[i]
+        ns[i] = hs[i]
+        nc[i] = hc[i]
+    return nf, nt, ns, nc
+
+
+@njit(**INNER)
+def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
+    """Double the heap if ``room`` more entries might not fit, and the trace if
+    ``room + 2`` more rows might not; called outside the hot loops, never inside."""
+    if size + room > hf.shape[0]:
+        hf, ht, hs, hc = grown_heap(hf, ht, hs, hc)
+    if trace_on and ntr + room + 2 > tr.shape[0]:
+        tr = _grow_rows(tr)
+    return hf, ht, hs, hc, tr
