@@ -37,6 +37,10 @@ class UnsolvableError(AstarStudyError):
     """No solvable random map was drawn within the allowed number of draws."""
 
 
+class TraceError(AstarStudyError):
+    """A drawing or table needs ``result.trace``, but the search ran without a trace."""
+
+
 class SearchError(AstarStudyError):
     """The search itself went wrong (not an input error); see the message.
 

@@ -1,8 +1,8 @@
-"""astar_study.viz: traced cell sets, the text rendering, the open list rebuilt from a trace,
-and the figures and animation built on them.
+"""astar_study.viz: traced cell sets, the text rendering, and the figures and animation
+built on them.
 
-The worked-example numbers are the thesis's §4.3 open lists (also in data/paper); the
-other checks are invariants against the search's own counts on seeded random maps.
+The worked-example numbers are the thesis's §4.3 cells (also in data/paper); the other
+checks are invariants against the search's own counts on seeded random maps.
 """
 
 import gc
@@ -19,6 +19,7 @@ import pytest  # noqa: E402
 
 import astar_study as ast  # noqa: E402
 from astar_study import viz  # noqa: E402
+from astar_study.errors import TraceError  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")
 
@@ -70,11 +71,11 @@ RANDOM = random_results()
 
 def test_cell_sets_needs_a_trace(example):
     res = ast.search(example["grid"], example["start"], example["goal"], "astar")
-    with pytest.raises(viz.TraceError, match="trace=True"):
+    with pytest.raises(TraceError, match="trace=True"):
         viz.cell_sets(res, example["grid"].shape)
-    assert issubclass(viz.TraceError, ast.AstarStudyError)
-    assert issubclass(viz.TraceError, ValueError)
-    with pytest.raises(viz.TraceError, match="SearchResult"):
+    assert issubclass(TraceError, ast.AstarStudyError)
+    assert issubclass(TraceError, ValueError)
+    with pytest.raises(TraceError, match="SearchResult"):
         viz.cell_sets([1, 2], (5, 5))
 
 
@@ -164,99 +165,6 @@ def test_render_text_reconstructed_map_round_trip():
     assert text.count("#") == int(m["grid"].sum()) == 12
 
 
-# --- the open list, step by step -----------------------------------------------------------
-
-
-def test_open_lists_reproduce_the_worked_example(example_result):
-    lists = viz.open_list_after_steps(example_result, one_based=True)
-    assert len(lists) == example_result.expanded + 1 == 4
-    start = lists[0]
-    assert start[["row", "col", "g", "h", "h_parent", "f"]].values.tolist() == [[2, 1, 0, 5, 0, 5]]
-    assert start.parent_row.isna().all()
-    step1 = lists[1]
-    assert step1.f.tolist() == [9, 10, 11, 12]
-    assert list(zip(step1.row, step1.col)) == [(3, 2), (3, 1), (1, 2), (1, 1)]
-    assert list(zip(step1.parent_row, step1.parent_col)) == [(2, 1)] * 4
-    step2 = lists[2]
-    assert step2.f.tolist() == [6, 7, 8, 8, 10, 11, 12]  # new ones, then the older ones
-    assert list(zip(step2.row, step2.col))[:2] == [(4, 3), (4, 2)]
-    assert set(list(zip(step2.row, step2.col))[2:4]) == {(4, 1), (2, 3)}
-    assert (step2.g.tolist(), step2.h_parent.tolist()) == (
-        [2, 2, 2, 2, 1, 1, 1], [3, 3, 3, 3, 5, 5, 5])
-    assert step2.position.tolist() == list(range(1, 8))
-
-
-def test_open_lists_against_the_printed_tables(example_result):
-    printed = ast.paper.worked_example()
-    lists = viz.open_list_after_steps(example_result, one_based=True)
-    for step in (0, 1):
-        table = viz.compare_open_list(lists[step], printed[printed.step == step])
-        assert (table.match == "match").all(), table
-    table = viz.compare_open_list(lists[2], printed[printed.step == 2]).set_index("cell")
-    # the thesis repeats the popped (3,2); FIFO puts (2,3) before (4,1), the thesis after
-    assert table.loc["(3,2)", "match"] == "only in thesis"
-    assert table.loc["(4,1)", "match"] == table.loc["(2,3)", "match"] == "match, order differs"
-    others = table.drop(index=["(3,2)", "(4,1)", "(2,3)"])
-    assert (others.match == "match").all()
-    assert table.loc["(4,3)", "our_f"] == table.loc["(4,3)", "thesis_f"] == 6
-
-
-def test_lifo_ties_give_the_printed_order(example):
-    res = ast.search(example["grid"], example["start"], example["goal"], "improved_astar",
-                     ast.THESIS.replace(tie_break="lifo"), trace=True)
-    printed = ast.paper.worked_example()
-    table = viz.compare_open_list(viz.open_list_after_steps(res, one_based=True)[2],
-                                  printed[printed.step == 2])
-    assert sorted(table.match.unique()) == ["match", "only in thesis"]
-
-
-def test_compare_open_list_reports_mismatch_and_extra(example_result):
-    printed = ast.paper.worked_example()
-    step1 = printed[printed.step == 1].copy()
-    step1.loc[step1.index[0], "f"] = 99
-    step1 = step1.iloc[:3]  # drop (1,1): then it is only in ours
-    table = viz.compare_open_list(viz.open_list_after_steps(example_result, one_based=True)[1],
-                                  step1).set_index("cell")
-    assert table.loc["(3,2)", "match"] == "mismatch: f"
-    assert table.loc["(1,1)", "match"] == "only in ours"
-
-
-@pytest.mark.parametrize("tie", ["fifo", "lifo", "larger_g", "smaller_h"])
-@pytest.mark.parametrize("alg", THESIS_ALGS)
-def test_open_list_head_is_the_next_pop(alg, tie):
-    """The rebuilt order is the kernel's: the head of list k is the (k+1)-th cell popped."""
-    conv = ast.THESIS.replace(tie_break=tie)
-    for seed in range(6):
-        m = ast.random_grid((10, 12), 0.2, seed=seed)
-        res = ast.search(m.grid, m.start, m.goal, alg, conv, trace=True)
-        lists = viz.open_list_after_steps(res)
-        pops = res.trace[res.trace.event == "pop"]
-        assert len(lists) == len(pops) + 1
-        for k, pop in enumerate(pops.itertuples()):
-            head = lists[k].iloc[0]
-            assert (head.row, head.col, head.f) == (pop.row, pop.col, pop.f)
-        assert all(lst.f.is_monotonic_increasing for lst in lists)
-
-
-def test_open_list_updates_replace_entries(example):
-    """compare='f' (the literal reading) re-parents (3,1) at step 2: one entry, f 10 -> 9."""
-    res = ast.search(example["grid"], example["start"], example["goal"], "improved_astar",
-                     trace=True, compare="f", reopen=False)
-    step2 = viz.open_list_after_steps(res, one_based=True)[2].set_index(["row", "col"])
-    assert step2.index.is_unique
-    entry = step2.loc[(3, 1)]
-    assert (entry.event, entry.parent_row, entry.parent_col, entry.g, entry.f) == (
-        "update", 3, 2, 2, 9)
-
-
-def test_open_list_errors(example):
-    res = ast.search(example["grid"], example["start"], example["goal"], "astar")
-    with pytest.raises(viz.TraceError):
-        viz.open_list_after_steps(res)
-    with pytest.raises(ast.AstarStudyError, match="tie_break"):
-        viz.open_list_after_steps(pd.DataFrame(columns=["event", "row", "col"]), "random")
-
-
 # --- figures -------------------------------------------------------------------------------
 
 
@@ -296,7 +204,7 @@ def test_plot_traversed_panels_and_titles():
     assert f"thesis 388 vs our generated {results['astar'].generated}" in fig.axes[0].get_title()
     with pytest.raises(ast.AstarStudyError, match="metric"):
         viz.plot_traversed(m["grid"], m["start"], m["goal"], results, "time")
-    with pytest.raises(viz.TraceError):
+    with pytest.raises(TraceError):
         viz.plot_traversed(m["grid"], m["start"], m["goal"],
                            {"a": ast.search(m["grid"], m["start"], m["goal"])})
 

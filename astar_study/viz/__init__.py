@@ -1,23 +1,17 @@
 """Drawing and animating searches: grids, traversed cells, open-list steps."""
 
-from .draw import (  # noqa: F401
-    TraceError,
+from .grid import (  # noqa: F401
     COLORS,
     cell_sets,
     render_text,
     plot_grid,
     plot_traversed,
     plot_steps,
-    plot_count_distribution,
-    draw_search,
-    explore,
-    animate_search,
-    open_list_after_steps,
-    compare_open_list,
 )
+from .counts import plot_count_distribution  # noqa: F401
+from .explorer import draw_search, explore, animate_search  # noqa: F401
 
 __all__ = [
-    "TraceError",
     "COLORS",
     "cell_sets",
     "render_text",
@@ -28,6 +22,4 @@ __all__ = [
     "draw_search",
     "explore",
     "animate_search",
-    "open_list_after_steps",
-    "compare_open_list",
 ]
