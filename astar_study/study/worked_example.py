@@ -1,6 +1,10 @@
 """The thesis's worked example (§4.3): the open list after each expansion, rebuilt from a
 search's trace, and set beside the lists the thesis prints.
 
+:func:`trace_of` (a result's trace, checked) is shared with the drawings of
+:mod:`astar_study.viz`, which read traces the same way; it lives here because the study
+never imports the drawings.
+
 References
 ----------
 Thesis §4.3 (the worked example's open lists after the initiation, step 1 and step 2).
@@ -13,20 +17,40 @@ from typing import Optional
 import numpy as np
 from ..lazy import pd
 
+from ..conventions import TieBreak
 from ..errors import AstarStudyError, TraceError
 from ..results import SearchResult
 
 __all__ = ["open_list_after_steps", "compare_open_list"]
 
 #: Tie rules of the open list (as :class:`~astar_study.Conventions` ``tie_break``).
-TIE_BREAKS = ("fifo", "lifo", "larger_g", "smaller_h")
+TIE_BREAKS = tuple(rule.name.lower() for rule in TieBreak)
 
 _OPEN_COLUMNS = ["position", "row", "col", "parent_row", "parent_col", "g", "h", "h_parent",
                  "V", "f", "event", "seq"]
 
 
-def _trace_of(obj, caller: str) -> pd.DataFrame:
-    """The trace DataFrame of a SearchResult (or a trace DataFrame itself)."""
+def trace_of(obj, caller: str) -> pd.DataFrame:
+    """The trace DataFrame of a SearchResult (or a trace DataFrame itself), checked.
+
+    Parameters
+    ----------
+    obj : SearchResult or DataFrame
+        A result computed with ``trace=True``, or its ``trace``.
+    caller : str
+        The public function that needs the trace, named in the error message.
+
+    Returns
+    -------
+    DataFrame
+        The trace, with at least the columns ``event``, ``row`` and ``col``.
+
+    Raises
+    ------
+    TraceError
+        If ``obj`` is a result without a trace, neither a result nor a DataFrame, or a
+        table without those columns.
+    """
     if isinstance(obj, pd.DataFrame):
         trace = obj
     elif isinstance(obj, SearchResult):
@@ -48,6 +72,7 @@ def _trace_of(obj, caller: str) -> pd.DataFrame:
 
 
 def _tie_key(tie_break: str, entry: dict) -> tuple:
+    """The sort key among equal f: the kernel's tie rule, then insertion order (``seq``)."""
     if tie_break == "lifo":
         return (0.0, -entry["seq"])
     if tie_break == "larger_g":
@@ -99,7 +124,7 @@ def open_list_after_steps(trace, tie_break: Optional[str] = None,
     >>> lists[1].f.tolist()
     [9.0, 10.0, 11.0, 12.0]
     """
-    df = _trace_of(trace, "open_list_after_steps")
+    df = trace_of(trace, "open_list_after_steps")
     if tie_break is None:
         tie_break = "fifo"
         if isinstance(trace, SearchResult) and trace.algorithm != "bfs":

@@ -1,4 +1,20 @@
-"""Drawing and animating searches: grids, traversed cells, open-list steps."""
+"""Drawing and animating searches; nothing here computes a result that is not drawn.
+
+One module per kind of figure:
+
+- :mod:`~astar_study.viz.grid`: figures of one grid map (the cells a traced search
+  touched, the thesis's text maps, side-by-side and step-by-step panels) and the colours
+  and legend every drawing shares;
+- :mod:`~astar_study.viz.counts`: figures over many maps (the distribution of the search
+  counts);
+- :mod:`~astar_study.viz.explorer`: drawings that run their own search (one search drawn,
+  the interactive explorer's view, the animation).
+
+A figure of one of the study's experiments goes in a module named after it, drawing what
+:mod:`astar_study.study` computed. The tables of the worked example are in
+:mod:`astar_study.study.worked_example`; :class:`~astar_study.errors.TraceError` is in
+:mod:`astar_study.errors`.
+"""
 
 from .grid import (  # noqa: F401
     COLORS,

@@ -64,9 +64,8 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
     thesis_counts = dict(thesis_counts or {})
     groups = [(None, df)] if by is None else list(df.groupby(by, sort=False))
     palette = [COLORS["expanded"], "#fd8d3c", "#74c476", "#9e9ac8", "#969696"]
-    fig, axes = plt.subplots(len(metrics), len(algorithms),
-                             figsize=(panel_size * len(algorithms), 0.8 * panel_size * len(metrics)),
-                             squeeze=False)
+    figsize = (panel_size * len(algorithms), 0.8 * panel_size * len(metrics))
+    fig, axes = plt.subplots(len(metrics), len(algorithms), figsize=figsize, squeeze=False)
     for i, metric in enumerate(metrics):
         for j, alg in enumerate(algorithms):
             ax = axes[i, j]

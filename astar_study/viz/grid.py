@@ -31,7 +31,7 @@ from ..lazy import pd
 from ..errors import AstarStudyError
 from ..results import SearchResult
 from ..search import as_cell, as_grid
-from ..study.worked_example import _trace_of
+from ..study.worked_example import trace_of
 
 __all__ = [
     "COLORS",
@@ -157,7 +157,7 @@ def cell_sets(result, shape, steps: Optional[int] = None) -> dict:
     >>> int(sets["expanded"].sum()), int(sets["generated"].sum())
     (3, 13)
     """
-    trace = _trace_of(result, "cell_sets")
+    trace = trace_of(result, "cell_sets")
     rows, cols = _as_shape(shape)
     if len(trace) and (trace["row"].max() >= rows or trace["col"].max() >= cols):
         raise AstarStudyError(
@@ -478,7 +478,7 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Optional[Iterable
     import matplotlib.pyplot as plt
 
     arr = as_grid(grid)
-    trace = _trace_of(result, "plot_steps")
+    trace = trace_of(result, "plot_steps")
     pops = trace[trace["event"] == "pop"]
     n_pops = len(pops)
     steps = list(range(n_pops + 1)) if steps is None else [int(k) for k in steps]
