@@ -40,7 +40,7 @@ settings.register_profile("dev", max_examples=25, **_common)
 settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
-#: The best-first family of issue 2 (the literature algorithms - jps, theta_star, ... -
+#: The algorithms of the best-first core (the literature ones - jps, theta_star, ... -
 #: have their own kernels and tests).
 CORE_ALGORITHMS = tuple(a for a in ast.ALGORITHMS if a in ALGORITHM_TABLE)
 WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")

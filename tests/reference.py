@@ -1,7 +1,7 @@
 """Slow, obviously-correct references for the kernel tests.
 
 Nothing here imports the package's kernels: the move rules are written out again from
-SPEC.md / the Conventions docstring, once as a plain-Python heapq Dijkstra over a dict of
+docs/thesis_reading.md "Conventions", once as a plain-Python heapq Dijkstra over a dict of
 neighbours and once as a vectorised edge list for ``scipy.sparse.csgraph.dijkstra``, and
 the two are checked against each other in ``test_differential.py``.
 
@@ -212,7 +212,7 @@ def reachable_from_distances(dist):
 # --- the best-first family, transcribed from its documentation -------------------------
 #
 # A plain-Python transcription of the documented semantics of ``astar_study.search``
-# (kernels.py module table, SPEC.md "The three algorithms", README "Conventions"), used to
+# (kernels/core.py module table, docs/thesis_reading.md "The three algorithms"), used to
 # check the kernel's *counts and traces* exactly, not only its costs:
 #
 #   f(Y) = g_coef * g(Y) + weight * (h(Y) + hp_coef * h(X)) + V      (X = Y's parent)

@@ -1,4 +1,4 @@
-"""The experiment runner on a real Dask cluster (issue 5, "Beyond one machine").
+"""The experiment runner on a real Dask cluster (docs/cluster.md).
 
 A ``LocalCluster`` of two worker *processes* (one thread each) runs the chunks of
 :func:`astar_study.run_experiment` through ``client.get_executor()``; the table must equal

@@ -1,5 +1,5 @@
 """Every bad input raises a ValueError subclass of the package with a message that says
-what is wrong (issue 2, "Bad input"); none crashes the interpreter. Each case asserts
+what is wrong; none crashes the interpreter. Each case asserts
 the exception class and its message."""
 
 from __future__ import annotations

@@ -127,7 +127,7 @@ def thesis_kw(algorithm, kw):
 
 
 def test_thesis_variant_options_keep_invariants():
-    """Every combination of the thesis's ambiguities (SPEC.md), on 40 grids under THESIS
+    """Every combination of the ambiguities (docs/thesis_reading.md), on 40 grids under THESIS
     and MOVINGAI, for improved and modified A*."""
     for seed in range(40):
         rng = np.random.default_rng(1000 + seed)
@@ -438,7 +438,7 @@ def test_trace_is_consistent_and_does_not_change_the_result(algorithm, preset):
 
 @pytest.mark.parametrize("goal_test", ["generate", "expand"])
 def test_trace_has_a_goal_event(goal_test):
-    """The trace lists push, update, pop, reopen and goal events (issue 2): a found search
+    """The trace lists push, update, pop, reopen and goal events: a found search
     ends with one 'goal' row, whichever the goal test. (SearchResult docs; the kernel
     records it on generation and for start == goal.)"""
     grid = np.zeros((1, 3), dtype=bool)

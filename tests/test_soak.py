@@ -1,4 +1,4 @@
-"""Load test (issue 5, "Load"): a million queries through ``search_many`` and 100,000
+"""Load test (``make soak``): a million queries through ``search_many`` and 100,000
 through ``search``, with memory sampled after every batch.
 
 Not in the default run (``-m soak`` only; pyproject's addopts deselect it): run it with

@@ -1,4 +1,4 @@
-"""The worked example of thesis §4.3 (SPEC.md "The worked example"), an exact test.
+"""The worked example of thesis §4.3 (docs/thesis_reading.md), an exact test.
 
 5 x 5 grid, 1-based (row, col): start (2,1), goal (5,3), obstacles (1,3), (2,2), (3,3).
 Previous improved A* (w = 1) under THESIS: 8 neighbours, unit steps, Manhattan h, corner
@@ -233,7 +233,7 @@ def test_modified_astar_penalty_on_the_example(example):
 
 
 def test_thesis_example_data_file_agrees_if_present():
-    """data/paper/worked_example.csv (transcribed by the reproduction issue) holds the same
+    """data/paper/worked_example.csv (the printed open lists, transcribed) holds the same
     numbers as this file, when it exists."""
     import pandas as pd
     try:
