@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 import astar_study as ast
-from bench import StealMeter, reference_text, steal_text, machine_reference
+from machine import StealMeter, machine_reference, reference_text, steal_text
 
 MAPS = ("arena", "8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")
 
@@ -66,7 +66,7 @@ def main() -> None:
     print((ms["astar"] / ms["jps"]).round(1).to_string())
     print(f"\nCPU time stolen by the hypervisor during the timings: "
           f"{steal_text(steal.share)}")
-    print(f"The machine (bench.machine_reference), at the start: "
+    print(f"The machine (machine.machine_reference), at the start: "
           f"{reference_text(start)}; at the end: {reference_text(machine_reference())}")
 
 

@@ -1,14 +1,14 @@
 """The floor under an A* expansion: its neighbour scan alone, with no open list (not part
 of the tests).
 
-The performance issue asks for 10 M expansions/s (100 ns each) under MOVINGAI on 1024 x
-1024 maps at 20 %. This script separates the open list from the rest: it records the
-expansion order of our A* on the bench's seeded instances (``bench.make_instances``),
-then replays only the work every A* does per expansion in that order: the 8 neighbours'
-bounds, obstacle and corner tests, g + step against g of the neighbour, and for each
-improved neighbour a new g, a parent and the octile h. No queue, no closed set, no stamps,
-no counts. What is left of the 100 ns after this floor is the budget for the open list
-and the bookkeeping.
+The speed target (``docs/performance.md``) is 10 M expansions/s (100 ns each) under
+MOVINGAI on 1024 x 1024 maps at 20 %. This script separates the open list from the rest:
+it records the expansion order of our A* on the bench's seeded instances
+(``instances.make_instances``), then replays only the work every A* does per expansion
+in that order: the 8 neighbours' bounds, obstacle and corner tests, g + step against g of
+the neighbour, and for each improved neighbour a new g, a parent and the octile h. No
+queue, no closed set, no stamps, no counts. What is left of the 100 ns after this floor is
+the budget for the open list and the bookkeeping.
 
 Run: ``python benchmarks/replay_floor.py > data/results/replay_floor.md`` (about 30 s).
 """
@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 
 import astar_study as ast
-import bench
 from astar_study.kernels import core as K
+from instances import make_instances
 
 SQRT2 = math.sqrt(2.0)
 
@@ -74,7 +74,7 @@ def main() -> None:
     print("| size | seed | expansions | replay ns/expansion | our A* (time_query) ns/expansion |")
     print("|---|---|---|---|---|")
     for size, queries in ((64, 3), (256, 3), (1024, 3)):
-        for inst in bench.make_instances(size, 0.2, queries, "movingai"):
+        for inst in make_instances(size, 0.2, queries, "movingai"):
             res = ast.search(inst.grid, inst.start, inst.goal, "astar", "movingai", trace=True)
             pops = res.trace[res.trace["event"] == "pop"]
             order = (pops["row"].to_numpy() * size + pops["col"].to_numpy()).astype(np.int64)

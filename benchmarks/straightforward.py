@@ -1,8 +1,8 @@
 """How far our A* is from a straightforward Numba A*, and why (not part of the tests).
 
-The performance issue sets 10 M expansions/s for A* under MOVINGAI on 1024 x 1024 maps at
-20 % and says a straightforward Numba A* reaches about 6 M. This script times, on the
-bench's own seeded instances (``bench.make_instances``):
+The speed target (``docs/performance.md``) is 10 M expansions/s for A* under MOVINGAI on
+1024 x 1024 maps at 20 %, set against a straightforward Numba A* at about 6 M. This script
+times, on the bench's own seeded instances (``instances.make_instances``):
 
 1. ``plain``: a straightforward Numba A* (``astar_study.kernels.plain``): 8 neighbours, no
    corner cutting, octile costs summed move by move, a binary heap on f alone (ties in
@@ -29,8 +29,8 @@ import time
 import numpy as np
 
 import astar_study as ast
-import bench
 from astar_study.kernels.plain import plain_astar, workspace
+from instances import make_instances
 
 
 def _timed(fn, reps):
@@ -43,6 +43,11 @@ def _timed(fn, reps):
     return best, out
 
 
+def _repeated(flat, rows, cols, s, t, ties, ws):
+    """``run(reps)``: the plain A* of one query, repeated ``reps`` times in one call."""
+    return lambda reps: plain_astar(flat, rows, cols, s, t, reps, ties, *ws)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--size", type=int, default=1024)
@@ -53,7 +58,7 @@ def main(argv=None) -> None:
           f"{args.density:.0%}, bench seeds\n")
     print("| seed | engine | expansions | ms/query | M expansions/s |")
     print("|---|---|---|---|---|")
-    for inst in bench.make_instances(args.size, args.density, args.queries, "movingai"):
+    for inst in make_instances(args.size, args.density, args.queries, "movingai"):
         flat = np.ascontiguousarray(inst.grid, dtype=np.bool_).reshape(-1)
         rows, cols = inst.grid.shape
         s = inst.start[0] * cols + inst.start[1]
@@ -64,9 +69,7 @@ def main(argv=None) -> None:
         for name, ties in (("plain", False), ("plain + ties", True)):
             ws = workspace(rows * cols, ties)
             plain_astar(flat, rows, cols, s, t, 1, ties, *ws)  # compile, touch ws
-            sec, (exp, _) = _timed(
-                lambda r, ties=ties, ws=ws: plain_astar(flat, rows, cols, s, t, r, ties, *ws),
-                reps)
+            sec, (exp, _) = _timed(_repeated(flat, rows, cols, s, t, ties, ws), reps)
             rows_out.append((name, exp, sec))
         sec = ast.time_query(inst.grid, inst.start, inst.goal, "astar", "movingai")
         rows_out.append(("ours (time_query)", ours.expanded, sec))

@@ -1,0 +1,181 @@
+"""What the bench compares and how it checks the answers: the rules, the seeded
+instances, and the move-by-move check of every engine's path.
+
+Every engine runs on the same instances: square ``size x size`` maps drawn by
+:func:`astar_study.random_grid` with ``solvable=True`` under the rule of the row, from the
+top-left to the bottom-right corner, one seed per (size, density, query), the same for
+every rule and engine (:func:`instance_seed`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import astar_study as ast
+from astar_study.conventions import MOVINGAI, Conventions
+
+SQRT2 = math.sqrt(2.0)
+#: Relative tolerance of the cost check (sums of sqrt 2 in different orders differ ~1e-15).
+REL_TOL = 1e-9
+
+#: The rules, by name: our conventions for each. Ties toward larger g everywhere (the
+#: usual choice; the peers' own tie orders differ and are not configurable).
+RULES: dict[str, Conventions] = {
+    "octile/no-corner-cut": MOVINGAI,
+    "octile/corner-cut": MOVINGAI.replace(corner_cutting="allowed"),
+    "unit-diagonal/corner-cut": Conventions(
+        connectivity=8, step_cost="unit", heuristic="chebyshev", corner_cutting="allowed",
+        goal_test="expand", tie_break="larger_g",
+    ),
+}
+
+
+@dataclass(frozen=True)
+class BenchInstance:
+    """One query: a seeded map and its corners.
+
+    Attributes
+    ----------
+    grid : ndarray of bool, shape (size, size)
+        True = obstacle, C-contiguous.
+    start, goal : tuple of int
+        (0, 0) and (size - 1, size - 1).
+    size : int
+    density : float
+    query : int
+        Index of the query in its (size, density) cell.
+    seed : int
+        Seed given to :func:`astar_study.random_grid`.
+    draws : int
+        Maps drawn until one was solvable under the rule.
+    """
+
+    grid: np.ndarray
+    start: tuple
+    goal: tuple
+    size: int
+    density: float
+    query: int
+    seed: int
+    draws: int
+
+
+def instance_seed(size: int, density: float, query: int) -> int:
+    """The seed of one query: the same for every rule and engine, readable by eye."""
+    return 1_000_000 * int(size) + 1_000 * int(round(100 * density)) + int(query)
+
+
+def make_instances(size: int, density: float, queries: int, conventions) -> list:
+    """The ``queries`` seeded corner-to-corner instances of one (size, density) cell,
+    each solvable under ``conventions`` (a rule's conventions or a preset name)."""
+    out = []
+    for q in range(queries):
+        seed = instance_seed(size, density, q)
+        m = ast.random_grid((size, size), density, seed, solvable=True,
+                            conventions=conventions)
+        out.append(BenchInstance(m.grid, m.start, m.goal, size, density, q, seed, m.draws))
+    return out
+
+
+def query_arrays(instances) -> tuple:
+    """(grids, starts, goals) of :func:`make_instances` output, for ``search_many``."""
+    return ([i.grid for i in instances], np.array([i.start for i in instances]),
+            np.array([i.goal for i in instances]))
+
+
+def _check_corners(grid, p, dr, dc, diag, corner_cutting: str) -> None:
+    """Raise ValueError at the first diagonal of ``p`` that ``corner_cutting`` forbids."""
+    r, c = p[:-1, 0][diag], p[:-1, 1][diag]
+    a = grid[r + dr[diag], c]
+    b = grid[r, c + dc[diag]]
+    bad = (a | b) if corner_cutting == "never" else (a & b)
+    if bad.any():
+        k = int(np.flatnonzero(diag)[np.argmax(bad)])
+        raise ValueError(f"diagonal {tuple(p[k])} -> {tuple(p[k + 1])} cuts a corner "
+                         f"forbidden by corner_cutting={corner_cutting!r}")
+
+
+def path_cost(grid, path, start, goal, conventions) -> float:
+    """Cost of ``path`` under ``conventions``, after checking it move by move.
+
+    Parameters
+    ----------
+    grid : ndarray of bool, shape (rows, cols)
+    path : array_like of int, shape (k, 2)
+        (row, col) cells, start first.
+    start, goal : tuple of int
+    conventions : Conventions or str
+
+    Returns
+    -------
+    float
+        The sum of the step costs.
+
+    Raises
+    ------
+    ValueError
+        If the path does not run from start to goal, leaves the grid, enters an obstacle,
+        makes a move that is not to a neighbour, or passes a corner the rule forbids.
+    """
+    conv = ast.Conventions() if conventions is None else conventions
+    if isinstance(conv, str):
+        conv = ast.PRESETS[conv]
+    p = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+    if len(p) == 0:
+        raise ValueError("empty path")
+    if tuple(p[0]) != tuple(start) or tuple(p[-1]) != tuple(goal):
+        raise ValueError(f"path runs {tuple(p[0])} -> {tuple(p[-1])}, not {start} -> {goal}")
+    rows, cols = grid.shape
+    r, c = p[:, 0], p[:, 1]
+    if r.min() < 0 or c.min() < 0 or r.max() >= rows or c.max() >= cols:
+        raise ValueError("path leaves the grid")
+    if grid[r, c].any():
+        raise ValueError(f"path enters an obstacle at {tuple(p[np.argmax(grid[r, c])])}")
+    d = np.diff(p, axis=0)
+    dr, dc = d[:, 0], d[:, 1]
+    if len(d) and (np.abs(d).max() > 1 or np.any((dr == 0) & (dc == 0))):
+        raise ValueError("path makes a move that is not to a neighbour")
+    diag = (dr != 0) & (dc != 0)
+    if conv.connectivity == 4 and diag.any():
+        raise ValueError("diagonal move under 4-connectivity")
+    if diag.any() and conv.corner_cutting != "allowed":
+        _check_corners(grid, p, dr, dc, diag, conv.corner_cutting)
+    if conv.step_cost == "octile":
+        # Straight moves first, then the diagonals: the same sum as a step-by-step one
+        # to ~1e-15, far inside REL_TOL.
+        return float(np.count_nonzero(~diag)) + SQRT2 * float(np.count_nonzero(diag))
+    return float(len(d))
+
+
+def cost_disagreements(costs: dict, reference: str, rel: float = REL_TOL) -> list:
+    """Messages for every engine whose cost differs from ``costs[reference]``.
+
+    Parameters
+    ----------
+    costs : dict of str to float
+        Engine name -> cost of its path (``nan`` when it found none, or its path failed
+        :func:`path_cost`).
+    reference : str
+        The engine the others are compared with (our A*).
+    rel : float
+        Relative tolerance.
+
+    Returns
+    -------
+    list of str
+        Empty when every cost agrees.
+    """
+    ref = costs[reference]
+    out = []
+    if not math.isfinite(ref):
+        out.append(f"{reference} has no finite cost ({ref})")
+    for name, cost in costs.items():
+        if name == reference:
+            continue
+        if not (math.isfinite(cost) and math.isfinite(ref)) or \
+                abs(cost - ref) > rel * max(1.0, abs(ref)):
+            out.append(f"{name} cost {cost!r} != {reference} cost {ref!r}")
+    return out

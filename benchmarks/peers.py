@@ -1,0 +1,345 @@
+"""The engines of the bench: ours and the peers', one adapter each, under the rules of
+:data:`instances.RULES`.
+
+A peer is compared only under the rule its own movement and costs follow:
+
+``octile/no-corner-cut``
+    8 neighbours, diagonal sqrt 2, no diagonal past an obstacle (``MOVINGAI``): ours
+    (astar, jps), scipy's csgraph ``dijkstra``, networkx's ``astar_path`` (octile h),
+    python-pathfinding's ``AStarFinder`` (``DiagonalMovement.only_when_no_obstacle``).
+``octile/corner-cut``
+    the same costs, but a diagonal may pass between two obstacles: ours (astar, jps),
+    scikit-image's ``MCP_Geometric`` (``fully_connected=True`` checks no corner).
+``unit-diagonal/corner-cut``
+    8 neighbours, every move costs 1, corners cut, Chebyshev h: ours (astar),
+    pyastar2d (``allow_diagonal=True``; a move costs the weight of the cell entered, 1
+    here, with no corner test, and its default heuristic with diagonals is the L-inf norm,
+    i.e. Chebyshev), scikit-image's plain ``MCP`` (cost = sum of the cells entered).
+
+Each peer's module is imported only inside its adapter, so that a missing peer costs one
+line (:func:`available`) and importing this module imports none of them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+import astar_study as ast
+from astar_study.batch import repeat_timed
+from astar_study.conventions import Conventions
+from astar_study.kernels.plain import plain_astar, workspace
+from astar_study.results import rows_cols
+from instances import RULES, SQRT2
+
+INSTALL_HINT = 'pip install -e ".[bench]"'
+
+OURS_ASTAR = "ours astar (search)"
+OURS_KERNEL = "ours astar (kernel)"
+OURS_JPS = "ours jps (search)"
+#: The yardstick of the speed target (:mod:`astar_study.kernels.plain`), not a peer to beat.
+PLAIN = "plain Numba A* (kernel)"
+#: The order of our rows in the table, before every peer.
+OUR_ORDER = (OURS_ASTAR, OURS_KERNEL, OURS_JPS, PLAIN)
+
+
+@dataclass
+class Outcome:
+    """What one query of an engine returned: its path (or cost only) and expansions."""
+
+    path: np.ndarray | None = None
+    cost: float | None = None  # when the engine reports a cost, checked against the path
+    expanded: int | None = None
+
+
+@dataclass(frozen=True)
+class Engine:
+    """One engine under one rule.
+
+    ``build(inst, conv)`` makes what a user makes once per map (timed apart);
+    ``query(state, inst, conv)`` is the timed call, returning an :class:`Outcome`.
+    ``kernel_timed`` engines return ``(seconds, Outcome)`` from ``query`` (their own
+    timer). Above ``cap_size`` only the first query of a cell is timed, once.
+    """
+
+    name: str
+    rule: str
+    query: Callable
+    build: Callable | None = None
+    requires: str | None = None  # importable module; None = ours
+    cap_size: int | None = None
+    kernel_timed: bool = False
+    note: str = ""
+
+
+def grid_edges(grid: np.ndarray, conventions: Conventions):
+    """Undirected edges of the 8-connected move graph under a rule, each once.
+
+    Returns
+    -------
+    u, v : ndarray of int64
+        Flat cell ids ``row * cols + col``.
+    w : ndarray of float64
+        Step costs (1 or sqrt 2 under ``octile``).
+    """
+    rows, cols = grid.shape
+    free = ~grid
+    ids = np.arange(rows * cols, dtype=np.int64).reshape(rows, cols)
+    us, vs, ws = [], [], []
+    offsets = ((0, 1), (1, 0)) if conventions.connectivity == 4 else \
+        ((0, 1), (1, 0), (1, 1), (1, -1))
+    for dr, dc in offsets:
+        rs = slice(0, rows - dr)
+        cs = slice(max(0, -dc), cols - max(0, dc))
+        rt = slice(dr, rows)
+        ct = slice(max(0, -dc) + dc, cols - max(0, dc) + dc)
+        ok = free[rs, cs] & free[rt, ct]
+        diagonal = dr != 0 and dc != 0
+        if diagonal and conventions.corner_cutting != "allowed":
+            a = free[rt, cs]  # (r + dr, c)
+            b = free[rs, ct]  # (r, c + dc)
+            ok &= (a & b) if conventions.corner_cutting == "never" else (a | b)
+        us.append(ids[rs, cs][ok])
+        vs.append(ids[rt, ct][ok])
+        step = SQRT2 if diagonal and conventions.step_cost == "octile" else 1.0
+        ws.append(np.full(int(ok.sum()), step))
+    return np.concatenate(us), np.concatenate(vs), np.concatenate(ws)
+
+
+def _flat(inst) -> tuple:
+    """(cols, start id, goal id) of an instance, ids ``row * cols + col``."""
+    cols = inst.grid.shape[1]
+    return (cols, inst.start[0] * cols + inst.start[1], inst.goal[0] * cols + inst.goal[1])
+
+
+def _octile_flat(cols):
+    def h(u, v):
+        ur, uc = divmod(u, cols)
+        vr, vc = divmod(v, cols)
+        dr, dc = abs(ur - vr), abs(uc - vc)
+        return max(dr, dc) + (SQRT2 - 1.0) * min(dr, dc)
+    return h
+
+
+# --------------------------------------------------------------------------- ours
+
+
+def _ours_api(algorithm):
+    def query(state, inst, conv):
+        res = ast.search(inst.grid, inst.start, inst.goal, algorithm, conv)
+        return Outcome(path=res.path, cost=res.cost if res.found else math.nan,
+                       expanded=res.expanded)
+    return query
+
+
+def _ours_kernel(state, inst, conv):
+    seconds = ast.time_query(inst.grid, inst.start, inst.goal, "astar", conv)
+    res = ast.search(inst.grid, inst.start, inst.goal, "astar", conv)
+    return seconds, Outcome(path=res.path, cost=res.cost if res.found else math.nan,
+                            expanded=res.expanded)
+
+
+def _plain_kernel(state, inst, conv):
+    """The straightforward Numba A* of :mod:`astar_study.kernels.plain`, timed as
+    :func:`astar_study.time_query` times ours (:func:`astar_study.batch.repeat_timed`):
+    the query repeated inside one jitted call, in a workspace already touched."""
+    rows, cols = inst.grid.shape
+    flat = np.ascontiguousarray(inst.grid, dtype=np.bool_).reshape(-1)
+    _, s, t = _flat(inst)
+    ws = workspace(rows * cols)
+    out = []
+
+    def run(times):
+        t0 = time.perf_counter()
+        out[:] = plain_astar(flat, rows, cols, s, t, times, False, *ws)
+        return time.perf_counter() - t0
+
+    seconds = repeat_timed(run)
+    expanded, cost = out
+    return seconds, Outcome(cost=float(cost) if math.isfinite(cost) else math.nan,
+                            expanded=int(expanded))
+
+
+# --------------------------------------------------------------------------- scipy
+
+
+def _scipy_build(inst, conv):
+    import scipy.sparse
+
+    u, v, w = grid_edges(inst.grid, conv)
+    n = inst.grid.size
+    # Both directions stored, so the query runs with directed=True (no symmetrising).
+    return scipy.sparse.csr_matrix(
+        (np.concatenate([w, w]), (np.concatenate([u, v]), np.concatenate([v, u]))),
+        shape=(n, n),
+    )
+
+
+def _scipy_query(graph, inst, conv):
+    from scipy.sparse.csgraph import dijkstra
+
+    cols, s, t = _flat(inst)
+    dist, pred = dijkstra(graph, directed=True, indices=s, return_predecessors=True)
+    if not math.isfinite(dist[t]):
+        return Outcome(cost=math.nan)
+    cells = [t]
+    while cells[-1] != s:
+        cells.append(int(pred[cells[-1]]))
+    cells = np.array(cells[::-1], dtype=np.int64)
+    return Outcome(path=rows_cols(cells, cols), cost=float(dist[t]))
+
+
+# --------------------------------------------------------------------------- networkx
+
+
+def _networkx_build(inst, conv):
+    import networkx as nx
+
+    u, v, w = grid_edges(inst.grid, conv)
+    g = nx.Graph()
+    g.add_nodes_from(np.flatnonzero(~inst.grid.reshape(-1)).tolist())
+    g.add_weighted_edges_from(zip(u.tolist(), v.tolist(), w.tolist()))
+    return g, _octile_flat(inst.grid.shape[1])
+
+
+def _networkx_query(state, inst, conv):
+    import networkx as nx
+
+    g, h = state
+    cols, s, t = _flat(inst)
+    cells = np.array(nx.astar_path(g, s, t, heuristic=h, weight="weight"), dtype=np.int64)
+    return Outcome(path=rows_cols(cells, cols))
+
+
+# --------------------------------------------------------------------------- pathfinding
+
+
+def _pathfinding_build(inst, conv):
+    from pathfinding.core.diagonal_movement import DiagonalMovement
+    from pathfinding.core.grid import Grid
+    from pathfinding.finder.a_star import AStarFinder
+
+    # matrix values > 0 are walkable, with that weight (1: every move costs 1 or sqrt 2).
+    grid = Grid(matrix=(~inst.grid).astype(np.int8).tolist())
+    finder = AStarFinder(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
+    return grid, finder
+
+
+def _pathfinding_query(state, inst, conv):
+    grid, finder = state
+    # find_path runs grid.cleanup() itself when the grid is dirty (a search leaves it
+    # so); marking it dirty makes every timed call include that cleanup, the first too.
+    grid.dirty = True
+    start = grid.node(inst.start[1], inst.start[0])  # node(x=col, y=row)
+    goal = grid.node(inst.goal[1], inst.goal[0])
+    path, runs = finder.find_path(start, goal, grid)
+    return Outcome(path=np.array([(n.y, n.x) for n in path], dtype=np.int64).reshape(-1, 2),
+                   expanded=int(runs))
+
+
+# --------------------------------------------------------------------------- pyastar2d
+
+
+def _pyastar2d_build(inst, conv):
+    return np.where(inst.grid, np.inf, 1.0).astype(np.float32)
+
+
+def _pyastar2d_query(weights, inst, conv):
+    import pyastar2d
+
+    path = pyastar2d.astar_path(weights, inst.start, inst.goal, allow_diagonal=True,
+                                heuristic_override=pyastar2d.Heuristic.DEFAULT)
+    return Outcome(path=None if path is None else np.asarray(path, dtype=np.int64))
+
+
+# --------------------------------------------------------------------------- scikit-image
+
+
+def _mcp_build(geometric):
+    def build(inst, conv):
+        import skimage.graph
+
+        costs = np.where(inst.grid, np.inf, 1.0)  # infinite cost: impassable
+        cls = skimage.graph.MCP_Geometric if geometric else skimage.graph.MCP
+        return cls(costs, fully_connected=True)
+    return build
+
+
+def _mcp_query(geometric):
+    def query(mcp, inst, conv):
+        cum, _ = mcp.find_costs([inst.start], [inst.goal])
+        cost = float(cum[inst.goal])
+        if not geometric:
+            cost -= 1.0  # plain MCP counts the start cell's own cost (1) too
+        path = np.asarray(mcp.traceback(inst.goal), dtype=np.int64)
+        return Outcome(path=path, cost=cost)
+    return query
+
+
+# --------------------------------------------------------------------------- the table
+
+
+def _ours(rule: str) -> list:
+    out = [
+        Engine(OURS_ASTAR, rule, _ours_api("astar")),
+        Engine(OURS_KERNEL, rule, _ours_kernel, kernel_timed=True,
+               note="time_query: repeated inside one jitted call"),
+    ]
+    if rule.startswith("octile"):
+        out.append(Engine(OURS_JPS, rule, _ours_api("jps")))
+    return out
+
+
+def engines(rule: str) -> list:
+    """The engines compared under ``rule`` (ours first; the first is the reference)."""
+    if rule == "octile/no-corner-cut":
+        return _ours(rule) + [
+            Engine(PLAIN, rule, _plain_kernel, kernel_timed=True,
+                   note="astar_study.kernels.plain: the speed target's yardstick, timed as "
+                        "time_query"),
+            Engine("scipy dijkstra", rule, _scipy_query, _scipy_build, "scipy",
+                   note="single-source, all cells; path read from predecessors"),
+            Engine("networkx astar_path", rule, _networkx_query, _networkx_build, "networkx",
+                   cap_size=256, note="octile h"),
+            Engine("pathfinding AStarFinder", rule, _pathfinding_query, _pathfinding_build,
+                   "pathfinding", cap_size=256,
+                   note="only_when_no_obstacle; time includes its grid.cleanup()"),
+        ]
+    if rule == "octile/corner-cut":
+        return _ours(rule) + [
+            Engine("skimage MCP_Geometric", rule, _mcp_query(True), _mcp_build(True),
+                   "skimage", note="Dijkstra; path by traceback"),
+        ]
+    if rule == "unit-diagonal/corner-cut":
+        return _ours(rule) + [
+            Engine("pyastar2d", rule, _pyastar2d_query, _pyastar2d_build, "pyastar2d",
+                   note="allow_diagonal=True, Heuristic.DEFAULT (L-inf)"),
+            Engine("skimage MCP", rule, _mcp_query(False), _mcp_build(False), "skimage",
+                   note="Dijkstra; path by traceback"),
+        ]
+    raise ValueError(f"unknown rule {rule!r}; choose one of {list(RULES)}")
+
+
+#: Module name -> whether it imported (asked once per process).
+_AVAILABLE: dict = {}
+
+
+def available(module: str | None) -> bool:
+    """Whether a peer's module imports; prints one line (once) when it does not."""
+    if module is None:
+        return True
+    if module not in _AVAILABLE:
+        try:
+            importlib.import_module(module)
+            _AVAILABLE[module] = True
+        except Exception as exc:  # ImportError, or a broken install
+            _AVAILABLE[module] = False
+            print(f"skipping {module}: not importable ({type(exc).__name__}); install the "
+                  f"peers with {INSTALL_HINT}", file=sys.stderr)
+    return _AVAILABLE[module]
