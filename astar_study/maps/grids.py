@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -12,23 +13,64 @@ from ..conventions import as_conventions
 from ..errors import AstarStudyError, EndpointError, GridError, UnsolvableError
 from ..search import as_cell, as_grid, search
 
-DATA_DIR = Path(__file__).resolve().parents[2] / "data"
+#: Environment variable that names the data directory (the ``data/`` folder of a clone of
+#: the repository) wherever the current folder is.
+DATA_ENV = "ASTAR_STUDY_DATA"
 
 
-def data_path(*parts: str) -> Path:
-    """Path of a file under the repository's ``data/`` directory.
+def _is_checkout(folder: Path) -> bool:
+    """Whether ``folder`` is the root of a clone of the repository: it holds the package's
+    sources beside ``data/``."""
+    return (folder / "data").is_dir() and (folder / "astar_study" / "__init__.py").is_file()
+
+
+def data_dir() -> Path:
+    """The data directory: ``$ASTAR_STUDY_DATA`` when set, else the ``data/`` folder of the
+    clone of the repository that holds the current folder (the current folder or one of
+    its parents).
+
+    The data (Moving AI maps, the thesis's tables, committed results) ship with the
+    repository, not with the installed package, so an installed package finds them only
+    through one of these two.
 
     Raises
     ------
     FileNotFoundError
-        If the file does not exist (say, in an installation without the data).
+        If ``ASTAR_STUDY_DATA`` names no directory, or it is unset and the current folder
+        is not inside a clone; the message says what to do.
     """
-    p = DATA_DIR.joinpath(*parts)
+    env = os.environ.get(DATA_ENV, "")
+    if env:
+        p = Path(env).expanduser()
+        if not p.is_dir():
+            raise FileNotFoundError(
+                f"{DATA_ENV}={env} is not a directory; set it to the data/ folder of a "
+                "clone of the astar_study repository"
+            )
+        return p
+    here = Path.cwd().resolve()
+    for folder in (here, *here.parents):
+        if _is_checkout(folder):
+            return folder / "data"
+    raise FileNotFoundError(
+        f"no data directory: {here} is not inside a clone of the astar_study repository; "
+        f"run from the clone, or set {DATA_ENV} to its data/ folder"
+    )
+
+
+def data_path(*parts: str) -> Path:
+    """Path of a file under the data directory (:func:`data_dir`), e.g.
+    ``data_path("movingai", "arena.map")``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no data directory (see :func:`data_dir`) or the file is not in it.
+    """
+    root = data_dir()
+    p = root.joinpath(*parts)
     if not p.exists():
-        raise FileNotFoundError(
-            f"{p} not found; the data directory ships with the repository "
-            "(install it editable from a clone: pip install -e .)"
-        )
+        raise FileNotFoundError(f"{p} not found (data directory: {root})")
     return p
 
 
