@@ -108,6 +108,16 @@ def test_density_sweep_rows_equal_search():
     pd.testing.assert_frame_equal(df, again)
 
 
+def test_density_sweep_unsolvable_rows_name_the_algorithm():
+    # 60 % without corner cutting: some 8x9 draws of seed 2 are solvable, no 20x20 draw is
+    spec = {"algorithm": "weighted_astar", "weight": 2.0, "label": "w2"}
+    df = sw.density_sweep([(8, 9), (20, 20)], [0.6], 4, [spec], "movingai", seed=2,
+                          timing=False, progress=False)
+    share = df.groupby("size").solvable.mean()
+    assert 0 < share["8x9"] < 1 and share["20x20"] == 0
+    assert (df.algorithm == "w2").all() and (df.algorithm_name == "weighted_astar").all()
+
+
 def test_wilson_interval():
     lo, hi = sw.wilson_interval(0, 20)
     assert lo == 0.0 and hi == pytest.approx(0.1611, abs=1e-4)

@@ -26,7 +26,9 @@ from ..batch import search_many
 from ..conventions import Conventions, as_conventions
 from ..errors import AstarStudyError
 from .experiment import (
+    AlgorithmSpec,
     Instance,
+    as_spec,
     conventions_label,
     progress_bar,
     random_instances,
@@ -43,10 +45,6 @@ __all__ = [
     "summarize_sweep",
     "wilson_interval",
 ]
-
-#: The sweep's rows are keyed on these columns (one random draw of map, start and goal).
-_DRAW_KEYS = ["conventions", "size", "density", "pair"]
-
 
 def size_label(rows: int, cols: int) -> str:
     """``"20x20"``: the ``size`` column of a sweep (rows x columns)."""
@@ -207,42 +205,14 @@ def density_sweep(
     labels = [conventions_label(c) for c in convs]
     if len(set(labels)) != len(labels):
         raise AstarStudyError(f"conventions must differ, got {labels}")
+    specs = [as_spec(a) for a in algorithms]
     draws = {(shape, d): draw_pairs(shape, d, n_pairs, seed) for shape in shapes for d in dens}
     cells = [(c, shape, d) for c in convs for shape in shapes for d in dens]
     bar = progress_bar(len(cells), progress, unit="it")
     frames = []
     try:
         for conv, shape, d in cells:
-            insts = draws[(shape, d)]
-            ok = search_many([i.grid for i in insts], [i.start for i in insts],
-                             [i.goal for i in insts], "bfs", conv).found
-            solvable = [i for i, f in zip(insts, ok) if f]
-            searched = run_experiment(solvable, algorithms, conv, repeats=repeats,
-                                      timing=timing, optimum=True, progress=False)
-            algs = list(dict.fromkeys(searched["algorithm"])) if len(searched) else [
-                _label_of(a) for a in algorithms]
-            names = dict(zip(algs, searched.drop_duplicates("algorithm")["algorithm_name"])) \
-                if len(searched) else {a: a for a in algs}
-            missing = []
-            for inst, found in zip(insts, ok):
-                if found:
-                    continue
-                for a in algs:
-                    row = dict(inst.meta)
-                    row.update(instance=inst.name, algorithm=a,
-                               algorithm_name=names.get(a, a),
-                               conventions=conventions_label(conv), found=False)
-                    missing.append(row)
-            part = pd.concat([searched, pd.DataFrame(missing)], ignore_index=True) \
-                if missing else searched.copy()
-            rank = {a: k for k, a in enumerate(algs)}
-            part = part.assign(_a=part["algorithm"].map(rank)).sort_values(
-                ["_a", "pair"], kind="stable").drop(columns="_a")
-            part["solvable"] = part["instance"].map(
-                {i.name: bool(f) for i, f in zip(insts, ok)}).astype(bool)
-            part["solvable_share"] = float(np.mean(ok))
-            part["n_draws"] = len(insts)
-            frames.append(part)
+            frames.append(_sweep_cell(draws[(shape, d)], specs, conv, repeats, timing))
             bar.update(1)
     finally:
         bar.close()
@@ -257,15 +227,32 @@ def density_sweep(
              "solvable", "solvable_share", "n_draws"]
     rest = [c for c in df.columns if c not in first]
     return df[first + rest]
-    return df
 
 
-def _label_of(spec) -> str:
-    if isinstance(spec, str):
-        return spec
-    if isinstance(spec, dict):
-        return str(spec.get("label", spec.get("algorithm")))
-    return str(getattr(spec, "label", spec))
+def _sweep_cell(insts: list[Instance], specs: list[AlgorithmSpec], conv: Conventions,
+                repeats: int, timing: bool) -> pd.DataFrame:
+    """The rows of one (conventions, size, density) cell of :func:`density_sweep`: the
+    solvable draws searched by every algorithm, the unsolvable ones as rows with
+    ``found=False`` and no counts; algorithms in the given order, then draws."""
+    ok = search_many([i.grid for i in insts], [i.start for i in insts],
+                     [i.goal for i in insts], "bfs", conv).found
+    solvable = [i for i, f in zip(insts, ok) if f]
+    searched = run_experiment(solvable, specs, conv, repeats=repeats, timing=timing,
+                              optimum=True, progress=False)
+    label = conventions_label(conv)
+    missing = [dict(inst.meta, instance=inst.name, algorithm=s.label,
+                    algorithm_name=s.algorithm, conventions=label, found=False)
+               for inst, found in zip(insts, ok) if not found for s in specs]
+    part = pd.concat([searched, pd.DataFrame(missing)], ignore_index=True) \
+        if missing else searched.copy()
+    rank = {s.label: k for k, s in enumerate(specs)}
+    part = part.assign(_a=part["algorithm"].map(rank)).sort_values(
+        ["_a", "pair"], kind="stable").drop(columns="_a")
+    part["solvable"] = part["instance"].map(
+        {i.name: bool(f) for i, f in zip(insts, ok)}).astype(bool)
+    part["solvable_share"] = float(np.mean(ok))
+    part["n_draws"] = len(insts)
+    return part
 
 
 def wilson_interval(successes: int, n: int, ci: float = 0.95) -> tuple[float, float]:
@@ -284,8 +271,8 @@ def wilson_interval(successes: int, n: int, ci: float = 0.95) -> tuple[float, fl
     den = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / den
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    lo = 0.0 if successes <= 0 else max(0.0, centre - half)
-    hi = 1.0 if successes >= n else min(1.0, centre + half)
+    lo = 0.0 if successes <= 0 else max(0.0, float(centre - half))
+    hi = 1.0 if successes >= n else min(1.0, float(centre + half))
     return lo, hi
 
 
