@@ -115,6 +115,40 @@ def test_ambiguity_grid_size_and_defaults(grid, test_like):
         assert (row.expanded, row.generated, row.pushes) == (ref.expanded, ref.generated,
                                                              ref.pushes)
         assert row.found and not row.cycle
+    pd.testing.assert_frame_equal(au.select_reading(grid, au.DEFAULT_READING), sel)
+
+
+def test_reading_space_defaults_and_thesis_algorithms():
+    # every option's first value is the package's default reading
+    first = {k: v[0] for k, v in au.ReadingSpace()._asdict().items()}
+    assert first == au.DEFAULT_READING
+    assert au.READING_KEYS == tuple(au.DEFAULT_READING)
+    assert au.THESIS_ALGORITHMS == ("improved_astar", "modified_astar", "astar")
+
+
+def test_ambiguity_grid_space_restricts_the_readings(grid, test_like):
+    space = au.ReadingSpace(compare=("g",), reopen=(True,), tie_break=("lifo", "fifo"))
+    part = au.ambiguity_grid(test_like, space=space, progress=False)
+    assert len(part) == 3 * 1 * 1 * 2 * 2 * 2 * len(test_like) * 3
+    assert set(part.tie_break) == {"lifo", "fifo"} and set(part["compare"]) == {"g"}
+    keys = list(au.READING_KEYS) + ["instance", "algorithm"]
+    both = part.merge(grid, on=keys, suffixes=("", "_full"))
+    assert len(both) == len(part)  # the same readings as in the full grid, same counts
+    for col in ("expanded", "generated", "pushes", "moves"):
+        np.testing.assert_array_equal(both[col], both[f"{col}_full"])
+    with pytest.raises(ast.AstarStudyError, match="ReadingSpace"):
+        au.ambiguity_grid(test_like, space=(("min_h",),))
+
+
+def test_select_reading_reads_booleans_as_text(grid):
+    reading = dict(au.DEFAULT_READING, reopen=False, penalty_on_update=True)
+    want = au.select_reading(grid, reading)
+    assert len(want) > 0 and not want["reopen"].any() and want["penalty_on_update"].all()
+    as_text = grid.astype({"reopen": str, "penalty_on_update": str})
+    got = au.select_reading(as_text, dict(reading, reopen="False"))
+    assert list(got.index) == list(want.index)
+    with pytest.raises(ast.AstarStudyError, match="reading columns"):
+        au.select_reading(grid.drop(columns="goal_test"), reading)
 
 
 def test_ambiguity_grid_options_reach_the_kernel(grid, test_like):
@@ -150,7 +184,7 @@ def test_reading_means_and_closest(grid):
     sel = means
     for k in list(au.READING_KEYS) + ["traversed_metric"]:
         sel = sel[sel[k] == first[k]]
-    th = au._thesis_traversed()
+    th = au.thesis_traversed()
     m = sel.merge(th, on=["test", "algorithm"])
     assert first.distance == pytest.approx(np.mean(np.abs(np.log(m["mean"] / m["value"]))))
     assert first.factor == pytest.approx(np.exp(first.distance))

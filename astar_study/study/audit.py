@@ -1,11 +1,13 @@
 """The audit of the thesis's numbers (notebook 05).
 
-Which reading of the thesis's ambiguities (SPEC.md, "Ambiguities") reproduces its Chapter 5
-counts, and how much its conclusions depend on w, on the size of V, and on the heuristic
-being inadmissible: :func:`summary_audit`, :func:`chapter5_instances`,
-:func:`path_length_check`, :func:`astar_reference`, :func:`ambiguity_grid`,
-:func:`reading_means`, :func:`closest_readings`, :func:`sensitivity` and
-:func:`compare_settings`. The figures are in :mod:`astar_study.viz.audit`.
+Whether the thesis's summary claims follow from its own tables (:func:`summary_audit`),
+what its path lengths count (:func:`path_length_check`), which reading of its ambiguities
+(docs/thesis_reading.md, section "Ambiguities") reproduces its Chapter 5 counts
+(:func:`ambiguity_grid`, :func:`reading_means`, :func:`closest_readings`,
+:func:`astar_reference`), and how much its conclusions depend on w, on the size of V, and
+on the heuristic being inadmissible (:func:`sensitivity`, :func:`compare_settings`), all on
+random maps like its seven tests (:func:`chapter5_instances`). The figures are in
+:mod:`astar_study.viz.audit`.
 
 Every search goes through :func:`astar_study.run_experiment` /
 :func:`astar_study.search_many` (one jitted, parallel call per batch).
@@ -20,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 import warnings
-from typing import Iterable, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 from ..lazy import pd
@@ -39,8 +41,10 @@ from .experiment import (
 from .sweeps import relative_to
 
 __all__ = [
+    "ALL_READINGS",
     "DEFAULT_READING",
     "READING_KEYS",
+    "ReadingSpace",
     "THESIS_ALGORITHMS",
     "TRAVERSED_METRICS",
     "astar_reference",
@@ -51,28 +55,56 @@ __all__ = [
     "path_length_check",
     "reading_label",
     "reading_means",
+    "select_reading",
     "sensitivity",
     "summary_audit",
+    "thesis_traversed",
 ]
 
-#: The three algorithms of Chapter 5, in the thesis's column order.
-THESIS_ALGORITHMS = ("improved_astar", "modified_astar", "astar")
+#: The three algorithms of Chapter 5 (package names), in the thesis's column order.
+THESIS_ALGORITHMS = tuple(paper.THESIS_TO_PACKAGE.values())
 
-#: What "traversed" in Chapter 5 may count (SPEC.md): cells closed, distinct cells put in
-#: the open list, or every open-list insertion (duplicates of improved entries included).
+#: What "traversed" in Chapter 5 may count (docs/thesis_reading.md, "Ambiguities"): cells
+#: closed, distinct cells put in the open list, or every open-list insertion (duplicates of
+#: improved entries included).
 TRAVERSED_METRICS = ("expanded", "generated", "pushes")
 
-#: The options :func:`ambiguity_grid` enumerates: four of the modified A* / search loop
-#: (:func:`astar_study.search`) and two conventions (:class:`astar_study.Conventions`).
-READING_KEYS = ("optimal_child", "compare", "reopen", "penalty_on_update", "goal_test",
-                "tie_break")
+
+class ReadingSpace(NamedTuple):
+    """The values :func:`ambiguity_grid` enumerates for each ambiguous option; a *reading*
+    takes one value of each. The defaults are every value the package offers, its own
+    default first: four options of the modified A* and the search loop
+    (:func:`astar_study.search`) and two conventions (:class:`astar_study.Conventions`).
+
+    Examples
+    --------
+    >>> import math
+    >>> math.prod(len(v) for v in ALL_READINGS)
+    192
+    >>> ReadingSpace(tie_break=("fifo",)).compare
+    ('g', 'f')
+    """
+
+    optimal_child: tuple = ("min_h", "min_f", "min_h_any")
+    compare: tuple = ("g", "f")
+    reopen: tuple = (True, False)
+    penalty_on_update: tuple = (False, True)
+    goal_test: tuple = ("generate", "expand")
+    tie_break: tuple = ("fifo", "lifo", "larger_g", "smaller_h")
+
+
+#: Every reading the package offers (192), the default of :func:`ambiguity_grid`.
+ALL_READINGS = ReadingSpace()
+
+#: The options of a reading, in the column order of :func:`ambiguity_grid`.
+READING_KEYS = ReadingSpace._fields
 
 #: The package's defaults for those options (the THESIS preset and ``search``'s defaults).
 DEFAULT_READING = dict(optimal_child="min_h", compare="g", reopen=True,
                        penalty_on_update=False, goal_test="generate", tie_break="fifo")
 
 
-# --- audit: the thesis's own tables --------------------------------------------------------
+# --- the thesis's own tables --------------------------------------------------------------
 
 
 def summary_audit() -> pd.DataFrame:
@@ -240,7 +272,7 @@ def astar_reference(instances: Sequence[Instance],
         ``log_ratio`` (ln(mean / thesis)).
     """
     insts = list(instances)
-    th = _thesis_traversed()
+    th = thesis_traversed()
     th = th[th["algorithm"] == "astar"].set_index("test")["value"]
     tests = np.array([i.meta["test"] for i in insts])
     free = pd.Series([float((~np.asarray(i.grid, bool)).sum()) for i in insts])
@@ -258,7 +290,7 @@ def astar_reference(instances: Sequence[Instance],
     return out
 
 
-# --- audit: which reading of the ambiguities -----------------------------------------------
+# --- which reading of the ambiguities -----------------------------------------------------
 
 
 def reading_label(reading) -> str:
@@ -294,22 +326,17 @@ def ambiguity_grid(
     instances: Sequence[Instance],
     algorithms: Sequence[str] = THESIS_ALGORITHMS,
     base: Conventions | str = THESIS,
-    *,
-    optimal_child: Sequence[str] = ("min_h", "min_f", "min_h_any"),
-    compare: Sequence[str] = ("g", "f"),
-    reopen: Sequence[bool] = (True, False),
-    penalty_on_update: Sequence[bool] = (False, True),
-    goal_test: Sequence[str] = ("generate", "expand"),
-    tie_break: Sequence[str] = ("fifo", "lifo", "larger_g", "smaller_h"),
+    space: ReadingSpace = ALL_READINGS,
     progress: bool = True,
 ) -> pd.DataFrame:
-    """Run every reading of the thesis's ambiguities (SPEC.md) on the same instances.
+    """Run every reading of the thesis's ambiguities on the same instances.
 
-    A reading is one value of each of :data:`READING_KEYS`. ``optimal_child`` and
-    ``penalty_on_update`` change only the modified A*; for the other algorithms one run
-    serves every value of them (the rows are repeated, so every reading has all
-    algorithms). What "traversed" counts is the third axis; every row carries all three
-    counts (:data:`TRAVERSED_METRICS`) and :func:`reading_means` puts it in long form.
+    The ambiguities are described in docs/thesis_reading.md, section "Ambiguities". A
+    reading is one value of each of :data:`READING_KEYS`, from ``space``.
+    ``optimal_child`` and ``penalty_on_update`` change only the modified A*; for the other
+    algorithms one run serves every value of them (the rows are repeated, so every reading
+    has all algorithms). What "traversed" counts is the third axis; every row carries all
+    three counts (:data:`TRAVERSED_METRICS`) and :func:`reading_means` puts it in long form.
 
     Parameters
     ----------
@@ -320,8 +347,8 @@ def ambiguity_grid(
     base : Conventions or str
         The other conventions (8 neighbours, unit steps, Manhattan h, corner cutting of
         THESIS by default); ``goal_test`` and ``tie_break`` are replaced per reading.
-    optimal_child, compare, reopen, penalty_on_update, goal_test, tie_break : sequences
-        The values to enumerate (default: all the package offers).
+    space : ReadingSpace
+        The values to enumerate (default :data:`ALL_READINGS`, 192 readings).
     progress : bool
 
     Returns
@@ -333,6 +360,8 @@ def ambiguity_grid(
         path), ``moves``, ``expanded``, ``generated``, ``pushes``, ``reopened``.
     """
     base = as_conventions(base)
+    if not isinstance(space, ReadingSpace):
+        raise AstarStudyError(f"space must be a ReadingSpace, got {type(space).__name__}")
     insts = list(instances)
     if not insts:
         raise AstarStudyError("no instances given")
@@ -340,8 +369,9 @@ def ambiguity_grid(
     starts = [tuple(i.start) for i in insts]
     goals = [tuple(i.goal) for i in insts]
     meta = pd.DataFrame([dict(i.meta, instance=i.name) for i in insts])
-    outer = list(itertools.product(goal_test, tie_break, compare, reopen))
-    inner = list(itertools.product(optimal_child, penalty_on_update))
+    outer = list(itertools.product(space.goal_test, space.tie_break, space.compare,
+                                   space.reopen))
+    inner = list(itertools.product(space.optimal_child, space.penalty_on_update))
     bar = progress_bar(len(outer), progress, unit="it")
     frames = []
     try:
@@ -353,20 +383,14 @@ def ambiguity_grid(
                     opts = dict(compare=cmp_, reopen=bool(ro))
                     if var is not None:
                         opts.update(optimal_child=var[0], penalty_on_update=bool(var[1]))
-                    c = _counts(grids, starts, goals, alg, conv, **opts)
-                    part = meta.copy()
-                    part["algorithm"] = alg
-                    for k, v in c.items():
-                        part[k] = v
-                    targets = [var] if var is not None else inner
-                    for oc, pu in targets:
+                    part = meta.assign(algorithm=alg,
+                                       **_counts(grids, starts, goals, alg, conv, **opts))
+                    for oc, pu in ([var] if var is not None else inner):
+                        reading = dict(optimal_child=oc, compare=cmp_, reopen=bool(ro),
+                                       penalty_on_update=bool(pu), goal_test=gt, tie_break=tb)
                         p = part.copy()
-                        p.insert(0, "optimal_child", oc)
-                        p.insert(1, "compare", cmp_)
-                        p.insert(2, "reopen", bool(ro))
-                        p.insert(3, "penalty_on_update", bool(pu))
-                        p.insert(4, "goal_test", gt)
-                        p.insert(5, "tie_break", tb)
+                        for pos, key in enumerate(READING_KEYS):
+                            p.insert(pos, key, reading[key])
                         frames.append(p)
             bar.update(1)
     finally:
@@ -403,7 +427,9 @@ def reading_means(grid: pd.DataFrame, by=("test",)) -> pd.DataFrame:
     return long[cols]
 
 
-def _thesis_traversed() -> pd.DataFrame:
+def thesis_traversed() -> pd.DataFrame:
+    """The thesis's Chapter 5 "traversed" counts: columns ``test``, ``algorithm`` (package
+    names), ``value``; one row per test and algorithm."""
     c5 = paper.chapter5()
     t = c5[c5["metric"] == "traversed"]
     return pd.DataFrame({"test": t["test"].to_numpy(), "algorithm":
@@ -457,7 +483,7 @@ def closest_readings(our_means: pd.DataFrame, thesis_values: pd.DataFrame | None
     (0.6931, 0.0)
     """
     by = list(by)
-    th = _thesis_traversed() if thesis_values is None else thesis_values
+    th = thesis_traversed() if thesis_values is None else thesis_values
     need = by + ["algorithm", "value"]
     missing = [c for c in need if c not in th.columns]
     if missing:
@@ -502,6 +528,8 @@ def closest_readings(our_means: pd.DataFrame, thesis_values: pd.DataFrame | None
 
 
 def _norm(v):
+    """A reading's value in one form: booleans, and the text "True" / "False" a CSV gives
+    back for them, as bool; anything else as is."""
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, str) and v.lower() in ("true", "false"):
@@ -509,7 +537,41 @@ def _norm(v):
     return v
 
 
-# --- audit: sensitivity and the admissible heuristic --------------------------------------
+def select_reading(table: pd.DataFrame, reading) -> pd.DataFrame:
+    """The rows of ``table`` that belong to one reading.
+
+    Parameters
+    ----------
+    table : DataFrame
+        With the :data:`READING_KEYS` columns, e.g. :func:`ambiguity_grid`,
+        :func:`reading_means` or :func:`closest_readings` output.
+    reading : mapping
+        A value for each of :data:`READING_KEYS`, and for ``traversed_metric`` too when it
+        has one (e.g. a row of :func:`closest_readings`); booleans may be given as text.
+
+    Returns
+    -------
+    DataFrame
+        The matching rows.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = pd.DataFrame([dict(DEFAULT_READING, x=1), dict(DEFAULT_READING, reopen=False, x=2)])
+    >>> select_reading(t, dict(DEFAULT_READING, reopen="False")).x.tolist()
+    [2]
+    """
+    keys = list(READING_KEYS) + (["traversed_metric"] if "traversed_metric" in reading else [])
+    missing = [k for k in keys if k not in table.columns]
+    if missing:
+        raise AstarStudyError(f"table lacks the reading columns {missing}")
+    sel = table
+    for key in keys:
+        sel = sel[sel[key].map(_norm) == _norm(reading[key])]
+    return sel
+
+
+# --- sensitivity and the admissible heuristic ---------------------------------------------
 
 
 def sensitivity(

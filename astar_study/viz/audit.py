@@ -1,23 +1,26 @@
 """Figures of the audit of the thesis's numbers (notebook 05).
 
-Each function takes the tables of :mod:`astar_study.study.audit` (or
-:func:`astar_study.summarize` output of them) and returns a matplotlib Figure.
+Each function reads the tables of :mod:`astar_study.study.audit` (or
+:func:`astar_study.summarize` output of them) and returns a matplotlib Figure, in the
+colours and names of :mod:`astar_study.viz.sweeps`. matplotlib is imported when a figure is
+drawn, not with the module.
 """
 
 from __future__ import annotations
 
+import textwrap
 from typing import Sequence
 
 import numpy as np
 from ..lazy import pd
 
-from ..study.audit import READING_KEYS, _norm, _thesis_traversed
+from ..study.audit import select_reading, thesis_traversed
 from .sweeps import (
     ALGORITHM_COLORS,
     METRIC_LABELS,
-    _figure_legend,
-    _log_axis,
-    _pretty,
+    algorithm_label,
+    figure_legend,
+    log_axis,
     plot_sweep,
 )
 
@@ -48,7 +51,7 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
     """
     import matplotlib.pyplot as plt
 
-    th = _thesis_traversed() if thesis_values is None else thesis_values
+    th = thesis_traversed() if thesis_values is None else thesis_values
     best = scores.iloc[:top]
     default = scores[scores["is_default"]]
     show = pd.concat([best, default[~default["rank"].isin(best["rank"])]])
@@ -64,21 +67,17 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
     a1.set_xlabel("mean |ln(ours / thesis)| over tests x algorithms")
     a1.set_title("Closest readings (red: the package defaults)", fontsize=10)
     a1.set_xlim(0, show["distance"].max() * 1.35)
-    reading = list(READING_KEYS) + ["traversed_metric"]
     markers = {"astar": "o", "improved_astar": "s", "modified_astar": "^"}
     lo, hi = np.inf, 0
     for which, row, face in (("closest", scores.iloc[0], "tab:blue"),
                              ("default", default.iloc[0] if len(default) else None, "tab:red")):
         if row is None:
             continue
-        sel = our_means
-        for k in reading:
-            sel = sel[sel[k].map(_norm) == _norm(row[k])]
-        m = sel.merge(th, on=["test", "algorithm"])
+        m = select_reading(our_means, row).merge(th, on=["test", "algorithm"])
         for alg, part in m.groupby("algorithm"):
             a2.scatter(part["value"], part["mean"], marker=markers.get(alg, "o"), s=36,
                        facecolor=face if which == "closest" else "none", edgecolor=face,
-                       label=f"{which} ({row['traversed_metric']}): {_pretty(alg)}")
+                       label=f"{which} ({row['traversed_metric']}): {algorithm_label(alg)}")
         if which == "closest":
             for _, r in m.iterrows():
                 a2.annotate(f"T{int(r.test)}", (r["value"], r["mean"]), fontsize=6,
@@ -121,7 +120,7 @@ def sensitivity_figure(weight_summary: pd.DataFrame, penalty_summary: pd.DataFra
                 ax.axhline(1.0, color="k", lw=0.8)
                 part = summ[summ["metric"] == m]
                 if part["ci_high"].max() / max(part["ci_low"].min(), 1e-12) > 4:
-                    _log_axis(ax)
+                    log_axis(ax)
             if x == "penalty_scale":
                 ax.set_xscale("symlog", linthresh=0.01)
                 ax.set_xlim(-0.002, summ[x].max() * 1.6)
@@ -146,8 +145,6 @@ def admissible_figure(summary: pd.DataFrame, metrics=("expanded_vs_astar", "subo
     """
     import matplotlib.pyplot as plt
 
-    import textwrap
-
     settings = list(settings) if settings is not None else list(dict.fromkeys(summary["setting"]))
     algs = list(dict.fromkeys(summary["algorithm"]))
     fig, axes = plt.subplots(1, len(metrics), figsize=(5.5 * len(metrics), 4.4), squeeze=False)
@@ -163,7 +160,8 @@ def admissible_figure(summary: pd.DataFrame, metrics=("expanded_vs_astar", "subo
             hi = part["ci_high"].to_numpy(float)
             err = np.vstack([mean - part["ci_low"].to_numpy(float), hi - mean])
             ax.bar(xs, mean, width, yerr=np.nan_to_num(err), capsize=2.5,
-                   error_kw=dict(lw=0.9), color=ALGORITHM_COLORS.get(alg), label=_pretty(alg))
+                   error_kw=dict(lw=0.9), color=ALGORITHM_COLORS.get(alg),
+                   label=algorithm_label(alg))
             for x_, v, h in zip(xs, mean, hi):
                 if np.isfinite(v):
                     y = h if np.isfinite(h) else v
@@ -178,5 +176,5 @@ def admissible_figure(summary: pd.DataFrame, metrics=("expanded_vs_astar", "subo
             ax.axhline(1.0, color="k", lw=0.8)
         ax.grid(alpha=0.3, axis="y")
     fig.tight_layout(rect=(0, 0, 1, 0.9))
-    _figure_legend(fig, axes, y=0.99)
+    figure_legend(fig, axes, y=0.99)
     return fig

@@ -1,8 +1,10 @@
-"""Figures of the density sweeps (notebook 04), and the colours, names and axis helpers
-that every study figure shares.
+"""Figures of the density sweeps (notebook 04), and what every study figure shares: one
+colour and one name per algorithm, the metric labels, a log axis with plain tick labels and
+one legend per figure (:mod:`astar_study.viz.audit` draws with them too).
 
-Each function takes the tables of :mod:`astar_study.study.sweeps` (or
-:func:`astar_study.summarize` output) and returns a matplotlib Figure or Axes.
+The figures read the tables of :mod:`astar_study.study.sweeps` (or
+:func:`astar_study.summarize` output) and return a matplotlib Figure (:func:`plot_sweep`:
+an Axes). matplotlib is imported when a figure is drawn, not with the module.
 """
 
 from __future__ import annotations
@@ -18,9 +20,13 @@ from ..study.sweeps import relative_to, summarize_sweep
 
 __all__ = [
     "ALGORITHM_COLORS",
+    "ALGORITHM_NAMES",
     "METRIC_LABELS",
     "SWEEP_METRICS",
+    "algorithm_label",
     "conventions_figure",
+    "figure_legend",
+    "log_axis",
     "plot_sweep",
     "sweep_figure",
 ]
@@ -28,6 +34,7 @@ __all__ = [
 #: Metrics of the density sweep, in panel order (``solvable`` is the share of draws).
 SWEEP_METRICS = ("expanded", "generated", "suboptimality", "time_s", "solvable")
 
+#: Axis label of each metric (and of its ratio to A*).
 METRIC_LABELS = {
     "expanded": "expanded cells",
     "generated": "generated cells",
@@ -52,7 +59,8 @@ ALGORITHM_COLORS = {
     "(all draws)": "black",
 }
 
-_ALGORITHM_NAMES = {
+#: How the figures name each algorithm (and the share of solvable draws).
+ALGORITHM_NAMES = {
     "astar": "A*",
     "improved_astar": "previous improved A*",
     "modified_astar": "modified A*",
@@ -62,9 +70,49 @@ _ALGORITHM_NAMES = {
     "(all draws)": "all draws",
 }
 
+#: Algorithms in the order the figure legends list them; the others follow.
+_LEGEND_ORDER = [ALGORITHM_NAMES[k] for k in
+                 ("astar", "improved_astar", "modified_astar", "weighted_astar", "(all draws)")]
 
-def _pretty(name) -> str:
-    return _ALGORITHM_NAMES.get(name, str(name))
+#: Metrics :func:`sweep_figure` draws on a log axis.
+_LOG_METRICS = {"expanded", "generated", "pushes", "time_s"}
+
+
+def algorithm_label(name) -> str:
+    """The name a figure gives an algorithm label (``"improved_astar"`` ->
+    ``"previous improved A*"``); unknown labels as they are."""
+    return ALGORITHM_NAMES.get(name, str(name))
+
+
+def log_axis(ax):
+    """A log y axis with plain tick labels (12, 50, 200 rather than 1.2 x 10^1)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    ax.set_yscale("log")
+    fmt = FuncFormatter(lambda v, _: f"{v:g}")
+    ax.yaxis.set_major_formatter(fmt)
+    ax.yaxis.set_minor_locator(LogLocator(subs=(2, 3, 5)))
+    ax.yaxis.set_minor_formatter(fmt)
+    ax.tick_params(axis="y", which="minor", labelsize=7)
+
+
+def figure_legend(fig, axes, ncol=None, y=0.965):
+    """One legend for the whole figure, above the panels, gathered from every axes of
+    ``axes`` (each label once), in a fixed order: A*, previous improved, modified, ..."""
+    handles = {}
+    for ax in np.ravel(axes):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+
+    def key(lab):  # stable: labels of one algorithm keep the order they were drawn in
+        for k, name in enumerate(_LEGEND_ORDER):
+            if lab == name or lab.startswith(name + " ("):
+                return k
+        return len(_LEGEND_ORDER)
+
+    labels = sorted(handles, key=key)
+    fig.legend([handles[k] for k in labels], labels, loc="upper center",
+               ncol=ncol or len(labels), bbox_to_anchor=(0.5, y), frameon=False)
 
 
 def plot_sweep(
@@ -164,7 +212,7 @@ def plot_sweep(
             xs = part[x].to_numpy(float)
             ax.plot(xs, part["mean"].to_numpy(float) * scale, styles[si % len(styles)],
                     marker="o", ms=3, color=color,
-                    label=label_format.format(hue=_pretty(hv), style=sv))
+                    label=label_format.format(hue=algorithm_label(hv), style=sv))
             ax.fill_between(xs, part["ci_low"].to_numpy(float) * scale,
                             part["ci_high"].to_numpy(float) * scale, color=color,
                             alpha=0.18, lw=0)
@@ -174,41 +222,6 @@ def plot_sweep(
     if legend:
         ax.legend(fontsize=8)
     return ax
-
-
-_LOG_METRICS = {"expanded", "generated", "pushes", "time_s"}
-
-_LEGEND_ORDER = ["A*", "previous improved A*", "modified A*", "weighted A*", "all draws"]
-
-
-def _log_axis(ax):
-    """A log y axis with plain tick labels (12, 50, 200 rather than 1.2 x 10^1)."""
-    from matplotlib.ticker import FuncFormatter, LogLocator
-
-    ax.set_yscale("log")
-    fmt = FuncFormatter(lambda v, _: f"{v:g}")
-    ax.yaxis.set_major_formatter(fmt)
-    ax.yaxis.set_minor_locator(LogLocator(subs=(2, 3, 5)))
-    ax.yaxis.set_minor_formatter(fmt)
-    ax.tick_params(axis="y", which="minor", labelsize=7)
-
-
-def _figure_legend(fig, axes, ncol=None, y=0.965):
-    """One legend for the figure, in a fixed order (A*, previous improved, modified...)."""
-    handles = {}
-    for ax in np.ravel(axes):
-        for h, lab in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(lab, h)
-
-    def key(lab):  # stable: labels of one algorithm keep the order they were drawn in
-        for k, name in enumerate(_LEGEND_ORDER):
-            if lab == name or lab.startswith(name + " ("):
-                return k
-        return len(_LEGEND_ORDER)
-
-    labels = sorted(handles, key=key)
-    fig.legend([handles[k] for k in labels], labels, loc="upper center",
-               ncol=ncol or len(labels), bbox_to_anchor=(0.5, y), frameon=False)
 
 
 def sweep_figure(
@@ -259,7 +272,7 @@ def sweep_figure(
                        ylabel=METRIC_LABELS.get(m, m) if j else
                        f"{size}\n{METRIC_LABELS.get(m, m)}")
             if m in _LOG_METRICS:
-                _log_axis(ax)
+                log_axis(ax)
             if m == "solvable":
                 ax.set_ylim(-0.03, 1.03)
             if i == 0:
@@ -271,7 +284,7 @@ def sweep_figure(
     fig.suptitle(title or f"Density sweep under {conventions.upper()} conventions "
                  "(mean, 95 % CI)", y=0.995)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.55 / fig.get_figheight()))
-    _figure_legend(fig, axes, y=1 - 0.3 / fig.get_figheight())
+    figure_legend(fig, axes, y=1 - 0.3 / fig.get_figheight())
     return fig
 
 
@@ -314,7 +327,7 @@ def conventions_figure(
     s_sub = summarize(rel, by=by, metrics=["suboptimality"], method=method)
     s_solv = summarize_sweep(sub, metrics=("expanded",))
     s_solv = s_solv[s_solv["metric"] == "solvable"]
-    rows = [(s_rel, ratio, f"expanded / {_pretty(baseline)} expanded"),
+    rows = [(s_rel, ratio, f"expanded / {algorithm_label(baseline)} expanded"),
             (s_sub, "suboptimality", "cost / optimum - 1"),
             (s_solv, "solvable", "share of solvable draws")]
     sizes = list(sizes) if sizes is not None else list(dict.fromkeys(sub["size"]))
@@ -329,7 +342,7 @@ def conventions_figure(
                        label_format="{hue} ({style})")
             if m == ratio:
                 ax.axhline(1.0, color="k", lw=0.8)
-                _log_axis(ax)
+                log_axis(ax)
             if m == "solvable":
                 ax.set_ylim(-0.03, 1.03)
             if i == 0:
@@ -338,5 +351,5 @@ def conventions_figure(
     fig.suptitle(f"{conventions[0].upper()} (solid) vs {conventions[1].upper()} (dashed): "
                  "mean, 95 % CI", y=0.995)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.8 / fig.get_figheight()))
-    _figure_legend(fig, axes, ncol=4, y=1 - 0.3 / fig.get_figheight())
+    figure_legend(fig, axes, ncol=4, y=1 - 0.3 / fig.get_figheight())
     return fig
