@@ -50,3 +50,8 @@ class SearchError(AstarStudyError):
     def __init__(self, message: str, trace=None):
         super().__init__(message)
         self.trace = trace
+
+
+class DataNotFoundError(AstarStudyError, FileNotFoundError):
+    """The repository's ``data/`` folder, or a file in it, cannot be found: run from a
+    clone of the repository or set ``ASTAR_STUDY_DATA`` to its ``data/`` folder."""

@@ -24,7 +24,7 @@ import numpy as np
 
 import astar_study as ast
 from astar_study import batch as B
-from astar_study.kernels import core as K
+from astar_study import kernels as K
 from instances import make_instances, query_arrays
 from machine import REPO, StealMeter, chase_rows
 from table import time_call

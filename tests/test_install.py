@@ -70,7 +70,7 @@ def test_data_path_outside_a_checkout_says_what_to_do(tmp_path, monkeypatch):
     monkeypatch.delenv(DATA_ENV, raising=False)
     (tmp_path / "data").mkdir()  # a data/ folder alone does not make a checkout
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(FileNotFoundError, match=f"not inside a clone.*{DATA_ENV}"):
+    with pytest.raises(ast.DataNotFoundError, match=f"not inside a clone.*{DATA_ENV}"):
         ast.data_path("movingai", "arena.map")
 
 

@@ -10,7 +10,13 @@ from pathlib import Path
 import numpy as np
 
 from ..conventions import as_conventions
-from ..errors import AstarStudyError, EndpointError, GridError, UnsolvableError
+from ..errors import (
+    AstarStudyError,
+    DataNotFoundError,
+    EndpointError,
+    GridError,
+    UnsolvableError,
+)
 from ..search import as_cell, as_grid, search
 
 #: Environment variable that names the data directory (the ``data/`` folder of a clone of
@@ -35,7 +41,7 @@ def data_dir() -> Path:
 
     Raises
     ------
-    FileNotFoundError
+    DataNotFoundError
         If ``ASTAR_STUDY_DATA`` names no directory, or it is unset and the current folder
         is not inside a clone; the message says what to do.
     """
@@ -43,7 +49,7 @@ def data_dir() -> Path:
     if env:
         p = Path(env).expanduser()
         if not p.is_dir():
-            raise FileNotFoundError(
+            raise DataNotFoundError(
                 f"{DATA_ENV}={env} is not a directory; set it to the data/ folder of a "
                 "clone of the astar_study repository"
             )
@@ -52,7 +58,7 @@ def data_dir() -> Path:
     for folder in (here, *here.parents):
         if _is_checkout(folder):
             return folder / "data"
-    raise FileNotFoundError(
+    raise DataNotFoundError(
         f"no data directory: {here} is not inside a clone of the astar_study repository; "
         f"run from the clone, or set {DATA_ENV} to its data/ folder"
     )
@@ -64,13 +70,13 @@ def data_path(*parts: str) -> Path:
 
     Raises
     ------
-    FileNotFoundError
+    DataNotFoundError
         If there is no data directory (see :func:`data_dir`) or the file is not in it.
     """
     root = data_dir()
     p = root.joinpath(*parts)
     if not p.exists():
-        raise FileNotFoundError(f"{p} not found (data directory: {root})")
+        raise DataNotFoundError(f"{p} not found (data directory: {root})")
     return p
 
 
