@@ -5,11 +5,13 @@ The expected numbers below were computed by hand from the printed tables (thesis
 """
 
 from collections import deque
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+import astar_study as ast
 from astar_study.study import paper
 
 
@@ -310,8 +312,22 @@ def test_fig46_map():
 
 
 def test_missing_data_dir_has_clear_error(tmp_path, monkeypatch):
-    monkeypatch.setattr(paper, "_REPO", tmp_path)
-    with pytest.raises(FileNotFoundError, match="ships with"):
+    monkeypatch.setattr(paper, "DATA_DIR", tmp_path)
+    with pytest.raises(FileNotFoundError, match="ships with the package.*reinstall"):
         paper.chapter5()
-    with pytest.raises(FileNotFoundError, match="ships with"):
+    with pytest.raises(FileNotFoundError, match="ships with the package.*reinstall"):
         paper.fig46_map()
+
+
+def test_transcriptions_are_package_data():
+    """The files live inside the package (so a wheel carries them), and pyproject.toml
+    declares every folder of them as package data."""
+    import tomllib
+
+    root = Path(ast.__file__).resolve().parent
+    assert paper.DATA_DIR.resolve().is_relative_to(root)
+    pyproject = Path(__file__).resolve().parents[1] / "pyproject.toml"
+    declared = tomllib.loads(pyproject.read_text())["tool"]["setuptools"]["package-data"]
+    globs = declared["astar_study.study"]
+    for sub in sorted(p for p in paper.DATA_DIR.iterdir() if p.is_dir()):
+        assert f"data/{sub.name}/*" in globs, sub.name

@@ -1,7 +1,7 @@
 """astar_study.viz: traced cell sets, the text rendering, the open list rebuilt from a trace,
 and the figures and animation built on them.
 
-The worked-example numbers are the thesis's §4.3 open lists (also in data/paper); the
+The worked-example numbers are the thesis's §4.3 open lists (also in study/data/paper); the
 other checks are invariants against the search's own counts on seeded random maps.
 """
 

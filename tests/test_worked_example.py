@@ -35,7 +35,7 @@ STEP2_NEW = [
     ((2, 3), 2, 3, 3, 8),
 ]
 # The thesis's step-2 list also repeats (3,2) 9, already popped (a typo: see
-# data/paper/worked_example.csv); the older entries stay as in step 1.
+# study/data/paper/worked_example.csv); the older entries stay as in step 1.
 STEP2 = STEP2_NEW + STEP1[1:]
 PATH_1B = [(2, 1), (3, 2), (4, 3), (5, 3)]
 
@@ -232,18 +232,16 @@ def test_modified_astar_penalty_on_the_example(example):
     assert [to1(p) for p in res.path] == PATH_1B
 
 
-def test_thesis_example_data_file_agrees_if_present():
-    """data/paper/worked_example.csv (transcribed by the reproduction issue) holds the same
-    numbers as this file, when it exists."""
+def test_thesis_example_data_file_agrees():
+    """The package's transcription of the printed open lists (study/data/paper/
+    worked_example.csv) holds the same numbers as this file."""
     import pandas as pd
-    try:
-        path = ast.data_path("paper", "worked_example.csv")
-    except FileNotFoundError:
-        pytest.skip("data/paper/worked_example.csv not written yet")
-    df = pd.read_csv(path)
+
+    from astar_study.study import paper
+
+    df = pd.read_csv(paper.data_file("paper", "worked_example.csv"))
     needed = {"step", "cell_row", "cell_col", "g", "h", "h_parent", "f", "note"}
-    if not needed <= set(df.columns):
-        pytest.skip(f"worked_example.csv has columns {list(df.columns)}")
+    assert needed <= set(df.columns), list(df.columns)
     for step, table in ((1, STEP1), (2, STEP2_NEW + STEP1[1:])):
         rows = df[(df["step"] == step) & ~df["note"].fillna("").str.startswith("repeated")]
         got = sorted(

@@ -21,7 +21,7 @@ from .experiment import Instance, random_instances, run_experiment, summarize
 ALGORITHMS = ("improved_astar", "modified_astar", "astar")
 
 #: Our metrics shown against each thesis metric. "Path length" is shown as moves and as
-#: moves - 1 (every printed length fits the latter; see data/paper/README.md).
+#: moves - 1 (every printed length fits the latter; see study/data/paper/README.md).
 METRIC_ROWS = (
     ("time_s", "time_s", "time (s), kernel-timed"),
     ("path_length", "moves", "path length = moves"),

@@ -1,9 +1,10 @@
 """The thesis's own numbers, transcribed, and tools to check them.
 
-Everything here is read from small files under ``data/paper/`` and ``data/maps/`` in the
-repository (never from the thesis PDF or its OCR at run time). What each file holds, and
-every transcription decision and typo, is written down in ``data/paper/README.md`` and
-``data/maps/fig46_reconstructed.md``.
+Everything here is read from small files shipped inside the package, under
+``astar_study/study/data/paper/`` and ``astar_study/study/data/maps/`` (never from the thesis
+PDF or its OCR at run time), so it works from an installed wheel as from a checkout. What
+each file holds, and every transcription decision and typo, is written down in
+``data/paper/README.md`` and ``data/maps/fig46_reconstructed.md`` there.
 
 Coordinates: Chapter 5 prints 0-based (row, col) cells; §4.3 and the figures print 1-based
 ones. The tables keep each as printed (see each loader); :func:`worked_example_grid` and
@@ -38,9 +39,10 @@ __all__ = [
     "worked_example_grid",
     "fig46_map",
     "recompute_summary",
+    "data_file",
 ]
 
-#: Thesis algorithm names (as used in ``data/paper``) -> the package's algorithm names.
+#: Thesis algorithm names (as used in ``study/data/paper``) -> the package's algorithm names.
 THESIS_TO_PACKAGE = {
     "previous_improved": "improved_astar",  # Lin et al. 2017, thesis §4.1-4.3
     "modified": "modified_astar",  # the thesis's own, §4.4-4.5
@@ -58,29 +60,35 @@ _QUANTITY_METRIC = {"time": "time_s", "path_length": "path_length", "traversed":
 SUMMARY_METHODS = ("mean_of_ratios", "ratio_of_means", "mean_difference")
 
 #: Obstacles of the Fig 4.6 reconstruction that were guessed, not read from the OCR
-#: (0-based (row, col)); data/maps/fig46_reconstructed.md gives the reasons.
+#: (0-based (row, col)); study/data/maps/fig46_reconstructed.md gives the reasons.
 _FIG46_GUESSED = ((3, 18),)
 
-_REPO = Path(__file__).resolve().parents[2]
+#: The transcriptions, shipped as package data (``[tool.setuptools.package-data]`` in
+#: pyproject.toml), so an installed wheel carries them.
+DATA_DIR = Path(__file__).resolve().parent / "data"
 
 
-def _data_dir(name: str) -> Path:
-    path = _REPO / "data" / name
-    if not path.is_dir():
+def data_file(*parts: str) -> Path:
+    """Path of one transcription file, e.g. ``data_file("paper", "chapter5.csv")`` or
+    ``data_file("maps", "fig46_reconstructed.txt")``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file is missing: the installation is incomplete (reinstall the package).
+    """
+    path = DATA_DIR.joinpath(*parts)
+    if not path.is_file():
         raise FileNotFoundError(
-            f"astar_study.paper needs the directory {path}, which is missing. It ships with "
-            "the repository (data/ beside the astar_study package), not with a wheel: run "
-            "from a clone of the repository, or install it in editable mode "
-            "(pip install -e .)."
+            f"astar_study.paper needs {path}, which is missing: it ships with the package "
+            "(astar_study/study/data/), so the installation is incomplete; reinstall it "
+            "(pip install astar_study, or pip install -e . in a clone)."
         )
     return path
 
 
 def _paper_file(filename: str) -> Path:
-    path = _data_dir("paper") / filename
-    if not path.is_file():
-        raise FileNotFoundError(f"missing data file {path}; restore it from the repository")
-    return path
+    return data_file("paper", filename)
 
 
 def _read_csv(filename: str) -> pd.DataFrame:
@@ -110,7 +118,7 @@ def chapter5() -> pd.DataFrame:
     -----
     The time unit is not printed; ``time_s`` assumes seconds. The thesis labels both grid
     dimensions "Number of row"; the second is read as columns (Tests 5 and 7 have start
-    columns 47 and 54, which fit only that way). See ``data/paper/README.md``.
+    columns 47 and 54, which fit only that way). See ``study/data/paper/README.md``.
 
     References
     ----------
@@ -319,7 +327,7 @@ def fig46_map() -> dict:
 
     The thesis's figure is a screenshot that survives only as a garbled OCR; the map was
     rebuilt from what is legible there (S, G, 11 '#') plus one guessed obstacle to reach
-    the 3 % density of Test 1. See ``data/maps/fig46_reconstructed.md`` for each cell's
+    the 3 % density of Test 1. See ``study/data/maps/fig46_reconstructed.md`` for each cell's
     evidence and the uncertainty.
 
     Returns
@@ -342,9 +350,7 @@ def fig46_map() -> dict:
     >>> m["grid"].shape, m["start"], m["goal"], int(m["grid"].sum()), int(m["legible"].sum())
     ((20, 20), (0, 7), (19, 19), 12, 11)
     """
-    path = _data_dir("maps") / "fig46_reconstructed.txt"
-    if not path.is_file():
-        raise FileNotFoundError(f"missing data file {path}; restore it from the repository")
+    path = data_file("maps", "fig46_reconstructed.txt")
     grid, start, goal = _read_text_map(path)
     legible = grid.copy()
     for cell in _FIG46_GUESSED:
