@@ -44,3 +44,21 @@ def test_summary_comparison(runs):
     ours = runs.pivot_table(index="instance", columns="algorithm", values="moves")
     assert row["ours"] == pytest.approx((ours.modified_astar - ours.improved_astar).mean())
     assert np.isfinite(comp["ours"]).all()
+
+
+def test_plot_traversed_draws_every_test(runs):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from astar_study.viz import chapter5 as c5_viz
+
+    fig = c5_viz.plot_traversed(runs)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == [f"Test {t}" for t in range(1, 8)]
+    assert ax.get_yscale() == "log"
+    labels = ax.get_legend_handles_labels()[1]
+    assert "dijkstra: ours, expanded" in labels and "free cells of the map" in labels
+    assert sum("thesis 'traversed'" in s for s in labels) == len(c5.ALGORITHMS)
+    plt.close(fig)
