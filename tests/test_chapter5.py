@@ -62,3 +62,23 @@ def test_plot_traversed_draws_every_test(runs):
     assert "dijkstra: ours, expanded" in labels and "free cells of the map" in labels
     assert sum("thesis 'traversed'" in s for s in labels) == len(c5.ALGORITHMS)
     plt.close(fig)
+
+
+def test_scale_table(runs):
+    scale = c5.scale_table(runs)
+    assert list(scale.index) == list(range(1, 8))
+    t1 = runs[(runs.test == 1) & (runs.algorithm == "astar")]
+    assert scale.loc[1, "free cells (ours, mean)"] == 400 - round(0.03 * 400)  # 3 % of 20 x 20
+    assert scale.loc[1, "A* expanded (ours)"] == pytest.approx(t1.expanded.mean())
+    assert scale.loc[1, "thesis A* traversed"] == 388
+    dij = runs[(runs.test == 1) & (runs.algorithm == "dijkstra")].expanded.mean()
+    assert scale.loc[1, "dijkstra expanded (ours)"] == pytest.approx(dij)
+
+
+def test_modified_wins(runs):
+    wins = c5.modified_wins(runs, "generated")
+    t = runs.pivot_table(index="instance", columns="algorithm", values="generated")
+    assert wins["modified < A* (generated)"] == pytest.approx(
+        (t.modified_astar < t.astar).sum() / len(t))
+    assert wins["modified < improved (generated)"] + wins["modified == improved (generated)"] \
+        == pytest.approx((t.modified_astar <= t.improved_astar).mean())

@@ -122,3 +122,28 @@ def summary_comparison(df: pd.DataFrame, traversed: str = "expanded") -> pd.Data
     claimed = claims[["quantity", "baseline", "signed_percent"]].rename(
         columns={"signed_percent": "claimed"})
     return claimed.merge(merged, on=["quantity", "baseline"], how="right")
+
+
+def scale_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Per test: the thesis's A* "traversed" count beside the free cells of our maps and
+    Dijkstra's and A*'s expansions (means over the maps), to put the printed counts on a
+    scale."""
+    astar = df[df.algorithm == "astar"].groupby("test")
+    free = astar["free_cells"].mean()
+    dij = df[df.algorithm == "dijkstra"].groupby("test")["expanded"].mean()
+    thesis_astar = paper.chapter5_wide().query("algorithm == 'astar'").set_index("test")[
+        "traversed"]
+    return pd.DataFrame({"thesis A* traversed": thesis_astar, "free cells (ours, mean)": free,
+                         "thesis / free cells": thesis_astar / free,
+                         "dijkstra expanded (ours)": dij,
+                         "A* expanded (ours)": astar["expanded"].mean()})
+
+
+def modified_wins(df: pd.DataFrame, metric: str = "expanded") -> pd.Series:
+    """Share of the maps on which the modified A* does better (fewer ``metric``) than A*,
+    better than the previous improved A*, and the same as it."""
+    t = df.pivot_table(index="instance", columns="algorithm", values=metric)
+    return pd.Series({
+        f"modified < A* ({metric})": (t.modified_astar < t.astar).mean(),
+        f"modified < improved ({metric})": (t.modified_astar < t.improved_astar).mean(),
+        f"modified == improved ({metric})": (t.modified_astar == t.improved_astar).mean()})
