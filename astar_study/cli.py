@@ -63,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _scen(args) -> int:
     import pandas as pd
 
-    from .study.scenarios import OPTIMAL, run_scenarios, summary
+    from .study.scenarios import missed_optima, run_scenarios, summary
 
     algorithms = args.algorithm or ["astar"]
     df = run_scenarios(args.map, args.scen, algorithms, args.buckets, args.limit,
@@ -76,7 +76,7 @@ def _scen(args) -> int:
         print(summary(df).to_string(float_format=lambda v: f"{v:.4g}"))
     if args.conventions != "movingai":
         return 0
-    missed = df[df["algorithm_name"].isin(OPTIMAL) & ~df["matches_optimal"]]
+    missed = missed_optima(df)
     if len(missed):
         print(f"{len(missed)} scenario(s) where an optimal algorithm missed the optimum",
               file=sys.stderr)

@@ -1,4 +1,5 @@
-"""Moving AI scenarios through the experiment runner.
+"""Moving AI scenarios through the experiment runner, and the benchmark of notebook 07:
+several maps, their summary per map, and how the thesis's variants compare with A*.
 
 References
 ----------
@@ -8,6 +9,7 @@ N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 4(2):144-148
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 from ..lazy import pd
@@ -109,4 +111,80 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
         "median_expanded": g["expanded"].median(),
         "median_time_s": g["time_s"].median(),
         "median_suboptimality": g["suboptimality"].median(),
+    })
+
+
+def missed_optima(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows of :func:`run_scenarios`'s table where an algorithm of :data:`OPTIMAL`
+    missed the scenario's optimum (empty when every optimum is met). Meaningful under the
+    MOVINGAI conventions only, the conventions the optima are computed under."""
+    return df[df["algorithm_name"].isin(OPTIMAL) & ~df["matches_optimal"]]
+
+
+def run_benchmark(map_dir, maps, algorithms, limit=None, all_scenarios=(), repeats: int = 1,
+                  progress: bool = False, timer: str = "search") -> pd.DataFrame:
+    """:func:`run_scenarios` on several Moving AI maps of one folder, concatenated.
+
+    Parameters
+    ----------
+    map_dir : str or path
+        A folder holding ``<name>.map`` and ``<name>.map.scen`` for every name of ``maps``
+        (in a clone of the repository: ``data/movingai``).
+    maps : sequence of str
+        Map names without the suffix, e.g. ``"arena"``.
+    algorithms : sequence
+        As for :func:`run_scenarios`.
+    limit : int, optional
+        At most this many scenarios per map (:func:`select`), except for the maps in
+        ``all_scenarios``, which run every scenario.
+    repeats, progress, timer
+        As for :func:`run_scenarios`; ``timer="search"`` by default, so that JPS and
+        Theta* are timed like the best-first algorithms.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per map x scenario x algorithm, as :func:`run_scenarios`.
+    """
+    map_dir = Path(map_dir)
+    frames = []
+    for name in maps:
+        frames.append(run_scenarios(map_dir / f"{name}.map", map_dir / f"{name}.map.scen",
+                                    algorithms, limit=None if name in all_scenarios else limit,
+                                    repeats=repeats, progress=progress, timer=timer))
+    return pd.concat(frames, ignore_index=True)
+
+
+def map_summary(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per map x algorithm (in order of appearance): scenarios, share matching the
+    optimum, median expanded, median time in ms, mean and max suboptimality in %."""
+    return (runs.groupby(["map", "algorithm"], sort=False)
+            .agg(scenarios=("cost", "size"), matches_optimal=("matches_optimal", "mean"),
+                 median_expanded=("expanded", "median"),
+                 median_time_ms=("time_s", lambda t: 1e3 * t.median()),
+                 mean_suboptimality_pct=("suboptimality", lambda s: 100 * s.mean()),
+                 max_suboptimality_pct=("suboptimality", lambda s: 100 * s.max())))
+
+
+def carry_over(runs: pd.DataFrame, weighted: str = "weighted_astar_w2") -> pd.DataFrame:
+    """Per map: the thesis's variants against A* (median per-scenario ratio of expanded
+    cells, mean suboptimality beside that of the weighted A* labelled ``weighted``) and
+    the median ratio of A*'s time to JPS's. Needs the algorithms ``astar``,
+    ``improved_astar``, ``modified_astar``, ``jps`` and ``weighted`` in ``runs``."""
+    piv = runs.pivot_table(index=["map", "scenario"], columns="algorithm",
+                           values=["expanded", "suboptimality", "time_s"])
+    missing = sorted({"astar", "improved_astar", "modified_astar", "jps", weighted}
+                     - set(piv.columns.get_level_values("algorithm")))
+    if missing:
+        raise AstarStudyError(f"carry_over needs runs of {missing}; the table has "
+                              f"{sorted(set(runs['algorithm']))}")
+    expanded, subopt, time_s = piv["expanded"], piv["suboptimality"], piv["time_s"]
+    return pd.DataFrame({
+        "modified/A* expanded (median ratio)":
+            (expanded["modified_astar"] / expanded["astar"]).groupby("map").median(),
+        "improved/A* expanded (median ratio)":
+            (expanded["improved_astar"] / expanded["astar"]).groupby("map").median(),
+        "modified mean suboptimality (%)": 100 * subopt["modified_astar"].groupby("map").mean(),
+        "weighted w=2 mean suboptimality (%)": 100 * subopt[weighted].groupby("map").mean(),
+        "A*/JPS time (median ratio)": (time_s["astar"] / time_s["jps"]).groupby("map").median(),
     })
