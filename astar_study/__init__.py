@@ -23,7 +23,6 @@ from .study.experiment import (
     random_instances,
     run_experiment,
     summarize,
-    write_results,
 )
 from .maps.grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
 from .maps.movingai import read_map, read_scen
@@ -34,16 +33,16 @@ from .search import ALGORITHMS, search
 
 __version__ = "0.1.0"
 
-from .study.outputs import fast_mode, figures_dir, results_dir, save_figure
+from .study.outputs import OutputDirs, fast_mode, output_dirs, save_figure, write_results
 from .study import paper  # noqa: E402  (the thesis's numbers as data)
 
 __all__ = [
     "AlgorithmSpec",
     "Instance",
     "paper",
+    "OutputDirs",
     "fast_mode",
-    "figures_dir",
-    "results_dir",
+    "output_dirs",
     "save_figure",
     "random_instances",
     "run_experiment",

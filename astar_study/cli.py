@@ -45,7 +45,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--buckets", type=int, nargs="+", help="only these buckets")
     s.add_argument("--limit", type=int, help="at most N scenarios, spread over the buckets")
     s.add_argument("--conventions", default="movingai", choices=["thesis", "movingai"])
-    s.add_argument("--csv", help="write the per-scenario table here")
+    s.add_argument("--csv", metavar="FILE.csv",
+                   help="write the per-scenario table to this file (relative to the "
+                   "current folder)")
 
     q = sub.add_parser("search", help="one search on a Moving AI map")
     q.add_argument("map")
@@ -56,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--show", action="store_true",
                    help="print the map in the thesis's text format with the path")
 
-    sub.add_parser("reproduce", help="execute every notebook (what `make reproduce` runs)")
+    sub.add_parser("reproduce", help="execute every notebook of the clone of the repository "
+                   "around the current folder (what `make reproduce` runs)")
     return p
 
 
@@ -69,7 +72,7 @@ def _scen(args) -> int:
     df = run_scenarios(args.map, args.scen, algorithms, args.buckets, args.limit,
                        args.conventions, progress=sys.stderr.isatty())
     if args.csv:
-        from .study.experiment import write_results
+        from .study.outputs import write_results
 
         write_results(df, args.csv)
     with pd.option_context("display.width", 120):

@@ -76,7 +76,10 @@ import astar_study as ast
 from astar_study.conventions import MOVINGAI, Conventions
 from astar_study.maps.grids import data_path
 from astar_study.results import rows_cols
-from astar_study.study.outputs import ROOT, atomic_file
+from astar_study.study.outputs import atomic_file
+
+#: The clone of the repository this script belongs to (benchmarks/ is its subfolder).
+ROOT = Path(__file__).resolve().parents[1]
 
 SQRT2 = math.sqrt(2.0)
 #: Relative tolerance of the cost check (sums of sqrt 2 in different orders differ ~1e-15).

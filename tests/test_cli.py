@@ -67,6 +67,7 @@ def test_search_show():
         (("scen", ARENA, ARENA, "--limit", "3"), "version"),
         (("scen", ARENA, ARENA_SCEN, "--limit", "0"), "limit"),
         (("scen", ARENA, ARENA_SCEN, "--buckets", "999"), "buckets"),
+        (("scen", ARENA, ARENA_SCEN, "--limit", "3", "--csv", "table"), "does not end in .csv"),
         (("frobnicate",), "invalid choice"),
         ((), "required"),
     ],

@@ -16,6 +16,7 @@ from ..lazy import pd
 
 from . import paper
 from .experiment import Instance, random_instances, run_experiment, summarize
+from .outputs import write_results
 
 #: The three algorithms of Chapter 5, in the thesis's column order, as package names.
 ALGORITHMS = ("improved_astar", "modified_astar", "astar")
@@ -52,9 +53,10 @@ REFERENCES = ("dijkstra",)
 
 
 def run(n_maps: int, conventions="thesis", repeats: int = 5, progress: bool = True,
-        out: str | None = None, references=REFERENCES, **options) -> pd.DataFrame:
+        out=None, references=REFERENCES, **options) -> pd.DataFrame:
     """Run the three Chapter 5 algorithms (and ``references``) on :func:`instances`; the
-    runner's table plus ``moves_minus_1`` and ``free_cells`` columns."""
+    runner's table plus ``moves_minus_1`` and ``free_cells`` columns, also written to the
+    CSV file ``out`` if given (:func:`astar_study.write_results`)."""
     insts = instances(n_maps, conventions=conventions)
     df = run_experiment(insts, list(ALGORITHMS) + list(references), conventions,
                         repeats=repeats, progress=progress, out=None, **options)
@@ -62,8 +64,6 @@ def run(n_maps: int, conventions="thesis", repeats: int = 5, progress: bool = Tr
     free = {i.name: int((~i.grid).sum()) for i in insts}
     df["free_cells"] = df["instance"].map(free)
     if out is not None:
-        from .experiment import write_results
-
         write_results(df, out)
     return df
 

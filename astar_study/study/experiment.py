@@ -1,7 +1,8 @@
 """The experiment runner: instances x algorithms -> one tidy DataFrame.
 
 Every number a notebook shows comes from :func:`run_experiment` (or from the thesis's own
-tables in :mod:`astar_study.paper`), is written to ``data/results/`` and summarized by
+tables in :mod:`astar_study.paper`), is written where the notebook says (``data/results/``
+of the repository, see :func:`astar_study.output_dirs`) and summarized by
 :func:`summarize`.
 """
 
@@ -11,7 +12,6 @@ import math
 import os
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -21,7 +21,7 @@ from ..batch import search_many, time_query
 from ..conventions import PRESETS, Conventions, as_conventions
 from ..errors import AlgorithmError, AstarStudyError
 from ..maps.grids import random_free_cell, random_grid
-from .outputs import atomic_file
+from .outputs import write_results
 from ..search import SPECIAL, algorithm_codes, as_cell, as_grid, search
 
 #: Result columns, in order, after the instance's own metadata columns.
@@ -264,9 +264,8 @@ def run_experiment(
     progress : bool
         A tqdm progress bar (if tqdm is installed).
     out : str or path, optional
-        Write the table as CSV: a bare name goes to ``data/results/<name>.csv``
-        (``reports/fast/results/`` in fast mode). Written
-        to a temporary file and renamed, so an interrupted run never leaves half a file.
+        Also write the table as CSV to this file (ending in ``.csv``, relative to the
+        current folder), atomically: see :func:`astar_study.write_results`.
 
     Returns
     -------
@@ -353,25 +352,6 @@ def progress_bar(total, enabled, unit="instance"):
     except ImportError:
         return _NoBar()
     return tqdm(total=total, unit=unit, leave=False)
-
-
-def results_path(out) -> Path:
-    """A bare name -> ``<results_dir>/<name>.csv`` (``data/results/``, or
-    ``reports/fast/results/`` in fast mode); any other path is used as given."""
-    p = Path(out)
-    if p.parent == Path(".") and p.suffix == "":
-        from .outputs import results_dir
-
-        p = results_dir() / f"{p.name}.csv"
-    return p
-
-
-def write_results(df: pd.DataFrame, out) -> Path:
-    """Write ``df`` as CSV atomically (temporary file in the same directory, then rename)."""
-    path = results_path(out)
-    with atomic_file(path) as tmp:
-        df.to_csv(tmp, index=False)
-    return path
 
 
 def summarize(

@@ -1,8 +1,12 @@
-"""``make reproduce``: execute every notebook with full parameters.
+"""``astar-study reproduce`` (what ``make reproduce`` runs): execute every notebook of a
+clone of the repository with full parameters.
 
-Executed copies (``.ipynb`` and ``.html``) go to the git-ignored ``reports/``; the
-notebooks themselves write result tables to ``data/results/`` and key figures to
-``docs/figures/``. Set ``ASTAR_STUDY_FAST=1`` for the small CI-sized run.
+The clone is found from the current folder (it or one of its parents holds
+``pyproject.toml`` beside a ``notebooks/`` folder of numbered notebooks), never from where
+the package is installed. Each notebook runs with ``notebooks/`` as its working folder and
+writes its result tables and figures where its parameters cell says (``data/results/`` and
+``docs/figures/`` of the clone); the executed copies (``.ipynb`` and ``.html``) go to the
+git-ignored ``reports/``. Set ``ASTAR_STUDY_FAST=1`` for the small CI-sized run.
 """
 
 from __future__ import annotations
@@ -12,45 +16,48 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-NOTEBOOKS = ROOT / "notebooks"
-REPORTS = ROOT / "reports"
+#: Exit status outside a clone (the command line's status for unusable arguments).
+NOT_A_CHECKOUT = 2
 
 
-def quickstart() -> None:
-    """The README's example: one search under each preset."""
-    import numpy as np
-
-    import astar_study as ast
-
-    m = ast.random_grid((20, 20), 0.03, seed=1, start=(1, 7), goal=(19, 19), solvable=True)
-    for algorithm in ("astar", "improved_astar", "modified_astar"):
-        res = ast.search(m.grid, m.start, m.goal, algorithm, "thesis")
-        print(f"{algorithm:15s} moves={res.moves:3d} expanded={res.expanded:4d} "
-              f"generated={res.generated:4d}")
-    opt = ast.search(m.grid, m.start, m.goal, "dijkstra", "movingai")
-    print(f"optimal octile cost under MOVINGAI: {opt.cost:.4f} ({np.sum(m.grid)} obstacles)")
+def notebooks_of(root) -> list[Path]:
+    """The numbered notebooks (``notebooks/NN_*.ipynb``) of the clone at ``root``, sorted."""
+    return sorted((Path(root) / "notebooks").glob("[0-9]*.ipynb"))
 
 
-def main(argv: list[str] | None = None) -> int:
-    notebooks = sorted(NOTEBOOKS.glob("[0-9]*.ipynb"))
-    if not notebooks:
-        print("No notebooks yet in notebooks/; running the quickstart example instead.")
-        quickstart()
-        return 0
+def find_checkout(start=None) -> Path | None:
+    """The clone of the repository that holds ``start`` (default: the current folder).
+
+    Returns
+    -------
+    Path or None
+        The nearest of ``start`` and its parents that has a ``pyproject.toml`` beside a
+        ``notebooks/`` folder with numbered notebooks; None when there is none.
+    """
+    here = (Path.cwd() if start is None else Path(start)).resolve()
+    for folder in (here, *here.parents):
+        if (folder / "pyproject.toml").is_file() and notebooks_of(folder):
+            return folder
+    return None
+
+
+def run_notebooks(root: Path) -> int:
+    """Execute every notebook of the clone at ``root``; executed copies to ``reports/``."""
     import nbformat
     from nbclient import NotebookClient
     from nbconvert import HTMLExporter
 
-    REPORTS.mkdir(exist_ok=True)
+    notebooks = notebooks_of(root)
+    reports = root / "reports"
+    reports.mkdir(exist_ok=True)
     total = time.perf_counter()
     for path in notebooks:
         t0 = time.perf_counter()
         print(f"executing {path.name} ...", flush=True)
         nb = nbformat.read(path, as_version=4)
         NotebookClient(nb, timeout=1800, kernel_name="python3",
-                       resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
-        out = REPORTS / path.name
+                       resources={"metadata": {"path": str(path.parent)}}).execute()
+        out = reports / path.name
         tmp = out.with_suffix(".ipynb.tmp")
         nbformat.write(nb, tmp)
         os.replace(tmp, out)
@@ -58,9 +65,21 @@ def main(argv: list[str] | None = None) -> int:
         tmp = out.with_suffix(".html.tmp")
         tmp.write_text(html, encoding="utf-8")
         os.replace(tmp, out.with_suffix(".html"))
-        print(f"  done in {time.perf_counter() - t0:.1f} s -> {out.relative_to(ROOT)}")
+        print(f"  done in {time.perf_counter() - t0:.1f} s -> {out.relative_to(root)}")
     print(f"all {len(notebooks)} notebooks in {time.perf_counter() - total:.1f} s")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the notebooks of the clone around the current folder; outside a clone, print
+    one line saying what is needed and return :data:`NOT_A_CHECKOUT`."""
+    root = find_checkout()
+    if root is None:
+        print(f"astar-study reproduce: run it from a clone of the repository (a folder with "
+              f"pyproject.toml and notebooks/, or one inside it); {Path.cwd()} is not in one",
+              file=sys.stderr)
+        return NOT_A_CHECKOUT
+    return run_notebooks(root)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from ..lazy import pd
 
 from ..errors import AstarStudyError
 from .experiment import Instance, as_spec, run_experiment
+from .outputs import write_results
 from ..maps.movingai import read_map, read_scen
 
 #: Algorithms whose cost must equal the scenario's optimum under MOVINGAI conventions.
@@ -95,8 +96,6 @@ def run_scenarios(map_path, scen_path, algorithms=("astar",), buckets=None, limi
                         out=None, timer=timer)
     df["matches_optimal"] = np.isclose(df["cost"], df["optimal_length"], rtol=RTOL, atol=0)
     if out is not None:
-        from .experiment import write_results
-
         write_results(df, out)
     return df
 
