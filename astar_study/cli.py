@@ -96,18 +96,10 @@ def _search(args) -> int:
     print(f"found={res.found} cost={res.cost:.6g} moves={res.moves} length={res.length:.6g} "
           f"expanded={res.expanded} generated={res.generated} pushes={res.pushes}")
     if args.show:
-        text = _render(grid, args.start, args.goal, res.path)
-        print(text)
-    return 0
-
-
-def _render(grid, start, goal, path) -> str:
-    try:
         from .viz import render_text
 
-        return render_text(grid, start, goal, path=path)
-    except ImportError:  # pragma: no cover - viz is part of the package
-        raise
+        print(render_text(grid, args.start, args.goal, path=res.path))
+    return 0
 
 
 def main(argv=None) -> int:

@@ -12,8 +12,8 @@ Thesis, Chapter 5 (seven tests and the summary claims).
 from __future__ import annotations
 
 import numpy as np
-from ..lazy import pd
 
+from ..lazy import pd
 from . import paper
 from .experiment import Instance, random_instances, run_experiment, summarize
 from .outputs import write_results

@@ -15,14 +15,14 @@ from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
 import numpy as np
-from ..lazy import pd
 
 from ..batch import search_many, time_query
 from ..conventions import PRESETS, Conventions, as_conventions
 from ..errors import AlgorithmError, AstarStudyError
+from ..lazy import pd
 from ..maps.grids import random_free_cell, random_grid
-from .outputs import write_results
 from ..search import SPECIAL, algorithm_codes, as_cell, as_grid, search
+from .outputs import write_results
 
 #: Result columns, in order, after the instance's own metadata columns.
 COLUMNS = [

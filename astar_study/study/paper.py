@@ -23,9 +23,9 @@ import json
 from pathlib import Path
 
 import numpy as np
-from ..lazy import pd
 
 from ..errors import AstarStudyError
+from ..lazy import pd
 
 __all__ = [
     "THESIS_TO_PACKAGE",
@@ -355,7 +355,8 @@ def fig46_map() -> dict:
     legible = grid.copy()
     for cell in _FIG46_GUESSED:
         if not grid[cell]:
-            raise AstarStudyError(f"{path}: guessed obstacle {cell} (0-based) is not '#' in the map")
+            raise AstarStudyError(
+                f"{path}: guessed obstacle {cell} (0-based) is not '#' in the map")
         legible[cell] = False
     return dict(grid=grid, start=start, goal=goal, legible=legible)
 
@@ -449,7 +450,8 @@ def recompute_summary(
                 base = df[df["_alg"] == baseline].set_index(by)[metric]
                 if base.empty:
                     continue
-                pair = pd.concat([mod[metric].rename("mod"), base.rename("base")], axis=1, join="inner")
+                pair = pd.concat([mod[metric].rename("mod"), base.rename("base")], axis=1,
+                                 join="inner")
                 pair = pair.dropna()
                 x, b = pair["mod"].to_numpy(float), pair["base"].to_numpy(float)
                 if m == "mean_of_ratios":

@@ -12,12 +12,12 @@ import os
 from pathlib import Path
 
 import numpy as np
-from ..lazy import pd
 
 from ..errors import AstarStudyError
+from ..lazy import pd
+from ..maps.movingai import read_map, read_scen
 from .experiment import Instance, as_spec, run_experiment
 from .outputs import write_results
-from ..maps.movingai import read_map, read_scen
 
 #: Algorithms whose cost must equal the scenario's optimum under MOVINGAI conventions.
 OPTIMAL = ("astar", "dijkstra", "jps")
@@ -36,7 +36,8 @@ def select(scen: pd.DataFrame, buckets=None, limit=None) -> pd.DataFrame:
         missing = [b for b in wanted if b not in known]
         if missing:
             raise AstarStudyError(
-                f"buckets {missing} are not in the scenario file (it has {min(known)}..{max(known)})"
+                f"buckets {missing} are not in the scenario file "
+                f"(it has {min(known)}..{max(known)})"
             )
         out = out[out["bucket"].isin(wanted)]
     if limit is not None:
