@@ -47,7 +47,7 @@ test: $(VENV)/.installed-test numba-cache
 
 # The package's main job: every notebook with full parameters (see README).
 reproduce: $(VENV)/.installed-reproduce numba-cache
-	$(BIN)/python -m astar_study.reproduce
+	$(BIN)/astar-study reproduce
 
 # Speed against the peers (pyastar2d, python-pathfinding, networkx, scipy, scikit-image).
 # Installs nothing itself: first `.venv/bin/pip install -e ".[bench]"`.

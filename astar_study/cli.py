@@ -45,7 +45,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--buckets", type=int, nargs="+", help="only these buckets")
     s.add_argument("--limit", type=int, help="at most N scenarios, spread over the buckets")
     s.add_argument("--conventions", default="movingai", choices=["thesis", "movingai"])
-    s.add_argument("--csv", help="write the per-scenario table here")
+    s.add_argument("--csv", metavar="FILE.csv",
+                   help="write the per-scenario table to this file (relative to the "
+                   "current folder)")
 
     q = sub.add_parser("search", help="one search on a Moving AI map")
     q.add_argument("map")
@@ -56,27 +58,28 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--show", action="store_true",
                    help="print the map in the thesis's text format with the path")
 
-    sub.add_parser("reproduce", help="execute every notebook (what `make reproduce` runs)")
+    sub.add_parser("reproduce", help="execute every notebook of the clone of the repository "
+                   "around the current folder (what `make reproduce` runs)")
     return p
 
 
 def _scen(args) -> int:
     import pandas as pd
 
-    from .study.scenarios import OPTIMAL, run_scenarios, summary
+    from .study.scenarios import missed_optima, run_scenarios, summary
 
     algorithms = args.algorithm or ["astar"]
     df = run_scenarios(args.map, args.scen, algorithms, args.buckets, args.limit,
                        args.conventions, progress=sys.stderr.isatty())
     if args.csv:
-        from .study.experiment import write_results
+        from .study.outputs import write_results
 
         write_results(df, args.csv)
     with pd.option_context("display.width", 120):
         print(summary(df).to_string(float_format=lambda v: f"{v:.4g}"))
     if args.conventions != "movingai":
         return 0
-    missed = df[df["algorithm_name"].isin(OPTIMAL) & ~df["matches_optimal"]]
+    missed = missed_optima(df)
     if len(missed):
         print(f"{len(missed)} scenario(s) where an optimal algorithm missed the optimum",
               file=sys.stderr)
@@ -93,18 +96,10 @@ def _search(args) -> int:
     print(f"found={res.found} cost={res.cost:.6g} moves={res.moves} length={res.length:.6g} "
           f"expanded={res.expanded} generated={res.generated} pushes={res.pushes}")
     if args.show:
-        text = _render(grid, args.start, args.goal, res.path)
-        print(text)
-    return 0
-
-
-def _render(grid, start, goal, path) -> str:
-    try:
         from .viz import render_text
 
-        return render_text(grid, start, goal, path=path)
-    except ImportError:  # pragma: no cover - viz is part of the package
-        raise
+        print(render_text(grid, args.start, args.goal, path=res.path))
+    return 0
 
 
 def main(argv=None) -> int:

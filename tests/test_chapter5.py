@@ -44,3 +44,41 @@ def test_summary_comparison(runs):
     ours = runs.pivot_table(index="instance", columns="algorithm", values="moves")
     assert row["ours"] == pytest.approx((ours.modified_astar - ours.improved_astar).mean())
     assert np.isfinite(comp["ours"]).all()
+
+
+def test_plot_traversed_draws_every_test(runs):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from astar_study.viz import chapter5 as c5_viz
+
+    fig = c5_viz.plot_traversed(runs)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == [f"Test {t}" for t in range(1, 8)]
+    assert ax.get_yscale() == "log"
+    labels = ax.get_legend_handles_labels()[1]
+    assert "dijkstra: ours, expanded" in labels and "free cells of the map" in labels
+    assert sum("thesis 'traversed'" in s for s in labels) == len(c5.ALGORITHMS)
+    plt.close(fig)
+
+
+def test_scale_table(runs):
+    scale = c5.scale_table(runs)
+    assert list(scale.index) == list(range(1, 8))
+    t1 = runs[(runs.test == 1) & (runs.algorithm == "astar")]
+    assert scale.loc[1, "free cells (ours, mean)"] == 400 - round(0.03 * 400)  # 3 % of 20 x 20
+    assert scale.loc[1, "A* expanded (ours)"] == pytest.approx(t1.expanded.mean())
+    assert scale.loc[1, "thesis A* traversed"] == 388
+    dij = runs[(runs.test == 1) & (runs.algorithm == "dijkstra")].expanded.mean()
+    assert scale.loc[1, "dijkstra expanded (ours)"] == pytest.approx(dij)
+
+
+def test_modified_wins(runs):
+    wins = c5.modified_wins(runs, "generated")
+    t = runs.pivot_table(index="instance", columns="algorithm", values="generated")
+    assert wins["modified < A* (generated)"] == pytest.approx(
+        (t.modified_astar < t.astar).sum() / len(t))
+    assert wins["modified < improved (generated)"] + wins["modified == improved (generated)"] \
+        == pytest.approx((t.modified_astar <= t.improved_astar).mean())

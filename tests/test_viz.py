@@ -1,8 +1,8 @@
 """astar_study.viz: traced cell sets, the text rendering, and the figures and animation
 built on them.
 
-The worked-example numbers are the thesis's §4.3 cells (also in data/paper); the other
-checks are invariants against the search's own counts on seeded random maps.
+The worked-example numbers are the thesis's §4.3 open lists (also in study/data/paper); the
+other checks are invariants against the search's own counts on seeded random maps.
 """
 
 import gc

@@ -12,16 +12,17 @@ Thesis, Chapter 5 (seven tests and the summary claims).
 from __future__ import annotations
 
 import numpy as np
-from ..lazy import pd
 
+from ..lazy import pd
 from . import paper
 from .experiment import Instance, random_instances, run_experiment, summarize
+from .outputs import write_results
 
 #: The three algorithms of Chapter 5, in the thesis's column order, as package names.
 ALGORITHMS = ("improved_astar", "modified_astar", "astar")
 
 #: Our metrics shown against each thesis metric. "Path length" is shown as moves and as
-#: moves - 1 (every printed length fits the latter; see data/paper/README.md).
+#: moves - 1 (every printed length fits the latter; see study/data/paper/README.md).
 METRIC_ROWS = (
     ("time_s", "time_s", "time (s), kernel-timed"),
     ("path_length", "moves", "path length = moves"),
@@ -52,9 +53,10 @@ REFERENCES = ("dijkstra",)
 
 
 def run(n_maps: int, conventions="thesis", repeats: int = 5, progress: bool = True,
-        out: str | None = None, references=REFERENCES, **options) -> pd.DataFrame:
+        out=None, references=REFERENCES, **options) -> pd.DataFrame:
     """Run the three Chapter 5 algorithms (and ``references``) on :func:`instances`; the
-    runner's table plus ``moves_minus_1`` and ``free_cells`` columns."""
+    runner's table plus ``moves_minus_1`` and ``free_cells`` columns, also written to the
+    CSV file ``out`` if given (:func:`astar_study.write_results`)."""
     insts = instances(n_maps, conventions=conventions)
     df = run_experiment(insts, list(ALGORITHMS) + list(references), conventions,
                         repeats=repeats, progress=progress, out=None, **options)
@@ -62,8 +64,6 @@ def run(n_maps: int, conventions="thesis", repeats: int = 5, progress: bool = Tr
     free = {i.name: int((~i.grid).sum()) for i in insts}
     df["free_cells"] = df["instance"].map(free)
     if out is not None:
-        from .experiment import write_results
-
         write_results(df, out)
     return df
 
@@ -124,49 +124,26 @@ def summary_comparison(df: pd.DataFrame, traversed: str = "expanded") -> pd.Data
     return claimed.merge(merged, on=["quantity", "baseline"], how="right")
 
 
-def plot_traversed(df: pd.DataFrame, ax=None):
-    """Per test: the thesis's traversed counts beside our expanded and generated means
-    (95 % CI bars), with Dijkstra's expansions and the number of free cells for scale;
-    log scale. Returns the figure."""
-    import matplotlib.pyplot as plt
+def scale_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Per test: the thesis's A* "traversed" count beside the free cells of our maps and
+    Dijkstra's and A*'s expansions (means over the maps), to put the printed counts on a
+    scale."""
+    astar = df[df.algorithm == "astar"].groupby("test")
+    free = astar["free_cells"].mean()
+    dij = df[df.algorithm == "dijkstra"].groupby("test")["expanded"].mean()
+    thesis_astar = paper.chapter5_wide().query("algorithm == 'astar'").set_index("test")[
+        "traversed"]
+    return pd.DataFrame({"thesis A* traversed": thesis_astar, "free cells (ours, mean)": free,
+                         "thesis / free cells": thesis_astar / free,
+                         "dijkstra expanded (ours)": dij,
+                         "A* expanded (ours)": astar["expanded"].mean()})
 
-    thesis = paper.chapter5_wide().set_index(["test", "package_algorithm"])["traversed"]
-    summ = summarize(df, by=("test", "algorithm"), metrics=("expanded", "generated",
-                                                            "free_cells"))
-    summ = summ.set_index(["test", "algorithm", "metric"])
-    tests = sorted(df["test"].unique())
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(12, 4.5))
-    else:
-        fig = ax.figure
-    colors = {"improved_astar": "tab:blue", "modified_astar": "tab:orange", "astar": "tab:green"}
-    width = 0.09
-    for k, alg in enumerate(ALGORITHMS):
-        for j, (kind, marker) in enumerate((("thesis", "s"), ("expanded", "o"),
-                                            ("generated", "^"))):
-            x = np.arange(len(tests)) + (k * 3 + j - 4) * width
-            if kind == "thesis":
-                y = [thesis.loc[(t, alg)] for t in tests]
-                ax.scatter(x, y, marker=marker, color=colors[alg], edgecolor="k", zorder=3,
-                           label=f"{alg}: thesis 'traversed'")
-            else:
-                rows = [summ.loc[(t, alg, kind)] for t in tests]
-                y = np.array([r["mean"] for r in rows])
-                err = np.array([[r["mean"] - r.ci_low, r.ci_high - r["mean"]] for r in rows]).T
-                ax.errorbar(x, y, yerr=err, fmt=marker, color=colors[alg], mfc="white",
-                            label=f"{alg}: ours, {kind}")
-    if "dijkstra" in set(df["algorithm"]):
-        y = [summ.loc[(t, "dijkstra", "expanded")]["mean"] for t in tests]
-        ax.scatter(np.arange(len(tests)) + 5 * width, y, marker="x", color="k",
-                   label="dijkstra: ours, expanded")
-    y = [summ.loc[(t, ALGORITHMS[0], "free_cells")]["mean"] for t in tests]
-    ax.scatter(np.arange(len(tests)) + 5 * width, y, marker="_", s=300, color="grey",
-               label="free cells of the map")
-    ax.set_yscale("log")
-    ax.set_xticks(np.arange(len(tests)), [f"Test {t}" for t in tests])
-    ax.set_ylabel("cells")
-    ax.set_title("Chapter 5 'traversed' cells: thesis (one map) vs ours (mean, 95% CI "
-                 "over seeded maps), THESIS conventions")
-    ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.1))
-    ax.grid(axis="y", alpha=0.3)
-    return fig
+
+def modified_wins(df: pd.DataFrame, metric: str = "expanded") -> pd.Series:
+    """Share of the maps on which the modified A* does better (fewer ``metric``) than A*,
+    better than the previous improved A*, and the same as it."""
+    t = df.pivot_table(index="instance", columns="algorithm", values=metric)
+    return pd.Series({
+        f"modified < A* ({metric})": (t.modified_astar < t.astar).mean(),
+        f"modified < improved ({metric})": (t.modified_astar < t.improved_astar).mean(),
+        f"modified == improved ({metric})": (t.modified_astar == t.improved_astar).mean()})
