@@ -111,7 +111,7 @@ def summary_audit() -> pd.DataFrame:
     """The thesis's summary claims beside their recomputation from its own tables.
 
     The tables are taken as printed, with each likely typo corrected alone, and with both
-    (``data/paper/README.md``): Test 1 modified time 0.00000131 -> 0.0000131, Test 5 A*
+    (``astar_study/study/data/paper/README.md``): Test 1 modified time 0.00000131 -> 0.0000131, Test 5 A*
     time 0.000259 -> 0.0000259. Each variant is averaged three ways
     (:func:`astar_study.paper.recompute_summary`).
 
