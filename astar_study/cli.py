@@ -8,6 +8,15 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .errors import AstarStudyError
+from .lazy import pd
+from .maps.movingai import read_map
+from .search import ALGORITHMS, search
+from .study.outputs import write_results
+from .study.reproduce import main as reproduce
+from .study.scenarios import missed_optima, run_scenarios, summary
+from .viz.grid import render_text
+
 USAGE_ERROR = 2
 
 
@@ -29,8 +38,6 @@ def _cell(text: str) -> tuple[int, int]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .search import ALGORITHMS
-
     p = _Parser(prog="astar-study", description="Grid path planning: the thesis's A* "
                 "variants, JPS and Theta*, on Moving AI maps.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -64,16 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _scen(args) -> int:
-    import pandas as pd
-
-    from .study.scenarios import missed_optima, run_scenarios, summary
-
     algorithms = args.algorithm or ["astar"]
     df = run_scenarios(args.map, args.scen, algorithms, args.buckets, args.limit,
                        args.conventions, progress=sys.stderr.isatty())
     if args.csv:
-        from .study.outputs import write_results
-
         write_results(df, args.csv)
     with pd.option_context("display.width", 120):
         print(summary(df).to_string(float_format=lambda v: f"{v:.4g}"))
@@ -88,31 +89,22 @@ def _scen(args) -> int:
 
 
 def _search(args) -> int:
-    from .maps.movingai import read_map
-    from .search import search
-
     grid = read_map(args.map)
     res = search(grid, args.start, args.goal, args.algorithm, args.conventions)
     print(f"found={res.found} cost={res.cost:.6g} moves={res.moves} length={res.length:.6g} "
           f"expanded={res.expanded} generated={res.generated} pushes={res.pushes}")
     if args.show:
-        from .viz import render_text
-
         print(render_text(grid, args.start, args.goal, path=res.path))
     return 0
 
 
 def main(argv=None) -> int:
-    from .errors import AstarStudyError
-
     try:
         args = build_parser().parse_args(argv)
         if args.command == "scen":
             return _scen(args)
         if args.command == "search":
             return _search(args)
-        from .study.reproduce import main as reproduce
-
         return reproduce([])
     except _UsageError as exc:
         print(str(exc), file=sys.stderr)
