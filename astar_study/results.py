@@ -8,6 +8,7 @@ from typing import Optional
 import numpy as np
 
 from .conventions import Conventions
+from .errors import TraceError
 from . import kernels as K
 from .lazy import pd
 
@@ -106,3 +107,44 @@ def trace_frame(tr: np.ndarray, cols: int) -> pd.DataFrame:
             "f": tr[:, 7],
         }
     )
+
+
+def trace_of(obj, caller: str) -> pd.DataFrame:
+    """The trace DataFrame of a SearchResult (or a trace DataFrame itself), checked.
+
+    Parameters
+    ----------
+    obj : SearchResult or DataFrame
+        A result computed with ``trace=True``, or its ``trace``.
+    caller : str
+        The public function that needs the trace, named in the error message.
+
+    Returns
+    -------
+    DataFrame
+        The trace, with at least the columns ``event``, ``row`` and ``col``.
+
+    Raises
+    ------
+    TraceError
+        If ``obj`` is a result without a trace, neither a result nor a DataFrame, or a
+        table without those columns.
+    """
+    if isinstance(obj, pd.DataFrame):
+        trace = obj
+    elif isinstance(obj, SearchResult):
+        trace = obj.trace
+        if trace is None:
+            raise TraceError(
+                f"{caller} needs the search's trace, but this {obj.algorithm} result has "
+                "trace=None; rerun it as ast.search(..., trace=True)"
+            )
+    else:
+        raise TraceError(
+            f"{caller} takes a SearchResult computed with trace=True or its trace DataFrame, "
+            f"got {type(obj).__name__}"
+        )
+    missing = {"event", "row", "col"} - set(trace.columns)
+    if missing:
+        raise TraceError(f"{caller}: the trace lacks the columns {sorted(missing)}")
+    return trace

@@ -1,10 +1,6 @@
 """The thesis's worked example (§4.3): the open list after each expansion, rebuilt from a
 search's trace, and set beside the lists the thesis prints.
 
-:func:`trace_of` (a result's trace, checked) is shared with the drawings of
-:mod:`astar_study.viz`, which read traces the same way; it lives here because the study
-never imports the drawings.
-
 References
 ----------
 Thesis §4.3 (the worked example's open lists after the initiation, step 1 and step 2).
@@ -19,7 +15,7 @@ from ..lazy import pd
 
 from ..conventions import TieBreak
 from ..errors import AstarStudyError, TraceError
-from ..results import SearchResult
+from ..results import SearchResult, trace_of
 
 __all__ = ["open_list_after_steps", "compare_open_list"]
 
@@ -28,47 +24,6 @@ TIE_BREAKS = tuple(rule.name.lower() for rule in TieBreak)
 
 _OPEN_COLUMNS = ["position", "row", "col", "parent_row", "parent_col", "g", "h", "h_parent",
                  "V", "f", "event", "seq"]
-
-
-def trace_of(obj, caller: str) -> pd.DataFrame:
-    """The trace DataFrame of a SearchResult (or a trace DataFrame itself), checked.
-
-    Parameters
-    ----------
-    obj : SearchResult or DataFrame
-        A result computed with ``trace=True``, or its ``trace``.
-    caller : str
-        The public function that needs the trace, named in the error message.
-
-    Returns
-    -------
-    DataFrame
-        The trace, with at least the columns ``event``, ``row`` and ``col``.
-
-    Raises
-    ------
-    TraceError
-        If ``obj`` is a result without a trace, neither a result nor a DataFrame, or a
-        table without those columns.
-    """
-    if isinstance(obj, pd.DataFrame):
-        trace = obj
-    elif isinstance(obj, SearchResult):
-        trace = obj.trace
-        if trace is None:
-            raise TraceError(
-                f"{caller} needs the search's trace, but this {obj.algorithm} result has "
-                "trace=None; rerun it as ast.search(..., trace=True)"
-            )
-    else:
-        raise TraceError(
-            f"{caller} takes a SearchResult computed with trace=True or its trace DataFrame, "
-            f"got {type(obj).__name__}"
-        )
-    missing = {"event", "row", "col"} - set(trace.columns)
-    if missing:
-        raise TraceError(f"{caller}: the trace lacks the columns {sorted(missing)}")
-    return trace
 
 
 def _tie_key(tie_break: str, entry: dict) -> tuple:

@@ -31,7 +31,7 @@ from ..lazy import pd
 from ..errors import AstarStudyError
 from ..results import SearchResult
 from ..search import as_cell, as_grid
-from ..study.worked_example import trace_of
+from ..results import trace_of
 
 __all__ = [
     "COLORS",
