@@ -138,3 +138,16 @@ def warm_kernels():
     """Compile (or load) the kernels once before timing-sensitive tests."""
     ast.search(np.zeros((2, 2), bool), (0, 0), (1, 1), "astar", "thesis", trace=True)
     ast.search(np.zeros((2, 2), bool), (0, 0), (1, 1), "astar", "thesis")
+
+
+@pytest.fixture(scope="session")
+def example():
+    """The thesis's worked example (§4.3): its grid, start and goal, 0-based."""
+    return ast.paper.worked_example_grid()
+
+
+@pytest.fixture(scope="session")
+def example_result(example):
+    """The worked example searched as the thesis does: previous improved A*, traced."""
+    return ast.search(example["grid"], example["start"], example["goal"], "improved_astar",
+                      "thesis", trace=True)

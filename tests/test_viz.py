@@ -40,17 +40,6 @@ def collect_animations():
         gc.collect()
 
 
-@pytest.fixture(scope="module")
-def example():
-    return ast.paper.worked_example_grid()
-
-
-@pytest.fixture(scope="module")
-def example_result(example):
-    return ast.search(example["grid"], example["start"], example["goal"], "improved_astar",
-                      "thesis", trace=True)
-
-
 def random_results():
     """Traced searches on seeded random maps: (grid, result) pairs, several variants."""
     out = []

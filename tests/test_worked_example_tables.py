@@ -15,17 +15,6 @@ from astar_study.study.worked_example import compare_open_list, open_list_after_
 THESIS_ALGS = ["astar", "improved_astar", "modified_astar"]
 
 
-@pytest.fixture(scope="module")
-def example():
-    return ast.paper.worked_example_grid()
-
-
-@pytest.fixture(scope="module")
-def example_result(example):
-    return ast.search(example["grid"], example["start"], example["goal"], "improved_astar",
-                      "thesis", trace=True)
-
-
 def test_open_lists_reproduce_the_worked_example(example_result):
     lists = open_list_after_steps(example_result, one_based=True)
     assert len(lists) == example_result.expanded + 1 == 4
