@@ -5,6 +5,7 @@
 >>> res = ast.search(grid, start, goal, algorithm="modified_astar", conventions="thesis")
 """
 
+from .batch import BatchResult, search_many, time_query
 from .conventions import MOVINGAI, PRESETS, THESIS, Conventions
 from .errors import (
     AlgorithmError,
@@ -15,9 +16,13 @@ from .errors import (
     GridError,
     MapFormatError,
     ScenarioFormatError,
+    SearchError,
     UnsolvableError,
 )
-from .batch import BatchResult, search_many, time_query
+from .maps.grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
+from .maps.movingai import read_map, read_scen
+from .results import SearchResult
+from .search import ALGORITHMS, search
 from .study.experiment import (
     AlgorithmSpec,
     Instance,
@@ -25,17 +30,12 @@ from .study.experiment import (
     run_experiment,
     summarize,
 )
-from .maps.grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
-from .maps.movingai import read_map, read_scen
 from .study.scenarios import run_scenarios
-from .errors import SearchError
-from .results import SearchResult
-from .search import ALGORITHMS, search
 
 __version__ = "0.1.0"
 
-from .study.outputs import OutputDirs, fast_mode, output_dirs, save_figure, write_results
 from .study import paper  # noqa: E402  (the thesis's numbers as data)
+from .study.outputs import OutputDirs, fast_mode, output_dirs, save_figure, write_results
 
 __all__ = [
     "AlgorithmSpec",

@@ -33,7 +33,8 @@ def _cell(text: str) -> tuple[int, int]:
     try:
         r, c = (int(v) for v in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected ROW,COL (0-based integers), got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected ROW,COL (0-based integers), got {text!r}") from None
     return r, c
 
 

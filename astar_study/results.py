@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
+from . import kernels as K
 from .conventions import Conventions
 from .errors import TraceError
-from . import kernels as K
 from .lazy import pd
 
 EVENTS = {K.EV_PUSH: "push", K.EV_UPDATE: "update", K.EV_POP: "pop", K.EV_REOPEN: "reopen",
@@ -58,14 +57,14 @@ class SearchResult:
     generated: int
     pushes: int
     reopened: int
-    trace: Optional[pd.DataFrame] = field(default=None, repr=False)
+    trace: pd.DataFrame | None = field(default=None, repr=False)
     algorithm: str = "astar"
     conventions: Conventions = field(default_factory=Conventions, repr=False)
     scanned: int = -1
 
     @classmethod
     def _of(cls, found, path, cost, moves, length, expanded, generated, pushes, reopened,
-            trace, algorithm, conventions, scanned=-1) -> "SearchResult":
+            trace, algorithm, conventions, scanned=-1) -> SearchResult:
         """The package's own constructor: the same frozen record, its fields written to
         its ``__dict__`` in one step. The frozen ``__init__`` sets them one by one through
         ``object.__setattr__``, 3-4 us of a 20 x 20 search's 35 (its callers pass every

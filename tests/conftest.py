@@ -4,8 +4,8 @@ Profiles (select with ``HYPOTHESIS_PROFILE=name``; "ci" is the default):
 
 - ``ci``: deadline off (the first call of a Numba kernel compiles it, about 10 s, once per
   process; a cached compile still takes a second to load), example counts sized so that
-  these test files run in about 1.5 minutes on a 2-core machine (20 s of it compiling), derandomized so that CI is
-  reproducible run to run.
+  these test files run in about 1.5 minutes on a 2-core machine (20 s of it compiling),
+  derandomized so that CI is reproducible run to run.
 - ``dev``: fewer examples, for a quick edit-test loop.
 - ``thorough``: 10x the examples, randomized, for a soak by hand.
 """
@@ -27,7 +27,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 
 import astar_study as ast  # noqa: E402
-
 from reference import ALGORITHM_TABLE, CORNER_RULES  # noqa: E402
 
 _common = dict(

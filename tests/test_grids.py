@@ -11,7 +11,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import astar_study as ast
-
 from conftest import conventions, grid_cases
 from reference import path_exists_4, reachable_cells
 
@@ -129,8 +128,9 @@ def test_solvable_depends_on_the_corner_rule():
         cut = first.goal in reachable_cells(first.grid, first.start, ast.THESIS)
         nocut = path_exists_4(first.grid, first.start, first.goal)
         if cut and not nocut:
-            assert ast.random_grid((12, 12), 0.4, seed, solvable=True, conventions="thesis").draws == 1
-            assert ast.random_grid((12, 12), 0.4, seed, solvable=True, conventions="movingai").draws > 1
+            draw = ast.random_grid
+            assert draw((12, 12), 0.4, seed, solvable=True, conventions="thesis").draws == 1
+            assert draw((12, 12), 0.4, seed, solvable=True, conventions="movingai").draws > 1
             found = True
             break
     assert found

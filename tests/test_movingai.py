@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import astar_study as ast
-
 from invariants import check_result
 
 MAPS = ["arena", "8room_000", "maze512-1-0", "random512-20-0", "Berlin_0_256"]
@@ -41,7 +40,8 @@ def spread_over_buckets(scen, at_least=MIN_SCENARIOS):
     """At least ``at_least`` scenarios, from buckets evenly spread over all of them (the
     first and the last bucket included), the same number from each chosen bucket."""
     buckets = np.sort(scen["bucket"].unique())
-    chosen = buckets[np.unique(np.linspace(0, len(buckets) - 1, min(len(buckets), at_least)).round().astype(int))]
+    spread = np.linspace(0, len(buckets) - 1, min(len(buckets), at_least))
+    chosen = buckets[np.unique(spread.round().astype(int))]
     per_bucket = math.ceil(at_least / len(chosen))
     picked = scen[scen["bucket"].isin(chosen)].groupby("bucket").head(per_bucket)
     return picked
@@ -58,7 +58,8 @@ def test_read_map_shapes_and_terrain(benchmark):
     name, grid, scen = benchmark
     assert grid.shape == SHAPES[name] and grid.dtype == bool
     assert 0 < grid.sum() < grid.size
-    assert (scen["map_height"] == grid.shape[0]).all() and (scen["map_width"] == grid.shape[1]).all()
+    assert (scen["map_height"] == grid.shape[0]).all()
+    assert (scen["map_width"] == grid.shape[1]).all()
 
 
 def test_read_map_cells_match_the_text(benchmark):
@@ -100,7 +101,8 @@ def test_berlin_map_has_crlf_and_reads_like_lf(tmp_path):
     assert b"\r\n" in raw
     lf = tmp_path / "berlin_lf.map"
     lf.write_bytes(raw.replace(b"\r\n", b"\n"))
-    assert np.array_equal(ast.read_map(ast.data_path("movingai", "Berlin_0_256.map")), ast.read_map(lf))
+    crlf = ast.read_map(ast.data_path("movingai", "Berlin_0_256.map"))
+    assert np.array_equal(crlf, ast.read_map(lf))
 
 
 def test_astar_matches_optimal_lengths(benchmark):

@@ -109,7 +109,8 @@ def test_chapter5_wide_shape():
     assert list(wide.algorithm[:3]) == ["previous_improved", "modified", "astar"]
     row = wide[(wide.test == 4) & (wide.algorithm == "modified")].iloc[0]
     assert (row.time_s, row.path_length, row.traversed) == (0.0000106, 17, 58)
-    assert "likely typo" in wide.loc[(wide.test == 1) & (wide.algorithm == "modified"), "note"].item()
+    note = wide.loc[(wide.test == 1) & (wide.algorithm == "modified"), "note"].item()
+    assert "likely typo" in note
 
 
 # --- summary claims and their recomputation -------------------------------------------------
@@ -149,7 +150,8 @@ def test_recompute_path_length_on_thesis_tables():
 
     rm = paper.recompute_summary(wide, "ratio_of_means")
     # sums: modified 18+35+26+17+58+29+54 = 237, previous 236, A* 18+34+26+16+57+29+53 = 233
-    assert summary_value(rm, "path_length", "previous_improved") == pytest.approx((237 / 236 - 1) * 100)
+    assert summary_value(rm, "path_length", "previous_improved") == pytest.approx(
+        (237 / 236 - 1) * 100)
     assert summary_value(rm, "path_length", "astar") == pytest.approx((237 / 233 - 1) * 100)
 
 
@@ -158,8 +160,10 @@ def test_recompute_traversed_on_thesis_tables():
     rm = paper.recompute_summary(wide, "ratio_of_means")
     # sums: modified 131+406+130+58+745+64+754 = 2288, A* 388+1466+260+79+1593+88+2013 = 5887,
     # previous 222+649+146+67+892+74+1055 = 3105
-    assert summary_value(rm, "traversed", "astar") == pytest.approx((2288 / 5887 - 1) * 100)  # -61.13
-    assert summary_value(rm, "traversed", "previous_improved") == pytest.approx((2288 / 3105 - 1) * 100)
+    # -61.13
+    assert summary_value(rm, "traversed", "astar") == pytest.approx((2288 / 5887 - 1) * 100)
+    assert summary_value(rm, "traversed", "previous_improved") == pytest.approx(
+        (2288 / 3105 - 1) * 100)
     mr = paper.recompute_summary(wide, "mean_of_ratios")
     ratios = [131 / 222, 406 / 649, 130 / 146, 58 / 67, 745 / 892, 64 / 74, 754 / 1055]
     expected = (np.mean(ratios) - 1) * 100  # -23.05 %, the thesis claims -8.82 %
@@ -242,7 +246,7 @@ def test_worked_example_f_values_match_grid():
         g_of.setdefault(cell, row.g)
     # e.g. the start: h(2,1) = |5-2| + |3-1| = 5; (4,3): f = 2 + 1 + 3 = 6
     assert manhattan(start, goal) == 5
-    for step, lst in table.groupby("step"):
+    for _, lst in table.groupby("step"):
         assert list(lst.order) == list(range(1, len(lst) + 1))
         assert lst.f.is_monotonic_increasing  # printed in increasing order of f
     # step 1 holds exactly the free neighbours of the start

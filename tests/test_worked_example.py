@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import astar_study as ast
-
 from invariants import check_result, check_trace
 
 # --- the thesis's numbers, 1-based (row, col) as printed --------------------------------

@@ -1,5 +1,6 @@
 """astar_study.study.worked_example: the open list rebuilt from a trace, step by step, and
-set beside the lists printed in thesis §4.3 (also in astar_study/study/data/paper/worked_example.csv).
+set beside the lists printed in thesis §4.3 (also in
+astar_study/study/data/paper/worked_example.csv).
 
 Besides the thesis's own numbers, the rebuilt order is checked against the kernel's: the
 head of each list is the next cell the search pops, on seeded random maps.

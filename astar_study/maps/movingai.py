@@ -12,9 +12,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-from ..lazy import pd
 
 from ..errors import MapFormatError, ScenarioFormatError
+from ..lazy import pd
 
 #: Passable terrain in the benchmark's octile setting: ground, and swamp (S).
 PASSABLE = frozenset(".GS")
@@ -64,7 +64,8 @@ def _header_int(lines, i, key, path) -> int:
     try:
         value = int(parts[1])
     except ValueError:
-        raise MapFormatError(f"{path}: line {i + 1}: {key} {parts[1]!r} is not an integer") from None
+        raise MapFormatError(
+            f"{path}: line {i + 1}: {key} {parts[1]!r} is not an integer") from None
     if value <= 0:
         raise MapFormatError(f"{path}: line {i + 1}: {key} must be positive, got {value}")
     return value
@@ -175,7 +176,8 @@ def read_scen(path, grid: np.ndarray | None = None, map_name: str | None = None)
             bucket, w, h, sx, sy, gx, gy = (int(fields[k]) for k in (0, 2, 3, 4, 5, 6, 7))
             opt = float(fields[8])
         except ValueError:
-            raise ScenarioFormatError(f"{path}: line {i} has a non-numeric field: {line!r}") from None
+            raise ScenarioFormatError(
+                f"{path}: line {i} has a non-numeric field: {line!r}") from None
         if w <= 0 or h <= 0:
             raise ScenarioFormatError(f"{path}: line {i}: map size {w} x {h} is not positive")
         for name, x, y in (("start", sx, sy), ("goal", gx, gy)):
@@ -193,7 +195,8 @@ def read_scen(path, grid: np.ndarray | None = None, map_name: str | None = None)
         wrong = df.loc[df["map"] != os.path.basename(str(map_name)), "map"]
         if len(wrong):
             raise ScenarioFormatError(
-                f"{path}: scenarios name map {wrong.iloc[0]!r}, not {os.path.basename(str(map_name))!r}"
+                f"{path}: scenarios name map {wrong.iloc[0]!r}, "
+                f"not {os.path.basename(str(map_name))!r}"
             )
     if grid is not None:
         from ..search import as_grid

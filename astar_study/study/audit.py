@@ -22,15 +22,16 @@ from __future__ import annotations
 
 import itertools
 import warnings
-from typing import Iterable, NamedTuple, Sequence
+from collections.abc import Iterable, Sequence
+from typing import NamedTuple
 
 import numpy as np
-from ..lazy import pd
 
-from . import paper
 from ..batch import search_many
 from ..conventions import THESIS, Conventions, as_conventions
 from ..errors import AstarStudyError, UnsolvableError
+from ..lazy import pd
+from . import paper
 from .experiment import (
     Instance,
     conventions_label,
@@ -111,8 +112,8 @@ def summary_audit() -> pd.DataFrame:
     """The thesis's summary claims beside their recomputation from its own tables.
 
     The tables are taken as printed, with each likely typo corrected alone, and with both
-    (``astar_study/study/data/paper/README.md``): Test 1 modified time 0.00000131 -> 0.0000131, Test 5 A*
-    time 0.000259 -> 0.0000259. Each variant is averaged three ways
+    (``astar_study/study/data/paper/README.md``): Test 1 modified time 0.00000131 ->
+    0.0000131, Test 5 A* time 0.000259 -> 0.0000259. Each variant is averaged three ways
     (:func:`astar_study.paper.recompute_summary`).
 
     Returns

@@ -19,7 +19,7 @@ Thesis §4.4 (Fig 4.6 and 4.7), Chapter 5 Test 1.
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 from ..conventions import MOVINGAI, THESIS
 from ..errors import AstarStudyError

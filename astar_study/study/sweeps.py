@@ -19,12 +19,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ..lazy import pd
 import scipy.stats
 
 from ..batch import search_many
 from ..conventions import Conventions, as_conventions
 from ..errors import AstarStudyError
+from ..lazy import pd
 from .experiment import (
     AlgorithmSpec,
     Instance,

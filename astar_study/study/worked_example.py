@@ -8,13 +8,11 @@ Thesis §4.3 (the worked example's open lists after the initiation, step 1 and s
 
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
-from ..lazy import pd
 
 from ..conventions import TieBreak
 from ..errors import AstarStudyError, TraceError
+from ..lazy import pd
 from ..results import SearchResult, trace_of
 
 __all__ = ["open_list_after_steps", "compare_open_list"]
@@ -37,7 +35,7 @@ def _tie_key(tie_break: str, entry: dict) -> tuple:
     return (0.0, entry["seq"])
 
 
-def open_list_after_steps(trace, tie_break: Optional[str] = None,
+def open_list_after_steps(trace, tie_break: str | None = None,
                           one_based: bool = False) -> list:
     """The open list after each expansion, rebuilt from a search's trace.
 

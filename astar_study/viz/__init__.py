@@ -16,16 +16,16 @@ A figure of one of the study's experiments goes in a module named after it, draw
 :mod:`astar_study.errors`.
 """
 
+from .counts import plot_count_distribution  # noqa: F401
+from .explorer import animate_search, draw_search, explore  # noqa: F401
 from .grid import (  # noqa: F401
     COLORS,
     cell_sets,
-    render_text,
     plot_grid,
-    plot_traversed,
     plot_steps,
+    plot_traversed,
+    render_text,
 )
-from .counts import plot_count_distribution  # noqa: F401
-from .explorer import draw_search, explore, animate_search  # noqa: F401
 
 __all__ = [
     "COLORS",

@@ -9,11 +9,11 @@ drawn, not with the module.
 from __future__ import annotations
 
 import textwrap
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
-from ..lazy import pd
 
+from ..lazy import pd
 from ..study.audit import select_reading, thesis_traversed
 from .sweeps import (
     ALGORITHM_COLORS,

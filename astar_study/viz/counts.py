@@ -8,19 +8,19 @@ The figure is created with ``matplotlib.pyplot`` (so a notebook shows it); close
 from __future__ import annotations
 
 import math
-from typing import Mapping, Optional
+from collections.abc import Mapping
 
 import numpy as np
-from ..lazy import pd
 
 from ..errors import AstarStudyError
+from ..lazy import pd
 from .grid import COLORS, COUNTS
 
 __all__ = ["plot_count_distribution"]
 
 
 def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
-                            thesis_counts: Optional[Mapping] = None, by: Optional[str] = None,
+                            thesis_counts: Mapping | None = None, by: str | None = None,
                             bins: int = 30, panel_size: float = 3.0):
     """Histograms of search counts over many maps: one row per metric, one column per
     algorithm, with our mean and the thesis's value marked.

@@ -9,7 +9,7 @@ Thesis §4.4 (Fig 4.6 and 4.7).
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 

@@ -23,15 +23,14 @@ rendering: S start, G goal, ``*`` traversed, ``#`` obstacle, ``.`` free).
 from __future__ import annotations
 
 import math
-from typing import Iterable, Mapping, Optional
+from collections.abc import Iterable, Mapping
 
 import numpy as np
-from ..lazy import pd
 
 from ..errors import AstarStudyError
-from ..results import SearchResult
+from ..lazy import pd
+from ..results import SearchResult, trace_of
 from ..search import as_cell, as_grid
-from ..results import trace_of
 
 __all__ = [
     "COLORS",
@@ -117,7 +116,7 @@ def _steps_of(trace: pd.DataFrame) -> np.ndarray:
 # --- cell sets and text --------------------------------------------------------------------
 
 
-def cell_sets(result, shape, steps: Optional[int] = None) -> dict:
+def cell_sets(result, shape, steps: int | None = None) -> dict:
     """Boolean masks of the cells a traced search touched.
 
     Parameters
@@ -300,8 +299,8 @@ def _tick_positions(n: int, offset: int, most: int = 8) -> list:
 
 
 def plot_grid(grid, start, goal, path=None, expanded=None, generated=None, ax=None,
-              title: Optional[str] = None, one_based_ticks: bool = False,
-              legend: bool = False, gridlines: Optional[bool] = None):
+              title: str | None = None, one_based_ticks: bool = False,
+              legend: bool = False, gridlines: bool | None = None):
     """Draw a grid with the cells a search touched, its path, S and G.
 
     Parameters
@@ -383,7 +382,7 @@ def plot_grid(grid, start, goal, path=None, expanded=None, generated=None, ax=No
     return ax
 
 
-def _panel_title(label: str, res: SearchResult, metric: str, thesis: Optional[float]) -> str:
+def _panel_title(label: str, res: SearchResult, metric: str, thesis: float | None) -> str:
     text = (f"{label}: {res.moves} moves\nexpanded {res.expanded} · generated "
             f"{res.generated} · pushes {res.pushes}")
     if thesis is not None and not (isinstance(thesis, float) and math.isnan(thesis)):
@@ -393,7 +392,7 @@ def _panel_title(label: str, res: SearchResult, metric: str, thesis: Optional[fl
 
 
 def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
-                   metric: str = "expanded", thesis_counts: Optional[Mapping] = None,
+                   metric: str = "expanded", thesis_counts: Mapping | None = None,
                    one_based_ticks: bool = True, panel_size: float = 3.6):
     """Side-by-side panels of the cells each algorithm traversed, with their counts.
 
@@ -445,7 +444,7 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
     return fig
 
 
-def plot_steps(grid, start, goal, result: SearchResult, steps: Optional[Iterable[int]] = None,
+def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | None = None,
                one_based_ticks: bool = True, panel_size: float = 2.8):
     """The search drawn after each of the given expansions, one panel per step.
 

@@ -9,12 +9,12 @@ an Axes). matplotlib is imported when a figure is drawn, not with the module.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
-from ..lazy import pd
 
 from ..errors import AstarStudyError
+from ..lazy import pd
 from ..study.experiment import summarize
 from ..study.sweeps import relative_to, summarize_sweep
 
