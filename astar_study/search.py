@@ -5,37 +5,26 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .lazy import pd
 
 from . import kernels as K
-from .kernels import jps, theta
-from .conventions import Conventions, as_conventions
+from .algorithms import ALGORITHMS, PENALIZED, TABLE, WEIGHTED
+from .conventions import Conventions, Heuristic, TieBreak, as_conventions
 from .errors import AlgorithmError, EndpointError, GridError, SearchError
+from .kernels import jps, theta
 from .results import SearchResult, trace_frame
 from .workspace import for_best_first, needs_live
 
-ALGORITHMS = (
-    "astar",
-    "dijkstra",
-    "bfs",
-    "greedy",
-    "weighted_astar",
-    "improved_astar",
-    "modified_astar",
-    "jps",
-    "theta_star",
-    "lazy_theta_star",
-)
+#: The runner of each family with a kernel of its own (:data:`astar_study.algorithms.TABLE`).
+_RUNNERS = {"jps": jps.run, "theta": theta.run}
 
 #: Algorithms with kernels of their own: name -> ``run(algorithm, grid, start, goal,
 #: conventions, trace)`` returning a SearchResult.
-SPECIAL = {"jps": jps.run, "theta_star": theta.run, "lazy_theta_star": theta.run}
+SPECIAL = {a.name: _RUNNERS[a.family] for a in TABLE.values() if a.family != "best_first"}
 
-#: Algorithms that take ``weight``; the others require weight = 1.
-WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")
-
-#: Options of the thesis's two variants (SPEC.md "Ambiguities"), with their defaults.
-OPTIMAL_CHILD = {"min_h": K.CHILD_MIN_H, "min_f": K.CHILD_MIN_F, "min_h_any": K.CHILD_MIN_H_ANY}
+#: Values of the modified A*'s ``optimal_child`` option (docs/thesis_reading.md,
+#: "Ambiguities") and the kernel's codes for them.
+OPTIMAL_CHILD = {"min_h": K.ChildRule.MIN_H, "min_f": K.ChildRule.MIN_F,
+                 "min_h_any": K.ChildRule.MIN_H_ANY}
 COMPARE = ("g", "f")
 
 
@@ -52,9 +41,9 @@ def as_grid(grid) -> np.ndarray:
         raise GridError(f"grid must be 2-D (rows, cols), got {arr.ndim}-D shape {arr.shape}")
     if arr.size == 0:
         raise GridError(f"grid is empty (shape {arr.shape}); it needs at least one cell")
-    if arr.dtype is _BOOL or arr.dtype == bool:  # (the identity test: 60 ns less)
+    if arr.dtype is _BOOL or arr.dtype == bool:  # (the identity test first: it is cheaper)
         # A read-only array (np.load(mmap_mode="r"), setflags) is another Numba type and
-        # would compile the kernel again (about 6 s): copy it instead.
+        # would compile the kernel again: copy it instead.
         flags = arr.flags
         if flags.writeable and flags.c_contiguous:  # the common case, returned as is
             return arr
@@ -111,9 +100,12 @@ def algorithm_codes(
     penalty_on_update: bool = False,
     penalty_scale: float = 1.0,
 ) -> dict:
-    """Validate an algorithm and its options; return the kernel's priority arguments."""
-    if not isinstance(algorithm, str) or algorithm not in ALGORITHMS:
+    """Validate an algorithm and its options against its row of
+    :data:`astar_study.algorithms.TABLE`; return the kernel's priority arguments (the
+    fields of :class:`astar_study.kernels.Rule` after the conventions' codes)."""
+    if not isinstance(algorithm, str) or algorithm not in TABLE:
         raise AlgorithmError(f"unknown algorithm {algorithm!r}; choose one of {list(ALGORITHMS)}")
+    row = TABLE[algorithm]
     try:
         if isinstance(weight, (bool, np.bool_, str, bytes)):
             raise TypeError
@@ -122,7 +114,7 @@ def algorithm_codes(
         raise AlgorithmError(f"weight must be a number, got {weight!r}") from None
     if not math.isfinite(weight) or weight < 0:
         raise AlgorithmError(f"weight must be finite and >= 0, got {weight}")
-    if weight != 1.0 and algorithm not in WEIGHTED:
+    if weight != 1.0 and not row.weighted:
         raise AlgorithmError(
             f"weight={weight} does not apply to {algorithm!r}; it is a parameter of "
             f"{list(WEIGHTED)}"
@@ -139,51 +131,47 @@ def algorithm_codes(
         raise AlgorithmError(f"penalty_scale must be a number, got {penalty_scale!r}") from None
     if not math.isfinite(penalty_scale) or penalty_scale < 0:
         raise AlgorithmError(f"penalty_scale must be finite and >= 0, got {penalty_scale}")
-    if algorithm != "modified_astar" and (
+    if not row.penalty and (
         optimal_child != "min_h" or penalty_on_update or penalty_scale != 1.0
     ):
         raise AlgorithmError(
             "optimal_child, penalty_on_update and penalty_scale are options of "
-            f"'modified_astar' only, not of {algorithm!r}"
+            f"{' and '.join(map(repr, PENALIZED))} only, not of {algorithm!r}"
         )
-    codes = dict(
-        priority_unit=algorithm == "bfs",
-        g_coef=0.0 if algorithm == "greedy" else 1.0,
+    # Plain int, float and bool values only: an IntEnum member or a numpy scalar is
+    # another Numba type, and would compile the kernel again.
+    return dict(
+        priority_unit=row.unit_priority,
+        g_coef=float(row.g_coef),
         weight=weight,
-        hp_coef=1.0 if algorithm in ("improved_astar", "modified_astar") else 0.0,
-        child_rule=OPTIMAL_CHILD[optimal_child] if algorithm == "modified_astar" else K.CHILD_NONE,
+        hp_coef=float(row.hp_coef),
+        child_rule=int(OPTIMAL_CHILD[optimal_child] if row.penalty else K.ChildRule.NONE),
         v_scale=penalty_scale,
         v_on_update=bool(penalty_on_update),
         compare_f=compare == "f",
         reopen=bool(reopen),
     )
-    return codes
 
 
 def kernel_conventions(algorithm: str, conv: Conventions) -> tuple:
-    """The convention codes the kernel runs with: dijkstra and bfs ignore the heuristic,
-    bfs its tie rule too (FIFO makes the heap a queue)."""
+    """The convention codes the kernel runs with (:meth:`Conventions.codes`), with the
+    heuristic and tie rule the algorithm's row forces in their place (dijkstra and bfs
+    ignore the heuristic, bfs its tie rule too: FIFO makes the open list a queue)."""
     connectivity, cost_kind, h_kind, corner, goal_test, tie = conv.codes()
-    if algorithm in ("dijkstra", "bfs"):
-        h_kind = 0
-    if algorithm == "bfs":
-        tie = 0
+    row = TABLE[algorithm]
+    if row.heuristic is not None:
+        h_kind = int(Heuristic[row.heuristic.upper()])
+    if row.tie_break is not None:
+        tie = int(TieBreak[row.tie_break.upper()])
     return connectivity, cost_kind, h_kind, corner, goal_test, tie
 
 
-def kernel_args(algorithm: str, conv: Conventions, codes: dict) -> tuple:
-    """``best_first``'s arguments after ``goal`` and before ``trace_on``."""
-    return kernel_conventions(algorithm, conv) + (
-        codes["priority_unit"],
-        codes["g_coef"],
-        codes["weight"],
-        codes["hp_coef"],
-        codes["child_rule"],
-        codes["v_scale"],
-        codes["v_on_update"],
-        codes["compare_f"],
-        codes["reopen"],
-    )
+def kernel_args(algorithm: str, conv: Conventions, codes: dict) -> K.Rule:
+    """The kernel's :class:`~astar_study.kernels.Rule`: the conventions' codes as the
+    algorithm runs them (:func:`kernel_conventions`) and its priority arguments
+    (:func:`algorithm_codes`). Pass it to the kernels as a plain tuple
+    (:func:`kernel_plan` does)."""
+    return K.Rule(*kernel_conventions(algorithm, conv), **codes)
 
 
 #: kernel_plan's answers, keyed by the algorithm, the conventions' codes and every option
@@ -197,12 +185,13 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
                 compare="g", reopen=True, penalty_on_update=False,
                 penalty_scale=1.0) -> tuple:
     """Validate the algorithm and its options (:func:`algorithm_codes`) and return
-    ``(args, live)``: :func:`kernel_args` and whether the search needs per-cell ``live``
-    keys (:func:`astar_study.workspace.needs_live`).
+    ``(args, live)``: :func:`kernel_args` as a plain tuple (the kernels take plain tuples:
+    see :func:`astar_study.kernels.best_first`) and whether the search needs per-cell
+    ``live`` keys (:func:`astar_study.workspace.needs_live`).
 
-    Answers are kept per distinct call: validating and building them took 4-5 us of a
-    20 x 20 search's 40. Only valid options are kept, so bad ones always reach the checks
-    and raise there.
+    Answers are kept per distinct call, so that a repeated search skips the checks and
+    the building. Only valid options are kept, so bad ones always reach the checks and
+    raise there.
     """
     key = (type(algorithm), algorithm, conv.codes(), type(weight), weight,
            type(optimal_child), optimal_child, type(compare), compare, type(reopen), reopen,
@@ -214,8 +203,8 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
     if plan is None:
         codes = algorithm_codes(algorithm, weight, optimal_child, compare, reopen,
                                 penalty_on_update, penalty_scale)
-        args = kernel_args(algorithm, conv, codes)
-        plan = (args, needs_live(args))
+        rule = kernel_args(algorithm, conv, codes)
+        plan = (tuple(rule), needs_live(rule))
         if key is not None:
             if len(_PLANS) >= PLAN_LIMIT:
                 _PLANS.clear()

@@ -116,12 +116,13 @@ def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Wor
     return _local.ws
 
 
-def needs_live(args: tuple) -> bool:
-    """Whether :func:`astar_study.kernels.best_first` with ``args`` (its arguments after
-    ``goal`` and before ``trace_on``, :func:`astar_study.search.kernel_args`) needs the
-    per-cell ``live`` keys: where stale entries are not told by f (g_coef, hp_coef and
-    child_rule are args 7, 9, 10)."""
-    return not K.stale_by_f(args[7], args[9], args[10])
+def needs_live(rule: tuple) -> bool:
+    """Whether :func:`astar_study.kernels.best_first` with ``rule`` (a
+    :class:`~astar_study.kernels.Rule` or the plain tuple of its fields,
+    :func:`astar_study.search.kernel_plan`) needs the per-cell ``live`` keys: where stale
+    entries are not told by f (:func:`astar_study.kernels.stale_by_f`)."""
+    rule = K.Rule(*rule)
+    return not K.stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule)
 
 
 def for_best_first(rows: int, cols: int, args: tuple, trace: bool = False,

@@ -539,7 +539,8 @@ DETERMINISM_CASES = [
     (algorithm, preset, kw)
     for algorithm in CORE_ALGORITHMS
     for preset in ("thesis", "movingai")
-    for kw in ([{}] if algorithm not in THESIS_VARIANTS else [{}, {"compare": "f", "reopen": False}])
+    for kw in ([{}] if algorithm not in THESIS_VARIANTS
+               else [{}, {"compare": "f", "reopen": False}])
 ]
 
 
@@ -688,3 +689,26 @@ def test_kernels_run_as_plain_python():
                                        capture_output=True, text=True, timeout=600,
                                        check=True).stdout.strip().splitlines()[-1])
     assert plain == jitted
+
+
+def test_the_algorithm_table_agrees_with_the_references_table():
+    """astar_study.algorithms.TABLE (what search() reads) against the tests' own table of
+    the best-first family (reference.ALGORITHM_TABLE, written independently), and every
+    other row dispatched to a kernel of its own."""
+    from astar_study.algorithms import ALGORITHMS, BEST_FIRST, TABLE
+    from astar_study.search import SPECIAL, kernel_conventions
+
+    assert ast.ALGORITHMS == ALGORITHMS == tuple(TABLE)
+    assert set(BEST_FIRST) == set(ALGORITHM_TABLE)
+    for name, (g_coef, weighted, hp_coef, penalty, zero_h, unit) in ALGORITHM_TABLE.items():
+        row = TABLE[name]
+        assert (row.g_coef, row.weighted, row.hp_coef, row.penalty,
+                row.heuristic == "zero", row.unit_priority) == (
+                    g_coef, weighted, hp_coef, penalty, zero_h, unit), name
+        assert row.tie_break == ("fifo" if name == "bfs" else None), name
+        # what the kernel runs with: the forced heuristic and tie rule in place
+        _, _, h_kind, _, _, tie = kernel_conventions(name, ast.MOVINGAI)
+        assert h_kind == (0 if zero_h else ast.MOVINGAI.codes()[2])
+        assert tie == (0 if name == "bfs" else ast.MOVINGAI.codes()[5])
+    assert set(SPECIAL) == set(TABLE) - set(BEST_FIRST)
+    assert SPECIAL["theta_star"] is SPECIAL["lazy_theta_star"] is not SPECIAL["jps"]

@@ -147,12 +147,12 @@ def test_threads_have_workspaces_of_their_own():
 def test_batch_and_timer_workspaces_agree_with_search(algorithm):
     """``search_many``'s workers and the ``time_query`` loop reuse workspaces of their own
     inside one jitted call; their counts equal ``search``'s, query by query."""
-    from astar_study.search import algorithm_codes, kernel_args
+    from astar_study.search import kernel_plan
 
     grids, starts, goals = random_queries(np.random.default_rng(3), 25, 20, 0.3)
     out = ast.search_many(grids, starts, goals, algorithm, "thesis")
     refs = assert_batch_equals_search(out, grids, starts, goals, algorithm, "thesis")
-    args = kernel_args(algorithm, ast.THESIS, algorithm_codes(algorithm, 1.0))
+    args, _ = kernel_plan(algorithm, ast.THESIS)
     for q, res in enumerate(refs):
         g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
         cols = g.shape[1]

@@ -21,6 +21,8 @@ from .core import (  # noqa: F401
     CHILD_MIN_H,
     CHILD_MIN_H_ANY,
     CHILD_NONE,
+    ChildRule,
+    Rule,
     best_first,
 )
 from .jit import (  # noqa: F401

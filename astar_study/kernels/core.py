@@ -45,6 +45,9 @@ x 1024 maps (A/B).
 
 from __future__ import annotations
 
+from enum import IntEnum
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -101,11 +104,41 @@ from .queues import (
     tie_key,
 )
 
-# Optimal-child rules of the modified A* (thesis §4.5 "find the optimal child P").
-CHILD_NONE = 0  # no penalty: every algorithm but modified_astar
-CHILD_MIN_H = 1  # smallest h among the free, reachable, not closed neighbours
-CHILD_MIN_F = 2  # smallest f (before V) among the same
-CHILD_MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable
+class ChildRule(IntEnum):
+    """How the modified A* picks its optimal child P (thesis §4.5 "find the optimal
+    child P"): the ``optimal_child`` option of :func:`astar_study.search`."""
+
+    NONE = 0  # no penalty: every algorithm but modified_astar
+    MIN_H = 1  # smallest h among the free, reachable, not closed neighbours
+    MIN_F = 2  # smallest f (before V) among the same
+    MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable
+
+
+#: The optimal-child codes as plain ints.
+CHILD_NONE, CHILD_MIN_H, CHILD_MIN_F, CHILD_MIN_H_ANY = (int(c) for c in ChildRule)
+
+
+class Rule(NamedTuple):
+    """How one search runs: the codes of its conventions (as the algorithm runs them,
+    :func:`astar_study.search.kernel_conventions`) and its algorithm's coefficients and
+    options (:func:`astar_study.search.algorithm_codes`): best_first's arguments after
+    ``goal`` and before ``trace_on``, in this order."""
+
+    connectivity: int  # 4 or 8
+    step_cost: int  # a StepCost code
+    heuristic: int  # a Heuristic code
+    corner_cutting: int  # a CornerRule code
+    goal_test: int  # a GoalTest code
+    tie_break: int  # a TieBreak code
+    priority_unit: bool  # unit steps in the priority whatever step_cost says (BFS)
+    g_coef: float  # the priority formula's coefficients (module docstring)
+    weight: float
+    hp_coef: float
+    child_rule: int  # a ChildRule code
+    v_scale: float  # factor on the penalty V
+    v_on_update: bool  # V also on improved entries
+    compare_f: bool  # improve an entry on a smaller f, not a smaller g
+    reopen: bool  # move an improved closed cell back to the open list
 
 
 @njit(**INNER)
