@@ -20,7 +20,7 @@ from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError, SearchError
 from .search import SPECIAL, as_grid, kernel_plan
-from .workspace import for_best_first
+from .workspace import Workspace, for_best_first
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
 
@@ -50,6 +50,7 @@ class BatchResult:
 
 
 def _kernel_args(algorithm, conventions, weight, options):
+    """(conventions, the kernel's rule as a plain tuple) of a batched algorithm."""
     conv = as_conventions(conventions)
     if algorithm in SPECIAL:
         raise AlgorithmError(
@@ -61,9 +62,9 @@ def _kernel_args(algorithm, conventions, weight, options):
 _SEARCH_FNS: dict = {}
 
 
-def search_function(args):
+def search_function(rule):
     """:func:`astar_study.kernels.best_first` as a first-class function, for
-    :func:`astar_study.kernels.batch_search` with kernel arguments ``args``.
+    :func:`astar_study.kernels.batch_search` with the kernel's ``rule`` (a plain tuple).
 
     An object of Numba's wrapper address protocol: the address of best_first's compiled
     C wrapper, for the argument types the batch passes (a search's, as
@@ -74,14 +75,12 @@ def search_function(args):
     best_first itself is returned, and the batch links it as before (slower to compile
     only).
     """
-    key = tuple(map(type, args))  # the rest of the signature is fixed
+    key = tuple(map(type, rule))  # the rest of the signature is fixed
     fn = _SEARCH_FNS.get(key)
     if fn is None:
-        from .workspace import Workspace
-
-        sample = ((np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0),
-                   np.int64(0)) + tuple(args) + (K.NO_TRACE,)
-                  + Workspace(1, 2, False, False).search_args(0))
+        cells, base, open_list = Workspace(1, 2, False, False).search_args(0)
+        query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0))
+        sample = (query, tuple(rule), cells, base, open_list, K.NO_TRACE)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
             from numba.core.types import FunctionType, WrapperAddressProtocol
@@ -92,8 +91,8 @@ def search_function(args):
             addr = _get_wrapper_address(K.best_first, sig)
 
             class _BestFirst(WrapperAddressProtocol):
-                # Numba's dispatch reads the type from here; without it, typing the
-                # object took 56 us per call.
+                # Numba's dispatch reads the type from here; without it, it would type
+                # the object through Python code on every call.
                 _numba_type_ = FunctionType(sig)
 
                 def __wrapper_address__(self):
@@ -132,9 +131,9 @@ def _pack(grids_or_grid, n_queries, grid_index):
     rows = np.array([g.shape[0] for g in grids], dtype=np.int64)
     cols = np.array([g.shape[1] for g in grids], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(rows * cols)[:-1]]).astype(np.int64)
-    # One join of the grids' buffers (C-contiguous, as as_grid returns them): 0.4 us a
-    # 20 x 20 grid, where np.concatenate of their reshapes took 1.1 us. Into a bytearray,
-    # so that the array is writeable (a read-only array is another Numba type).
+    # One join of the grids' buffers (C-contiguous, as as_grid returns them), cheaper than
+    # np.concatenate of their reshapes for many small grids. Into a bytearray, so that
+    # the array is writeable (a read-only array is another Numba type).
     flat = np.frombuffer(bytearray().join([g.data for g in grids]), dtype=np.bool_)
     return grids, flat, offsets, rows, cols, grid_of
 
@@ -145,7 +144,8 @@ def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
     if arr.ndim == 1 and arr.shape == (2,):
         arr = np.broadcast_to(arr, (len(grid_of), 2))
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise EndpointError(f"{name} must be an array of shape (n, 2) of (row, col), got {arr.shape}")
+        raise EndpointError(
+            f"{name} must be an array of shape (n, 2) of (row, col), got {arr.shape}")
     if arr.dtype.kind not in "iu":
         if arr.dtype.kind != "f" or not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
             raise EndpointError(f"{name} must hold integer (row, col) cells")
@@ -163,7 +163,8 @@ def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
     blocked = flat[offsets[grid_of] + cell]
     if blocked.any():
         q = int(np.argmax(blocked))
-        raise EndpointError(f"{name}[{q}] = {(int(r[q]), int(c[q]))} is an obstacle; choose a free cell")
+        raise EndpointError(
+            f"{name}[{q}] = {(int(r[q]), int(c[q]))} is an obstacle; choose a free cell")
     return cell
 
 
@@ -286,16 +287,13 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     is repeated ``inner`` times inside one jitted call (``inner`` chosen so that a call
     lasts at least ``min_time``) and the call's time divided by ``inner``; the median
     over ``repeats`` such calls is returned. Python and validation overhead are excluded.
-    The calls run in the thread's workspace, as :func:`~astar_study.search` does (with a
-    fresh one per call, a 1024 x 1024 query measured 5.1 M expansions/s for search's 6.1
-    M: the page faults of fresh memory).
+    The calls run in the thread's workspace, as :func:`~astar_study.search` does (a
+    fresh one per call would add the page faults of fresh memory to every call).
 
     Repeated back to back, one query is learned by the caches and the branch predictor;
     on very short queries the call's own overhead, spread over a few repeats, counts
-    too. On 200 different 20 x 20 maps (MOVINGAI A*, 127 expansions each) it gave 18.2
-    us per query, and the same queries, distinct, took 15.2 us each in the jitted batch
-    (``python -m astar_study.bench --batch``; 22.5 against 21.2 us in another run). Compare
-    times from one method only.
+    too, so its times differ from those of distinct queries in the jitted batch
+    (``search_many``) in either direction. Compare times from one method only.
     """
     arr = as_grid(grid)
     conv, args = _kernel_args(algorithm, conventions, weight, options)
@@ -307,10 +305,11 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     # The thread's workspace, as search uses it (a fresh one would add page faults).
     ws = for_best_first(rows, cols, args)
 
+    query = (flat, rows, cols, s, t)
+
     def run(times):
         t0 = time.perf_counter()
-        _, nxt, *heap = K.repeat_search(flat, rows, cols, s, t, args, times,
-                                        *ws.search_args(ws.take()))
+        _, nxt, heap = K.repeat_search(query, args, times, *ws.search_args(ws.take()))
         sec = time.perf_counter() - t0
         ws.next_base = int(nxt)  # the call stamped `times` queries
         ws.keep_heap(*heap)

@@ -113,7 +113,8 @@ class Conventions:
                     f"unknown {field} {value!r}; choose one of {_names(enum)}"
                 )
             object.__setattr__(self, field, value.lower())
-        # The codes, once: search() asks for them on every call (5 us of enum lookups).
+        # The codes, once: search() asks for them on every call, and the enum lookups
+        # would cost more than a small search's validation.
         object.__setattr__(self, "_codes", (
             self.connectivity,
             int(StepCost[self.step_cost.upper()]),

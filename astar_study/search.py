@@ -298,35 +298,27 @@ def search(
         return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
     ws = for_best_first(rows, cols, args, trace, live)
-    out = K.best_first(
-        arr.reshape(-1),
-        rows,
-        cols,
-        s[0] * cols + s[1],
-        t[0] * cols + t[1],
-        *args,
-        bool(trace),
-        *ws.search_args(ws.take()),
-    )
-    ws.keep_heap(*out[9:])
-    return _result(out[:9], cols, algorithm, conv, trace)
+    cells, base, open_list = ws.search_args(ws.take())
+    query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
+    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace)))
+    ws.keep_heap(*out.heap)
+    return _result(out, cols, algorithm, conv, trace)
 
 
-def _result(out, cols, algorithm, conv, trace) -> SearchResult:
-    status, path, cost, length, expanded, generated, pushes, reopened, tr = out
-    if status == K.PARENT_CYCLE:
+def _result(out: K.Result, cols, algorithm, conv, trace) -> SearchResult:
+    frame = trace_frame(out.trace, cols) if trace else None
+    if out.status == K.PARENT_CYCLE:
         raise SearchError(
             f"{algorithm}: the parent pointers form a cycle, so no path can be read back. "
             "This happens only with compare='f' (the literal reading), where an entry can "
             "be 'improved' by a longer route; use compare='g'.",
-            trace=trace_frame(tr, cols) if trace else None,
+            trace=frame,
         )
-    found = status == K.FOUND  # path: (row, col) cells from the kernel, (0, 2) if not
-    # Numba returns its int64 and float64 results as Python int and float already.
-    if found:
-        return SearchResult._of(True, path, cost, len(path) - 1, length, expanded,
-                                generated, pushes, reopened,
-                                trace_frame(tr, cols) if trace else None, algorithm, conv)
-    return SearchResult._of(False, path, math.nan, -1, math.nan, expanded, generated,
-                            pushes, reopened, trace_frame(tr, cols) if trace else None,
-                            algorithm, conv)
+    # Numba returns its int64 and float64 results as Python int and float already; the
+    # path is (row, col) cells from the kernel, (0, 2) if not found.
+    if out.status == K.FOUND:
+        return SearchResult._of(True, out.path, out.cost, len(out.path) - 1, out.length,
+                                out.expanded, out.generated, out.pushes, out.reopened,
+                                frame, algorithm, conv)
+    return SearchResult._of(False, out.path, math.nan, -1, math.nan, out.expanded,
+                            out.generated, out.pushes, out.reopened, frame, algorithm, conv)

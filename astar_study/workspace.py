@@ -1,10 +1,9 @@
 """Per-thread search workspaces: the arrays a search needs, kept from one call to the next.
 
 Every search needs g, f, parent and a mark per cell, plus its open list. Allocated anew
-for each call they are fresh memory, and touching fresh memory costs a page fault per
-4 KiB: 1,400 faults per JPS query on a 512 x 512 Moving AI map (a quarter of its 5.9 ms),
-4,600-5,300 per A* query on 1024 x 1024 maps (7 ms of a 16 ms query on pyastar2d's rule),
-measured with ``resource.getrusage``. So :func:`astar_study.search` keeps one workspace
+for each call they are fresh memory, and the first touch of every 4 KiB page of fresh
+memory is a page fault: thousands per query on the larger Moving AI maps, a large share of
+the query's time (docs/performance.md). So :func:`astar_study.search` keeps one workspace
 per thread and reuses it: cells are never cleared, only stamped (a query stamps its open
 and closed cells with two numbers no earlier query used; see
 :func:`astar_study.kernels.restamp`), so a query reads only what it wrote itself.
@@ -46,11 +45,24 @@ class Workspace:
     live, vcell : bool
         Whether it holds the per-cell ``live`` keys (searches where stale entries are not
         told by f) and the per-cell V of traces.
+
+    Attributes
+    ----------
+    cells : astar_study.kernels.Cells
+        The per-cell arrays.
+    open_list : astar_study.kernels.OpenList
+        The open list's arrays; its heap arrays are replaced when a search grew them
+        (:meth:`keep_heap`).
+    next_base : int
+        The stamp base the next query takes (:meth:`take`).
     """
 
     def __init__(self, n: int, span: int, live: bool, vcell: bool):
         self.n, self.span, self.live, self.vcell = int(n), int(span), bool(live), bool(vcell)
-        self.arrays = list(K.workspace_arrays(self.n, self.span, self.live, self.vcell))
+        cells, open_list = K.workspace_arrays(self.n, self.span, self.live, self.vcell)
+        self.cells = K.Cells(*cells)
+        self.open_list = K.OpenList(*open_list)
+        self._plain = (cells, open_list)  # as best_first takes them (search_args)
         self.next_base = 0
         self._ring = None  # JPS's ring of buckets (ring)
 
@@ -62,25 +74,24 @@ class Workspace:
     def take(self) -> int:
         """The stamp base for one query; the next call gives a fresh one."""
         base = self.next_base
-        if base > K.STAMP_LIMIT:  # restamp clears mark (arrays[3]) and starts over
-            self.next_base = int(K.restamp(self.arrays[3], base))
-        else:  # restamp's other case, without a call into Numba (1 us)
+        if base > K.STAMP_LIMIT:  # restamp clears mark and starts over
+            self.next_base = int(K.restamp(self.cells.mark, base))
+        else:  # restamp's other case, without a call into Numba
             self.next_base = base + 2
         return base
 
     def search_args(self, base: int) -> tuple:
-        """The workspace arguments of :func:`astar_study.kernels.best_first`."""
-        (g, fval, _, mark, vcell, live, hf, ht, hs, hc, bhead, btail, bcount, bmin,
-         pmove) = self.arrays  # best_first keeps parent moves, not the parent cells
-        return (g, fval, pmove, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
-                bcount, bmin)
+        """The workspace arguments of :func:`astar_study.kernels.best_first`: (cells,
+        ``base``, open list), the two as plain tuples."""
+        cells, open_list = self._plain
+        return cells, base, open_list
 
     def state_args(self, base: int, layer_stack: bool = False) -> tuple:
         """The workspace arguments of the JPS (``layer_stack``: with the ``live`` array as
         its layer stack, so the workspace must hold it) and Theta* kernels."""
-        g, fval, parent, mark = self.arrays[:4]
-        stack = (self.arrays[5],) if layer_stack else ()
-        return (g, fval, parent, mark, base) + tuple(self.arrays[6:10]) + stack
+        c, ol = self.cells, self.open_list
+        stack = (c.live,) if layer_stack else ()
+        return (c.g, c.fval, c.parent, c.mark, base, ol.hf, ol.ht, ol.hs, ol.hc) + stack
 
     def ring(self, buckets: int) -> np.ndarray:
         """JPS's ring of bucket heads, at least ``buckets`` long and all -1 (each JPS query
@@ -97,8 +108,9 @@ class Workspace:
     def keep_heap(self, hf, ht, hs, hc) -> None:
         """Keep the heap arrays a search returned (grown if it needed more room: the four
         grow together, so ``hf`` tells)."""
-        if hf is not self.arrays[6]:
-            self.arrays[6:10] = [hf, ht, hs, hc]
+        if hf is not self.open_list.hf:
+            self.open_list = self.open_list._replace(hf=hf, ht=ht, hs=hs, hc=hc)
+            self._plain = (self._plain[0], tuple(self.open_list))
 
 
 def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Workspace:
@@ -125,13 +137,13 @@ def needs_live(rule: tuple) -> bool:
     return not K.stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule)
 
 
-def for_best_first(rows: int, cols: int, args: tuple, trace: bool = False,
+def for_best_first(rows: int, cols: int, rule: tuple, trace: bool = False,
                    live: Optional[bool] = None) -> Workspace:
     """The calling thread's workspace for :func:`astar_study.kernels.best_first` with
-    ``args`` (see :func:`needs_live`; ``live``, if given, is its answer), with the
+    ``rule`` (see :func:`needs_live`; ``live``, if given, is its answer), with the
     per-cell V of traces when ``trace``."""
     if live is None:
-        live = needs_live(args)
+        live = needs_live(rule)
     return workspace(rows * cols, rows + cols, live=live, vcell=bool(trace))
 
 

@@ -66,12 +66,13 @@ def assert_batch_equals_search(out, grids, starts, goals, algorithm, conv):
 
 
 def queue_of(algorithm, conv, weight=1.0):
-    """The open list A* family's kernel picks for this search: "bucket", "layered" or
+    """The open list the best-first core picks for this search: "bucket", "layered" or
     "heap" (kernels.bucket_ok, then kernels.layered_ok)."""
-    args = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
-    conn, cost_kind, h_kind, _, _, tie, unit, g_coef, w, hp, child = args[:11]
-    if K.bucket_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child):
+    r = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight))
+    if K.bucket_ok(r.connectivity, r.step_cost, r.heuristic, r.priority_unit, r.g_coef,
+                   r.weight, r.hp_coef, r.child_rule):
         return "bucket"
-    if K.layered_ok(conn, cost_kind, h_kind, unit, g_coef, w, hp, child, tie):
+    if K.layered_ok(r.connectivity, r.step_cost, r.heuristic, r.priority_unit, r.g_coef,
+                    r.weight, r.hp_coef, r.child_rule, r.tie_break):
         return "layered"
     return "heap"

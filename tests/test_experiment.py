@@ -102,19 +102,11 @@ def test_search_many_links_the_search_where_no_address_is_had(monkeypatch):
 
 
 @numba.njit
-def _search_or_fail(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
-                    corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
-                    child_rule, v_scale, v_on_update, compare_f, reopen, trace_on, g, fval,
-                    pmove, mark, base, vcell, live, hf, ht, hs, hc, bhead, btail,
-                    bcount, bmin):
+def _search_or_fail(query, rule, cells, base, open_list, trace_on):
     """best_first, but a MemoryError for queries from cell 5 (as a heap that cannot grow)."""
-    if start == 5:
+    if query[3] == 5:
         raise MemoryError("no room")
-    return K.best_first(blocked, rows, cols, start, goal, connectivity, cost_kind, h_kind,
-                        corner, goal_test, tie_break, priority_unit, g_coef, weight, hp_coef,
-                        child_rule, v_scale, v_on_update, compare_f, reopen, trace_on, g,
-                        fval, pmove, mark, base, vcell, live, hf, ht, hs, hc, bhead,
-                        btail, bcount, bmin)
+    return K.best_first(query, rule, cells, base, open_list, trace_on)
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")

@@ -72,7 +72,7 @@ def test_entry_pool_grows_from_a_tiny_start_and_the_ring_wraps():
                          np.empty(4, np.int32))
             td.compare_with_reference(grid, (0, 0), (129, 129), ast.MOVINGAI, algorithm, {},
                                       events=events)
-            assert len(ws.arrays[6]) > 4  # it grew
+            assert len(ws.open_list.hf) > 4  # it grew
     finally:
         W.release()
 
@@ -275,8 +275,9 @@ def _hand_over(fs, ties, cb, closed):
     btail[cb] = m - 1
     lkey = np.empty(2 * K.LAYER_SCRATCH)
     lid = np.empty(2 * K.LAYER_SCRATCH, np.int64)
-    e, count, pos, stale, free = K.queues._next_layer(fs, ties, hs, hc, bhead, btail, np.int64(0),
-                                               lkey, lid, mark, CLOSED, np.int64(-1))
+    e, count, pos, stale, free = K.queues._next_layer(fs, ties, hs, hc, bhead, btail,
+                                                      np.int64(0), lkey, lid, mark, CLOSED,
+                                                      np.int64(-1))
     return (_walk(e, hs), count, pos, _walk(np.int64(bhead[cb]), hs), stale,
             _walk(free, hs))
 

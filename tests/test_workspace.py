@@ -85,12 +85,12 @@ def test_stamps_wrap_without_changing_a_result(monkeypatch):
     ws = W.workspace(12 * 12, 24, live=True, vcell=True)
     # Marks as a first query (base 0, stamps 1 and 2) leaves them: after the wrap the
     # stamps are 1 and 2 again, so a wrap that did not clear would read them as its own.
-    ws.arrays[3][:] = np.arange(ws.n) % 2 + 1
+    ws.cells.mark[:] = np.arange(ws.n) % 2 + 1
     ws.next_base = K.STAMP_LIMIT - 10  # the wrap falls within the next few queries
     got = [digest(ast.search(g, s, t, a, c, trace=tr)) for g, s, t, a, c, tr in qs]
     assert got == want
     assert W._local.ws is ws and ws.next_base < 100  # it wrapped and started over
-    assert ws.arrays[3].dtype == np.uint8 and K.STAMP_LIMIT + 4 < 256
+    assert ws.cells.mark.dtype == np.uint8 and K.STAMP_LIMIT + 4 < 256
 
 
 def test_restamp_clears_mark_only_at_the_limit():
@@ -152,12 +152,11 @@ def test_batch_and_timer_workspaces_agree_with_search(algorithm):
     grids, starts, goals = random_queries(np.random.default_rng(3), 25, 20, 0.3)
     out = ast.search_many(grids, starts, goals, algorithm, "thesis")
     refs = assert_batch_equals_search(out, grids, starts, goals, algorithm, "thesis")
-    args, _ = kernel_plan(algorithm, ast.THESIS)
+    rule, _ = kernel_plan(algorithm, ast.THESIS)
     for q, res in enumerate(refs):
         g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
         cols = g.shape[1]
         ws = W.Workspace(g.size, sum(g.shape), algorithm == "modified_astar", False)
-        repeated, nxt, *_ = K.repeat_search(g.reshape(-1), g.shape[0], cols,
-                                            sr * cols + sc, tr * cols + tc, args, 3,
-                                            *ws.search_args(ws.take()))
+        query = (g.reshape(-1), g.shape[0], cols, sr * cols + sc, tr * cols + tc)
+        repeated, nxt, _ = K.repeat_search(query, rule, 3, *ws.search_args(ws.take()))
         assert repeated == res.expanded and nxt == 6  # bases 0, 2 and 4 used; 6 is next

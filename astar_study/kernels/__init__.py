@@ -21,9 +21,11 @@ from .core import (  # noqa: F401
     CHILD_MIN_H,
     CHILD_MIN_H_ANY,
     CHILD_NONE,
-    ChildRule,
+    Query,
+    Result,
     Rule,
     best_first,
+    queue_of,
 )
 from .jit import (  # noqa: F401
     EV_GOAL,
@@ -46,6 +48,7 @@ from .jit import (  # noqa: F401
     TRACE_COLUMNS,
     U0,
     U1,
+    ChildRule,
     fetch_add,
     leading_zeros,
     trailing_zeros,
@@ -76,6 +79,7 @@ from .paths import (  # noqa: F401
     NO_MOVE,
     parent_of,
     path_metrics,
+    read_path,
     walk_back,
 )
 from .queues import (  # noqa: F401
@@ -83,6 +87,8 @@ from .queues import (  # noqa: F401
     LAYER_SCALE,
     LAYER_SCRATCH,
     RING,
+    OpenList,
+    Queue,
     bucket_ok,
     grown_heap,
     heap_arrays,
@@ -95,6 +101,7 @@ from .queues import (  # noqa: F401
 )
 from .state import (  # noqa: F401
     STAMP_LIMIT,
+    Cells,
     restamp,
     workspace_arrays,
 )

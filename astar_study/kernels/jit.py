@@ -1,7 +1,9 @@
-"""What every kernel shares: the JIT options, bit and atomic intrinsics, status and
-trace event codes."""
+"""What every kernel shares: the JIT options, bit and atomic intrinsics, status, event
+and option codes."""
 
 from __future__ import annotations
+
+from enum import IntEnum
 
 import numba
 import numpy as np
@@ -52,6 +54,35 @@ else:
         return sig, codegen
 
 
+if numba.config.DISABLE_JIT:
+    def pointer(a):
+        """``a`` itself: as Python, an array indexes as its pointer would."""
+        return a
+else:
+    @_intrinsic
+    def pointer(typingctx, a):
+        """The data pointer of the C-contiguous 1-D array ``a``, which indexes like ``a``
+        (``p[i]``, ``p[i] = v``) with no shape, no bounds and no reference count.
+
+        The search loops give their inlined helpers pointers, not arrays: Numba counts
+        the references to an array whenever a variable takes it (each parameter of an
+        inlined helper, each field read from a named tuple), an atomic add and later an
+        atomic subtract in the loop unless LLVM can prove the pair matched, which the
+        helpers' branches and loops often prevent; and the counting code makes the
+        compiled loop larger, which a cold start pays for. A pointer is counted nowhere.
+
+        A pointer is valid while its array is: a kernel takes pointers only to arrays it
+        or its caller keeps alive for the whole loop, and never returns or stores one.
+        """
+        if not (isinstance(a, _types.Array) and a.ndim == 1 and a.layout == "C"):
+            return None
+
+        def codegen(context, builder, signature, args):
+            return context.make_array(a)(context, builder, args[0]).data
+
+        return _types.CPointer(a.dtype)(a), codegen
+
+
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller keeps
 # a stale compiled copy of a callee changed in another module of this folder. `make`
 # therefore drops the whole cache whenever any source of the package is newer than it.
@@ -65,7 +96,7 @@ INNER = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 # Numba compiles a callee once per argument-type signature, and a literal argument (1,
 # False) is its own type (Literal[int](1)), so a literal where another caller passes a
-# variable compiles the callee again (the whole search loop: 3 s, measured). Calls
+# variable compiles the callee again (for best_first, its whole search loop). Calls
 # between jitted functions therefore pass np.int64(...) or this typed False, never a
 # literal (a global np.int64 is typed int64, not literal).
 NO_TRACE = np.bool_(False)
@@ -85,7 +116,20 @@ NO_CELL = np.int64(-1)
 TRACE_COLUMNS = 8
 
 
-#: 0 and 1 as unsigned indexes (see best_first's Notes on unsigned indexes): a literal
-#: would be a signed int64, and Numba compares and adds uint64 with int64 in float64.
+# The hot loops index their arrays with unsigned copies (np.uint64) of ids known to be
+# >= 0: Numba gives every signed index a fix-up for negative values (compare, add the
+# length, often a reload of the length), and none to an unsigned one.
+#: 0 and 1 as unsigned indexes: a literal would be a signed int64, and Numba compares and
+#: adds uint64 with int64 in float64.
 U0 = np.uint64(0)
 U1 = np.uint64(1)
+
+
+class ChildRule(IntEnum):
+    """How the modified A* picks its optimal child P (thesis §4.5 "find the optimal
+    child P"): the ``optimal_child`` option of :func:`astar_study.search`."""
+
+    NONE = 0  # no penalty: every algorithm but modified_astar
+    MIN_H = 1  # smallest h among the free, reachable, not closed neighbours
+    MIN_F = 2  # smallest f (before V) among the same
+    MIN_H_ANY = 3  # smallest h among all in-grid neighbours; no V if P is unusable

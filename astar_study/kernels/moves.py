@@ -8,12 +8,14 @@ import math
 import numpy as np
 from numba import njit
 
+from ..conventions import CornerRule, Heuristic, StepCost
 from .jit import INNER
 
 SQRT2 = math.sqrt(2.0)
 
 # Neighbour order, fixed: row-major scan of the 3 x 3 block around the cell. Every count
-# depends on it through ties, so it is part of the conventions (documented in README).
+# depends on it through ties, so it is part of the conventions (docs/thesis_reading.md,
+# "Conventions").
 DR8 = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
 DC8 = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
 DR4 = np.array([-1, 0, 0, 1], dtype=np.int64)
@@ -26,10 +28,9 @@ def octile_value(straight, diagonal):
 
     Every octile g, h and f is this one function of integer counts, never a running sum:
     sums built move by move round differently along different paths (1 + r2 + r2 and
-    r2 + 1 + r2 differ in the last bit), which made A* reopen closed cells under the
-    consistent octile heuristic (470 reopenings in 306,137 expansions on a 1024 x 1024
-    map at 20 %, and in 95 % of the 8room scenarios) and let rounding, not the tie rule,
-    order equal f. With counts, equal costs are equal floats, and distinct ones keep their
+    r2 + 1 + r2 differ in the last bit), so that A* would reopen closed cells under the
+    consistent octile heuristic and rounding, not the tie rule, would order equal f.
+    With counts, equal costs are equal floats, and distinct ones keep their
     exact order: two costs of at most M moves each differ by A + B sqrt 2 with |A|, |B|
     <= M, which is 0 or at least 1 / |A - B sqrt 2| >= 1 / (2.5 M) (A**2 - 2 B**2 is a
     nonzero integer), far above the rounding of either (about M * 1e-16).
@@ -40,7 +41,7 @@ def octile_value(straight, diagonal):
 @njit(**INNER)
 def heuristic(kind, r, c, gr, gc):
     """h of cell (r, c) towards goal (gr, gc); ``kind`` is a :class:`Heuristic` code."""
-    if kind == 2:  # euclidean, the one kind that is not a sum of moves
+    if kind == Heuristic.EUCLIDEAN:  # the one kind that is not a sum of moves
         dr = abs(r - gr)
         dc = abs(c - gc)
         return math.sqrt(float(dr * dr + dc * dc))
@@ -50,16 +51,17 @@ def heuristic(kind, r, c, gr, gc):
 
 @njit(**INNER)
 def heuristic_counts(kind, r, c, gr, gc):
-    """The heuristics that are sums of moves (every kind but Euclidean, 2) as (unit moves,
-    diagonal moves); :func:`heuristic` is ``octile_value`` of them."""
+    """The heuristics that are sums of moves (every kind but Euclidean) as (unit moves,
+    diagonal moves); :func:`heuristic` is ``octile_value`` of them. Zero for
+    ``Heuristic.ZERO``."""
     dr = abs(r - gr)
     dc = abs(c - gc)
-    if kind == 1:
+    if kind == Heuristic.MANHATTAN:
         return dr + dc, np.int64(0)
-    if kind == 3:
+    if kind == Heuristic.OCTILE:
         lo = min(dr, dc)
         return max(dr, dc) - lo, lo
-    if kind == 4:
+    if kind == Heuristic.CHEBYSHEV:
         return max(dr, dc), np.int64(0)
     return np.int64(0), np.int64(0)
 
@@ -74,10 +76,12 @@ def counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef):
     that formula in floats (w = 1.1, say, which no power of two makes whole).
 
     Under unit steps (g a count of unit moves) only the octile heuristic needs the counts:
-    with whole h every term of the formula is a whole float, and the floats are the same
-    (doing the counts anyway cost 4-5 % per expansion on pyastar2d's rule, A/B)."""
-    octile_terms = (cost_kind == 1 and not priority_unit) or h_kind == 3
-    return octile_terms and h_kind != 2 and count_scale(g_coef, weight, hp_coef) > 0
+    with whole h every term of the formula is a whole float, the float formula gives the
+    same bits, and it takes fewer instructions."""
+    octile_terms = ((cost_kind == StepCost.OCTILE and not priority_unit)
+                    or h_kind == Heuristic.OCTILE)
+    return (octile_terms and h_kind != Heuristic.EUCLIDEAN
+            and count_scale(g_coef, weight, hp_coef) > 0)
 
 
 @njit(**INNER)
@@ -118,15 +122,16 @@ def priority_from_counts(gi, wi, pi, sg, dg, shy, dhy, shx, dhx, inv_q):
 def corner_ok(blocked, cols, r, c, dr, dc, corner):
     """Whether the move (r, c) -> (r+dr, c+dc) may pass its corner.
 
-    The target cell is assumed in the grid and free. ``corner``: 0 allowed (even between
-    two obstacles, as the thesis's move (3,2)->(2,3) in §4.3), 1 if at least one of the
-    two orthogonal cells is free, 2 only if both are free (Moving AI).
+    The target cell is assumed in the grid and free. ``corner``, a :class:`CornerRule`
+    code: ``ALLOWED`` (even between two obstacles, as the thesis's move (3,2)->(2,3) in
+    §4.3), ``IF_ONE_FREE`` if at least one of the two orthogonal cells is free, ``NEVER``
+    only if both are free (Moving AI).
     """
-    if dr == 0 or dc == 0 or corner == 0:
+    if dr == 0 or dc == 0 or corner == CornerRule.ALLOWED:
         return True
     a = blocked[(r + dr) * cols + c]
     b = blocked[r * cols + (c + dc)]
-    if corner == 1:
+    if corner == CornerRule.IF_ONE_FREE:
         return not (a and b)
     return not (a or b)
 
@@ -140,8 +145,8 @@ def _move_table():
     """``MOVES[corner, ob]``: the bits k of the moves (DR8[k], DC8[k]) that a cell whose
     3 x 3 block has obstacle bits ``ob`` (bit k set: the k-th neighbour is blocked or off
     the grid) may make under the corner rule ``corner``, as :func:`corner_ok` decides."""
-    table = np.zeros((3, 256), dtype=np.uint8)
-    for corner in range(3):
+    table = np.zeros((len(CornerRule), 256), dtype=np.uint8)
+    for corner in range(len(CornerRule)):  # the codes are 0, 1, 2
         for ob in range(256):
             block = np.zeros(9, dtype=np.bool_)  # the 3 x 3 block, row-major, x at 4
             for k in range(8):
@@ -161,10 +166,11 @@ CONN4_BITS = (1 << 1) | (1 << 3) | (1 << 4) | (1 << 6)
 
 @njit(**INNER)
 def step_cost(kind, dr, dc):
-    """Cost of one move; ``kind`` 0 unit, 1 octile."""
-    if kind == 1 and dr != 0 and dc != 0:
+    """Cost of one move; ``kind`` a :class:`StepCost` code."""
+    if kind == StepCost.OCTILE and dr != 0 and dc != 0:
         return SQRT2
     return 1.0
+
 
 #: The diagonal moves of a packed octile cost (best_first's Notes): the low 32 bits, the
 #: unit moves above them. A search makes fewer than 2**31 moves along any path (its grid

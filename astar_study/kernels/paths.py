@@ -8,15 +8,15 @@ import numpy as np
 from numba import njit
 
 from .jit import FOUND, INNER, PARENT_CYCLE
+from ..conventions import StepCost
 from .moves import DC8, DR8, SQRT2
 
 
 # The copies in the growing functions are loops, not ``b[:m] = a``: a slice assignment
-# compiles Numba's shape-mismatch error path (string formatting), 4.5 s of a cold start in
-# a measured run. They allocate with the dtype classes the workspace uses, not
-# ``dtype=a.dtype``: each dtype object compiles an ``np.empty`` of its own, and a copy
-# helper generic over its array compiled once per dtype (7 compiles of a cold start, about
-# 0.4 s in compile events, for the heap's and JPS's pool's growth).
+# compiles Numba's shape-mismatch error path (string formatting), a large share of a cold
+# start. They allocate with the dtype classes the workspace uses, not ``dtype=a.dtype``:
+# each dtype object compiles an ``np.empty`` of its own, and a copy helper generic over
+# its array would compile once per dtype.
 @njit(**INNER)
 def _grow_rows(a):
     """A float64 trace ``a`` with twice the rows, ``a`` copied into its first half."""
@@ -27,12 +27,13 @@ def _grow_rows(a):
     return b
 
 
-# Trace only, so a call: inlined at its 11 sites it cost 0.3 s of a cold start. Its
-# literal arguments are typed at the call (each literal value would compile a copy).
+# Trace only, so a call, not inlined: Numba's IR inliner would type and optimise its body
+# anew at each of its call sites on a cold start, for code that runs only when tracing.
+# Its literal arguments are typed at the call (each literal value would compile a copy).
 @njit(**INNER)
 def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     # The caller guarantees room (see best_first); nothing grows here, so that no array
-    # is reassigned inside the search loop (reassignment cost 2.5x in a measured run).
+    # is reassigned inside a search loop (see best_first's Notes).
     tr[n, 0] = kind
     tr[n, 1] = cell
     tr[n, 2] = parent
@@ -60,7 +61,7 @@ def _add_step(dr, dc, acc):
 def _cost_length(acc, cost_kind):
     # Moves are counted and multiplied once, so the cost does not depend on the order of
     # summation: a path read forwards (search) or backwards (batch) gives the same bits.
-    diag = SQRT2 if cost_kind == 1 else 1.0
+    diag = SQRT2 if cost_kind == StepCost.OCTILE else 1.0
     return acc[0] + diag * acc[1] + acc[2], acc[0] + SQRT2 * acc[1] + acc[2]
 
 
@@ -81,7 +82,7 @@ def path_metrics(path, cols, cost_kind):
 @njit(**INNER)
 def _zeros3():
     # np.empty and a loop, not np.zeros: every allocator and dtype pair compiles its own
-    # overload on a cold start (np.zeros's cost 0.06-0.16 s each, Numba's compile events).
+    # overload on a cold start.
     acc = np.empty(3, dtype=np.float64)
     for i in range(3):
         acc[i] = 0.0
@@ -122,3 +123,30 @@ def walk_back(pmove, start, goal, n, cols, cost_kind):
         return PARENT_CYCLE, count, 0.0, 0.0
     cost, length = _cost_length(acc, cost_kind)
     return FOUND, count, cost, length
+
+
+@njit(inline="always")
+def read_path(status, pmove, start, goal, n, cols, cost_kind):
+    """The path of a search that ended with ``status``: (status, path, cost, length).
+    Where ``FOUND``, the path from ``start`` to ``goal`` along the parent moves, as (row,
+    col) cells, start first, and its cost and length; the status turns ``PARENT_CYCLE``,
+    with cost and length 0, where the pointers form a cycle (:func:`walk_back`).
+    Otherwise, and then, an empty (0, 2) path.
+
+    Built here, in (row, col) form, because search() returns it so: converting flat ids
+    in Python would cost more than a small search. Inlined: as a call it would be one
+    more jitted level above walk_back to compile on a cold start."""
+    if status != FOUND:
+        return status, np.empty((0, 2), dtype=np.int64), 0.0, 0.0
+    status, count, cost, length = walk_back(pmove, start, goal, n, cols, cost_kind)
+    if status != FOUND:
+        return status, np.empty((0, 2), dtype=np.int64), cost, length
+    path = np.empty((count, 2), dtype=np.int64)
+    cur = goal
+    for i in range(count - 1, 0, -1):
+        path[i, 0] = cur // cols
+        path[i, 1] = cur % cols
+        cur = parent_of(pmove, cur, cols)
+    path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
+    path[0, 1] = start % cols
+    return status, path, cost, length

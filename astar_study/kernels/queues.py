@@ -1,15 +1,47 @@
 """The open lists: a binary heap of parallel arrays with lazy deletion, a bucket queue for
 integer priorities, and a layered queue for exact, consistent f; all pop in (f, tie key,
-sequence) order."""
+sequence) order.
+
+The three share one set of arrays, :class:`OpenList` (a workspace's, :mod:`.state`): the
+heap keeps its entries in ``hf``, ``ht``, ``hs``, ``hc``; the bucket and layered queues
+keep entry ``e`` at position ``e`` of the same arrays, ``hs[e]`` holding its successor in
+a linked list whose heads and tails are ``bhead`` and ``btail``.
+"""
 
 from __future__ import annotations
+
+from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from .jit import EV_PUSH_T, INNER, JIT, NO_CELL, NO_ROW, U0, U1
+from ..conventions import Heuristic, StepCost, TieBreak
+from .jit import EV_PUSH_T, INNER, JIT, NO_CELL, NO_ROW, U0, U1, ChildRule, pointer
 from .moves import counts_priority
 from .paths import _grow_rows, _record
+
+
+class OpenList(NamedTuple):
+    """The open list's arrays (the layout :func:`heap_arrays` and
+    :func:`astar_study.kernels.workspace_arrays` allocate)."""
+
+    hf: np.ndarray  # float64: the entry's f (heap, layered queue)
+    ht: np.ndarray  # float64: its tie key (heap, layered queue; :func:`tie_key`)
+    hs: np.ndarray  # int64: its sequence key (heap) or its list successor, -1 last
+    hc: np.ndarray  # int32: its cell
+    bhead: np.ndarray  # int32: list heads (bucket queue: RING levels of lists by h;
+    btail: np.ndarray  # int32: list tails  layered queue: the LAYER_RING buckets)
+    bcount: np.ndarray  # int64: entries per level (bucket queue)
+    bmin: np.ndarray  # int64: per level, the smallest list that may be non-empty
+
+
+class Queue(IntEnum):
+    """Which open list a search uses (:func:`astar_study.kernels.core.queue_of`)."""
+
+    HEAP = 0
+    BUCKET = 1  # bucket_ok
+    LAYERED = 2  # layered_ok
 
 
 @njit(inline="always")
@@ -29,8 +61,9 @@ def _before_flat(fi, ti, si, fj, tj, sj):
     return (fi < fj) | ((fi == fj) & ((ti < tj) | ((ti == tj) & (si < sj))))
 
 
-# Both sifts move a hole and write the moving entry once. Inlined into the search loops:
-# as calls they cost 10 % of the search (A/B, 215 vs 193 ns per expansion on 64 x 64).
+# Both sifts move a hole and write the moving entry once. They are inlined into the
+# search loops (Numba's IR inliner): a sift is a few instructions per level, and a call
+# would also pass the four arrays and return its result through memory.
 @njit(inline="always")
 def _heap_push(hf, ht, hs, hc, size, f, tie, seq, cell):
     """Insert at position ``size`` (capacity is the caller's job) and sift up. Positions
@@ -84,16 +117,16 @@ def _heap_pop(hf, ht, hs, hc, size):
 
 
 # tie_key and push_entry are calls (INNER), not inlined in Numba's IR as the heap's sifts
-# are: inlined, they cost 0.5 s more of a cold start (compile events, 2 alternations) for
-# the same speed (A/B: THESIS A* and JPS on the Moving AI maps equal within 2 %).
+# are: they are small enough for LLVM to inline, and Numba's IR inliner would type their
+# body again at every call site of every kernel, which a cold start pays.
 @njit(**INNER)
 def tie_key(tie_break, g, h):
     """The tie key of an entry with ``g`` and ``h`` under ``tie_break`` (a TieBreak code),
     smaller first: -g for larger g, h for smaller h, 0 for FIFO and LIFO (their order is
     the sequence number's). The heap, the layered queue and JPS's layer stack all use it."""
-    if tie_break == 2:
+    if tie_break == TieBreak.LARGER_G:
         return -g
-    if tie_break == 3:
+    if tie_break == TieBreak.SMALLER_H:
         return h
     return 0.0
 
@@ -104,7 +137,7 @@ def push_entry(hf, ht, hs, hc, size, f, g, h, seq, tie_break, cell):
     by sequence number, LIFO by its negation. Returns the sequence key stored (``seq`` or
     ``-seq``)."""
     tie = tie_key(tie_break, g, h)
-    key = -seq if tie_break == 1 else seq
+    key = -seq if tie_break == TieBreak.LIFO else seq
     _heap_push(hf, ht, hs, hc, size, f, tie, key, cell)
     return key
 
@@ -114,7 +147,7 @@ def stale_by_f(g_coef, hp_coef, child_rule):
     """Whether f tells stale heap entries exactly: every improvement strictly lowers f
     (module docstring). Distinct path costs differ by far more than an ulp of f (sums of
     1 and sqrt 2), so the rounded f drops too. Otherwise ``live`` must hold every cell."""
-    return g_coef > 0.0 and hp_coef == 0.0 and child_rule == 0
+    return g_coef > 0.0 and hp_coef == 0.0 and child_rule == ChildRule.NONE
 
 
 #: Levels of the bucket queue's ring: while level F is expanded every live entry has
@@ -133,15 +166,15 @@ def bucket_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, hp
     levels of f, each split by h (the larger_g / smaller_h ties: at one f, smaller h is
     larger g) into FIFO lists (stacks for LIFO), pops in (f, tie key, sequence) order.
     pyastar2d's rule, BFS and unit-cost Dijkstra qualify; octile costs and THESIS's
-    Manhattan on 8 neighbours do not. On pyastar2d's rule with larger_g ties, A* took
-    1.8-2.2x less time per expansion than with the heap (A/B, distinct queries on 64 to
-    1024 maps); 2.3-3.3x in a bare A* (benchmarks/open_list.py).
+    Manhattan on 8 neighbours do not. A pop and a push are then O(1) list operations
+    instead of O(log n) sifts (benchmarks/open_list.py compares the two in a bare A*).
     """
-    unit = priority_unit or cost_kind == 0
-    h_ok = h_kind == 0 or (h_kind == 4 and connectivity == 8) or (
-        h_kind == 1 and connectivity == 4)
+    unit = priority_unit or cost_kind == StepCost.UNIT
+    h_ok = (h_kind == Heuristic.ZERO
+            or (h_kind == Heuristic.CHEBYSHEV and connectivity == 8)
+            or (h_kind == Heuristic.MANHATTAN and connectivity == 4))
     return (unit and h_ok and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0
-            and child_rule == 0)
+            and child_rule == ChildRule.NONE)
 
 
 #: Buckets of the layered queue's ring, and buckets per unit of f: while layer F is
@@ -167,21 +200,21 @@ def layered_ok(connectivity, cost_kind, h_kind, priority_unit, g_coef, weight, h
     child at its parent's f has a larger g than the parent, which was the smallest of
     the whole queue, so the child comes before every queued entry and is put at the
     front (among its siblings, in tie order); a layer's other entries were pushed from
-    smaller f, and are sorted once, when the ring hands the layer over. On MOVINGAI
-    1024 x 1024 maps at 20 %, 29 % of pushes stay in the layer, and layers average 60-70
-    entries.
+    smaller f, and are sorted once, when the ring hands the layer over.
     """
-    unit = priority_unit or cost_kind == 0
+    unit = priority_unit or cost_kind == StepCost.UNIT
     if connectivity == 4:
-        consistent = h_kind != 2
+        consistent = h_kind != Heuristic.EUCLIDEAN
     elif unit:
-        consistent = h_kind == 0 or h_kind == 4
+        consistent = h_kind == Heuristic.ZERO or h_kind == Heuristic.CHEBYSHEV
     else:
-        consistent = h_kind == 0 or h_kind == 3 or h_kind == 4
+        consistent = (h_kind == Heuristic.ZERO or h_kind == Heuristic.OCTILE
+                      or h_kind == Heuristic.CHEBYSHEV)
     exact = counts_priority(cost_kind, priority_unit, h_kind, g_coef, weight, hp_coef) or (
-        unit and h_kind != 2 and h_kind != 3)
+        unit and h_kind != Heuristic.EUCLIDEAN and h_kind != Heuristic.OCTILE)
     return (consistent and exact and g_coef == 1.0 and weight == 1.0 and hp_coef == 0.0
-            and child_rule == 0 and (tie_break == 2 or tie_break == 3))
+            and child_rule == ChildRule.NONE
+            and (tie_break == TieBreak.LARGER_G or tie_break == TieBreak.SMALLER_H))
 
 
 @njit(**INNER)
@@ -233,8 +266,8 @@ def _sort_layer(head, key, nxt):
 
 
 #: Layers of up to this many entries are sorted in a contiguous scratch (keys copied
-#: once), larger ones as a linked list (:func:`_sort_layer`); on MOVINGAI 1024 x 1024
-#: maps at 20 % layers average 60-70 entries and the largest held about 900.
+#: once), larger ones as a linked list (:func:`_sort_layer`). On random maps with a fifth
+#: of the cells blocked, layers hold tens of entries, rarely a thousand.
 LAYER_SCRATCH = 2048
 #: Runs of this many scratch entries are insertion-sorted before the merges.
 _RUN = 16
@@ -247,7 +280,7 @@ def _insertion_sort(key, idx, lo, hi, budget):
     ``key[lo:i]`` is sorted, and all of it once i >= hi."""
     i = lo + 1
     while i < hi:
-        # indexes unsigned (all >= lo >= 0): no negative-index fix-up (see best_first)
+        # indexes unsigned (all >= lo >= 0): no negative-index fix-up (see jit.U0)
         k = key[np.uint64(i)]
         e = idx[np.uint64(i)]
         j = i
@@ -272,10 +305,9 @@ def _sort_scratch(key, idx, m):
     _RUN, then bottom-up merges through the scratch's second half (``key`` and ``idx``
     hold 2 * LAYER_SCRATCH).
 
-    Live layers come nearly sorted: pushed later, mostly at a smaller g (MOVINGAI,
-    20 %: 2.4 inversions per entry at 256 x 256, 4.1 at 1024 x 1024, layers of 26 and
-    40 live entries), so the first pass usually finishes (8 % less time per expansion
-    at 1024 x 1024, in-process A/B)."""
+    Live layers come nearly sorted: entries pushed later mostly have a smaller g, so
+    they come after the earlier ones in larger_g order, and the first pass usually
+    finishes in a few moves per entry."""
     if _insertion_sort(key, idx, np.int64(0), m, 8 * m) >= m:
         return
     # far from sorted: the runs and merges, from the order the first pass left
@@ -308,6 +340,153 @@ def _sort_scratch(key, idx, m):
             idx[i] = idx[src + i]
 
 
+# ------------------------------------------------------------------ the bucket queue
+# The helpers below are inlined into the search loop (inline="always"), which gives them
+# the OpenList of its arrays' pointers (:func:`pointers`; jit.pointer says why not the
+# arrays). Their list operations use unsigned positions: every entry id and list index
+# is >= 0.
+
+
+@njit(inline="always")
+def pointers(ol):
+    """The :class:`OpenList` of the data pointers of ``ol``'s arrays (jit.pointer)."""
+    return OpenList(pointer(ol.hf), pointer(ol.ht), pointer(ol.hs), pointer(ol.hc),
+                    pointer(ol.bhead), pointer(ol.btail), pointer(ol.bcount),
+                    pointer(ol.bmin))
+
+
+@njit(inline="always")
+def bucket_start(ol, levels):
+    """Empty the bucket queue of ``levels`` lists per level (rows + cols + 1: one per h)."""
+    for i in range(RING * levels):  # loops, not slice fills (see _grow_rows)
+        ol.bhead[i] = -1
+        ol.btail[i] = -1
+    for i in range(RING):
+        ol.bcount[i] = 0
+        ol.bmin[i] = levels
+
+
+@njit(inline="always")
+def bucket_push(ol, e, cell, f, b, lifo, levels):
+    """Make entry ``e`` (>= 0) for ``cell`` at integer priority ``f`` (>= 0), in list ``b``
+    of its level (its h under larger_g / smaller_h ties, else 0): at the end (FIFO) or at
+    the front (``lifo``: the list is a stack, and its tail is not kept)."""
+    hs, bhead, btail = ol.hs, ol.bhead, ol.btail
+    lv = np.uint64(f % RING)
+    ue = np.uint64(e)
+    ol.hc[ue] = cell
+    hs[ue] = -1
+    i = lv * np.uint64(levels) + np.uint64(b)
+    if lifo:
+        hs[ue] = bhead[i]
+        bhead[i] = e
+    elif btail[i] < 0:
+        bhead[i] = e
+        btail[i] = e
+    else:
+        hs[np.uint64(btail[i])] = e
+        btail[i] = e
+    ol.bcount[lv] += 1
+    ol.bmin[lv] = min(ol.bmin[lv], b)
+
+
+@njit(inline="always")
+def bucket_pop(ol, level, levels):
+    """Take the first entry of the smallest non-empty list from ``level`` on (the queue
+    is not empty). Returns (entry, its level: its integer f)."""
+    hs, bhead, bcount, bmin = ol.hs, ol.bhead, ol.bcount, ol.bmin
+    lv = np.uint64(level % RING)
+    while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
+        level += 1
+        lv = np.uint64(level % RING)
+    b = bmin[lv]
+    while bhead[lv * np.uint64(levels) + np.uint64(b)] < 0:
+        b += 1
+    bmin[lv] = b
+    i = lv * np.uint64(levels) + np.uint64(b)
+    e = bhead[i]
+    ue = np.uint64(e)
+    bhead[i] = hs[ue]
+    if hs[ue] < 0:
+        ol.btail[i] = -1
+    bcount[lv] -= 1
+    if bcount[lv] == 0:
+        bmin[lv] = levels
+    return e, level
+
+
+# ----------------------------------------------------------------- the layered queue
+
+
+@njit(inline="always")
+def layer_start(ol, cell, f):
+    """Empty the ring and make entry 0 for ``cell`` at ``f``, alone in the current layer
+    (whose head is then 0). Returns the ring position of ``f``."""
+    for i in range(LAYER_RING):
+        ol.bhead[i] = -1
+        ol.btail[i] = -1
+    ol.hf[0] = f
+    ol.ht[0] = 0.0
+    ol.hc[0] = cell
+    ol.hs[0] = -1
+    return np.int64(f * LAYER_SCALE) & (LAYER_RING - 1)
+
+
+@njit(inline="always")
+def layer_pop(ol, head, free):
+    """Take the current layer's first entry, ``head`` (>= 0), and put its slot on the
+    free list from ``free``. Returns (entry, the layer's new head, the free list's)."""
+    ue = np.uint64(head)
+    nxt = ol.hs[ue]
+    ol.hs[ue] = free  # the entry is done with: its slot is reused
+    return head, nxt, head
+
+
+@njit(inline="always")
+def layer_push(ol, cell, f, tie, lists, layer_f):
+    """Make an entry for ``cell`` at ``f`` with tie key ``tie``, in a popped entry's slot
+    (the free list) or a new one. At the current layer's f (``layer_f``) it goes into the
+    layer (:func:`layered_ok` says why there), among the entries this expansion put at the
+    layer's front, in tie order; else at the end of its ring bucket.
+
+    ``lists`` is (the layer's head, the entries this expansion put in the layer, the free
+    list's head, entries ever made); returns it updated."""
+    head, siblings, free, size = lists
+    ht, hs = ol.ht, ol.hs
+    if free >= 0:
+        e = free
+        free = hs[np.uint64(e)]
+    else:
+        e = size
+        size += 1
+    ue = np.uint64(e)
+    ol.hf[ue] = f
+    ht[ue] = tie
+    ol.hc[ue] = cell
+    if f == layer_f:
+        prev = -1
+        cur = head
+        j = 0
+        while j < siblings and ht[np.uint64(cur)] <= tie:
+            prev = cur
+            cur = hs[np.uint64(cur)]
+            j += 1
+        hs[ue] = cur
+        if prev < 0:
+            head = e
+        else:
+            hs[np.uint64(prev)] = e
+        return head, siblings + 1, free, size
+    b = np.uint64(np.int64(f * LAYER_SCALE) & (LAYER_RING - 1))
+    hs[ue] = -1
+    if ol.bhead[b] < 0:
+        ol.bhead[b] = e
+    else:
+        hs[np.uint64(ol.btail[b])] = e
+    ol.btail[b] = e
+    return head, siblings, free, size
+
+
 @njit(**INNER)
 def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, free):
     """Hand the ring's smallest f over as the new layer: every live entry at that f,
@@ -317,9 +496,9 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
     goes to the free list from ``free`` instead of the sort: under this queue's
     conditions (:func:`layered_ok`) a cell improved after its push has a newer entry at
     a smaller f, popped and closed before this layer, so these are exactly the entries
-    the search would pop and skip (30 % of the pushes on MOVINGAI 256 x 256 maps at
-    20 %). Returns (head of the layer, or -1 if every entry was stale; live entries in
-    it; ring position; stale entries dropped; head of the free list)."""
+    the search would pop and skip. Returns (head of the layer, or -1 if every entry was
+    stale; live entries in it; ring position; stale entries dropped; head of the free
+    list)."""
     while bhead[np.uint64(cb)] < 0:  # fewer than LAYER_RING steps: the ring is not empty
         cb = (cb + 1) & (LAYER_RING - 1)
     e = bhead[np.uint64(cb)]
@@ -375,29 +554,7 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
     return np.int64(lid[0]), m, cb, stale, free
 
 
-@njit(**INNER)
-def _bucket_push(e, cell, f, h, by_h, lifo, nh, hs, hc, bhead, btail, bcount, bmin):
-    """Make entry ``e`` for ``cell`` with integer priority ``f``: its level's list for h
-    (``by_h``, the larger_g / smaller_h ties) or its only list, at the end (FIFO) or the
-    front (``lifo``). For the start entry. The search loop writes the same steps (and the
-    pop) in place, on purpose: with this function inlined there instead, A* on
-    pyastar2d's rule took 180 instead of 110 ns per expansion on 64 x 64 maps (A/B)."""
-    lv = f % RING
-    b = h if by_h else 0
-    hc[e] = cell
-    hs[e] = -1
-    i = lv * nh + b
-    if lifo:
-        hs[e] = bhead[i]
-        bhead[i] = e
-    elif btail[i] < 0:
-        bhead[i] = e
-        btail[i] = e
-    else:
-        hs[btail[i]] = e
-        btail[i] = e
-    bcount[lv] += 1
-    bmin[lv] = min(bmin[lv], b)
+# ------------------------------------------------------------ allocation and growth
 
 
 @njit(**JIT)  # JIT, not INNER: its np.empty calls share workspace_arrays' compiles
@@ -419,7 +576,8 @@ def push_start(tr, g, fval, parent, mark, open_s, start, h0, start_parent, hf, h
     parent[start] = start_parent
     fval[start] = h0
     mark[start] = open_s
-    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == 3 else 0.0, 0, start)
+    _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == TieBreak.SMALLER_H else 0.0, 0,
+               start)
     ntr = 0
     if trace_on:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, h0)
@@ -450,3 +608,5 @@ def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     if trace_on and ntr + room + 2 > tr.shape[0]:
         tr = _grow_rows(tr)
     return hf, ht, hs, hc, tr
+
+
