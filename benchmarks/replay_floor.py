@@ -1,7 +1,7 @@
 """The floor under an A* expansion: its neighbour scan alone, with no open list (not part
 of the tests).
 
-The performance issue asks for 10 M expansions/s (100 ns each) under MOVINGAI on 1024 x
+docs/performance.md's target is 10 M expansions/s (100 ns each) under MOVINGAI on 1024 x
 1024 maps at 20 %. This script separates the open list from the rest: it records the
 expansion order of our A* on the bench's seeded instances (``bench.make_instances``),
 then replays only the work every A* does per expansion in that order: the 8 neighbours'

@@ -1,9 +1,10 @@
 """Slow, obviously-correct references for the kernel tests.
 
 Nothing here imports the package's kernels: the move rules are written out again from
-SPEC.md / the Conventions docstring, once as a plain-Python heapq Dijkstra over a dict of
-neighbours and once as a vectorised edge list for ``scipy.sparse.csgraph.dijkstra``, and
-the two are checked against each other in ``test_differential.py``.
+docs/thesis_reading.md ("Conventions") and the Conventions docstring, once as a
+plain-Python heapq Dijkstra over a dict of neighbours and once as a vectorised edge list
+for ``scipy.sparse.csgraph.dijkstra``, and the two are checked against each other in
+``test_differential.py``.
 
 Conventions are passed as plain strings (or any object with the ``Conventions`` field
 names, read by attribute): connectivity 4 or 8; step cost "unit" (every move 1) or
@@ -212,7 +213,8 @@ def reachable_from_distances(dist):
 # --- the best-first family, transcribed from its documentation -------------------------
 #
 # A plain-Python transcription of the documented semantics of ``astar_study.search``
-# (kernels.py module table, SPEC.md "The three algorithms", README "Conventions"), used to
+# (astar_study.algorithms' table, docs/thesis_reading.md "The three algorithms" and
+# "Conventions"), used to
 # check the kernel's *counts and traces* exactly, not only its costs:
 #
 #   f(Y) = g_coef * g(Y) + weight * (h(Y) + hp_coef * h(X)) + V      (X = Y's parent)

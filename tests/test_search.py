@@ -79,7 +79,7 @@ def run_checked(grid, start, goal, algorithm, conv, kw=None, trace=False, truth_
 # --- the core algorithms are all there --------------------------------------------------
 
 
-def test_every_issue2_algorithm_is_offered():
+def test_every_best_first_algorithm_is_offered():
     assert set(ALGORITHM_TABLE) <= set(ast.ALGORITHMS)
     assert CORE_ALGORITHMS == tuple(a for a in ast.ALGORITHMS if a in ALGORITHM_TABLE)
 
@@ -127,7 +127,8 @@ def thesis_kw(algorithm, kw):
 
 
 def test_thesis_variant_options_keep_invariants():
-    """Every combination of the thesis's ambiguities (SPEC.md), on 40 grids under THESIS
+    """Every combination of the thesis's ambiguities (docs/thesis_reading.md,
+    "Ambiguities"), on 40 grids under THESIS
     and MOVINGAI, for improved and modified A*."""
     for seed in range(40):
         rng = np.random.default_rng(1000 + seed)
@@ -438,7 +439,7 @@ def test_trace_is_consistent_and_does_not_change_the_result(algorithm, preset):
 
 @pytest.mark.parametrize("goal_test", ["generate", "expand"])
 def test_trace_has_a_goal_event(goal_test):
-    """The trace lists push, update, pop, reopen and goal events (issue 2): a found search
+    """The trace lists push, update, pop, reopen and goal events: a found search
     ends with one 'goal' row, whichever the goal test. (SearchResult docs; the kernel
     records it on generation and for start == goal.)"""
     grid = np.zeros((1, 3), dtype=bool)
