@@ -1,4 +1,4 @@
-"""Open-list experiments behind the README's performance profile (not part of the tests).
+"""Open-list experiments behind docs/performance.md's profile (not part of the tests).
 
 Three measurements, each on seeded random maps at 20 % obstacles, corner to corner:
 
@@ -16,7 +16,7 @@ Three measurements, each on seeded random maps at 20 % obstacles, corner to corn
 
 Run: ``python benchmarks/open_list.py`` (about 1 minute) or ``--quick``. Bare kernels
 here are experiments, deliberately minimal; the package's kernels are in
-``astar_study/kernels.py``.
+``astar_study/kernels/`` (the open lists in ``queues.py``).
 """
 
 from __future__ import annotations
@@ -29,9 +29,10 @@ from numba import njit
 
 import astar_study as ast
 from astar_study import kernels as K
+from astar_study.conventions import CornerRule, Heuristic
 
-OCTILE = np.int64(3)  # Heuristic.OCTILE
-NEVER = np.int64(2)  # CornerRule.NEVER
+OCTILE = np.int64(Heuristic.OCTILE)  # typed values, not IntEnum members: one signature
+NEVER = np.int64(CornerRule.NEVER)
 UNIT_CHEB = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "fifo")
 
 
@@ -238,6 +239,14 @@ def heap_unit_astar(blocked, rows, cols, start, goal):
 
 
 @njit
+def _grown(a, cap):
+    """``a`` copied into the front of a new array of ``cap`` entries."""
+    b = np.empty(cap, a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit
 def bucket_unit_astar(blocked, rows, cols, start, goal):
     """The same search with a bucket queue: a ring of 4 FIFO levels of linked entries
     (f of a live entry lies in [F, F + 2] while level F is expanded)."""
@@ -285,7 +294,7 @@ def bucket_unit_astar(blocked, rows, cols, start, goal):
             g[y] = g[x] + 1
             if used >= cap:
                 cap *= 2
-                cell, g_at, nxt = K._grow(cell, cap), K._grow(g_at, cap), K._grow(nxt, cap)
+                cell, g_at, nxt = _grown(cell, cap), _grown(g_at, cap), _grown(nxt, cap)
             cell[used], g_at[used], nxt[used] = y, g[y], -1
             to = (g[y] + _cheb(yr, yc, gr, gc)) % ring
             if tail[to] < 0:
