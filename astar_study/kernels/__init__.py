@@ -21,7 +21,11 @@ from .core import (  # noqa: F401
     CHILD_MIN_H,
     CHILD_MIN_H_ANY,
     CHILD_NONE,
+    Query,
+    Result,
+    Rule,
     best_first,
+    queue_of,
 )
 from .jit import (  # noqa: F401
     EV_GOAL,
@@ -44,6 +48,7 @@ from .jit import (  # noqa: F401
     TRACE_COLUMNS,
     U0,
     U1,
+    ChildRule,
     fetch_add,
     leading_zeros,
     trailing_zeros,
@@ -74,6 +79,7 @@ from .paths import (  # noqa: F401
     NO_MOVE,
     parent_of,
     path_metrics,
+    read_path,
     walk_back,
 )
 from .queues import (  # noqa: F401
@@ -81,6 +87,8 @@ from .queues import (  # noqa: F401
     LAYER_SCALE,
     LAYER_SCRATCH,
     RING,
+    OpenList,
+    Queue,
     bucket_ok,
     grown_heap,
     heap_arrays,
@@ -93,6 +101,7 @@ from .queues import (  # noqa: F401
 )
 from .state import (  # noqa: F401
     STAMP_LIMIT,
+    Cells,
     restamp,
     workspace_arrays,
 )
