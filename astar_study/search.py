@@ -8,7 +8,7 @@ import numpy as np
 from .lazy import pd
 
 from . import kernels as K
-from .kernels import jps, theta
+from .drivers import run_jps, run_theta
 from .conventions import Conventions, as_conventions
 from .errors import AlgorithmError, EndpointError, GridError, SearchError
 from .results import SearchResult, trace_frame
@@ -29,7 +29,7 @@ ALGORITHMS = (
 
 #: Algorithms with kernels of their own: name -> ``run(algorithm, grid, start, goal,
 #: conventions, trace)`` returning a SearchResult.
-SPECIAL = {"jps": jps.run, "theta_star": theta.run, "lazy_theta_star": theta.run}
+SPECIAL = {"jps": run_jps, "theta_star": run_theta, "lazy_theta_star": run_theta}
 
 #: Algorithms that take ``weight``; the others require weight = 1.
 WEIGHTED = ("weighted_astar", "improved_astar", "modified_astar")

@@ -16,6 +16,7 @@ from numba import njit
 
 import astar_study as ast
 import test_differential as td
+from astar_study import drivers
 from astar_study.kernels import jps
 from astar_study import kernels as K
 from astar_study import workspace as W
@@ -109,7 +110,7 @@ def jps_both(grid, s, t, conv, room=None):
             jps.successor_table(), rows, cols,
             s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
             *ws.state_args(ws.take(), layer_stack=True),
-            *jps.ring_args(ws, rows, cols, layered), layered)
+            *drivers.ring_args(ws, rows, cols, layered), layered)
         assert (ws.ring(1) == -1).all()  # the kernel leaves the ring empty
         out.append(res[:9] + (res[9],))
     return out
@@ -129,7 +130,7 @@ def test_jps_layer_stack_pops_in_the_heap_order(heuristic, tie):
     for corner in ("never", "allowed", "if_one_free"):
         conv = ast.MOVINGAI.replace(heuristic=heuristic, tie_break=tie,
                                     corner_cutting=corner)
-        assert jps.layered_ok(conv.codes()[2], conv.codes()[5])
+        assert drivers.jps_layered_ok(conv.codes()[2], conv.codes()[5])
         for _ in range(15):
             grid, s, t = random_instance(rng, 48, 0.4)
             with_stack, heap_only = jps_both(grid, s, t, conv)
@@ -211,7 +212,7 @@ def test_jps_query_that_fails_drops_the_kept_ring(monkeypatch):
 
 def test_jps_heap_only_where_layers_are_not_allowed():
     for h_kind, tie in ((3, 0), (3, 1), (2, 2), (1, 2)):  # fifo, lifo, euclidean, manhattan
-        assert not jps.layered_ok(h_kind, tie)
+        assert not drivers.jps_layered_ok(h_kind, tie)
 
 
 # --- the layer's sorts and hand-over, directly ----------------------------------------

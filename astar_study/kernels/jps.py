@@ -56,16 +56,10 @@ Examples
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
 from numba import njit
 
-from ..conventions import Conventions
-from ..errors import AlgorithmError
-from ..results import SearchResult, rows_cols, trace_frame
-from ..workspace import workspace
-from . import queues
 from .jit import (
     EV_POP_T,
     EV_PUSH,
@@ -99,11 +93,6 @@ from .queues import (
     push_start,
     tie_key,
 )
-
-#: What JPS supports (besides connectivity 8 and octile steps); named in the errors.
-HEURISTICS = ("octile", "euclidean", "chebyshev", "zero")
-CORNER_RULES = ("never", "allowed", "if_one_free")
-
 
 #: Ring buckets per unit of f (layered JPS, see jps_kernel); a power of two, so
 #: f * RING_SCALE is exact. 8, 16, 32 and 64 measured: 32 best on 8room and random512.
@@ -728,124 +717,3 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
         cost, length = path_metrics(path, cols, np.int64(1))
     return (found == 1, path, cost, length, expanded, generated, pushes, scanned,
             tr[:ntr].copy(), hf, ht, hs, hc)
-
-
-@functools.lru_cache(maxsize=None)
-def layered_ok(h_kind: int, tie: int) -> bool:
-    """Whether JPS may use its layer stack under these heuristic and tie codes (octile
-    costs on 8 neighbours, the A* kernel's :func:`~astar_study.kernels.layered_ok`);
-    cached, as the convention codes are, so a query pays no extra jitted call."""
-    return bool(queues.layered_ok(8, 1, h_kind, False, 1.0, 1.0, 0.0, 0, tie))
-
-
-def check_conventions(conv: Conventions) -> None:
-    """Raise :class:`AlgorithmError` unless JPS supports ``conv``."""
-    supported = (
-        "JPS supports connectivity=8, step_cost='octile', goal_test='expand', heuristic in "
-        f"{list(HEURISTICS)}, corner_cutting in {list(CORNER_RULES)} and any tie_break "
-        "(astar_study.MOVINGAI is such a setting)"
-    )
-    if conv.connectivity != 8:
-        raise AlgorithmError(
-            f"jps: connectivity {conv.connectivity} is not supported (jump points are "
-            f"defined on 8-connected grids); {supported}"
-        )
-    if conv.step_cost != "octile":
-        raise AlgorithmError(
-            f"jps: step_cost {conv.step_cost!r} is not supported (the pruning rules assume "
-            f"a diagonal costs sqrt(2)); {supported}"
-        )
-    if conv.heuristic not in HEURISTICS:
-        raise AlgorithmError(
-            f"jps: heuristic {conv.heuristic!r} is not admissible with diagonal moves, so "
-            f"JPS would lose optimality; {supported}"
-        )
-    if conv.goal_test != "expand":
-        raise AlgorithmError(
-            f"jps: goal_test {conv.goal_test!r} is not supported (JPS is optimal only when "
-            f"it stops on expanding the goal); {supported}"
-        )
-    if conv.corner_cutting not in CORNER_RULES:  # all current rules; kept for new ones
-        raise AlgorithmError(f"jps: corner_cutting {conv.corner_cutting!r}; {supported}")
-
-
-def ring_args(ws, rows, cols, layered):
-    """``jps_kernel``'s ring (``bhead``, ``rmask``) for a grid of ``rows`` x ``cols``,
-    from workspace ``ws``: RING_SCALE * 3 * max(rows, cols) + 2 buckets rounded up to a
-    power of two (jps_kernel's Notes say why that many), one bucket unless ``layered``.
-    The workspace keeps the array between queries, all -1: allocated and set per query,
-    it made a one-step query on a 512 x 512 map 113 -> 120 us (8room, random512)."""
-    need = RING_SCALE * 3 * max(rows, cols) + 2 if layered else 1
-    buckets = 1 << (need - 1).bit_length()
-    return ws.ring(buckets), buckets - 1
-
-
-def run(algorithm, grid, start, goal, conventions, trace):
-    """Run JPS on a validated grid and endpoints (called by :func:`astar_study.search`).
-
-    Parameters
-    ----------
-    algorithm : str
-        ``"jps"``.
-    grid : ndarray of bool, shape (rows, cols)
-        C-contiguous obstacle map (validated by the caller).
-    start, goal : tuple of int
-        Validated (row, col) free cells.
-    conventions : Conventions
-    trace : bool
-
-    Returns
-    -------
-    SearchResult
-        With ``scanned`` set (see the module docstring for every count).
-
-    Raises
-    ------
-    AlgorithmError
-        Conventions JPS does not support (see :func:`check_conventions`).
-    """
-
-    check_conventions(conventions)
-    _, _, h_kind, corner, _, tie = conventions.codes()
-    rows, cols = grid.shape
-    layered = layered_ok(h_kind, tie)
-    ws = workspace(rows * cols, rows + cols, live=True)  # live: the layer stack
-    try:
-        found, flat, cost, length, expanded, generated, pushes, scanned, tr, *heap = (
-            jps_kernel(
-                grid.reshape(-1),
-                row_words(grid),
-                successor_table(),
-                rows,
-                cols,
-                start[0] * cols + start[1],
-                goal[0] * cols + goal[1],
-                h_kind,
-                corner,
-                tie,
-                bool(trace),
-                *ws.state_args(ws.take(), layer_stack=True),
-                *ring_args(ws, rows, cols, layered),
-                layered,
-            )
-        )
-    except BaseException:  # a MemoryError mid-search: the ring may hold this query's
-        ws.drop_ring()  # buckets, so the next query gets a fresh one
-        raise
-    ws.keep_heap(*heap)
-    path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
-    return SearchResult._of(
-        found=bool(found),
-        path=path,
-        cost=float(cost) if found else math.nan,
-        moves=int(len(flat) - 1) if found else -1,
-        length=float(length) if found else math.nan,
-        expanded=int(expanded),
-        generated=int(generated),
-        pushes=int(pushes),
-        reopened=0,
-        trace=trace_frame(tr, cols) if trace else None,
-        algorithm=algorithm,
-        conventions=conventions,
-        scanned=int(scanned),
-    )

@@ -66,10 +66,6 @@ import math
 import numpy as np
 from numba import njit
 
-from ..conventions import Conventions
-from ..errors import AlgorithmError
-from ..results import SearchResult, rows_cols, trace_frame
-from ..workspace import workspace
 from .jit import EV_POP_T, EV_PUSH, EV_UPDATE, INNER, JIT, TRACE_COLUMNS
 from .moves import DC8, DR8, corner_ok, heuristic, step_cost
 from .paths import _record
@@ -315,89 +311,3 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             length += _dist(path[i - 1], path[i], cols)
     return (found == 1, path, length, expanded, generated, pushes, checks, tr[:ntr].copy(),
             hf, ht, hs, hc)
-
-
-def check_conventions(conv: Conventions, algorithm: str = "theta_star") -> None:
-    """Raise :class:`AlgorithmError` unless Theta* supports ``conv``."""
-    supported = (
-        f"{algorithm} supports connectivity=8, step_cost='octile', goal_test='expand', any "
-        "corner_cutting and tie_break, and always uses the Euclidean heuristic "
-        "(astar_study.MOVINGAI is such a setting)"
-    )
-    if conv.connectivity != 8:
-        raise AlgorithmError(
-            f"{algorithm}: connectivity {conv.connectivity} is not supported (any-angle "
-            f"search grows from 8-connected moves); {supported}"
-        )
-    if conv.step_cost != "octile":
-        raise AlgorithmError(
-            f"{algorithm}: step_cost {conv.step_cost!r} is not supported (segments cost their "
-            f"Euclidean length, so a diagonal move costs sqrt(2)); {supported}"
-        )
-    if conv.goal_test != "expand":
-        raise AlgorithmError(
-            f"{algorithm}: goal_test {conv.goal_test!r} is not supported (Theta* stops when "
-            f"it expands the goal); {supported}"
-        )
-
-
-def run(algorithm, grid, start, goal, conventions, trace):
-    """Run Theta* (``"theta_star"``) or Lazy Theta* (``"lazy_theta_star"``) on a validated
-    grid and endpoints (called by :func:`astar_study.search`).
-
-    Parameters
-    ----------
-    algorithm : {"theta_star", "lazy_theta_star"}
-    grid : ndarray of bool, shape (rows, cols)
-        C-contiguous obstacle map (validated by the caller).
-    start, goal : tuple of int
-        Validated (row, col) free cells.
-    conventions : Conventions
-    trace : bool
-
-    Returns
-    -------
-    SearchResult
-        ``path`` of turning points; ``cost == length`` (Euclidean). See the module
-        docstring.
-
-    Raises
-    ------
-    AlgorithmError
-        Conventions Theta* does not support (see :func:`check_conventions`).
-    """
-
-    if algorithm not in ("theta_star", "lazy_theta_star"):
-        raise AlgorithmError(f"theta.run: unknown algorithm {algorithm!r}")
-    check_conventions(conventions, algorithm)
-    _, _, _, corner, _, tie = conventions.codes()
-    rows, cols = grid.shape
-    ws = workspace(rows * cols, rows + cols)
-    found, flat, length, expanded, generated, pushes, _, tr, *heap = theta_kernel(
-        grid.reshape(-1),
-        rows,
-        cols,
-        start[0] * cols + start[1],
-        goal[0] * cols + goal[1],
-        corner,
-        tie,
-        algorithm == "lazy_theta_star",
-        bool(trace),
-        *ws.state_args(ws.take()),
-    )
-    ws.keep_heap(*heap)
-    path = rows_cols(flat, cols) if found else np.empty((0, 2), np.int64)
-    return SearchResult._of(
-        found=bool(found),
-        path=path,
-        cost=float(length) if found else math.nan,
-        moves=int(len(flat) - 1) if found else -1,
-        length=float(length) if found else math.nan,
-        expanded=int(expanded),
-        generated=int(generated),
-        pushes=int(pushes),
-        reopened=0,
-        trace=trace_frame(tr, cols) if trace else None,
-        algorithm=algorithm,
-        conventions=conventions.replace(heuristic="euclidean"),
-    )
