@@ -5,8 +5,10 @@ References: Harabor and Grastien, AAAI 2011 (corner cutting) and ICAPS 2014 (non
 
 from __future__ import annotations
 
+import ast as pyast
 import math
 import zlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,12 +17,13 @@ from hypothesis import strategies as st
 from numba import njit
 
 import astar_study as ast
-from astar_study.kernels import jps
+import cases
 from astar_study import kernels as K
+from astar_study.conventions import CornerRule
+from astar_study.kernels import jps
+from cases import load, spread
 from invariants import check_result
 from reference import scipy_cost
-import cases
-from cases import load, spread
 
 MOVINGAI = ast.MOVINGAI
 CORNERS = ("never", "allowed", "if_one_free")
@@ -190,6 +193,19 @@ def test_other_algorithms_report_no_scans():
     assert res.scanned == -1
 
 
+def test_kernels_import_nothing_above_them():
+    # The kernels with loops of their own are jitted code on arrays and codes: results,
+    # workspaces, conventions and errors sit above kernels/ (astar_study.drivers).
+    for name in ("jps", "theta"):
+        path = Path(ast.__file__).parent / "kernels" / f"{name}.py"
+        for node in pyast.walk(pyast.parse(path.read_text())):
+            if isinstance(node, pyast.ImportFrom):
+                assert node.level <= 1, (name, node.module)  # siblings in kernels/ only
+                assert not (node.module or "").startswith("astar_study"), name
+            elif isinstance(node, pyast.Import):
+                assert not any(a.name.startswith("astar_study") for a in node.names), name
+
+
 # --- bad conventions ---------------------------------------------------------------------
 
 
@@ -267,12 +283,12 @@ def _jumps(row_bits, rows, cols, corner, goal, starts, drs, dcs):
     """jps._jump from each start cell in its direction: (jump point or -1, scanned)."""
     lines = np.empty(jps._line_words(rows, cols), dtype=np.uint64)
     jps._pack_lines(row_bits, rows, cols, lines, np.empty(64, dtype=np.uint64))
+    scan = jps.Scan(rows, cols, goal, goal // cols, goal % cols, corner)
     out = np.empty((starts.shape[0], 2), dtype=np.int64)
     for i in range(starts.shape[0]):
         r = starts[i] // cols
         c = starts[i] % cols
-        out[i, 0], out[i, 1] = jps._jump(lines, rows, cols, r, c, drs[i], dcs[i],
-                                         goal, goal // cols, goal % cols, corner)
+        out[i, 0], out[i, 1] = jps._jump(lines, scan, r, c, drs[i], dcs[i])
     return out
 
 
@@ -350,7 +366,7 @@ def test_bit_scans_equal_the_cell_by_cell_jump(shape, corner):
     # caller checks it) on grids whose lines end inside, at and just past a 64-bit word,
     # each with a goal somewhere (so scans cross it) and at several densities.
     rng = np.random.default_rng(zlib.crc32(repr((shape, corner)).encode()))
-    code = {"allowed": 0, "if_one_free": 1, "never": 2}[corner]
+    code = int(CornerRule[corner.upper()])
     rows, cols = shape
     for density in (0.05, 0.25, 0.5):
         grid = rng.random(shape) < density

@@ -105,12 +105,8 @@ def jps_both(grid, s, t, conv, room=None):
             ws.keep_heap(np.empty(room), np.empty(room), np.empty(room, np.int64),
                          np.empty(room, np.int32))
         grid = np.ascontiguousarray(grid, dtype=np.bool_)
-        res = jps.jps_kernel(
-            grid.reshape(-1), jps.row_words(grid),
-            jps.successor_table(), rows, cols,
-            s[0] * cols + s[1], t[0] * cols + t[1], h_kind, corner, tie, True,
-            *ws.state_args(ws.take(), layer_stack=True),
-            *drivers.ring_args(ws, rows, cols, layered), layered)
+        res = jps.jps_kernel(*drivers.jps_args(ws, grid, s, t, (h_kind, corner, tie), True,
+                                               layered))
         assert (ws.ring(1) == -1).all()  # the kernel leaves the ring empty
         out.append(res[:9] + (res[9],))
     return out
@@ -197,7 +193,7 @@ def test_jps_query_that_fails_drops_the_kept_ring(monkeypatch):
     real = jps.jps_kernel
 
     def failing(*args):
-        args[-3][:5] = 7  # bhead, dirtied as a search cut short could leave it
+        args[-1][1][:5] = 7  # the layers' bhead, dirtied as a cut-short search leaves it
         raise MemoryError("simulated")
 
     monkeypatch.setattr(jps, "jps_kernel", failing)

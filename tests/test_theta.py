@@ -21,13 +21,15 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import astar_study as ast
-from astar_study.kernels.theta import line_of_sight
 import cases
+from astar_study.conventions import CornerRule, Heuristic, StepCost
+from astar_study.kernels import theta
+from astar_study.kernels.theta import line_of_sight
 from cases import load, spread
 
 MOVINGAI = ast.MOVINGAI
 CORNERS = ("never", "allowed", "if_one_free")
-CORNER_CODE = {"allowed": 0, "if_one_free": 1, "never": 2}
+CORNER_CODE = {c: int(CornerRule[c.upper()]) for c in CORNERS}
 THETAS = ("theta_star", "lazy_theta_star")
 MAPS = ("8room_000", "Berlin_0_256", "maze512-1-0", "random512-20-0")  # besides arena
 
@@ -352,6 +354,17 @@ def test_heuristic_is_always_euclidean():
         assert res.conventions.heuristic == "euclidean"
     with pytest.raises(ast.AlgorithmError, match="weight"):
         ast.search(grid, (0, 0), (5, 5), "theta_star", "movingai", weight=1.5)
+
+
+def test_kernel_codes_are_the_conventions_codes():
+    # kernels/ sits below conventions.py and keeps its own typed copies of the codes it
+    # compares with; Conventions.codes() is what the drivers pass.
+    assert (theta.CORNER_ALLOWED, theta.CORNER_IF_ONE_FREE, theta.CORNER_NEVER) == (
+        CornerRule.ALLOWED, CornerRule.IF_ONE_FREE, CornerRule.NEVER)
+    assert (theta.H_EUCLIDEAN, theta.H_OCTILE) == (Heuristic.EUCLIDEAN, Heuristic.OCTILE)
+    assert theta.COST_OCTILE == StepCost.OCTILE
+    for code in (theta.CORNER_NEVER, theta.H_OCTILE, theta.COST_OCTILE):
+        assert type(code) is np.int64  # typed, not a Python int (a literal to Numba)
 
 
 # --- Moving AI benchmark -----------------------------------------------------------------

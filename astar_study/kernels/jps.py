@@ -56,6 +56,7 @@ Examples
 from __future__ import annotations
 
 import functools
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -93,10 +94,68 @@ from .queues import (
     push_start,
     tie_key,
 )
+from .theta import (
+    CORNER_IF_ONE_FREE,
+    CORNER_NEVER,
+    COST_OCTILE,
+    H_OCTILE,
+    Cells,
+    Heap,
+    Query,
+)
 
 #: Ring buckets per unit of f (layered JPS, see jps_kernel); a power of two, so
-#: f * RING_SCALE is exact. 8, 16, 32 and 64 measured: 32 best on 8room and random512.
+#: f * RING_SCALE is exact. Finer buckets keep the heap shallower, coarser ones the ring
+#: smaller (a query walks its empty buckets, and the workspace keeps 4 bytes a bucket).
 RING_SCALE = 32
+
+
+class JumpTables(NamedTuple):
+    """What JPS reads besides the query's map."""
+
+    row_bits: np.ndarray  # uint64, (rows, cols // 64 + 1): row_words(grid)
+    succ: np.ndarray  # int8, (3, 9, 256, 9): successor_table()
+
+
+class JpsRule(NamedTuple):
+    """What a JPS query runs with besides its map."""
+
+    heuristic: int  # a Heuristic code, admissible (not Manhattan)
+    corner: int  # a CornerRule code
+    tie_break: int  # a TieBreak code
+    trace: bool  # record every open-list event
+    layered: bool  # the layer stack and the ring of buckets (jps_kernel's Notes)
+
+
+class Layers(NamedTuple):
+    """The layered open list's arrays, kept by the workspace between queries."""
+
+    stack: np.ndarray  # int32, at least rows * cols: the layer stack
+    bhead: np.ndarray  # int32, rmask + 1 (a power of two): the ring's bucket heads, all
+    #                    -1, and left all -1 on return
+    rmask: int
+
+
+class Scan(NamedTuple):
+    """What :func:`_jump` needs besides the bit lines and where it jumps from."""
+
+    rows: int
+    cols: int
+    goal: int  # flat cell id
+    gr: int  # the goal's row and column
+    gc: int
+    corner: int  # a CornerRule code
+
+
+class Pool(NamedTuple):
+    """The ring's entries (layered JPS): f, tie key, sequence and cell as in the heap,
+    and the link to the next entry of the bucket or the free list."""
+
+    rf: np.ndarray  # float64
+    rt: np.ndarray  # float64
+    rs: np.ndarray  # int64
+    rc: np.ndarray  # int32
+    rn: np.ndarray  # int32
 
 #: Bit constants, typed: Numba mixes uint64 with int64 into float64.
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
@@ -114,8 +173,8 @@ def _line_words(rows, cols):
 def row_words(grid):
     """The rows of a (rows, cols) bool grid as bits: a (rows, cols // 64 + 1) uint64 array,
     bit c & 63 of word c >> 6 set where cell (r, c) is an obstacle, 0 past the row's end
-    (:func:`_pack_lines`' input). numpy's packbits and one byte view: 20 us on 512 x 512,
-    where packbits and a jitted loop gathering its bytes into words took 36 us."""
+    (:func:`_pack_lines`' input): numpy's packbits, viewed as little-endian words, with
+    no loop over cells or bytes. Python, not jitted: it runs before the kernel."""
     rows, cols = grid.shape
     rb = np.packbits(grid, axis=1, bitorder="little")
     out = np.zeros((rows, 8 * (cols // 64 + 1)), np.uint8)
@@ -139,10 +198,11 @@ def _pack_lines(row_words, rows, cols, lines, blk):
 
     The rows are ``row_words`` copied; the columns are its 64 x 64 bit blocks transposed
     in ``blk`` by 6 rounds of swapping off-diagonal blocks of 32, 16, ..., 1 bits (Warren,
-    Hacker's Delight, 7-3): 23 us on 512 x 512, where setting each cell's bit in its
-    column word took 36 us (and 15 + 21 us for the rows from packbits' bytes). ``blk`` is
-    64 uint64 of scratch, the caller's: np.empty here would compile np.empty once more
-    (35 ms), and the same transpose done inside ``lines`` took 40 us.
+    Hacker's Delight, 7-3), a word at a time rather than a bit per cell. ``blk`` is 64
+    uint64 of scratch, the caller's: Numba compiles ``np.empty`` once per kind of caller
+    (INNER or JIT flags), so an allocation here would add a compile to a cold start. The
+    block is transposed in 64 contiguous words of its own, not in place in ``lines``,
+    where the words of one block lie ``cols + 2`` apart.
     """
     w0 = rows // 64 + 1
     s0 = cols + 2
@@ -183,27 +243,28 @@ def _pack_lines(row_words, rows, cols, lines, blk):
 
 
 @njit(**INNER)
-def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
+def _jump(lines, scan, r, c, dr, dc):
     """Jump from (r, c) in direction (dr, dc); a diagonal's first step is legal (caller),
     a straight jump's first step is checked here. ``lines`` is the map as
-    :func:`_pack_lines` writes it, the only array read (an array is 7 arguments of a
-    call; passing ``blocked`` as well was 1-2 % slower); (gr, gc) the goal's row and
-    column.
+    :func:`_pack_lines` writes it, the only array read (each array argument is 7 machine
+    arguments of the call, which runs for every pruned direction of every expansion);
+    ``scan`` a :class:`Scan`.
 
     Returns (jump point or -1, cells scanned, the straight scans of a diagonal included).
 
     One function with no calls inside: the straight scan is written once and run once
-    for a straight jump, twice (vertical, then horizontal) from every diagonal step. As
-    separate functions (a diagonal jump calling wrappers calling the scan), each call from
-    the diagonal loop increfed and decrefed ``blocked`` (Numba does not prune reference
-    counts across two levels of calls; numba issue 2345): 27 % of a JPS search on 8room
-    in perf, and 12 % of its time.
+    for a straight jump, twice (vertical, then horizontal) from every diagonal step.
+    Numba does not prune reference counts across two levels of calls (numba issue 2345),
+    so scans split into functions called from the diagonal loop would incref and decref
+    ``lines`` on every call.
 
     The straight scan reads 64 cells per word (block-based jumps, Harabor and Grastien
     2014): in the scan's line and its two side lines it forms the word of cells that stop
     the scan (an obstacle, a cell with a forced neighbour, the goal) and takes the first
     set bit in the direction of the scan. The cells before it are the scanned ones.
     """
+    rows, cols, goal = scan.rows, scan.cols, scan.goal
+    gr, gc, corner = scan.gr, scan.gc, scan.corner
     scanned = 0
     cell = r * cols + c
     vstep = dr * cols
@@ -219,7 +280,7 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             scanned += 1
             if cell == goal:
                 return cell, scanned
-            if corner != 2:
+            if corner != CORNER_NEVER:
                 # 2011 rules: a blocked cell behind, orthogonal to the move, with a free
                 # diagonal beyond it.
                 if 0 <= c - dc < cols and 0 <= r + dr < rows:  # (indexes >= 0: unsigned)
@@ -262,7 +323,7 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             # where the one behind is blocked) or ahead (corner cutting: blocked where the
             # one ahead, the diagonal ahead, is free); ``lower`` when that neighbour is
             # at the lower position x - 1. Off the line counts as blocked.
-            lower = (d > 0) == (corner == 2)
+            lower = (d > 0) == (corner == CORNER_NEVER)
             ustride = np.uint64(stride)
             while w >= 0:  # a forward scan stops at the latest on the padding at ``limit``
                 i = np.uint64(i0 + w * stride)  # >= 0: unsigned, no negative-index fix-up
@@ -285,7 +346,7 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
                     else:
                         ln = (lw >> _U1) | _TOP
                         hn = (hw >> _U1) | _TOP
-                if corner == 2:
+                if corner == CORNER_NEVER:
                     m = (ln & ~lw) | (hn & ~hw)
                 else:
                     m = (lw & ~ln) | (hw & ~hn)
@@ -323,7 +384,7 @@ def _jump(lines, rows, cols, r, c, dr, dc, goal, gr, gc, corner):
             return -1, scanned
         a = (lines[np.uint64(i + c)] >> sh) & _U1 != 0
         b = (lines[np.uint64((r >> 6) * s0 + c + dc + 1)] >> np.uint64(r & 63)) & _U1 != 0
-        if (corner == 2 and (a or b)) or (corner == 1 and a and b):
+        if (corner == CORNER_NEVER and (a or b)) or (corner == CORNER_IF_ONE_FREE and a and b):
             return -1, scanned
 
 
@@ -344,7 +405,7 @@ def _pruned(corner, pdr, pdc, blocked):
         cand = list(zip(DR8.tolist(), DC8.tolist()))
     elif pdr != 0 and pdc != 0:
         cand = [(pdr, 0), (0, pdc), (pdr, pdc)]
-        if corner != 2:  # 2011 rules: a blocked cell behind, orthogonal to the move
+        if corner != CORNER_NEVER:  # 2011 rules: a blocked cell behind, orthogonal to the move
             if blocked(0, -pdc):
                 cand.append((pdr, -pdc))
             if blocked(-pdr, 0):
@@ -356,7 +417,7 @@ def _pruned(corner, pdr, pdc, blocked):
                 side, behind, o = (s, 0), (s, -pdc), (s, 0)
             else:
                 side, behind, o = (0, s), (-pdr, s), (0, s)
-            if corner == 2:  # a free side cell whose predecessor is blocked
+            if corner == CORNER_NEVER:  # a free side cell whose predecessor is blocked
                 if not blocked(*side) and blocked(*behind):
                     cand += [o, (pdr + o[0], pdc + o[1])]
             elif blocked(*side):  # 2011 rules: a blocked side cell
@@ -370,15 +431,16 @@ def _pruned(corner, pdr, pdc, blocked):
             if not blocked(dr, dc) and corner_ok_py(block, 3, 1, 1, dr, dc, corner)]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def successor_table() -> np.ndarray:
     """JPS's pruning as a table: ``[corner, p, mask, :8]`` the pruned directions (indices
     into ``kernels.DR8`` / ``DC8``) and ``[corner, p, mask, 8]`` their number, for the
     corner rule code, the arrival direction ``p`` (its DR8 index; 8 for the start) and
     the obstacle mask of the 8 neighbours (bit k: neighbour k blocked or off the grid).
 
-    Pruning reads only the 3 x 3 neighbourhood, so the table is exact; built in Python
-    once (6,912 cases), it replaces a jitted function that cost 0.4 s of a cold start."""
+    Pruning reads only the 3 x 3 neighbourhood, so the table is exact. It is built in
+    Python once per process (6,912 cases, :func:`_pruned`): as a table, the pruning adds
+    nothing to a cold start's compile time, as a jitted function it would."""
     index = {(int(dr), int(dc)): k for k, (dr, dc) in enumerate(zip(DR8, DC8))}
     table = np.zeros((3, 9, 256, 9), dtype=np.int8)
     for corner in range(3):
@@ -386,7 +448,7 @@ def successor_table() -> np.ndarray:
             pdr, pdc = (0, 0) if p == 8 else (int(DR8[p]), int(DC8[p]))
             for mask in range(256):
                 dirs = _pruned(corner, pdr, pdc,
-                               lambda dr, dc: bool(mask >> index[dr, dc] & 1))
+                               lambda dr, dc, mask=mask: bool(mask >> index[dr, dc] & 1))
                 table[corner, p, mask, :len(dirs)] = [index[d] for d in dirs]
                 table[corner, p, mask, 8] = len(dirs)
     table.setflags(write=False)
@@ -394,26 +456,30 @@ def successor_table() -> np.ndarray:
 
 
 @njit(**JIT)  # JIT, not INNER: its np.empty calls share the kernel's compiles
-def _grow_pool(rf, rt, rs, rc, rn):
-    """The ring's entry pool (one length), doubled: its first four arrays have the
+def _grow_pool(pool):
+    """The ring's :class:`Pool` (one length), doubled: its first four arrays have the
     heap's dtypes and grow as the heap does (:func:`astar_study.kernels.grown_heap`).
-    Written in the kernel, the copy made JPS 3-4 % slower on 8room (code layout:
-    in-process A/B)."""
-    nf, nt, ns, nc = grown_heap(rf, rt, rs, rc)  # the heap's dtypes and growth
+    A function of its own, called outside the hot loop, so that the copy does not sit
+    in the kernel's code."""
+    nf, nt, ns, nc = grown_heap(pool.rf, pool.rt, pool.rs, pool.rc)  # the heap's growth
     nn = np.empty(nf.shape[0], dtype=np.int32)
-    for i in range(rn.shape[0]):  # a loop, not slices (see kernels._grow_rows)
-        nn[i] = rn[i]
-    return nf, nt, ns, nc, nn
+    for i in range(pool.rn.shape[0]):  # a loop, not slices (see kernels._grow_rows)
+        nn[i] = pool.rn[i]
+    return Pool(nf, nt, ns, nc, nn)
 
 
 @njit(**INNER)
-def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free):
-    """Move the ring's next non-empty bucket after ``bucket`` into the empty heap (room is
-    the caller's job); its slots go on the free list. Every queued f lies within the ring's
-    span above the expanded f (jps_kernel), so that bucket holds the smallest f.
+def _ring_to_heap(heap, pool, bhead, rmask, bucket, free):
+    """Move the ring's next non-empty bucket after ``bucket`` into the empty
+    :class:`Heap` (room is the caller's job); its slots in ``pool`` go on the free list.
+    Every queued f lies within the ring's span above the expanded f (jps_kernel), so that
+    bucket holds the smallest f.
 
     Returns (heap size, the bucket's unwrapped index, free list head). A call, not part
-    of the loop: it runs once per bucket, and inlined it cost 0.3 s more of a cold start."""
+    of the loop: it runs once per bucket, and a call compiles faster than the same code
+    inlined into the kernel."""
+    hf, ht, hs, hc = heap
+    rf, rt, rs, rc, rn = pool
     bucket += 1
     while bhead[bucket & rmask] < 0:
         bucket += 1
@@ -430,56 +496,88 @@ def _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn, bhead, rmask, bucket, free
     return size, bucket, free
 
 
+@njit(inline="always")
+def _obstacles(blocked, rows, cols, xr, xc):
+    """The obstacle mask of the 8 neighbours of (xr, xc), the successor table's index:
+    bit k set when neighbour k (DR8[k], DC8[k]) is blocked or off the grid."""
+    mask = 0
+    for k in range(8):
+        nr = xr + DR8[k]
+        nc = xc + DC8[k]
+        if (nr < 0 or nr >= rows or nc < 0 or nc >= cols
+                or blocked[np.uint64(nr * cols + nc)]):
+            mask |= 1 << k
+    return mask
+
+
+@njit(inline="always")
+def _full_path(parent, start, goal, cols):
+    """The cells from ``start`` to ``goal`` (flat ids), the straight and diagonal runs
+    between consecutive jump points (``parent``) filled in."""
+    count = 1
+    cur = goal
+    while cur != start:
+        p = parent[cur]
+        count += max(abs(cur // cols - p // cols), abs(cur % cols - p % cols))
+        cur = p
+    path = np.empty(count, dtype=np.int64)
+    i = count - 1
+    cur = goal
+    path[i] = cur
+    while cur != start:
+        p = parent[cur]
+        dr = _sign(p // cols - cur // cols)
+        dc = _sign(p % cols - cur % cols)
+        r = cur // cols
+        c = cur % cols
+        while r * cols + c != p:
+            r += dr
+            c += dc
+            i -= 1
+            path[i] = r * cols + c
+        cur = p
+    return path
+
+
 @njit(**JIT)
-def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner, tie_break,
-               trace_on, g, fval, parent, mark, base, hf, ht, hs, hc, stack, bhead, rmask,
-               layered):
+def jps_kernel(query, tables, rule, cells, heap, layers):
     """Jump Point Search on a flat grid, octile costs, goal tested on expansion.
 
     Parameters
     ----------
-    blocked : ndarray of bool, shape (rows * cols,)
-        C-order obstacle map, True = obstacle.
-    row_bits : ndarray of uint64, shape (rows, cols // 64 + 1)
-        :func:`row_words` of the grid (see :func:`_pack_lines`).
-    succ : ndarray of int8, shape (3, 9, 256, 9)
-        :func:`successor_table`.
-    rows, cols : int
-    start, goal : int
-        Flat cell ids, free and in the grid.
-    h_kind, corner, tie_break : int
-        :class:`~astar_study.conventions.Heuristic`, ``CornerRule`` and ``TieBreak`` codes.
-    trace_on : bool
-    g, fval, parent, mark, base, hf, ht, hs, hc
-        A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
-    stack : ndarray of int32, at least ``rows * cols``
-        The layer stack (Notes); the workspace's ``live`` array.
-    bhead, rmask : ndarray of int32, int
-        The ring's bucket heads (Notes): ``rmask + 1`` buckets, a power of two, all -1,
-        and left all -1 on return (:func:`ring_args`; a workspace keeps them).
-    layered : bool
-        Put the jump points at their parent's f on the stack instead of the heap (the same
-        pop order; allowed where :func:`~astar_study.kernels.layered_ok` is true).
+    query : Query
+    tables : JumpTables
+    rule : JpsRule
+        ``rule.layered``: put the jump points at their parent's f on the stack instead of
+        the heap (the same pop order; allowed where
+        :func:`~astar_study.kernels.layered_ok` is true).
+    cells : Cells
+        A workspace's arrays and the query's stamp base.
+    heap : Heap
+        The workspace's heap arrays (any capacity of at least 1).
+    layers : Layers
+        The workspace's layer stack and ring (:func:`astar_study.drivers.ring_args`).
+
+    Each may be the plain tuple of its fields, as :func:`astar_study.drivers.run_jps`
+    passes them (:func:`~astar_study.kernels.theta.theta_kernel` says why).
 
     Returns
     -------
     found : bool
     path : ndarray of int64
         Flat cell ids of the full cell-by-cell path, start first; empty unless found.
-    cost, length : float
-    expanded, generated, pushes, scanned : int
-    trace : ndarray of float64, shape (events, 8)
-    hf, ht, hs, hc : ndarray
-        The heap arrays, grown if needed.
+    cost, length, expanded, generated, pushes, scanned, trace, hf, ht, hs, hc
+        The octile cost and Euclidean length of the path, the counts (module docstring),
+        the trace (events, 8) and the heap arrays, grown if needed; the values and order
+        :func:`~astar_study.kernels.theta.theta_kernel` returns.
 
     Notes
     -----
-    The loop is written here, as in :func:`astar_study.kernels.best_first` (one jitted
-    level less on a cold start; the arrays grow outside the hot loop). A cell is open
-    when ``mark`` holds ``base + 1``, closed when it holds ``base + 2``, else unseen.
-    Costs are kept as counts, packed into the bits of ``g[cell]`` as in the A* loop
-    (:func:`~astar_study.kernels.best_first`'s Notes), and g and f
-    are :func:`~astar_study.kernels.octile_value` of counts.
+    One function holds the whole loop (each jitted level costs compile time on a cold
+    start); the heap, the ring's pool and the trace grow outside the hot loop, which
+    reassigns no array. Costs are kept as counts, packed into the bits of ``g[cell]`` as
+    in the A* loop (:func:`~astar_study.kernels.best_first`'s Notes), and g and f are
+    :func:`~astar_study.kernels.octile_value` of counts.
 
     With ``layered`` a jump point at its parent's f skips the heap: it comes before every
     queued entry (the argument of :func:`~astar_study.kernels.layered_ok`), so the
@@ -494,26 +592,33 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     no queued f lies below the expanded one, so all queued f lie within 3 max(rows, cols)
     of the bucket being expanded: a ring of RING_SCALE * 3 * max(rows, cols) + 2 buckets
     never wraps onto itself. The heap orders the bucket as it would have ordered the whole
-    open list (the keys are the same), so the pop order does not change; the heap stays a
-    few entries deep instead of hundreds (8room: 6 % less time at RING_SCALE 32 and 64,
-    3 % at 8; 64 was 4 % slower than 32 on Berlin, whose queries are short, so that the
-    larger ring, then set up per query at 4 bytes a bucket, weighed more; a workspace now
-    keeps it, see :func:`ring_args`).
+    open list (the keys are the same), so the pop order does not change, and the heap
+    stays a few entries deep instead of hundreds. The ring is the workspace's and is left
+    empty, so that no query pays for setting its buckets.
     """
-    h0 = heuristic(h_kind, start // cols, start % cols, goal // cols, goal % cols)
-    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-    ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, np.int64(-1), hf, ht,
-                     hs, hc, tie_break, trace_on)
-    gbits = g.view(np.int64)  # packed counts; push_start's g = 0.0 is (0, 0) packed
-    open_s = base + 1
-    closed_s = base + 2
+    q, tab, rule, c, lay = (Query(*query), JumpTables(*tables), JpsRule(*rule),
+                            Cells(*cells), Layers(*layers))
+    blocked, rows, cols, start, goal = q.blocked, q.rows, q.cols, q.start, q.goal
+    g, fval, parent, mark, stack, bhead = c.g, c.fval, c.parent, c.mark, lay.stack, lay.bhead
+    hf, ht, hs, hc = heap  # locals: grown (reassigned) outside the hot loop
+    h_kind, corner, tie_break, trace_on, layered = (rule.heuristic, rule.corner,
+                                                    rule.tie_break, rule.trace, rule.layered)
+    succ, rmask = tab.succ, lay.rmask
     gr = goal // cols
     gc = goal % cols
+    h0 = heuristic(h_kind, start // cols, start % cols, gr, gc)
+    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+    ntr = push_start(tr, g, fval, parent, mark, c.base + 1, start, h0, np.int64(-1), hf,
+                     ht, hs, hc, tie_break, trace_on)
+    gbits = g.view(np.int64)  # packed counts; push_start's g = 0.0 is (0, 0) packed
+    open_s = c.base + 1
+    closed_s = c.base + 2
     lines = np.empty(_line_words(rows, cols), dtype=np.uint64)
     # the transposes' scratch; a typed 64, not a literal (see NO_TRACE)
-    _pack_lines(row_bits, rows, cols, lines, np.empty(np.int64(64), dtype=np.uint64))
+    _pack_lines(tab.row_bits, rows, cols, lines, np.empty(np.int64(64), dtype=np.uint64))
+    scan = Scan(rows, cols, goal, gr, gc, corner)
     size = 1  # the heap holds the start (push_start)
-    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see NO_TRACE)
+    seq = np.int64(1)  # typed, not a literal (see NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1
@@ -523,18 +628,17 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
     grp_c = np.empty(8, dtype=np.int64)  # this expansion's children at its f, in tie order
     grp_t = np.empty(8, dtype=np.float64)
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
-    exact_f = counts_priority(np.int64(1), NO_TRACE, h_kind, 1.0, 1.0, 0.0)
-    # The ring (layered only): buckets of f at RING_SCALE per unit, entries (rf, rt, rs,
-    # rc) linked through rn from bhead, a free list through rn from ``free``. ``bucket`` is
+    exact_f = counts_priority(COST_OCTILE, NO_TRACE, h_kind, 1.0, 1.0, 0.0)
+    # The ring (layered only): buckets of f at RING_SCALE per unit, entries in ``pool``
+    # linked through rn from bhead, a free list through rn from ``free``. ``bucket`` is
     # the bucket whose entries are in the heap (unwrapped index).
     cap = min(1024, hf.shape[0]) if layered else 1  # a test starts the heap tiny
-    rf = np.empty(cap, dtype=np.float64)
-    rt = np.empty(cap, dtype=np.float64)
-    rs = np.empty(cap, dtype=np.int64)
-    rc = np.empty(cap, dtype=np.int32)
-    rn = np.empty(cap, dtype=np.int32)
+    pool = Pool(np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
+                np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int32),
+                np.empty(cap, dtype=np.int32))
+    rf, rt, rs, rc, rn = pool
     used = 0  # slots ever taken
-    free = np.int64(-1)  # typed: a literal -1 compiled _ring_to_heap twice
+    free = np.int64(-1)  # typed, not a literal (see NO_TRACE)
     queued = 0  # entries in the ring
     bucket = np.int64(h0 * RING_SCALE)
     more = True
@@ -553,8 +657,8 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 f = fval[x]
             else:
                 if size == 0:
-                    size, bucket, free = _ring_to_heap(hf, ht, hs, hc, rf, rt, rs, rc, rn,
-                                                    bhead, rmask, bucket, free)
+                    size, bucket, free = _ring_to_heap(Heap(hf, ht, hs, hc), pool, bhead,
+                                                       rmask, bucket, free)
                     queued -= size
                 f, x = _heap_pop(hf, ht, hs, hc, size)
                 size -= 1
@@ -576,37 +680,23 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             if x == goal:
                 found = 1
                 break
-            if px >= 0:
-                pdr = _sign(xr - px // cols)
-                pdc = _sign(xc - px % cols)
-            else:
-                pdr = 0
-                pdc = 0
-            mask = 0  # the obstacle mask of the 8 neighbours (successor_table)
-            for k in range(8):
-                nr = xr + DR8[k]
-                nc = xc + DC8[k]
-                if (nr < 0 or nr >= rows or nc < 0 or nc >= cols
-                        or blocked[np.uint64(nr * cols + nc)]):
-                    mask |= 1 << k
-            # The arrival direction's DR8 index: row-major 3 x 3 without its centre.
+            # The arrival direction's DR8 index (row-major 3 x 3 without its centre; 8
+            # for the start) and the neighbours' obstacles index the successor table.
             p = 8
             if px >= 0:
-                p = (pdr + 1) * 3 + pdc + 1
+                p = (_sign(xr - px // cols) + 1) * 3 + _sign(xc - px % cols) + 1
                 p -= 1 if p > 4 else 0
+            mask = _obstacles(blocked, rows, cols, xr, xc)
             ng = 0
-            # succ indexed whole, not through a row view: a view took a reference on
-            # succ's memory and gave it back after the loop, an atomic incref and decref
-            # per expansion (11 % of the samples in perf on 8room; 0.985 of the time)
+            # succ indexed whole, not through a row view: a view takes a reference on
+            # succ's memory and gives it back after the loop, an atomic incref and
+            # decref per expansion.
             uc = np.uint64(corner)
             upp = np.uint64(p)
             um = np.uint64(mask)
             for k in range(succ[uc, upp, um, np.uint64(8)]):
                 move = np.uint64(succ[uc, upp, um, np.uint64(k)])
-                dr = DR8[move]
-                dc = DC8[move]
-                y, steps = _jump(lines, rows, cols, xr, xc, dr, dc, goal, gr, gc,
-                                 corner)
+                y, steps = _jump(lines, scan, xr, xc, DR8[move], DC8[move])
                 scanned += steps
                 if y < 0:
                     continue
@@ -618,8 +708,7 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
                 yr = y // cols
                 yc = y % cols
                 # Along a straight or diagonal run the octile distance is the cost.
-                # octile kind, typed (see NO_TRACE)
-                js, jd = heuristic_counts(np.int64(3), xr, xc, yr, yc)
+                js, jd = heuristic_counts(H_OCTILE, xr, xc, yr, yc)
                 gy = octile_value(sx + js, dx + jd)
                 if sy == 1:
                     sold, dold = unpack_counts(gbits[uy])
@@ -681,39 +770,18 @@ def jps_kernel(blocked, row_bits, succ, rows, cols, start, goal, h_kind, corner,
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size + used, ntr,
                                            np.int64(8), trace_on)
             if used + 8 > rf.shape[0]:
-                rf, rt, rs, rc, rn = _grow_pool(rf, rt, rs, rc, rn)
+                pool = _grow_pool(pool)
+                rf, rt, rs, rc, rn = pool
 
     # Leave the ring empty for the next query: every non-empty bucket's head is a slot
-    # this query took (setting all 65,536 buckets per query at 512 x 512 cost 8 us).
+    # this query took, so clearing those is enough (and cheaper than all the buckets).
     for e in range(used):
         bhead[np.int64(rf[e] * RING_SCALE) & rmask] = -1
     path = np.empty(0, dtype=np.int64)
     cost = 0.0
     length = 0.0
     if found:
-        # Cells on the runs between consecutive jump points, start included.
-        count = 1
-        cur = goal
-        while cur != start:
-            p = parent[cur]
-            count += max(abs(cur // cols - p // cols), abs(cur % cols - p % cols))
-            cur = p
-        path = np.empty(count, dtype=np.int64)
-        i = count - 1
-        cur = goal
-        path[i] = cur
-        while cur != start:
-            p = parent[cur]
-            dr = _sign(p // cols - cur // cols)
-            dc = _sign(p % cols - cur % cols)
-            r = cur // cols
-            c = cur % cols
-            while r * cols + c != p:
-                r += dr
-                c += dc
-                i -= 1
-                path[i] = r * cols + c
-            cur = p
-        cost, length = path_metrics(path, cols, np.int64(1))
+        path = _full_path(parent, start, goal, cols)
+        cost, length = path_metrics(path, cols, COST_OCTILE)
     return (found == 1, path, cost, length, expanded, generated, pushes, scanned,
             tr[:ntr].copy(), hf, ht, hs, hc)

@@ -44,6 +44,11 @@ and ``cost`` equals it; ``expanded``, ``generated`` and ``pushes`` count cells a
 ``trace=True`` records push, update and pop events (``h_parent`` is h of the entry's
 parent, ``V`` is 0).
 
+The kernel's arguments are the named tuples below (:class:`Query`, :class:`Cells`,
+:class:`Heap`, which JPS takes too, and :class:`ThetaRule`); the codes of the
+conventions' enums that the two kernels compare with are defined here as well, once.
+:func:`astar_study.drivers.run_theta` checks the conventions and builds the result.
+
 References
 ----------
 A. Nash, K. Daniel, S. Koenig and A. Felner, "Theta*: Any-Angle Path Planning on Grids",
@@ -62,6 +67,7 @@ Examples
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -71,7 +77,59 @@ from .moves import DC8, DR8, corner_ok, heuristic, step_cost
 from .paths import _record
 from .queues import _heap_pop, make_room, push_entry, push_start
 
-EUCLIDEAN = np.int64(2)  # Heuristic.EUCLIDEAN (typed, not a literal: see NO_TRACE)
+# The codes of astar_study.conventions' IntEnums that JPS and Theta* compare with (their
+# values; kernels/ sits below conventions.py and does not import it, and
+# tests/test_theta.py checks that the two agree). Typed int64, not literals: a literal
+# argument compiles a callee once more (see kernels.jit.NO_TRACE).
+CORNER_ALLOWED = np.int64(0)  # CornerRule.ALLOWED
+CORNER_IF_ONE_FREE = np.int64(1)  # CornerRule.IF_ONE_FREE
+CORNER_NEVER = np.int64(2)  # CornerRule.NEVER
+H_EUCLIDEAN = np.int64(2)  # Heuristic.EUCLIDEAN
+H_OCTILE = np.int64(3)  # Heuristic.OCTILE
+COST_OCTILE = np.int64(1)  # StepCost.OCTILE
+
+
+class Query(NamedTuple):
+    """One query of the kernels with loops of their own (Theta*, JPS)."""
+
+    blocked: np.ndarray  # bool, shape (rows * cols,): the C-order map, True = obstacle
+    rows: int
+    cols: int
+    start: int  # flat cell ids (r * cols + c), free and in the grid
+    goal: int
+
+
+class Cells(NamedTuple):
+    """The per-cell arrays of a workspace (:func:`~astar_study.kernels.workspace_arrays`)
+    and the query's stamp base: a cell is open when ``mark`` holds ``base + 1``, closed
+    when it holds ``base + 2``, else unseen, so that nothing needs clearing between
+    queries."""
+
+    g: np.ndarray  # float64 (JPS: the packed octile counts in its bits)
+    fval: np.ndarray  # float64: f of the cell's current open entry
+    parent: np.ndarray  # int32: the parent cell
+    mark: np.ndarray  # uint8 stamps
+    base: int
+
+
+class Heap(NamedTuple):
+    """The open list's binary heap, as parallel arrays of one capacity
+    (:func:`~astar_study.kernels.heap_arrays`); the kernels return them, grown if the
+    search needed more room."""
+
+    hf: np.ndarray  # float64: f
+    ht: np.ndarray  # float64: tie key (kernels.tie_key)
+    hs: np.ndarray  # int64: sequence number
+    hc: np.ndarray  # int32: cell
+
+
+class ThetaRule(NamedTuple):
+    """What a Theta* query runs with besides its map."""
+
+    corner: int  # a CornerRule code: the line of sight's corner rule and the moves'
+    tie_break: int  # a TieBreak code
+    lazy: bool  # Lazy Theta*: line of sight assumed on update, checked on expansion
+    trace: bool  # record every open-list event
 
 
 @njit(**JIT)
@@ -80,7 +138,7 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
 
     Both cells are in the grid and free (the caller's job). The rule is the module's:
     no obstacle interior crossed; at each grid corner passed exactly, the two cells beside
-    the segment obey ``corner`` (0 allowed, 1 if one free, 2 never).
+    the segment obey ``corner`` (a CornerRule code).
 
     The walk: the segment crosses the row boundaries at t = (2i + 1) / (2 |dr|) and the
     column boundaries at t = (2j + 1) / (2 |dc|); comparing (2i + 1) |dc| with
@@ -107,9 +165,9 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
             # cells of the grid: ids >= 0, indexed unsigned (no negative-index fix-up)
             a = blocked[np.uint64((r + sr) * cols + c)]
             b = blocked[np.uint64(r * cols + c + sc)]
-            if corner == 2 and (a or b):
+            if corner == CORNER_NEVER and (a or b):
                 return False
-            if corner == 1 and a and b:
+            if corner == CORNER_IF_ONE_FREE and a and b:
                 return False
             r += sr
             c += sc
@@ -120,6 +178,22 @@ def line_of_sight(blocked, cols, r0, c0, r1, c1, corner):
     return True
 
 
+@njit(inline="always")
+def _neighbour(blocked, rows, cols, xr, xc, k):
+    """The cell that move k (DR8[k], DC8[k]) from (xr, xc) reaches, as (cell, row, col),
+    if it is in the grid and free; a cell of -1 if not. Whether the move may pass its
+    corner is the caller's next test (corner_ok), after the cell's stamp: most cells an
+    expansion looks at are closed. Inlined: both of the kernel's neighbour loops run it."""
+    yr = xr + DR8[k]
+    yc = xc + DC8[k]
+    if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+        return -1, yr, yc
+    y = yr * cols + yc
+    if blocked[np.uint64(y)]:
+        return -1, yr, yc
+    return y, yr, yc
+
+
 @njit(**INNER)
 def _dist(a, b, cols):
     dr = a // cols - b // cols
@@ -128,57 +202,59 @@ def _dist(a, b, cols):
 
 
 @njit(**JIT)
-def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trace_on, g,
-                 fval, parent, mark, base, hf, ht, hs, hc):
-    """Basic Theta* (``lazy`` False) or Lazy Theta* on a flat grid, Euclidean h.
+def theta_kernel(query, rule, cells, heap):
+    """Basic Theta* (``rule.lazy`` False) or Lazy Theta*, Euclidean h.
 
     Parameters
     ----------
-    blocked : ndarray of bool, shape (rows * cols,)
-        C-order obstacle map, True = obstacle.
-    rows, cols : int
-    start, goal : int
-        Flat cell ids, free and in the grid.
-    corner, tie_break : int
-        ``CornerRule`` and ``TieBreak`` codes.
-    lazy : bool
-    trace_on : bool
-    g, fval, parent, mark, base, hf, ht, hs, hc
-        A workspace and its stamp base, as for :func:`astar_study.kernels.best_first`.
+    query : Query
+    rule : ThetaRule
+    cells : Cells
+        A workspace's arrays and the query's stamp base.
+    heap : Heap
+        The workspace's heap arrays (any capacity of at least 1).
+
+    Each may be the plain tuple of its fields, as :func:`astar_study.drivers.run_theta`
+    passes them: Numba types a plain tuple argument from a fingerprint of its items in
+    C, a named tuple through Python, which costs a short query a few per cent.
 
     Returns
     -------
     found : bool
     path : ndarray of int64
         Flat ids of the turning points, start first; empty unless found.
-    length : float
-        Euclidean length of the path.
-    expanded, generated, pushes, checks : int
-        ``checks``: line-of-sight tests made.
+    cost, length : float
+        Both the Euclidean length of the path.
+    expanded, generated, pushes : int
+    scanned : int
+        -1 (JPS's count; the return values are JPS's).
     trace : ndarray of float64, shape (events, 8)
     hf, ht, hs, hc : ndarray
         The heap arrays, grown if needed.
 
     Notes
     -----
-    The loop is written here, as in :func:`astar_study.kernels.best_first` (one jitted
-    level less on a cold start; the arrays grow outside the hot loop).
+    One function holds the whole loop (each jitted level costs compile time on a cold
+    start); the heap and trace grow outside the hot loop, which reassigns no array.
     """
-    h0 = heuristic(EUCLIDEAN, start // cols, start % cols, goal // cols, goal % cols)
-    # The papers' convention: the start is its own parent.
-    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-    ntr = push_start(tr, g, fval, parent, mark, base + 1, start, h0, start, hf, ht, hs, hc,
-                     tie_break, trace_on)
-    open_s = base + 1
-    closed_s = base + 2
+    q, rule, c = Query(*query), ThetaRule(*rule), Cells(*cells)
+    blocked, cols, g, fval, parent, mark = q.blocked, q.cols, c.g, c.fval, c.parent, c.mark
+    hf, ht, hs, hc = heap  # locals: grown (reassigned) outside the hot loop
+    start, goal, corner, lazy, trace_on = q.start, q.goal, rule.corner, rule.lazy, rule.trace
     gr = goal // cols
     gc = goal % cols
+    h0 = heuristic(H_EUCLIDEAN, start // cols, start % cols, gr, gc)
+    # The papers' convention: the start is its own parent.
+    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+    ntr = push_start(tr, g, fval, parent, mark, c.base + 1, start, h0, start, hf, ht, hs,
+                     hc, rule.tie_break, trace_on)
+    open_s = c.base + 1
+    closed_s = c.base + 2
     size = 1  # the heap holds the start (push_start)
-    seq = np.int64(1)  # typed: a literal 1 compiled push_entry twice (see NO_TRACE)
+    seq = np.int64(1)  # typed, not a literal (see NO_TRACE)
     expanded = 0
     generated = 1
     pushes = 1
-    checks = 0
     found = 0
     more = True
     while more:  # the hot loop, then room for it outside (as in kernels.best_first)
@@ -198,26 +274,18 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             xc = x % cols
             if lazy and parent[ux] != x:
                 p = parent[ux]
-                checks += 1
                 if not line_of_sight(blocked, cols, p // cols, p % cols, xr, xc, corner):
                     # SetVertex: the assumed parent is not visible; take the best closed
                     # neighbour (one exists: the cell whose expansion updated x).
                     best = np.inf
                     best_p = -1
                     for k in range(8):
-                        dr = DR8[k]
-                        dc = DC8[k]
-                        yr = xr + dr
-                        yc = xc + dc
-                        if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                        y, _, _ = _neighbour(blocked, q.rows, cols, xr, xc, k)
+                        if y < 0 or mark[np.uint64(y)] != closed_s:
                             continue
-                        y = yr * cols + yc
-                        uy = np.uint64(y)
-                        if blocked[uy] or mark[uy] != closed_s:
+                        if not corner_ok(blocked, cols, xr, xc, DR8[k], DC8[k], corner):
                             continue
-                        if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
-                            continue
-                        val = g[uy] + step_cost(np.int64(1), dr, dc)
+                        val = g[np.uint64(y)] + step_cost(COST_OCTILE, DR8[k], DC8[k])
                         if val < best:
                             best = val
                             best_p = y
@@ -226,10 +294,10 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             mark[ux] = closed_s
             expanded += 1
             gx = g[ux]
-            hx = heuristic(EUCLIDEAN, xr, xc, gr, gc)
+            hx = heuristic(H_EUCLIDEAN, xr, xc, gr, gc)
             px = parent[ux]
             if trace_on:
-                hpx = heuristic(EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
+                hpx = heuristic(H_EUCLIDEAN, px // cols, px % cols, gr, gc) if px != x else 0.0
                 _record(tr, ntr, EV_POP_T, np.int64(x), np.int64(px if px != x else -1),
                         gx, hx, hpx, 0.0, f)
                 ntr += 1
@@ -240,38 +308,30 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             pc = px % cols
             gp = g[np.uint64(px)]
             for k in range(8):
-                dr = DR8[k]
-                dc = DC8[k]
-                yr = xr + dr
-                yc = xc + dc
-                if yr < 0 or yr >= rows or yc < 0 or yc >= cols:
+                y, yr, yc = _neighbour(blocked, q.rows, cols, xr, xc, k)
+                if y < 0:
                     continue
-                y = yr * cols + yc
                 uy = np.uint64(y)
-                if blocked[uy] or mark[uy] == closed_s:
+                if mark[uy] == closed_s:
                     continue
-                if not corner_ok(blocked, cols, xr, xc, dr, dc, corner):
+                if not corner_ok(blocked, cols, xr, xc, DR8[k], DC8[k], corner):
                     continue
                 # Path 2 (through parent(x)) if it sees y (Lazy Theta*: assumed), else path 1.
                 via_parent = False
                 if px != x:
-                    if lazy:
-                        via_parent = True
-                    else:
-                        checks += 1
-                        via_parent = line_of_sight(blocked, cols, pr, pc, yr, yc, corner)
+                    via_parent = lazy or line_of_sight(blocked, cols, pr, pc, yr, yc, corner)
                 if via_parent:
                     ddr = yr - pr
                     ddc = yc - pc
                     gy = gp + math.sqrt(float(ddr * ddr + ddc * ddc))
                     py = px
                 else:
-                    gy = gx + step_cost(np.int64(1), dr, dc)
+                    gy = gx + step_cost(COST_OCTILE, DR8[k], DC8[k])
                     py = x
                 sy = 1 if mark[uy] == open_s else 0  # not closed (tested above)
                 if sy == 1 and gy >= g[uy]:
                     continue
-                hy = heuristic(EUCLIDEAN, yr, yc, gr, gc)
+                hy = heuristic(H_EUCLIDEAN, yr, yc, gr, gc)
                 fy = gy + hy
                 if sy == 0:
                     generated += 1
@@ -283,10 +343,10 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
                 fval[uy] = fy
                 mark[uy] = open_s
                 if trace_on:
-                    hpy = heuristic(EUCLIDEAN, py // cols, py % cols, gr, gc)
+                    hpy = heuristic(H_EUCLIDEAN, py // cols, py % cols, gr, gc)
                     _record(tr, ntr, kind, np.int64(y), np.int64(py), gy, hy, hpy, 0.0, fy)
                     ntr += 1
-                push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, tie_break, y)
+                push_entry(hf, ht, hs, hc, size, fy, gy, hy, seq, rule.tie_break, y)
                 size += 1
                 seq += 1
                 pushes += 1
@@ -309,5 +369,5 @@ def theta_kernel(blocked, rows, cols, start, goal, corner, tie_break, lazy, trac
             cur = parent[cur]
         for i in range(1, count):
             length += _dist(path[i - 1], path[i], cols)
-    return (found == 1, path, length, expanded, generated, pushes, checks, tr[:ntr].copy(),
-            hf, ht, hs, hc)
+    return (found == 1, path, length, length, expanded, generated, pushes, np.int64(-1),
+            tr[:ntr].copy(), hf, ht, hs, hc)
