@@ -629,14 +629,15 @@ def jps_kernel(query, tables, rule, cells, heap, layers):
     grp_t = np.empty(8, dtype=np.float64)
     # f = g + h from counts where the A* loop would build it so (not Euclidean h)
     exact_f = counts_priority(COST_OCTILE, NO_TRACE, h_kind, 1.0, 1.0, 0.0)
-    # The ring (layered only): buckets of f at RING_SCALE per unit, entries in ``pool``
-    # linked through rn from bhead, a free list through rn from ``free``. ``bucket`` is
-    # the bucket whose entries are in the heap (unwrapped index).
+    # The ring (layered only): buckets of f at RING_SCALE per unit, entries (a Pool: rf,
+    # rt, rs, rc) linked through rn from bhead, a free list through rn from ``free``.
+    # ``bucket`` is the bucket whose entries are in the heap (unwrapped index).
     cap = min(1024, hf.shape[0]) if layered else 1  # a test starts the heap tiny
-    pool = Pool(np.empty(cap, dtype=np.float64), np.empty(cap, dtype=np.float64),
-                np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int32),
-                np.empty(cap, dtype=np.int32))
-    rf, rt, rs, rc, rn = pool
+    rf = np.empty(cap, dtype=np.float64)
+    rt = np.empty(cap, dtype=np.float64)
+    rs = np.empty(cap, dtype=np.int64)
+    rc = np.empty(cap, dtype=np.int32)
+    rn = np.empty(cap, dtype=np.int32)
     used = 0  # slots ever taken
     free = np.int64(-1)  # typed, not a literal (see NO_TRACE)
     queued = 0  # entries in the ring
@@ -657,7 +658,8 @@ def jps_kernel(query, tables, rule, cells, heap, layers):
                 f = fval[x]
             else:
                 if size == 0:
-                    size, bucket, free = _ring_to_heap(Heap(hf, ht, hs, hc), pool, bhead,
+                    size, bucket, free = _ring_to_heap(Heap(hf, ht, hs, hc),
+                                                       Pool(rf, rt, rs, rc, rn), bhead,
                                                        rmask, bucket, free)
                     queued -= size
                 f, x = _heap_pop(hf, ht, hs, hc, size)
@@ -770,8 +772,7 @@ def jps_kernel(query, tables, rule, cells, heap, layers):
             hf, ht, hs, hc, tr = make_room(hf, ht, hs, hc, tr, size + used, ntr,
                                            np.int64(8), trace_on)
             if used + 8 > rf.shape[0]:
-                pool = _grow_pool(pool)
-                rf, rt, rs, rc, rn = pool
+                rf, rt, rs, rc, rn = _grow_pool(Pool(rf, rt, rs, rc, rn))
 
     # Leave the ring empty for the next query: every non-empty bucket's head is a slot
     # this query took, so clearing those is enough (and cheaper than all the buckets).
