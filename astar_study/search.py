@@ -9,13 +9,13 @@ import numpy as np
 from . import kernels as K
 from .algorithms import ALGORITHMS, PENALIZED, TABLE, WEIGHTED
 from .conventions import Conventions, Heuristic, TieBreak, as_conventions
+from .drivers import run_jps, run_theta
 from .errors import AlgorithmError, EndpointError, GridError, SearchError
-from .kernels import jps, theta
 from .results import SearchResult, trace_frame
 from .workspace import for_best_first, needs_live
 
 #: The runner of each family with a kernel of its own (:data:`astar_study.algorithms.TABLE`).
-_RUNNERS = {"jps": jps.run, "theta": theta.run}
+_RUNNERS = {"jps": run_jps, "theta": run_theta}
 
 #: Algorithms with kernels of their own: name -> ``run(algorithm, grid, start, goal,
 #: conventions, trace)`` returning a SearchResult.
