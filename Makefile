@@ -39,8 +39,9 @@ $(VENV)/.installed-reproduce: pyproject.toml | $(BIN)/python
 # (--lf) before the step fails.
 NBMAKE = ASTAR_STUDY_FAST=1 $(BIN)/python -m pytest -q --nbmake --nbmake-timeout=300 notebooks/
 
-# Unit tests, then the notebooks.
+# The linter, the unit tests, then the notebooks.
 test: $(VENV)/.installed-test numba-cache
+	$(BIN)/python -m ruff check .
 	$(BIN)/python -m pytest -q
 	$(NBMAKE) || { echo "== running the failed notebooks once more (see the Makefile) =="; \
 		$(NBMAKE) --lf; }

@@ -41,7 +41,6 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 #: The families, each with its own kernel: the best-first core
 #: (:func:`astar_study.kernels.best_first`), Jump Point Search and Theta*.
@@ -94,8 +93,8 @@ class Algorithm:
     hp_coef: float = 0.0
     weighted: bool = False
     penalty: bool = False
-    heuristic: Optional[str] = None
-    tie_break: Optional[str] = None
+    heuristic: str | None = None
+    tie_break: str | None = None
     unit_priority: bool = False
     summary: str = ""
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Optional
 
 import numba
 import numpy as np
+
 from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, EndpointError, GridError, SearchError
@@ -42,8 +42,8 @@ class BatchResult:
     generated: np.ndarray
     pushes: np.ndarray
     reopened: np.ndarray
-    paths: Optional[list] = None
-    cycle: Optional[np.ndarray] = None
+    paths: list | None = None
+    cycle: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.found)

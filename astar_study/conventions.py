@@ -124,7 +124,7 @@ class Conventions:
             int(TieBreak[self.tie_break.upper()]),
         ))
 
-    def replace(self, **changes) -> "Conventions":
+    def replace(self, **changes) -> Conventions:
         """Return a copy with some fields changed (validated like the constructor)."""
         try:
             return dataclasses.replace(self, **changes)

@@ -19,7 +19,6 @@ search. :func:`release` drops the calling thread's workspace.
 from __future__ import annotations
 
 import threading
-from typing import Optional
 
 import numpy as np
 
@@ -138,7 +137,7 @@ def needs_live(rule: tuple) -> bool:
 
 
 def for_best_first(rows: int, cols: int, rule: tuple, trace: bool = False,
-                   live: Optional[bool] = None) -> Workspace:
+                   live: bool | None = None) -> Workspace:
     """The calling thread's workspace for :func:`astar_study.kernels.best_first` with
     ``rule`` (see :func:`needs_live`; ``live``, if given, is its answer), with the
     per-cell V of traces when ``trace``."""

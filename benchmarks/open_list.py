@@ -344,7 +344,7 @@ def main(argv=None) -> None:
         per_op, checks = [], []
         for replay in REPLAYS:
             replay(ops, biggest + 8, 1)
-            t, check = _best_of(lambda: replay(ops, biggest + 8, reps), 3)
+            t, check = _best_of(lambda: replay(ops, biggest + 8, reps), 3)  # noqa: B023 (called at once)
             per_op.append(t / reps / len(ops) * 1e9)
             checks.append(check)
         pops = int((ops[:, 0] == 1.0).sum())
@@ -368,7 +368,7 @@ def main(argv=None) -> None:
             b = m.grid.ravel()
             for fn in times:
                 fn(b, size, size, 0, size * size - 1)
-                t, out = _best_of(lambda: fn(b, size, size, 0, size * size - 1), 5)
+                t, out = _best_of(lambda: fn(b, size, size, 0, size * size - 1), 5)  # noqa: B023
                 times[fn] += t / len(maps)
                 outs[fn].append(out)
         exp = sum(e for e, _ in outs[bucket_unit_astar]) / len(maps)

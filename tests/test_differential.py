@@ -21,7 +21,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import astar_study as ast
-
 from conftest import (
     ADMISSIBLE,
     CORE_ALGORITHMS,
@@ -92,7 +91,10 @@ REFERENCE_CASES = [
 
 def parse(rows):
     grid = np.array([[ch == "#" for ch in row] for row in rows], dtype=bool)
-    find = lambda ch: next((r, c) for r, row in enumerate(rows) for c, x in enumerate(row) if x == ch)  # noqa: E731
+
+    def find(ch):
+        return next((r, c) for r, row in enumerate(rows) for c, x in enumerate(row) if x == ch)
+
     start = find("S")
     goal = find("G") if any("G" in row for row in rows) else start
     return grid, start, goal

@@ -17,12 +17,18 @@ from numba import njit
 import astar_study as ast
 import test_differential as td
 from astar_study import drivers
-from astar_study.kernels import jps
 from astar_study import kernels as K
 from astar_study import workspace as W
+from astar_study.kernels import jps
 from astar_study.workspace import Workspace
-from cases import (assert_batch_equals_search, load, queue_of, random_instance,
-                   random_queries, spread)
+from cases import (
+    assert_batch_equals_search,
+    load,
+    queue_of,
+    random_instance,
+    random_queries,
+    spread,
+)
 
 # (connectivity, step_cost, heuristic): rules where A* gets the layered queue with
 # larger_g or smaller_h ties (the bucket queue serves unit steps with integer h)

@@ -14,12 +14,10 @@ import math
 
 import numpy as np
 import pytest
-
 from numba import njit
 
 import astar_study as ast
 from astar_study import kernels as K
-
 from reference import Octile
 from test_differential import compare_with_reference
 

@@ -18,7 +18,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import astar_study as ast
-
 from conftest import (
     CORE_ALGORITHMS,
     THESIS_VARIANTS,
@@ -29,9 +28,9 @@ from conftest import (
 )
 from invariants import check_result, check_trace, digest
 from reference import (
+    ALGORITHM_TABLE,
     CORNER_RULES,
     SQRT2,
-    ALGORITHM_TABLE,
     reachable_from_distances,
     scipy_distances,
     shortest_cost,
@@ -102,7 +101,7 @@ def test_invariants_seeded_sweep():
         rng = np.random.default_rng(seed)
         rows, cols = (int(v) for v in rng.integers(1, 49, 2))
         grid, start, goal = make_grid(rows, cols, float(rng.uniform(0, 0.6)), rng)
-        for name, conv in SWEEP_CONVENTIONS.items():
+        for conv in SWEEP_CONVENTIONS.values():
             t = truth(grid, start, goal, conv)
             for algorithm in CORE_ALGORITHMS:
                 res = run_checked(grid, start, goal, algorithm, conv, truth_=t)

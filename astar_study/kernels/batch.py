@@ -58,7 +58,7 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, r
     # overload would compile np.empty and a zero fill once more)
     taken = np.empty(1, dtype=np.int64)
     taken[0] = 0
-    for c in prange(workers):
+    for _ in prange(workers):
         cells, open_list = workspace_arrays(n, span, with_live, NO_TRACE)
         mark = Cells(*cells).mark
         stamp = np.int64(0)

@@ -7,8 +7,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .jit import FOUND, INNER, PARENT_CYCLE
 from ..conventions import StepCost
+from .jit import FOUND, INNER, PARENT_CYCLE
 from .moves import DC8, DR8, SQRT2
 
 
