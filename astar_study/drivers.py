@@ -207,10 +207,9 @@ def _result(ws: Workspace, out: tuple, cols: int, algorithm: str, conventions: C
     ws.keep_heap(*heap)
     frame = trace_frame(tr, cols) if trace else None
     # Numba returns its int64, float64 and bool results as Python int, float and bool.
+    counts = (expanded, generated, pushes, 0)
     if found:
-        return SearchResult._of(True, rows_cols(flat, cols), cost, len(flat) - 1, length,
-                                expanded, generated, pushes, 0, frame, algorithm,
-                                conventions, scanned)
-    return SearchResult._of(False, np.empty((0, 2), np.int64), math.nan, -1, math.nan,
-                            expanded, generated, pushes, 0, frame, algorithm, conventions,
-                            scanned)
+        return SearchResult._of(True, rows_cols(flat, cols), cost, length, counts, frame,
+                                algorithm, conventions, scanned)
+    return SearchResult._of(False, np.empty((0, 2), np.int64), math.nan, math.nan, counts,
+                            frame, algorithm, conventions, scanned)

@@ -63,16 +63,18 @@ class SearchResult:
     scanned: int = -1
 
     @classmethod
-    def _of(cls, found, path, cost, moves, length, expanded, generated, pushes, reopened,
-            trace, algorithm, conventions, scanned=-1) -> SearchResult:
+    def _of(cls, found, path, cost, length, counts, trace, algorithm, conventions,
+            scanned=-1) -> SearchResult:
         """The package's own constructor: the same frozen record, its fields written to
-        its ``__dict__`` in one step. The frozen ``__init__`` sets them one by one through
-        ``object.__setattr__``, 3-4 us of a 20 x 20 search's 35 (its callers pass every
-        field but ``scanned``, already converted)."""
+        its ``__dict__`` in one step, where the frozen ``__init__`` would set them one by
+        one through ``object.__setattr__`` (a sizeable share of a small search's call).
+        ``counts`` is (expanded, generated, pushes, reopened); ``moves`` follows from
+        ``path``. Its callers pass values already converted."""
         obj = object.__new__(cls)
-        # one dict literal: update(**fields) built a second dict (0.3 us)
+        expanded, generated, pushes, reopened = counts
         obj.__dict__.update({
-            "found": found, "path": path, "cost": cost, "moves": moves, "length": length,
+            "found": found, "path": path, "cost": cost,
+            "moves": len(path) - 1 if found else -1, "length": length,
             "expanded": expanded, "generated": generated, "pushes": pushes,
             "reopened": reopened, "trace": trace, "algorithm": algorithm,
             "conventions": conventions, "scanned": scanned})

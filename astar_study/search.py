@@ -316,9 +316,9 @@ def _result(out: K.Result, cols, algorithm, conv, trace) -> SearchResult:
         )
     # Numba returns its int64 and float64 results as Python int and float already; the
     # path is (row, col) cells from the kernel, (0, 2) if not found.
+    counts = (out.expanded, out.generated, out.pushes, out.reopened)
     if out.status == K.FOUND:
-        return SearchResult._of(True, out.path, out.cost, len(out.path) - 1, out.length,
-                                out.expanded, out.generated, out.pushes, out.reopened,
-                                frame, algorithm, conv)
-    return SearchResult._of(False, out.path, math.nan, -1, math.nan, out.expanded,
-                            out.generated, out.pushes, out.reopened, frame, algorithm, conv)
+        return SearchResult._of(True, out.path, out.cost, out.length, counts, frame,
+                                algorithm, conv)
+    return SearchResult._of(False, out.path, math.nan, math.nan, counts, frame, algorithm,
+                            conv)

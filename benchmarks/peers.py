@@ -157,7 +157,7 @@ def _plain_kernel(state, inst, conv):
 
     def run(times):
         t0 = time.perf_counter()
-        out[:] = plain_astar(flat, rows, cols, s, t, times, False, *ws)
+        out[:] = plain_astar(flat, rows, cols, s, t, times, False, ws)
         return time.perf_counter() - t0
 
     seconds = repeat_timed(run)

@@ -45,7 +45,7 @@ def _timed(fn, reps):
 
 def _repeated(flat, rows, cols, s, t, ties, ws):
     """``run(reps)``: the plain A* of one query, repeated ``reps`` times in one call."""
-    return lambda reps: plain_astar(flat, rows, cols, s, t, reps, ties, *ws)
+    return lambda reps: plain_astar(flat, rows, cols, s, t, reps, ties, ws)
 
 
 def main(argv=None) -> None:
@@ -68,7 +68,7 @@ def main(argv=None) -> None:
         rows_out = []
         for name, ties in (("plain", False), ("plain + ties", True)):
             ws = workspace(rows * cols, ties)
-            plain_astar(flat, rows, cols, s, t, 1, ties, *ws)  # compile, touch ws
+            plain_astar(flat, rows, cols, s, t, 1, ties, ws)  # compile, touch ws
             sec, (exp, _) = _timed(_repeated(flat, rows, cols, s, t, ties, ws), reps)
             rows_out.append((name, exp, sec))
         sec = ast.time_query(inst.grid, inst.start, inst.goal, "astar", "movingai")

@@ -294,14 +294,14 @@ def test_plain_astar_finds_our_optimal_costs(ties):
         s = inst.start[0] * cols + inst.start[1]
         t = inst.goal[0] * cols + inst.goal[1]
         ws = workspace(rows * cols, ties)
-        exp, cost = plain_astar(flat, rows, cols, s, t, 2, ties, *ws)
+        exp, cost = plain_astar(flat, rows, cols, s, t, 2, ties, ws)
         ours = ast.search(inst.grid, inst.start, inst.goal, "astar", "movingai")
         assert cost == pytest.approx(ours.cost, rel=1e-12)
         assert 0.8 * ours.expanded <= exp <= 1.25 * ours.expanded
-        assert plain_astar(flat, rows, cols, s, t, 1, ties, *ws) == (exp, cost)
+        assert plain_astar(flat, rows, cols, s, t, 1, ties, ws) == (exp, cost)
     walled = np.zeros((5, 5), bool)
     walled[:, 2] = True
-    exp, cost = plain_astar(walled.reshape(-1), 5, 5, 0, 24, 1, ties, *workspace(25, ties))
+    exp, cost = plain_astar(walled.reshape(-1), 5, 5, 0, 24, 1, ties, workspace(25, ties))
     assert cost == math.inf and exp == 10  # every free cell left of the wall
 
 

@@ -86,11 +86,11 @@ def workspace(n: int, ties: bool = False) -> tuple:
 
 
 @njit(cache=True, nogil=True)
-def plain_astar(blocked, rows, cols, start, goal, reps, ties, g, closed, hf, hc, tf, tt,
-                ts, tc):
+def plain_astar(blocked, rows, cols, start, goal, reps, ties, ws):
     """``reps`` runs of the straightforward A* from flat cell ``start`` to ``goal`` in a
-    :func:`workspace`; ``ties``: the package's heap and tie rule. Returns (expansions,
-    cost) of the last run (cost inf when the goal is unreachable)."""
+    :func:`workspace` (``ws``); ``ties``: the package's heap and tie rule. Returns
+    (expansions, cost) of the last run (cost inf when the goal is unreachable)."""
+    g, closed, hf, hc, tf, tt, ts, tc = ws
     gr = goal // cols
     gc = goal % cols
     expanded = 0
