@@ -60,6 +60,7 @@ from .jit import (
     U1,
     ChildRule,
     pointer,
+    pointer_as,
     trailing_zeros,
 )
 from .moves import (
@@ -214,33 +215,32 @@ def queue_of(rule):
     return Queue.HEAP
 
 
-# The helpers below are inlined into the search loop and take values, not arrays (see
-# queues.bucket_start on arrays given to inlined helpers).
+# The helpers below are inlined into the search loop; the arrays they read come as
+# pointers (jit.pointer says why).
 
 
 @njit(inline="always")
-def _g_of(pri, g, packed):
-    """A cell's g from its ``g`` entry, or from the same word's ``packed`` counts where
-    ``pri.exact`` (best_first's Notes)."""
+def _g_of(pri, g, gbits, u):
+    """g of cell ``u`` (unsigned), from its packed counts (``gbits``, the same words as
+    ``g``) where ``pri.exact`` (best_first's Notes)."""
     if pri.exact:
-        straight, diagonal = unpack_counts(packed)
+        straight, diagonal = unpack_counts(gbits[u])
         return octile_value(straight, diagonal)
-    return g
+    return g[u]
 
 
 @njit(inline="always")
-def _node(pri, g, packed, ux, cols):
-    """The :class:`Node` of cell ``ux`` (unsigned) about to be expanded, whose ``g`` entry
-    is ``g`` and ``packed`` (the same word as counts, :func:`_g_of`)."""
+def _node(pri, g, gbits, ux, cols):
+    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded."""
     r = np.int64(ux // np.uint64(cols))
     c = np.int64(ux % np.uint64(cols))
     sg = np.int64(0)
     dg = np.int64(0)
     if pri.exact:  # the counts of g, packed (see best_first's Notes)
-        sg, dg = unpack_counts(packed)
+        sg, dg = unpack_counts(gbits[ux])
         gx = octile_value(sg, dg)
     else:
-        gx = g
+        gx = g[ux]
         if pri.exact_f:  # unit steps: g is a whole number of moves
             sg = np.int64(gx)
     sh = np.int64(0)
@@ -392,14 +392,15 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on):
     if queue == Queue.LAYERED:
         level = layer_start(ol, start, f0)
     elif queue == Queue.BUCKET:
-        bucket_start(ol, levels)
         level = np.int64(f0)
         by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
-        bucket_push(ol, np.int64(0), start, level, np.int64(h0) if by_h else np.int64(0),
-                    tie == TieBreak.LIFO, levels)
-    else:
-        _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, 0, f0,
-                   h0 if tie == TieBreak.SMALLER_H else 0.0, 0, start)
+        bucket_start(ol, levels, start, level, np.int64(h0) if by_h else np.int64(0),
+                     tie == TieBreak.LIFO)
+    else:  # the heap's one entry (what _heap_push writes into an empty heap)
+        ol.hf[0] = f0
+        ol.ht[0] = h0 if tie == TieBreak.SMALLER_H else 0.0
+        ol.hs[0] = 0
+        ol.hc[0] = start
     ntr = 0
     if trace_on:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, f0)
@@ -492,8 +493,8 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     # The hot loop indexes arrays, and its inlined helpers get pointers (jit.pointer).
     g, fval, mark, pmove, live, vcell = (cells.g, cells.fval, cells.mark, cells.pmove,
                                          cells.live, cells.vcell)
-    gbits = g.view(np.int64)  # packed octile counts (see Notes)
-    bu = blocked.view(np.uint8)
+    gbits = pointer_as(g, np.int64)  # packed octile counts (see Notes)
+    bu = pointer_as(blocked, np.uint8)
     open_s = base + 1
     closed_s = base + 2
     pri = _priority(rule, goal, cols)
@@ -576,7 +577,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                 continue
             mark[ux] = closed_s
             expanded += 1
-            xn = _node(pri, g[ux], gbits[ux], ux, cols)
+            xn = _node(pri, pointer(g), gbits, ux, cols)
             if trace_on:
                 _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
                                  vcell[x], f)
@@ -595,7 +596,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
             if rule.child_rule != ChildRule.NONE:
                 v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit)
 
-            moves = _moves(pointer(bu), pointer(mark), closed_s, rows, cols, ux, xn,
+            moves = _moves(bu, pointer(mark), closed_s, rows, cols, ux, xn,
                            rule.corner_cutting, conn_bits, monotone)
             while moves != 0:
                 k = trailing_zeros(moves)
@@ -614,7 +615,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                 gy, dd = _child_g(pri, xn, dr, dc)
                 seen = 1 if my == open_s else (2 if my == closed_s else 0)
                 # the common rejection, decided before computing h
-                if seen != 0 and cmp_g and not gy < _g_of(pri, g[uy], gbits[uy]):
+                if seen != 0 and cmp_g and not gy < _g_of(pri, pointer(g), gbits, uy):
                     continue
                 if monotone:  # past the rejection every monotone neighbour is written
                     pmove[uy] = k  # (none is closed, and g decides): k dies here

@@ -35,6 +35,7 @@ if numba.config.DISABLE_JIT:
 else:
     from numba.core import types as _types
     from numba.extending import intrinsic as _intrinsic
+    from numba.np.numpy_support import as_dtype as _as_dtype
 
     @_intrinsic
     def fetch_add(typingctx, counter, value):
@@ -58,6 +59,10 @@ if numba.config.DISABLE_JIT:
     def pointer(a):
         """``a`` itself: as Python, an array indexes as its pointer would."""
         return a
+
+    def pointer_as(a, dtype):
+        """``a`` viewed as ``dtype``: as Python, what its pointer would index."""
+        return a.view(dtype)
 else:
     @_intrinsic
     def pointer(typingctx, a):
@@ -81,6 +86,25 @@ else:
             return context.make_array(a)(context, builder, args[0]).data
 
         return _types.CPointer(a.dtype)(a), codegen
+
+    @_intrinsic
+    def pointer_as(typingctx, a, dtype):
+        """:func:`pointer` of ``a`` reinterpreted as elements of ``dtype`` (a NumPy scalar
+        type of the same size): ``pointer_as(g, np.int64)`` reads a float64 array's words
+        as integers, as ``a.view(dtype)`` would, without compiling Numba's view."""
+        if not (isinstance(a, _types.Array) and a.ndim == 1 and a.layout == "C"
+                and isinstance(dtype, (_types.NumberClass, _types.DType))):
+            return None
+        target = dtype.dtype
+        if _as_dtype(a.dtype).itemsize != _as_dtype(target).itemsize:
+            return None
+        ptr = _types.CPointer(target)
+
+        def codegen(context, builder, signature, args):
+            data = context.make_array(a)(context, builder, args[0]).data
+            return builder.bitcast(data, context.get_value_type(ptr))
+
+        return ptr(a, dtype), codegen
 
 
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller keeps

@@ -134,19 +134,22 @@ def read_path(status, pmove, start, goal, n, cols, cost_kind):
     Otherwise, and then, an empty (0, 2) path.
 
     Built here, in (row, col) form, because search() returns it so: converting flat ids
-    in Python would cost more than a small search. Inlined: as a call it would be one
-    more jitted level above walk_back to compile on a cold start."""
-    if status != FOUND:
-        return status, np.empty((0, 2), dtype=np.int64), 0.0, 0.0
-    status, count, cost, length = walk_back(pmove, start, goal, n, cols, cost_kind)
-    if status != FOUND:
-        return status, np.empty((0, 2), dtype=np.int64), cost, length
+    in Python would cost more than a small search. One allocation for every outcome: each
+    distinct shape type of np.empty compiles an overload of its own on a cold start."""
+    count = np.int64(0)
+    cost = 0.0
+    length = 0.0
+    if status == FOUND:
+        status, count, cost, length = walk_back(pmove, start, goal, n, cols, cost_kind)
+        if status != FOUND:
+            count = np.int64(0)
     path = np.empty((count, 2), dtype=np.int64)
-    cur = goal
-    for i in range(count - 1, 0, -1):
-        path[i, 0] = cur // cols
-        path[i, 1] = cur % cols
-        cur = parent_of(pmove, cur, cols)
-    path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
-    path[0, 1] = start % cols
+    if count > 0:
+        cur = goal
+        for i in range(count - 1, 0, -1):
+            path[i, 0] = cur // cols
+            path[i, 1] = cur % cols
+            cur = parent_of(pmove, cur, cols)
+        path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
+        path[0, 1] = start % cols
     return status, path, cost, length

@@ -356,14 +356,25 @@ def pointers(ol):
 
 
 @njit(inline="always")
-def bucket_start(ol, levels):
-    """Empty the bucket queue of ``levels`` lists per level (rows + cols + 1: one per h)."""
+def bucket_start(ol, levels, cell, f, b, lifo):
+    """Empty the bucket queue of ``levels`` lists per level (rows + cols + 1: one per h)
+    and make entry 0 for ``cell`` at integer priority ``f``, alone in list ``b`` of its
+    level (as :func:`bucket_push` would: a stack's tail is not kept)."""
     for i in range(RING * levels):  # loops, not slice fills (see _grow_rows)
         ol.bhead[i] = -1
         ol.btail[i] = -1
     for i in range(RING):
         ol.bcount[i] = 0
         ol.bmin[i] = levels
+    lv = np.uint64(f % RING)
+    i = lv * np.uint64(levels) + np.uint64(b)
+    ol.hc[0] = cell
+    ol.hs[0] = -1
+    ol.bhead[i] = 0
+    if not lifo:
+        ol.btail[i] = 0
+    ol.bcount[lv] = 1
+    ol.bmin[lv] = b
 
 
 @njit(inline="always")
