@@ -646,16 +646,17 @@ def test_kept_plans_never_let_a_bad_option_through():
 
 
 def test_result_constructor_sets_every_field_as_the_frozen_init():
-    import inspect
-
     names = [f.name for f in dataclasses.fields(ast.SearchResult)]
-    assert list(inspect.signature(ast.SearchResult._of).parameters) == names
     values = dict(found=True, path=np.zeros((1, 2), np.int64), cost=0.0, moves=0, length=0.0,
                   expanded=1, generated=1, pushes=1, reopened=0, trace=None,
                   algorithm="jps", conventions=ast.MOVINGAI, scanned=5)
-    fast, slow = ast.SearchResult._of(**values), ast.SearchResult(**values)
+    counts = (values["expanded"], values["generated"], values["pushes"], values["reopened"])
+    fast = ast.SearchResult._of(True, values["path"], 0.0, 0.0, counts, None, "jps",
+                                ast.MOVINGAI, 5)
+    slow = ast.SearchResult(**values)
     assert vars(fast).keys() == vars(slow).keys() and repr(fast) == repr(slow)
-    assert all(getattr(fast, k) is getattr(slow, k) for k in names)
+    assert all(getattr(fast, k) == getattr(slow, k) for k in names if k != "path")
+    assert fast.path is slow.path
     with pytest.raises(dataclasses.FrozenInstanceError):
         fast.cost = 1.0  # type: ignore[misc]
 
