@@ -13,7 +13,8 @@ A* under MOVINGAI at 256 x 256 and 1024 x 1024, and A* under pyastar2d's rule (8
 neighbours, unit steps, Chebyshev heuristic, corners cut, goal on expansion, larger-g
 ties; ``benchmarks/bench.py``'s ``unit-diagonal/corner-cut``) at the same sizes.
 
-Prints, per case, each side's best time per expansion over the rounds, and the per-round
+Prints, per case, each side's best time per expansion over the rounds and their ratio
+(min of N: on a shared machine the best time is the least disturbed), and the per-round
 ratio new / old (median and range). Expansion counts must be equal on both sides; a
 difference is reported and makes the exit status 1.
 
@@ -193,8 +194,8 @@ def main(argv=None):
         print(f"round {r + 1} ({'-'.join(order)}): new/old {line}", flush=True)
     print(f"old: {runs['old'][0]['file']}\nnew: {runs['new'][0]['file']}")
     status = 0
-    print(f"{'case':16} {'old ns/exp':>10} {'new ns/exp':>10} {'new/old med':>11} "
-          f"{'range':>13}")
+    print(f"{'case':16} {'old ns/exp':>10} {'new ns/exp':>10} {'best/best':>10} "
+          f"{'rounds: median':>15} {'range':>13}")
     for c in a.cases:
         exp = {side: {run[c]["expanded"] for run in runs[side]} for side in runs}
         if exp["old"] != exp["new"] or len(exp["old"]) != 1:
@@ -206,7 +207,8 @@ def main(argv=None):
         ratios = [b[c]["seconds"] / o[c]["seconds"]
                   for o, b in zip(runs["old"], runs["new"])]
         print(f"{c:16} {best['old']:10.1f} {best['new']:10.1f} "
-              f"{statistics.median(ratios):11.3f} {min(ratios):6.3f}-{max(ratios):.3f}")
+              f"{best['new'] / best['old']:10.3f} {statistics.median(ratios):15.3f} "
+              f"{min(ratios):6.3f}-{max(ratios):.3f}")
     return status
 
 
