@@ -13,9 +13,9 @@ State travels as named tuples: :class:`Query` (the grid and the endpoints), :cla
 the workspace's :class:`~astar_study.kernels.state.Cells` and
 :class:`~astar_study.kernels.queues.OpenList` in, :class:`Result` out. Across the boundary
 with Python they are plain tuples in the named tuples' field order, and
-:func:`best_first` names them on entry: Numba's dispatcher types a named tuple through
-Python code (its class and field names), about a microsecond per argument on every call,
-and boxes a named tuple result by calling its class.
+:func:`best_first` names them on entry: Numba's dispatcher types a named tuple argument
+through Python code (its class and field names) on every call, and boxes a named tuple
+result by calling its class, both slow next to a small search.
 
 The open list is a bucket queue where every priority is an integer that never drops
 (:func:`bucket_ok`), else a layered queue where f = g + h is exact and consistent and
