@@ -608,8 +608,7 @@ def jps_kernel(query, tables, rule, cells, heap, layers):
     gc = goal % cols
     h0 = heuristic(h_kind, start // cols, start % cols, gr, gc)
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-    ntr = push_start(tr, g, fval, parent, mark, c.base + 1, start, h0, np.int64(-1), hf,
-                     ht, hs, hc, tie_break, trace_on)
+    ntr = push_start(tr, cells, heap, start, h0, np.int64(-1), tie_break, trace_on)
     gbits = g.view(np.int64)  # packed counts; push_start's g = 0.0 is (0, 0) packed
     open_s = c.base + 1
     closed_s = c.base + 2

@@ -576,17 +576,22 @@ def heap_arrays(cap):
 
 
 @njit(**INNER)
-def push_start(tr, g, fval, parent, mark, open_s, start, h0, start_parent, hf, ht, hs,
-               hc, tie_break, trace_on):
-    """First entry of the searches with loops of their own (JPS, Theta*), in a workspace
-    (:func:`workspace_arrays`) stamped ``open_s`` for open cells (``open_s + 1`` closed):
-    the start is open with g = 0, f = ``h0`` and parent ``start_parent``, the heap's one
-    entry. Returns the trace rows used: the start's push is recorded in ``tr`` (the
-    caller's, at least 1 row) when ``trace_on``."""
+def push_start(tr, cells, heap, start, h0, start_parent, tie_break, trace_on):
+    """First entry of the searches with loops of their own (JPS, Theta*).
+
+    ``cells`` is the workspace's :class:`~astar_study.kernels.state.Cells` (its stamp
+    ``base``: open cells are stamped ``base + 1``, closed ones ``base + 2``) and ``heap``
+    its four heap arrays (f, tie key, sequence, cell), empty. The start becomes open with
+    g = 0, f = ``h0`` and parent ``start_parent``, the heap's one entry. Returns the trace
+    rows used: the start's push is recorded in ``tr`` (the caller's, at least 1 row) when
+    ``trace_on``.
+    """
+    g, fval, parent, mark, base = cells
+    hf, ht, hs, hc = heap
     g[start] = 0.0
     parent[start] = start_parent
     fval[start] = h0
-    mark[start] = open_s
+    mark[start] = base + 1
     _heap_push(hf, ht, hs, hc, 0, h0, h0 if tie_break == TieBreak.SMALLER_H else 0.0, 0,
                start)
     ntr = 0

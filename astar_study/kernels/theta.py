@@ -246,8 +246,7 @@ def theta_kernel(query, rule, cells, heap):
     h0 = heuristic(H_EUCLIDEAN, start // cols, start % cols, gr, gc)
     # The papers' convention: the start is its own parent.
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
-    ntr = push_start(tr, g, fval, parent, mark, c.base + 1, start, h0, start, hf, ht, hs,
-                     hc, rule.tie_break, trace_on)
+    ntr = push_start(tr, cells, heap, start, h0, start, rule.tie_break, trace_on)
     open_s = c.base + 1
     closed_s = c.base + 2
     size = 1  # the heap holds the start (push_start)
