@@ -10,7 +10,10 @@ from pathlib import Path
 import astar_study as ast
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
+TEXT = README.read_text(encoding="utf-8")
+BLOCKS = re.findall(r"```python\n(.*?)```", TEXT, re.S)
+#: A python block followed by "prints" and a text block: the output the README promises.
+PRINTED = re.findall(r"```python\n(.*?)```\s*prints\s*```text\n(.*?)```", TEXT, re.S)
 
 
 def test_readme_has_the_examples():
@@ -23,8 +26,16 @@ def test_local_examples_run(capsys):
         if "dask" in block:
             continue
         exec(compile(block, str(README), "exec"), {})
-    out = capsys.readouterr().out
-    assert "astar True" in out  # the quickstart's first line of output
+    capsys.readouterr()
+
+
+def test_printed_output_is_what_the_examples_print(capsys):
+    assert PRINTED, "the quickstart's printed output is missing from the README"
+    for code, printed in PRINTED:
+        exec(compile(code, str(README), "exec"), {})
+        out = capsys.readouterr().out
+        assert [line.rstrip() for line in out.splitlines()] == \
+            [line.rstrip() for line in printed.splitlines()]
 
 
 def test_cluster_example_names_exist():
