@@ -141,6 +141,8 @@ def _pack(grids_or_grid, n_queries, grid_index):
 def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
     """Validate (row, col) cells per query, vectorized; flat cell ids within each grid."""
     arr = np.asarray(points)
+    if arr.ndim == 1 and arr.size == 0:  # [] : no queries
+        arr = arr.reshape(0, 2)
     if arr.ndim == 1 and arr.shape == (2,):
         arr = np.broadcast_to(arr, (len(grid_of), 2))
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -226,7 +228,7 @@ def search_many(
         raise AlgorithmError(f"on_cycle must be 'raise' or 'flag', got {on_cycle!r}")
     conv, args = _kernel_args(algorithm, conventions, weight, options)
     starts_arr = np.asarray(starts)
-    if starts_arr.ndim == 2:
+    if starts_arr.ndim == 2 or starts_arr.size == 0:  # an empty list is zero queries
         n = len(starts_arr)
     else:  # one (row, col) pair for every grid
         n = len(grids_or_grid) if isinstance(grids_or_grid, (list, tuple)) else 1

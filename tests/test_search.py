@@ -713,3 +713,19 @@ def test_the_algorithm_table_agrees_with_the_references_table():
         assert tie == (0 if name == "bfs" else ast.MOVINGAI.codes()[5])
     assert set(SPECIAL) == set(TABLE) - set(BEST_FIRST)
     assert SPECIAL["theta_star"] is SPECIAL["lazy_theta_star"] is not SPECIAL["jps"]
+
+
+@pytest.mark.parametrize("empty", [[], np.empty((0, 2), np.int64)])
+def test_search_many_of_no_queries_is_an_empty_result(empty):
+    grid = np.zeros((5, 5), bool)
+    out = ast.search_many(grid, empty, empty, "astar", "movingai", paths=True)
+    assert len(out) == 0 and out.paths == []
+    for name in ("found", "cost", "moves", "length", "expanded", "generated", "pushes",
+                 "reopened"):
+        assert getattr(out, name).shape == (0,)
+    assert out.found.dtype == bool and out.cost.dtype == np.float64
+
+
+def test_search_many_still_checks_that_starts_and_goals_pair_up():
+    with pytest.raises(ast.EndpointError, match="1 goals for 0 queries"):
+        ast.search_many(np.zeros((5, 5), bool), [], [(1, 1)], "astar")
