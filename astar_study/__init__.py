@@ -78,3 +78,34 @@ __all__ = [
     "search_many",
     "time_query",
 ]
+
+# --- costmaps: inflation, clearance, Nav2 cost layers (issue 22, item 3) ---
+from .errors import CostmapError  # noqa: E402
+from .maps.costmap import (  # noqa: E402
+    FREE_SPACE,
+    INSCRIBED_INFLATED_OBSTACLE,
+    LETHAL_OBSTACLE,
+    MAX_NON_OBSTACLE,
+    NO_INFORMATION,
+    clearance,
+    combine_layers,
+    costs_from_layer,
+    inflate,
+    inflation_layer,
+    mask_layer,
+)
+
+__all__ += [
+    "CostmapError",
+    "FREE_SPACE",
+    "INSCRIBED_INFLATED_OBSTACLE",
+    "LETHAL_OBSTACLE",
+    "MAX_NON_OBSTACLE",
+    "NO_INFORMATION",
+    "clearance",
+    "combine_layers",
+    "costs_from_layer",
+    "inflate",
+    "inflation_layer",
+    "mask_layer",
+]

@@ -55,3 +55,9 @@ class SearchError(AstarStudyError):
 class DataNotFoundError(AstarStudyError, FileNotFoundError):
     """The repository's ``data/`` folder, or a file in it, cannot be found: run from a
     clone of the repository or set ``ASTAR_STUDY_DATA`` to its ``data/`` folder."""
+
+
+class CostmapError(AstarStudyError):
+    """A costmap argument is invalid: a negative or non-finite radius, a resolution that is
+    not positive, a cost layer outside 0..255, a ROS occupancy mask outside -1..100, layers
+    of different shapes, or an unknown policy."""
