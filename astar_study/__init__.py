@@ -14,13 +14,19 @@ from .errors import (
     DataNotFoundError,
     EndpointError,
     GridError,
+    ImageTooLargeError,
     MapFormatError,
+    MapImageError,
+    OutsideMapError,
+    RosMapError,
     ScenarioFormatError,
     SearchError,
     UnsolvableError,
 )
 from .maps.grids import RandomGrid, data_path, random_free_cell, random_grid, reachable
+from .maps.images import read_image_map
 from .maps.movingai import read_map, read_scen
+from .maps.ros import RosMap, read_ros_map, write_ros_map
 from .results import SearchResult
 from .search import ALGORITHMS, search
 from .study.experiment import (
@@ -59,10 +65,15 @@ __all__ = [
     "Conventions",
     "EndpointError",
     "GridError",
+    "ImageTooLargeError",
     "MOVINGAI",
     "MapFormatError",
+    "MapImageError",
+    "OutsideMapError",
     "PRESETS",
     "RandomGrid",
+    "RosMap",
+    "RosMapError",
     "ScenarioFormatError",
     "SearchError",
     "SearchResult",
@@ -72,11 +83,14 @@ __all__ = [
     "random_free_cell",
     "random_grid",
     "reachable",
+    "read_image_map",
     "read_map",
+    "read_ros_map",
     "read_scen",
     "search",
     "search_many",
     "time_query",
+    "write_ros_map",
 ]
 
 # --- costmaps: inflation, clearance, Nav2 cost layers (issue 22, item 3) ---

@@ -61,3 +61,23 @@ class CostmapError(AstarStudyError):
     """A costmap argument is invalid: a negative or non-finite radius, a resolution that is
     not positive, a cost layer outside 0..255, a ROS occupancy mask outside -1..100, layers
     of different shapes, or an unknown policy."""
+
+
+class RosMapError(MapFormatError):
+    """A ROS ``map_server`` map is malformed or unsafe: its YAML file is unreadable, not a
+    mapping, refused by the safe loader, or has a missing or invalid field; or an
+    occupancy array given to the writer is not one it can store."""
+
+
+class MapImageError(MapFormatError):
+    """An image map (a ROS map's image, or one for ``read_image_map``) is missing,
+    unreadable or corrupt, or has a pixel format that the reading cannot take."""
+
+
+class ImageTooLargeError(MapImageError):
+    """An image's header declares more pixels than the reader's limit (a possible
+    decompression bomb); it is refused before any pixel is decoded."""
+
+
+class OutsideMapError(AstarStudyError):
+    """A world point, or a cell, lies outside the map."""
