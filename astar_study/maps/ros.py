@@ -29,8 +29,9 @@ Pixels
     ">=" and "<="; the code of both servers, and the ROS wiki, use ">" and "<".)
 ``scale``
     -1 if the pixel is not fully opaque; else 100 if ``occ > occupied_thresh``, 0 if
-    ``occ < free_thresh``, else ``rint(100 * (occ - free) / (occupied - free))``
-    (rounded half to even): values 0 to 100.
+    ``occ < free_thresh``, else ``rint((occ - free) / (occupied - free) * 100)``, rounded
+    half to even and evaluated in this order as map_io.cpp does (a tie in exact
+    arithmetic, such as 87.5, may round either way in floating point): values 0 to 100.
 ``raw``
     The mean of red, green and blue (no alpha, and ``negate`` does not apply), rounded
     half away from zero, is the value: 0 to 100 are kept, anything above 100 is -1.
@@ -56,6 +57,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import reprlib
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -84,6 +86,13 @@ _WRITE_THRESHOLDS = {"trinary": (0.65, 0.196), "scale": (1.0, 0.0), "raw": (0.65
 # dot, as a string).
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 _INTEGER = re.compile(r"[+-]?\d+")
+# Values quoted in messages are shortened: a YAML alias can make a small file's value a
+# structure whose full repr is exponentially long.
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = 160
+_REPR.maxlevel, _REPR.maxlist = 2, 4
+_short = _REPR.repr
+
 _BOOL_WORDS = {"true": True, "yes": True, "on": True, "y": True,
                "false": False, "no": False, "off": False, "n": False}
 
@@ -221,7 +230,7 @@ class RosMap:
             xa, ya = np.broadcast_arrays(np.asarray(x, dtype=np.float64),
                                          np.asarray(y, dtype=np.float64))
         except (TypeError, ValueError):
-            raise OutsideMapError(f"{self._name()}: world point ({x!r}, {y!r}) must be "
+            raise OutsideMapError(f"{self._name()}: world point ({_short(x)}, {_short(y)}) must be "
                                   "numbers or arrays of numbers (metres)") from None
         if not (np.isfinite(xa).all() and np.isfinite(ya).all()):
             raise OutsideMapError(f"{self._name()}: world coordinates must be finite")
@@ -282,7 +291,7 @@ class RosMap:
         except (TypeError, ValueError, OverflowError):
             integral = False
         if not integral:
-            raise OutsideMapError(f"{self._name()}: cell ({row!r}, {col!r}) must be "
+            raise OutsideMapError(f"{self._name()}: cell ({_short(row)}, {_short(col)}) must be "
                                   "integer rows and columns")
         inside = (ri >= 0) & (ri < self.height) & (ci >= 0) & (ci < self.width)
         if not inside.all():
@@ -314,7 +323,7 @@ def _number(doc: dict, key: str, where: str, required: bool = True):
     if isinstance(value, str) and _NUMBER.fullmatch(value.strip()):
         value = float(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RosMapError(f"{where}: field '{key}' must be a number, got {value!r}")
+        raise RosMapError(f"{where}: field '{key}' must be a number, got {_short(value)}")
     value = float(value)
     if not math.isfinite(value):
         raise RosMapError(f"{where}: field '{key}' must be finite, got {value}")
@@ -334,7 +343,7 @@ def _negate(doc: dict, where: str) -> bool:
             value = _BOOL_WORDS[word.lower()]
     if not isinstance(value, int):  # bool is an int
         raise RosMapError(f"{where}: field 'negate' must be 0, 1 or a boolean, got "
-                          f"{value!r}")
+                          f"{_short(value)}")
     return bool(value)
 
 
@@ -342,6 +351,8 @@ def _load_yaml(path: Path):
     import yaml
 
     try:
+        if path.exists() and not path.is_file():
+            raise RosMapError(f"{path}: not a regular file; give the map's YAML file")
         size = path.stat().st_size
         if size > MAX_YAML_BYTES:
             raise RosMapError(f"{path}: {size} bytes is too large for a map YAML "
@@ -349,8 +360,6 @@ def _load_yaml(path: Path):
         raw = path.read_bytes()
     except FileNotFoundError:
         raise RosMapError(f"{path}: no such YAML file") from None
-    except IsADirectoryError:
-        raise RosMapError(f"{path}: is a folder; give the map's YAML file") from None
     except OSError as exc:
         raise RosMapError(f"{path}: cannot read: {exc.strerror or exc}") from None
     try:
@@ -371,7 +380,7 @@ def _load_yaml(path: Path):
 def _read_metadata(yaml_path) -> dict:
     """The validated fields of a map_server YAML file."""
     if not isinstance(yaml_path, (str, os.PathLike)):
-        raise RosMapError(f"the YAML path must be a str or path, got {yaml_path!r}")
+        raise RosMapError(f"the YAML path must be a str or path, got {_short(yaml_path)}")
     path = Path(yaml_path)
     where = str(path)
     doc = _load_yaml(path)
@@ -381,7 +390,7 @@ def _read_metadata(yaml_path) -> dict:
     image = doc.get("image")
     if not isinstance(image, str) or not image.strip():
         raise RosMapError(f"{where}: field 'image' must name the image file, got "
-                          f"{image!r}")
+                          f"{_short(image)}")
     if "\0" in image:
         raise RosMapError(f"{where}: field 'image' contains a NUL character")
     resolution = _number(doc, "resolution", where)
@@ -390,7 +399,7 @@ def _read_metadata(yaml_path) -> dict:
                           f"pixel), got {resolution}")
     origin = doc.get("origin")
     if not isinstance(origin, (list, tuple)) or len(origin) != 3:
-        raise RosMapError(f"{where}: field 'origin' must be [x, y, yaw], got {origin!r}")
+        raise RosMapError(f"{where}: field 'origin' must be [x, y, yaw], got {_short(origin)}")
     origin = tuple(_number({"origin": v}, "origin", where) for v in origin)
     occupied = _number(doc, "occupied_thresh", where)
     free = _number(doc, "free_thresh", where)
@@ -402,7 +411,7 @@ def _read_metadata(yaml_path) -> dict:
                           f"{occupied}")
     mode = doc.get("mode", MODES[0])
     if not isinstance(mode, str) or mode.lower() not in MODES:
-        raise RosMapError(f"{where}: unknown mode {mode!r}; choose one of "
+        raise RosMapError(f"{where}: unknown mode {_short(mode)}; choose one of "
                           f"{', '.join(MODES)} (or leave it out for trinary)")
     return dict(path=path, image=path.parent / image, resolution=resolution,
                 origin=origin, occupied_thresh=occupied, free_thresh=free,
@@ -452,12 +461,12 @@ def obstacle_grid(occupancy: np.ndarray, unknown: str = "obstacle",
 
 def _check_policy(unknown, lethal) -> int:
     if not isinstance(unknown, str) or unknown not in UNKNOWN_POLICIES:
-        raise AstarStudyError(f"unknown={unknown!r}: choose 'obstacle' (unknown cells are "
+        raise AstarStudyError(f"unknown={_short(unknown)}: choose 'obstacle' (unknown cells are "
                               "blocked, the safe default) or 'free'")
     if isinstance(lethal, bool) or not isinstance(lethal, (int, np.integer)) \
             or not 1 <= lethal <= OCCUPIED:
         raise AstarStudyError(f"lethal must be an integer in 1..100 (the occupancy at and "
-                              f"above which a cell is an obstacle), got {lethal!r}")
+                              f"above which a cell is an obstacle), got {_short(lethal)}")
     return int(lethal)
 
 
@@ -670,13 +679,13 @@ def write_ros_map(rosmap_or_occupancy, yaml_path, resolution=None, origin=None,
         raise RosMapError(f"{where}: resolution must be positive, got {resolution}")
     if isinstance(origin, (str, bytes)) or not hasattr(origin, "__len__") \
             or len(origin) != 3:
-        raise RosMapError(f"{where}: origin must be (x, y, yaw), got {origin!r}")
+        raise RosMapError(f"{where}: origin must be (x, y, yaw), got {_short(origin)}")
     origin = tuple(_number({"origin": v}, "origin", where) for v in origin)
     trinary_only = bool(np.isin(occupancy, (UNKNOWN, FREE, OCCUPIED)).all())
     if mode is None:
         mode = "trinary" if trinary_only else "scale"
     if not isinstance(mode, str) or mode not in MODES:
-        raise RosMapError(f"{where}: unknown mode {mode!r}; choose one of {', '.join(MODES)}")
+        raise RosMapError(f"{where}: unknown mode {_short(mode)}; choose one of {', '.join(MODES)}")
     if mode == "trinary" and not trinary_only:
         raise RosMapError(f"{where}: trinary maps store only -1, 0 and 100, but the "
                           "occupancy has values 1..99; use mode='scale' or 'raw'")
