@@ -609,6 +609,8 @@ def test_accepted_spellings(tmp_path, key, value, expected):
     ("\tbad: indentation\n", "not valid YAML"),
     ("{[1, 2]: 3}\n", "not valid map YAML"),
     ("image: a.png\nresolution: 2001-13-45\n", "not a readable YAML map file"),
+    ("image: a.png\nresolution: !!timestamp 2001-13-45\n", "not a readable YAML map file"),
+    ("image: " + "[" * 5000 + "]" * 5000 + "\n", "not a readable YAML map file|not valid"),
 ])
 def test_bad_yaml_documents(tmp_path, text, message):
     path = write_text(tmp_path, text)

@@ -372,9 +372,12 @@ def _load_yaml(path: Path):
         raise RosMapError(f"{path}: not valid map YAML: {exc}") from None
     except yaml.YAMLError as exc:
         raise RosMapError(f"{path}: not valid YAML: {exc}") from None
-    except (RecursionError, ValueError, TypeError, OverflowError) as exc:
-        # nesting too deep, or a scalar a resolver cannot convert (e.g. a bad timestamp)
-        raise RosMapError(f"{path}: not a readable YAML map file: {exc}") from None
+    except Exception as exc:
+        # PyYAML's constructors raise assorted errors on odd input: RecursionError when
+        # nested too deep, ValueError for a bad date, AttributeError for an explicit
+        # !!timestamp tag on a non-date.
+        raise RosMapError(f"{path}: not a readable YAML map file: "
+                          f"{type(exc).__name__}: {exc}") from None
 
 
 def _read_metadata(yaml_path) -> dict:
