@@ -438,6 +438,15 @@ def test_bad_world_points_and_cells():
         m.cell_to_world(4, 0)
     with pytest.raises(ast.OutsideMapError, match="integer rows and columns"):
         m.cell_to_world(0.5, 1)
+    for bad in (float("nan"), 1e300, True, "x"):
+        with pytest.raises(ast.OutsideMapError, match="integer rows and columns"):
+            m.cell_to_world(bad, 1)
+    assert m.cell_to_world(np.float64(1.0), 2) == m.cell_to_world(1, 2)
+    z = np.zeros((2, 2), np.int8)
+    for resolution, origin in ((0.0, (0, 0, 0)), (math.inf, (0, 0, 0)), (1.0, (0, 0)),
+                               (1.0, (0, math.nan, 0)), ("a", (0, 0, 0))):
+        with pytest.raises(ast.RosMapError, match="RosMap: origin"):
+            ast.RosMap(z, z.astype(bool), resolution, origin)
 
 
 # --- write -> read round trip -----------------------------------------------------------

@@ -153,9 +153,19 @@ class RosMap:
         if self.occupancy.ndim != 2 or self.grid.shape != self.occupancy.shape:
             raise RosMapError(f"RosMap: occupancy {self.occupancy.shape} and grid "
                               f"{self.grid.shape} must be 2-D arrays of one shape")
-        x, y, yaw = (float(v) for v in self.origin)
+        try:
+            x, y, yaw = (float(v) for v in self.origin)
+            resolution = float(self.resolution)
+        except (TypeError, ValueError):
+            raise RosMapError(f"RosMap: origin must be (x, y, yaw) and resolution a number, "
+                              f"got {_short(self.origin)} and {_short(self.resolution)}"
+                              ) from None
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(yaw)
+                and math.isfinite(resolution) and resolution > 0):
+            raise RosMapError(f"RosMap: origin {(x, y, yaw)} must be finite and resolution "
+                              f"{resolution} positive and finite")
         object.__setattr__(self, "origin", (x, y, yaw))
-        object.__setattr__(self, "resolution", float(self.resolution))
+        object.__setattr__(self, "resolution", resolution)
         # yaw == 0 gives cos 1 and sin 0 exactly, so the common unrotated map converts
         # without rounding beyond the division by the resolution.
         object.__setattr__(self, "_rotation", (math.cos(yaw), math.sin(yaw)))
@@ -285,7 +295,8 @@ class RosMap:
         """
         try:
             ra, ca = np.broadcast_arrays(np.asarray(row), np.asarray(col))
-            ri, ci = ra.astype(np.int64), ca.astype(np.int64)
+            with np.errstate(invalid="ignore"):  # NaN or huge floats fail the test below
+                ri, ci = ra.astype(np.int64), ca.astype(np.int64)
             integral = bool((ri == ra).all() and (ci == ca).all()) \
                 and ra.dtype != bool and ca.dtype != bool
         except (TypeError, ValueError, OverflowError):
