@@ -384,6 +384,22 @@ def test_inverse_on_cell_centres(origin):
     assert r.dtype == np.int64 and x.shape == (7, 11)
 
 
+def test_matches_costmap_formula_without_yaw():
+    """Nav2's Costmap2D: mx = int((wx - ox) / res), my likewise, counted from the bottom;
+    the centre of (mx, my) is origin + (m + 0.5) * res."""
+    m = make_map((40, 60), 0.05, (-3.0, 1.25, 0.0))
+    rng = np.random.default_rng(11)
+    wx = rng.uniform(-3.0, -3.0 + 60 * 0.05, 500)
+    wy = rng.uniform(1.25, 1.25 + 40 * 0.05, 500)
+    mx = ((wx + 3.0) / 0.05).astype(int)
+    my = ((wy - 1.25) / 0.05).astype(int)
+    r, c = m.world_to_cell(wx, wy)
+    assert (c == mx).all() and (r == 39 - my).all()
+    x, y = m.cell_to_world(39 - my, mx)
+    assert np.allclose(x, -3.0 + (mx + 0.5) * 0.05, rtol=0, atol=1e-12)
+    assert np.allclose(y, 1.25 + (my + 0.5) * 0.05, rtol=0, atol=1e-12)
+
+
 def test_origin_corner_cases():
     m = make_map((4, 6), 0.5, (1.0, 2.0, 0.0))
     right, top = 1.0 + 6 * 0.5, 2.0 + 4 * 0.5

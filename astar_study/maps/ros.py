@@ -205,7 +205,9 @@ class RosMap:
         and ROS row ``floor(v / resolution)`` counted from the bottom, i.e. image row
         ``height - 1 - floor(v / resolution)``. Each cell is half-open: a point on the
         boundary between two cells belongs to the one on its right / above, and a point
-        on the map's right or top edge is outside.
+        on the map's right or top edge is outside. With yaw 0 this is Nav2's
+        ``Costmap2D::worldToMap`` (``costmap_2d.cpp``), except for the flipped row; that
+        costmap ignores yaw, while this applies it as the origin's pose says.
 
         Parameters
         ----------
@@ -276,7 +278,9 @@ class RosMap:
 
     def cell_to_world(self, row, col):
         """The world coordinates (metres) of each cell's centre; the inverse of
-        :meth:`world_to_cell` on cell centres.
+        :meth:`world_to_cell` on cell centres. With yaw 0 this is Nav2's
+        ``Costmap2D::mapToWorld``: ``origin + (cell + 0.5) * resolution``, with the ROS
+        row ``height - 1 - row``.
 
         Parameters
         ----------
