@@ -26,7 +26,8 @@ class ConventionError(AstarStudyError):
 
 
 class MapFormatError(AstarStudyError):
-    """A Moving AI ``.map`` file is malformed."""
+    """A map file is malformed: a Moving AI ``.map``, or (through the subclasses below)
+    a ROS map or an image map."""
 
 
 class ScenarioFormatError(AstarStudyError):
