@@ -7,10 +7,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .errors import AstarStudyError
 from .lazy import pd
+from .maps.costmap import inflate
+from .maps.images import read_image_map
 from .maps.movingai import read_map
+from .maps.ros import read_ros_map
 from .search import ALGORITHMS, search
 from .study.outputs import write_results
 from .study.reproduce import main as reproduce
@@ -38,6 +42,19 @@ def _cell(text: str) -> tuple[int, int]:
     return r, c
 
 
+def _point(text: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected X,Y (metres in the map's frame), got {text!r}") from None
+    return x, y
+
+
+#: Widest map ``--show`` prints as text; wider ones are drawn with ``--figure``.
+SHOW_COLUMNS = 200
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="astar-study", description="Grid path planning: the thesis's A* "
                 "variants, JPS and Theta*, on Moving AI maps.")
@@ -57,14 +74,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write the per-scenario table to this file (relative to the "
                    "current folder)")
 
-    q = sub.add_parser("search", help="one search on a Moving AI map")
+    q = sub.add_parser(
+        "search", help="one search on a map: Moving AI .map, ROS map_server .yaml or image",
+        description="One search. MAP is a Moving AI .map, a ROS map_server .yaml (its "
+        "image beside it) or an image (PNG, PGM, BMP, ...: dark = obstacle).")
     q.add_argument("map")
-    q.add_argument("--start", type=_cell, required=True, help="ROW,COL (0-based)")
-    q.add_argument("--goal", type=_cell, required=True, help="ROW,COL (0-based)")
+    where = q.add_argument_group("endpoints (cells, or metres on a ROS map)")
+    where.add_argument("--start", type=_cell, help="ROW,COL (0-based)")
+    where.add_argument("--goal", type=_cell, help="ROW,COL (0-based)")
+    where.add_argument("--start-xy", type=_point, help="X,Y in metres (ROS maps)")
+    where.add_argument("--goal-xy", type=_point, help="X,Y in metres (ROS maps)")
     q.add_argument("--algorithm", "-a", default="astar", choices=ALGORITHMS)
     q.add_argument("--conventions", default="movingai", choices=["thesis", "movingai"])
+    q.add_argument("--radius", type=float, default=0.0, metavar="METRES",
+                   help="inflate the obstacles by the robot's radius (metres on a ROS "
+                   "map, cells times --resolution otherwise)")
+    q.add_argument("--resolution", type=float, metavar="METRES",
+                   help="metres per cell of a .map or image (default 1; a ROS map has "
+                   "its own)")
+    q.add_argument("--unknown", default="obstacle", choices=["obstacle", "free"],
+                   help="ROS maps: what unknown cells are (default obstacle)")
     q.add_argument("--show", action="store_true",
-                   help="print the map in the thesis's text format with the path")
+                   help="print the map in the thesis's text format with the path (maps "
+                   f"up to {SHOW_COLUMNS} columns wide)")
+    q.add_argument("--figure", metavar="FILE.png",
+                   help="draw the map and the path into this image file")
 
     sub.add_parser("reproduce", help="execute every notebook of the clone of the repository "
                    "around the current folder (what `make reproduce` runs)")
@@ -89,14 +123,72 @@ def _scen(args) -> int:
     return 0
 
 
+def _load(args):
+    """(grid, RosMap or None, metres per cell) of ``args.map``, by its suffix."""
+    suffix = Path(args.map).suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        if args.resolution is not None:
+            raise _UsageError("astar-study search: --resolution: a ROS map has its own")
+        rosmap = read_ros_map(args.map, unknown=args.unknown)
+        return rosmap.grid, rosmap, float(rosmap.resolution)
+    if args.resolution is not None and not args.resolution > 0:
+        raise _UsageError(f"astar-study search: --resolution must be > 0, got "
+                          f"{args.resolution}")
+    grid = read_map(args.map) if suffix == ".map" else read_image_map(args.map)
+    return grid, None, args.resolution or 1.0
+
+
+def _endpoint(args, rosmap, name):
+    cell, xy = getattr(args, name), getattr(args, f"{name}_xy")
+    if (cell is None) == (xy is None):
+        raise _UsageError(f"astar-study search: give one of --{name} ROW,COL or "
+                          f"--{name}-xy X,Y")
+    if xy is None:
+        return cell
+    if rosmap is None:
+        raise _UsageError(f"astar-study search: --{name}-xy needs a ROS map (.yaml); "
+                          f"use --{name} ROW,COL")
+    row, col = rosmap.world_to_cell(*xy)
+    return int(row), int(col)
+
+
 def _search(args) -> int:
-    grid = read_map(args.map)
-    res = search(grid, args.start, args.goal, args.algorithm, args.conventions)
-    print(f"found={res.found} cost={res.cost:.6g} moves={res.moves} length={res.length:.6g} "
-          f"expanded={res.expanded} generated={res.generated} pushes={res.pushes}")
+    grid, rosmap, resolution = _load(args)
+    start, goal = _endpoint(args, rosmap, "start"), _endpoint(args, rosmap, "goal")
+    if not args.radius >= 0:
+        raise _UsageError(f"astar-study search: --radius must be >= 0, got {args.radius}")
+    planned = inflate(grid, args.radius / resolution) if args.radius > 0 else grid
+    res = search(planned, start, goal, args.algorithm, args.conventions)
+    metres = "" if rosmap is None else f" length_m={res.length * resolution:.6g}"
+    print(f"found={res.found} cost={res.cost:.6g} moves={res.moves} length={res.length:.6g}"
+          f"{metres} expanded={res.expanded} generated={res.generated} pushes={res.pushes}")
     if args.show:
-        print(render_text(grid, args.start, args.goal, path=res.path))
+        if grid.shape[1] > SHOW_COLUMNS:
+            print(f"(the map is {grid.shape[1]} columns wide, too wide to print; draw it "
+                  "with --figure FILE.png)", file=sys.stderr)
+        else:
+            print(render_text(planned, start, goal, path=res.path))
+    if args.figure:
+        _figure(args.figure, grid, rosmap, start, goal, res, args.algorithm)
     return 0
+
+
+def _figure(path, grid, rosmap, start, goal, res, algorithm) -> None:
+    """Draw the path on the map (in metres on a ROS map) into ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .study.outputs import save_figure
+    from .viz.grid import plot_grid
+    from .viz.robot import plot_ros_map
+
+    if rosmap is not None:
+        places = {name: tuple(float(v) for v in rosmap.cell_to_world(*cell))
+                  for name, cell in (("start", start), ("goal", goal))}
+        ax = plot_ros_map(rosmap, {algorithm: res.path} if res.found else None, places)
+    else:
+        ax = plot_grid(grid, start, goal, path=res.path if res.found else None)
+    save_figure(ax.figure, path)
 
 
 def main(argv=None) -> int:

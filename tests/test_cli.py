@@ -10,6 +10,8 @@ import astar_study as ast
 
 ARENA = str(ast.data_path("movingai", "arena.map"))
 ARENA_SCEN = str(ast.data_path("movingai", "arena.map.scen"))
+DEPOT = str(ast.data_path("ros", "depot.yaml"))
+DEPOT_PGM = str(ast.data_path("ros", "depot.pgm"))
 
 
 def cli(*args, cwd=None):
@@ -68,6 +70,18 @@ def test_search_show():
         (("scen", ARENA, ARENA_SCEN, "--limit", "0"), "limit"),
         (("scen", ARENA, ARENA_SCEN, "--buckets", "999"), "buckets"),
         (("scen", ARENA, ARENA_SCEN, "--limit", "3", "--csv", "table"), "does not end in .csv"),
+        (("search", DEPOT, "--start-xy", "90,13", "--goal-xy", "28,2"), "outside the map"),
+        (("search", DEPOT, "--start-xy", "9,13", "--goal-xy", "28,y"), "X,Y"),
+        (("search", DEPOT, "--goal-xy", "28,2"), "give one of --start"),
+        (("search", DEPOT, "--start", "1,1", "--start-xy", "1,1", "--goal-xy", "28,2"),
+         "give one of --start"),
+        (("search", ARENA, "--start-xy", "1,1", "--goal", "3,3"), "needs a ROS map"),
+        (("search", DEPOT, "--start-xy", "9,13", "--goal-xy", "28,2", "--radius", "-1"),
+         "--radius must be >= 0"),
+        (("search", DEPOT, "--start-xy", "9,13", "--goal-xy", "28,2", "--resolution", "1"),
+         "a ROS map has its own"),
+        (("search", DEPOT, "--start-xy", "9,13", "--goal-xy", "15.5,3.5", "--radius",
+          "0.3"), "obstacle"),
         (("frobnicate",), "invalid choice"),
         ((), "required"),
     ],
@@ -78,6 +92,30 @@ def test_errors_are_one_line_exit_2(args, message):
     assert message in r.stderr
     assert "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_search_on_a_ros_map_in_metres_with_inflation(tmp_path):
+    figure = tmp_path / "depot.png"
+    args = ("search", DEPOT, "--start-xy", "9,13", "--goal-xy", "28,2", "-a", "astar")
+    plain = cli(*args)
+    inflated = cli(*args, "--radius", "0.25", "--figure", str(figure))
+    assert plain.returncode == 0 and inflated.returncode == 0, inflated.stderr
+    rosmap = ast.read_ros_map(DEPOT)
+    start, goal = rosmap.world_to_cell(9, 13), rosmap.world_to_cell(28, 2)
+    for r, grid in ((plain, rosmap.grid), (inflated, ast.inflate(rosmap.grid, 5.0))):
+        ref = ast.search(grid, start, goal, "astar", "movingai")
+        assert f"expanded={ref.expanded} " in r.stdout
+        assert f"length_m={ref.length * 0.05:.6g} " in r.stdout
+    assert figure.stat().st_size > 10_000  # a drawn PNG
+
+
+def test_search_on_an_image_map_and_show():
+    r = cli("search", DEPOT_PGM, "--start", "150,50", "--goal", "266,560", "--show")
+    assert r.returncode == 0, r.stderr
+    ref = ast.search(ast.read_image_map(DEPOT_PGM), (150, 50), (266, 560), "astar",
+                     "movingai")
+    assert f"expanded={ref.expanded} " in r.stdout
+    assert "too wide to print" in r.stderr  # 604 columns
 
 
 def test_help():
