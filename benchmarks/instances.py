@@ -51,6 +51,11 @@ class BenchInstance:
         Seed given to :func:`astar_study.random_grid`.
     draws : int
         Maps drawn until one was solvable under the rule.
+    costs : ndarray of float, shape (size, size), or None
+        A costmap: the cost of entering each cell (``inf`` blocks it, as the grid does),
+        the unit of every engine's step costs. None (every instance of the current rules):
+        every free cell costs 1. :func:`cell_costs` gives the array in both cases, and
+        every adapter of :mod:`peers` builds its input from it.
     """
 
     grid: np.ndarray
@@ -61,6 +66,16 @@ class BenchInstance:
     query: int
     seed: int
     draws: int
+    costs: np.ndarray | None = None
+
+
+def cell_costs(inst) -> np.ndarray:
+    """The cost of entering each cell of an instance, float64: its ``costs`` (1 on every
+    free cell when it has none), ``inf`` on the grid's obstacles."""
+    base = np.ones(inst.grid.shape) if inst.costs is None else \
+        np.array(inst.costs, dtype=np.float64)
+    base[inst.grid] = np.inf
+    return base
 
 
 def instance_seed(size: int, density: float, query: int) -> int:
@@ -98,7 +113,7 @@ def _check_corners(grid, p, dr, dc, diag, corner_cutting: str) -> None:
                          f"forbidden by corner_cutting={corner_cutting!r}")
 
 
-def path_cost(grid, path, start, goal, conventions) -> float:
+def path_cost(grid, path, start, goal, conventions, costs=None) -> float:
     """Cost of ``path`` under ``conventions``, after checking it move by move.
 
     Parameters
@@ -108,17 +123,22 @@ def path_cost(grid, path, start, goal, conventions) -> float:
         (row, col) cells, start first.
     start, goal : tuple of int
     conventions : Conventions or str
+    costs : ndarray of float, shape (rows, cols), optional
+        A costmap (:attr:`BenchInstance.costs`): a move then costs its step cost times the
+        cost of the cell entered, or the mean of the two cells where the conventions have
+        ``cost_rule="mean"``; ``inf`` cells are blocked. None: every cell costs 1.
 
     Returns
     -------
     float
-        The sum of the step costs.
+        The sum of the step costs (times the cells' costs).
 
     Raises
     ------
     ValueError
-        If the path does not run from start to goal, leaves the grid, enters an obstacle,
-        makes a move that is not to a neighbour, or passes a corner the rule forbids.
+        If the path does not run from start to goal, leaves the grid, enters an obstacle
+        (or a cell of infinite cost), makes a move that is not to a neighbour, or passes a
+        corner the rule forbids.
     """
     conv = ast.Conventions() if conventions is None else conventions
     if isinstance(conv, str):
@@ -143,11 +163,65 @@ def path_cost(grid, path, start, goal, conventions) -> float:
         raise ValueError("diagonal move under 4-connectivity")
     if diag.any() and conv.corner_cutting != "allowed":
         _check_corners(grid, p, dr, dc, diag, conv.corner_cutting)
+    if costs is not None:
+        return _costed_sum(p, diag, conv, costs)
     if conv.step_cost == "octile":
         # Straight moves first, then the diagonals: the same sum as a step-by-step one
         # to ~1e-15, far inside REL_TOL.
         return float(np.count_nonzero(~diag)) + SQRT2 * float(np.count_nonzero(diag))
     return float(len(d))
+
+
+def _costed_sum(p, diag, conv, costs) -> float:
+    """The cost of the checked path ``p`` on a costmap (:func:`path_cost`)."""
+    cell = np.asarray(costs, dtype=np.float64)[p[:, 0], p[:, 1]]
+    if not np.isfinite(cell).all():
+        raise ValueError(f"path enters a cell of cost {cell[~np.isfinite(cell)][0]} at "
+                         f"{tuple(p[np.argmax(~np.isfinite(cell))])}")
+    # cost_rule is a field of the conventions on a package with costmaps; "entered"
+    # (the cell entered) is what pyastar2d and tcod charge.
+    pay = (cell[:-1] + cell[1:]) / 2.0 if getattr(conv, "cost_rule", "entered") == "mean" \
+        else cell[1:]
+    step = np.where(diag, SQRT2, 1.0) if conv.step_cost == "octile" else np.ones(len(diag))
+    return float(np.sum(step * pay))
+
+
+def cost_excess(cost: float, optimum: float) -> float:
+    """How much longer a path is than the optimum, relative: ``cost / optimum - 1`` (nan
+    where either is not finite, or the optimum is 0)."""
+    if not (math.isfinite(cost) and math.isfinite(optimum)) or optimum == 0:
+        return math.nan
+    return cost / optimum - 1.0
+
+
+def excess_problem(name: str, cost: float, optimum: float, bound: float,
+                   rel: float = REL_TOL) -> str | None:
+    """The message for an approximating engine whose path's cost is not within its bound:
+    below the optimum (which would make the optimum wrong), above ``optimum * (1 +
+    bound)``, or missing; None when it is within.
+
+    Parameters
+    ----------
+    name : str
+        The engine.
+    cost : float
+        The exact cost of its path under the rule (:func:`path_cost`).
+    optimum : float
+        The reference engine's cost.
+    bound : float
+        The largest relative excess the engine's approximation allows (``Engine.bound``).
+    rel : float
+        Relative tolerance on both sides.
+    """
+    if not (math.isfinite(cost) and math.isfinite(optimum)):
+        return f"{name} cost {cost!r}, optimum {optimum!r}: not both finite"
+    slack = rel * max(1.0, abs(optimum))
+    if cost < optimum - slack:
+        return f"{name} cost {cost!r} is below the optimum {optimum!r}"
+    if cost > optimum * (1.0 + bound) + slack:
+        return (f"{name} cost {cost!r} exceeds the optimum {optimum!r} by "
+                f"{cost / optimum - 1.0:.3g}, more than its approximation allows ({bound:.3g})")
+    return None
 
 
 def cost_disagreements(costs: dict, reference: str, rel: float = REL_TOL) -> list:

@@ -31,7 +31,8 @@ REPO = Path(__file__).resolve().parent.parent
 
 #: Peer modules and the distributions that provide them, for the version line.
 PEER_DISTRIBUTIONS = (("pyastar2d", "pyastar2d"), ("pathfinding", "pathfinding"),
-                      ("networkx", "networkx"), ("skimage", "scikit-image"))
+                      ("networkx", "networkx"), ("skimage", "scikit-image"),
+                      ("tcod", "tcod"), ("cstar", "cstar-pathfinding"))
 
 
 def cpu_jiffies(path: str = "/proc/stat") -> tuple | None:

@@ -9,12 +9,25 @@ A peer is compared only under the rule its own movement and costs follow:
     python-pathfinding's ``AStarFinder`` (``DiagonalMovement.only_when_no_obstacle``).
 ``octile/corner-cut``
     the same costs, but a diagonal may pass between two obstacles: ours (astar, jps),
-    scikit-image's ``MCP_Geometric`` (``fully_connected=True`` checks no corner).
+    scipy's ``dijkstra`` (the optimum), scikit-image's ``MCP_Geometric``
+    (``fully_connected=True`` checks no corner), cstar-pathfinding's ``run_astar_2D``
+    (C++ A*: octile h, no corner test), tcod's ``AStar`` (libtcod's A* on a float32 cost
+    array, diagonal multiplier sqrt 2, no corner test) and tcod's ``Pathfinder`` on a
+    ``SimpleGraph`` (integer costs: 70 straight, 99 diagonal, which only approximates
+    1 : sqrt 2; see :func:`integer_octile_bound`).
 ``unit-diagonal/corner-cut``
     8 neighbours, every move costs 1, corners cut, Chebyshev h: ours (astar),
     pyastar2d (``allow_diagonal=True``; a move costs the weight of the cell entered, 1
     here, with no corner test, and its default heuristic with diagonals is the L-inf norm,
     i.e. Chebyshev), scikit-image's plain ``MCP`` (cost = sum of the cells entered).
+
+An engine is exact (``Engine.bound`` None: its cost must equal the optimum) or
+approximates the rule within a relative bound it documents (its path is checked move by
+move all the same, and the excess of its exact cost over the optimum is reported).
+
+Every adapter builds its input from :func:`instances.cell_costs` (the cost of entering
+each cell: 1 on every free cell of today's instances), so that an instance with a
+costmap reaches the peers that take one with no change here but the rule's list.
 
 Each peer's module is imported only inside its adapter, so that a missing peer costs one
 line (:func:`available`) and importing this module imports none of them.
@@ -36,7 +49,7 @@ from astar_study.batch import repeat_timed
 from astar_study.conventions import Conventions
 from astar_study.kernels.plain import plain_astar, workspace
 from astar_study.results import rows_cols
-from instances import RULES, SQRT2
+from instances import RULES, SQRT2, cell_costs
 
 INSTALL_HINT = 'pip install -e ".[bench]"'
 
@@ -45,6 +58,8 @@ OURS_KERNEL = "ours astar (kernel)"
 OURS_JPS = "ours jps (search)"
 #: The yardstick of the speed target (:mod:`astar_study.kernels.plain`), not a peer to beat.
 PLAIN = "plain Numba A* (kernel)"
+#: The optimum where it runs: scipy's Dijkstra on the rule's move graph (else our A*).
+SCIPY = "scipy dijkstra"
 #: The order of our rows in the table, before every peer.
 OUR_ORDER = (OURS_ASTAR, OURS_KERNEL, OURS_JPS, PLAIN)
 
@@ -65,7 +80,10 @@ class Engine:
     ``build(inst, conv)`` makes what a user makes once per map (timed apart);
     ``query(state, inst, conv)`` is the timed call, returning an :class:`Outcome`.
     ``kernel_timed`` engines return ``(seconds, Outcome)`` from ``query`` (their own
-    timer). Above ``cap_size`` only the first query of a cell is timed, once.
+    timer). Above ``cap_size`` only the first query of a cell is timed, once. ``bound``
+    is None for an exact engine; for one that only approximates the rule, the largest
+    relative excess of its path's exact cost over the optimum that its approximation
+    allows (checked, and the excess reported).
     """
 
     name: str
@@ -76,6 +94,7 @@ class Engine:
     cap_size: int | None = None
     kernel_timed: bool = False
     note: str = ""
+    bound: float | None = None
 
 
 def grid_edges(grid: np.ndarray, conventions: Conventions):
@@ -130,17 +149,25 @@ def _octile_flat(cols):
 # --------------------------------------------------------------------------- ours
 
 
+def _costs_kw(inst) -> dict:
+    """``costs=`` for our calls when the instance has a costmap (a package with
+    ``search(..., costs=...)``), nothing otherwise."""
+    return {} if inst.costs is None else {"costs": inst.costs}
+
+
 def _ours_api(algorithm):
     def query(state, inst, conv):
-        res = ast.search(inst.grid, inst.start, inst.goal, algorithm, conv)
+        res = ast.search(inst.grid, inst.start, inst.goal, algorithm, conv,
+                         **_costs_kw(inst))
         return Outcome(path=res.path, cost=res.cost if res.found else math.nan,
                        expanded=res.expanded)
     return query
 
 
 def _ours_kernel(state, inst, conv):
-    seconds = ast.time_query(inst.grid, inst.start, inst.goal, "astar", conv)
-    res = ast.search(inst.grid, inst.start, inst.goal, "astar", conv)
+    seconds = ast.time_query(inst.grid, inst.start, inst.goal, "astar", conv,
+                             **_costs_kw(inst))
+    res = ast.search(inst.grid, inst.start, inst.goal, "astar", conv, **_costs_kw(inst))
     return seconds, Outcome(path=res.path, cost=res.cost if res.found else math.nan,
                             expanded=res.expanded)
 
@@ -169,14 +196,28 @@ def _plain_kernel(state, inst, conv):
 # --------------------------------------------------------------------------- scipy
 
 
+def directed_weights(u, v, w, costs: np.ndarray, conventions) -> tuple:
+    """The weights of the moves u -> v and v -> u of :func:`grid_edges`'s edges on a
+    costmap: the step cost times the cost of the cell entered, or times the mean of the
+    two cells under ``cost_rule="mean"`` (a field of the conventions on a package with
+    costmaps). ``costs`` is :func:`instances.cell_costs`'s (1 on every free cell: both
+    directions weigh ``w``)."""
+    flat = costs.reshape(-1)
+    if getattr(conventions, "cost_rule", "entered") == "mean":
+        mean = w * (flat[u] + flat[v]) / 2.0
+        return mean, mean
+    return w * flat[v], w * flat[u]
+
+
 def _scipy_build(inst, conv):
     import scipy.sparse
 
     u, v, w = grid_edges(inst.grid, conv)
+    forward, backward = directed_weights(u, v, w, cell_costs(inst), conv)
     n = inst.grid.size
     # Both directions stored, so the query runs with directed=True (no symmetrising).
     return scipy.sparse.csr_matrix(
-        (np.concatenate([w, w]), (np.concatenate([u, v]), np.concatenate([v, u]))),
+        (np.concatenate([forward, backward]), (np.concatenate([u, v]), np.concatenate([v, u]))),
         shape=(n, n),
     )
 
@@ -247,7 +288,9 @@ def _pathfinding_query(state, inst, conv):
 
 
 def _pyastar2d_build(inst, conv):
-    return np.where(inst.grid, np.inf, 1.0).astype(np.float32)
+    # The weight of the cell entered; np.inf never improves a cost, so it blocks.
+    # pyastar2d refuses weights below 1: a costmap would be scaled by 1 / its minimum.
+    return cell_costs(inst).astype(np.float32)
 
 
 def _pyastar2d_query(weights, inst, conv):
@@ -265,7 +308,7 @@ def _mcp_build(geometric):
     def build(inst, conv):
         import skimage.graph
 
-        costs = np.where(inst.grid, np.inf, 1.0)  # infinite cost: impassable
+        costs = cell_costs(inst)  # infinite cost: impassable
         cls = skimage.graph.MCP_Geometric if geometric else skimage.graph.MCP
         return cls(costs, fully_connected=True)
     return build
@@ -280,6 +323,115 @@ def _mcp_query(geometric):
         path = np.asarray(mcp.traceback(inst.goal), dtype=np.int64)
         return Outcome(path=path, cost=cost)
     return query
+
+
+# --------------------------------------------------------------------------- cstar
+
+
+def _cstar_build(inst, conv):
+    if inst.costs is not None:
+        raise ValueError("cstar-pathfinding takes an occupancy grid only, no cell costs")
+    return np.ascontiguousarray(~inst.grid)  # True = walkable, C order as its C++ reads it
+
+
+def _cstar_query(walkable, inst, conv):
+    from cstar.pathfinding import run_astar_2D
+
+    # (path (k, 2) of (row, col), cost, expansions, the expanded cells as a bool grid);
+    # no path: an empty path and an infinite cost.
+    path, cost, expansions, _ = run_astar_2D(walkable, inst.start[0], inst.start[1],
+                                             inst.goal[0], inst.goal[1])
+    return Outcome(path=np.asarray(path, dtype=np.int64).reshape(-1, 2),
+                   cost=float(cost) if math.isfinite(cost) else math.nan,
+                   expanded=int(expansions))
+
+
+# --------------------------------------------------------------------------- tcod
+
+#: tcod ``AStar`` sums its costs in float32 (its g and f arrays are C floats): a sum of
+#: n moves is off by less than n * 2**-24 of itself (6.6e-5 at the ~1,100 moves of a
+#: corner-to-corner path on 1024 x 1024), and a path chosen on values that far off costs
+#: at most twice that more than the optimum; 2e-4 covers paths of up to 1,600 moves.
+TCOD_ASTAR_BOUND = 2e-4
+#: The integer steps of tcod's ``SimpleGraph`` (its own examples' 70 and 99).
+TCOD_CARDINAL, TCOD_DIAGONAL = 70, 99
+
+
+def integer_octile_bound(cardinal: int, diagonal: int) -> float:
+    """The largest relative excess over the octile optimum of a path that is optimal for
+    integer steps ``cardinal`` (straight) and ``diagonal``.
+
+    With r = diagonal / cardinal, a path's integer cost (in units of ``cardinal``) lies
+    between its octile cost and k times it, k = max(r / sqrt 2, sqrt 2 / r), for every
+    path (each move is scaled by 1 or r / sqrt 2); so the path that is optimal for the
+    integers costs at most k times the octile optimum. The same holds with cell costs
+    (each move is scaled the same way).
+
+    Examples
+    --------
+    >>> round(integer_octile_bound(2, 3), 4), round(integer_octile_bound(70, 99), 7)
+    (0.0607, 5.1e-05)
+    """
+    r = diagonal / cardinal
+    return max(r / SQRT2, SQRT2 / r) - 1.0
+
+
+def _tcod_astar_build(inst, conv):
+    import tcod.path
+
+    # The cost of the cell entered, float32 (tcod reads float32 arrays natively); 0
+    # blocks a cell, so the infinite costs of obstacles become 0. Indexed [i, j]: tcod's
+    # "x" is the first index, the row.
+    c = cell_costs(inst)
+    cost = np.where(np.isfinite(c), c, 0.0).astype(np.float32)
+    return tcod.path.AStar(cost, diagonal=SQRT2 if conv.step_cost == "octile" else 1.0)
+
+
+def _tcod_astar_query(astar, inst, conv):
+    # get_path lists the cells after the start, or nothing when there is no path.
+    steps = astar.get_path(inst.start[0], inst.start[1], inst.goal[0], inst.goal[1])
+    if not steps and inst.start != inst.goal:
+        return Outcome(cost=math.nan)
+    return Outcome(path=np.array([inst.start, *steps], dtype=np.int64).reshape(-1, 2))
+
+
+def integer_costs(inst) -> np.ndarray:
+    """The cell costs as tcod's integer graphs take them: 0 blocks a cell; the smallest
+    signed type that holds them. A costmap of non-integers would need scaling and
+    rounding (another approximation), so it is refused."""
+    c = cell_costs(inst)
+    free = np.isfinite(c)
+    if not np.array_equal(c[free], np.round(c[free])):
+        raise ValueError("tcod's SimpleGraph takes integer cell costs; scale and round the "
+                         "costmap first")
+    top = float(c[free].max()) if free.any() else 1.0
+    dtype = np.int8 if top <= 127 else np.int32
+    return np.where(free, c, 0).astype(dtype)
+
+
+def _tcod_graph_build(cardinal: int, diagonal: int):
+    def build(inst, conv):
+        import tcod.path
+
+        # A move costs the entered cell's cost times `cardinal` or `diagonal`; every
+        # direction is an edge with no condition, so diagonals cut corners. Its heuristic
+        # is the integer octile distance (greed 1), admissible for these steps.
+        return tcod.path.SimpleGraph(cost=integer_costs(inst), cardinal=cardinal,
+                                     diagonal=diagonal)
+    return build
+
+
+def _tcod_graph_query(graph, inst, conv):
+    import tcod.path
+
+    # A new Pathfinder per query, as tcod.path.path2d makes (its distance and travel
+    # arrays are the per-query state); A* from the root (start) until the goal is popped.
+    pf = tcod.path.Pathfinder(graph)
+    pf.add_root(inst.start)
+    path = pf.path_to(inst.goal)  # root first; [goal] alone when unreachable
+    if len(path) == 1 and inst.start != inst.goal:
+        return Outcome(cost=math.nan)
+    return Outcome(path=np.asarray(path, dtype=np.int64))
 
 
 # --------------------------------------------------------------------------- the table
@@ -303,7 +455,7 @@ def engines(rule: str) -> list:
             Engine(PLAIN, rule, _plain_kernel, kernel_timed=True,
                    note="astar_study.kernels.plain: the speed target's yardstick, timed as "
                         "time_query"),
-            Engine("scipy dijkstra", rule, _scipy_query, _scipy_build, "scipy",
+            Engine(SCIPY, rule, _scipy_query, _scipy_build, "scipy",
                    note="single-source, all cells; path read from predecessors"),
             Engine("networkx astar_path", rule, _networkx_query, _networkx_build, "networkx",
                    cap_size=256, note="octile h"),
@@ -312,9 +464,32 @@ def engines(rule: str) -> list:
                    note="only_when_no_obstacle; time includes its grid.cleanup()"),
         ]
     if rule == "octile/corner-cut":
+        bound = integer_octile_bound(TCOD_CARDINAL, TCOD_DIAGONAL)
         return _ours(rule) + [
+            Engine(SCIPY, rule, _scipy_query, _scipy_build, "scipy",
+                   note="single-source, all cells; path read from predecessors; the "
+                        "optimum the others are checked against"),
             Engine("skimage MCP_Geometric", rule, _mcp_query(True), _mcp_build(True),
                    "skimage", note="Dijkstra; path by traceback"),
+            Engine("cstar run_astar_2D", rule, _cstar_query, _cstar_build,
+                   "cstar.pathfinding",
+                   note="C++ A*, octile h, diagonal whenever the diagonal cell is free, "
+                        "goal on expansion; also returns an expanded-cells grid"),
+            Engine("tcod AStar", rule, _tcod_astar_query, _tcod_astar_build, "tcod",
+                   bound=TCOD_ASTAR_BOUND,
+                   note="libtcod's A*: float32 cost array, diagonal x sqrt 2, no corner "
+                        "test, Euclidean h, stops when the goal is first generated (the "
+                        "goal's neighbours have h equal to their step, so the first one "
+                        "expanded is on an optimal path); its float32 sums allow a path "
+                        "longer by rounding"),
+            Engine(f"tcod Pathfinder {TCOD_CARDINAL}/{TCOD_DIAGONAL}", rule,
+                   _tcod_graph_query, _tcod_graph_build(TCOD_CARDINAL, TCOD_DIAGONAL),
+                   "tcod", bound=bound,
+                   note=f"SimpleGraph(cardinal={TCOD_CARDINAL}, diagonal={TCOD_DIAGONAL}): "
+                        "integer steps only APPROXIMATE octile (99/70 = 1.41429 for "
+                        "sqrt 2 = 1.41421), so its optimal path may cost more under the "
+                        "exact rule; A* with integer octile h, goal on expansion, a new "
+                        "Pathfinder per query (as path2d)"),
         ]
     if rule == "unit-diagonal/corner-cut":
         return _ours(rule) + [

@@ -11,9 +11,10 @@ import numpy as np
 
 from astar_study.study.outputs import atomic_file
 from machine import reference_text, steal_text
-from peers import OURS_ASTAR, OURS_KERNEL, PLAIN
+from peers import OUR_ORDER, OURS_ASTAR, OURS_KERNEL, PLAIN, engines
 from targets import (
     PREMISE_EXP_PER_S,
+    TARGET_CSTAR,
     TARGET_EXP_PER_S,
     TARGET_PATHFINDING,
     TARGET_PYASTAR2D,
@@ -25,18 +26,23 @@ TABLE_COLUMNS = [
     ("queries_label", "queries"), ("median_ms", "median ms/query"),
     ("build_ms", "build ms (apart)"), ("exp_per_s", "expansions/s"),
     ("ratio_to_ours", "time / ours (median)"), ("costs_agree", "costs agree"),
+    ("excess_max", "cost excess (max)"),
 ]
 
 INTRO = (
-    " (see `benchmarks/README.md` for what is timed and how). Rules: `octile/no-corner-cut` "
-    "= MOVINGAI (8 neighbours, diagonal sqrt 2, no corner cutting); `octile/corner-cut` = "
-    "the same with corners cut; `unit-diagonal/corner-cut` = pyastar2d's rule (every move "
-    "1, corners cut, Chebyshev h). Times are medians per query over the seeded instances "
-    "of a cell (corner to corner, solvable under the row's rule); \"time / ours\" is the "
-    "engine's time over our `astar_study.search` A* time on the same instance, median over "
-    "instances (> 1: ours is faster). \"(kernel)\" rows are timed by "
-    "`astar_study.time_query`, the query repeated inside one jitted call and divided. "
-    "\"1*\" queries: a slow peer timed on one instance, once."
+    " (see `benchmarks/README.md` for what is timed and how). Rules: `octile/no-corner-cut` ="
+    " MOVINGAI (8 neighbours, diagonal sqrt 2, no corner cutting); `octile/corner-cut` = the "
+    "same with corners cut; `unit-diagonal/corner-cut` = pyastar2d's rule (every move 1, "
+    "corners cut, Chebyshev h). Every path is checked move by move under its row's rule and "
+    "its exact cost recomputed: \"costs agree\" = equal to the optimum (scipy's Dijkstra where "
+    "it runs, else our A*) for an exact engine, within its documented bound for one that only"
+    " approximates the rule, whose largest excess over the optimum (relative) is \"cost "
+    "excess\" (see the notes below the table). Times are medians per query over the seeded "
+    "instances of a cell (corner to corner, solvable under the row's rule); \"time / ours\" is "
+    "the engine's time over our `astar_study.search` A* time on the same instance, median "
+    "over instances (> 1: ours is faster). \"(kernel)\" rows are timed by "
+    "`astar_study.time_query`, the query repeated inside one jitted call and divided. \"1*\" "
+    "queries: a slow peer timed on one instance, once."
 )
 
 
@@ -107,6 +113,11 @@ def target_rows(rows: list) -> list:
         if got:
             out.append(row(f"our time / pyastar2d's, its rule, {size}",
                            f"<= {TARGET_PYASTAR2D}", got, lambda v: v <= TARGET_PYASTAR2D))
+    for size, want in TARGET_CSTAR.items():
+        got = [r["ratio_to_ours"] for r in pick("octile/corner-cut", "cstar run_astar_2D", size)]
+        if got:
+            out.append(row(f"cstar run_astar_2D time / ours, octile corner-cut, {size}",
+                           f">= {want:g}", got, lambda v, want=want: v >= want))
     for engine, want in (("pathfinding AStarFinder", TARGET_PATHFINDING),
                          ("scipy dijkstra", TARGET_SCIPY)):
         for size in sizes:
@@ -147,7 +158,8 @@ def _header(info: dict, args_line: str) -> list:
         f"Machine: {info['cpu']}, {info['cores']} cores; Python {info['python']}, numpy "
         f"{info['numpy']}, numba {info['numba']}, scipy {info['scipy']}, pyastar2d "
         f"{info['pyastar2d']}, pathfinding {info['pathfinding']}, networkx "
-        f"{info['networkx']}, scikit-image {info['skimage']}. Date {info['date']}, "
+        f"{info['networkx']}, scikit-image {info['skimage']}, tcod {info.get('tcod')}, "
+        f"cstar-pathfinding {info.get('cstar')}. Date {info['date']}, "
         f"commit {info['commit']}; load average at the start {info['load']} (other jobs "
         "on the machine slow every engine and blur the ratios).",
     ]
@@ -165,10 +177,51 @@ def _header(info: dict, args_line: str) -> list:
     return parts
 
 
+def pair_rows(rows: list) -> tuple[list, list]:
+    """Peer time / ours per (rule, size, density): one row per cell with our A*'s median
+    ms and one column per peer (the table's "time / ours" again, side by side).
+    Returns (rows, the peers' names in the table's order)."""
+    names = list(dict.fromkeys(r["engine"] for r in rows if r["engine"] not in OUR_ORDER))
+    cells = {}
+    for r in rows:
+        cell = cells.setdefault((r["rule"], r["size"], r["density"]),
+                                dict(rule=r["rule"], size=r["size"], density=r["density"]))
+        if r["engine"] == OURS_ASTAR:
+            cell["ours_ms"] = r["median_ms"]
+        elif r["engine"] not in OUR_ORDER:
+            cell[r["engine"]] = r["ratio_to_ours"]
+    return list(cells.values()), names
+
+
+def engine_notes(rows: list) -> list:
+    """One line per engine of the run with its note (what it runs, how it is called,
+    whether it is exact or how far it may approximate the rule)."""
+    lines = []
+    for rule in dict.fromkeys(r["rule"] for r in rows):
+        present = {r["engine"] for r in rows if r["rule"] == rule}
+        for e in engines(rule):
+            if e.name in present and e.note:
+                bound = "" if e.bound is None else f" Bound on the excess: {e.bound:.3g}."
+                lines.append(f"- `{rule}`, {e.name}: {e.note}.{bound}")
+    return lines
+
+
 def _table_section(rows: list) -> list:
     for r in rows:
         r["queries_label"] = f"{r['queries']}*" if r["capped"] else str(r["queries"])
     parts = ["", "## Time per query", "", markdown_table(rows, TABLE_COLUMNS)]
+    pairs, names = pair_rows(rows)
+    if names:
+        parts += ["", "## Peer time / ours, pair by pair", "",
+                  "Each peer's time over our `astar_study.search` A* time on the same "
+                  "instances, median over the instances of the cell (the table's \"time / "
+                  "ours\"); blank: the peer does not run under that rule.", "",
+                  markdown_table(pairs, [("rule", "rule"), ("size", "size"),
+                                         ("density", "density"), ("ours_ms", "ours ms")]
+                                 + [(n, n) for n in names])]
+    notes = engine_notes(rows)
+    if notes:
+        parts += ["", "## The engines", ""] + notes
     targets = target_rows(rows)
     if targets:
         parts += ["", "## Targets", "", markdown_table(targets, [

@@ -11,9 +11,11 @@ object) is timed separately in ``build_ms``. The ratio to ours is the peer's tim
 our API A* time on the same instance, and the median of those ratios is reported.
 
 Every instance's costs are checked: every engine's path is checked move by move under the
-rule (:func:`instances.path_cost`) and its cost recomputed, and all costs must agree with
-our A*'s to :data:`instances.REL_TOL` relative; the disagreements are returned (and
-printed) as problems.
+rule (:func:`instances.path_cost`) and its cost recomputed. The optimum is scipy's
+Dijkstra's where it runs under the rule, else our A*'s; an exact engine's cost must agree
+with it to :data:`instances.REL_TOL` relative, an approximating engine's must lie between
+it and its bound (``Engine.bound``), and the excess of every cost over the optimum is
+kept. The disagreements are returned (and printed) as problems.
 """
 
 from __future__ import annotations
@@ -28,9 +30,17 @@ from collections.abc import Callable
 import numpy as np
 
 import astar_study as ast
-from instances import REL_TOL, RULES, cost_disagreements, make_instances, path_cost
+from instances import (
+    REL_TOL,
+    RULES,
+    cost_disagreements,
+    cost_excess,
+    excess_problem,
+    make_instances,
+    path_cost,
+)
 from machine import StealMeter, steal_text
-from peers import OUR_ORDER, OURS_ASTAR, available, engines
+from peers import OUR_ORDER, OURS_ASTAR, SCIPY, available, engines
 
 
 def time_call(fn: Callable, budget: float, max_reps: int):
@@ -76,7 +86,7 @@ def _checked_cost(out, inst, conv) -> float:
         If the path is invalid or its cost is not the one the engine reported.
     """
     if out.path is not None and len(out.path):
-        cost = path_cost(inst.grid, out.path, inst.start, inst.goal, conv)
+        cost = path_cost(inst.grid, out.path, inst.start, inst.goal, conv, inst.costs)
         if out.cost is not None and abs(out.cost - cost) > REL_TOL * max(1, cost):
             raise ValueError(f"reported cost {out.cost!r} != its path's {cost!r}")
         return cost
@@ -104,7 +114,8 @@ def run_cell(rule: str, size: int, density: float, queries: int, budget: float,
     Returns
     -------
     runs : list of dict
-        One row per (instance, engine): seconds, build seconds, expansions, cost.
+        One row per (instance, engine): seconds, build seconds, expansions, cost, the
+        optimum and the cost's excess over it, whether the cost passed its check.
     problems : list of str
         Cost disagreements and invalid paths, already printed.
     """
@@ -113,7 +124,7 @@ def run_cell(rule: str, size: int, density: float, queries: int, budget: float,
     runs, problems = [], []
     for inst in make_instances(size, density, queries, conv):
         where = f"{rule} {size} {density} seed {inst.seed}"
-        costs = {}
+        costs, cell, invalid = {}, [], set()
         for e in todo:
             capped = e.cap_size is not None and size > e.cap_size
             if capped and inst.query > 0:
@@ -124,17 +135,49 @@ def run_cell(rule: str, size: int, density: float, queries: int, budget: float,
                 cost = _checked_cost(out, inst, conv)
             except ValueError as exc:
                 problems.append(f"{where}: {e.name}: invalid path: {exc}")
+                invalid.add(e.name)
                 cost = math.nan
             costs[e.name] = cost
-            runs.append(dict(
+            cell.append((e, dict(
                 rule=rule, size=size, density=density, query=inst.query, seed=inst.seed,
                 engine=e.name, seconds=seconds, build_seconds=build_s,
                 expanded=out.expanded, cost=cost, capped=capped,
-            ))
-        problems += [f"{where}: {msg}" for msg in cost_disagreements(costs, OURS_ASTAR)]
+            )))
+        problems += [f"{where}: {msg}" for msg in _check_costs(cell, costs, invalid)]
+        runs += [row for _, row in cell]
     for msg in problems:
         print(f"!!! COST DISAGREEMENT: {msg}", file=sys.stderr)
     return runs, problems
+
+
+def _check_costs(cell: list, costs: dict, invalid: set) -> list:
+    """Check one instance's costs against the optimum (scipy's where it ran, else our
+    A*'s): exact engines equal to it, approximating ones within their bound. Fills each
+    run row's ``optimum``, ``excess`` and ``cost_ok``; returns the messages."""
+    reference = SCIPY if SCIPY in costs else OURS_ASTAR
+    optimum = costs[reference]
+    messages, bad = [], set(invalid)
+    if not math.isfinite(optimum):  # no optimum: no cost can be checked
+        messages.append(f"{reference} has no finite cost ({optimum})")
+        bad |= set(costs)
+    else:
+        for e, _ in cell:
+            if e.name == reference:
+                continue
+            if e.bound is None:
+                found = cost_disagreements({reference: optimum, e.name: costs[e.name]},
+                                           reference)
+            else:
+                found = [m for m in [excess_problem(e.name, costs[e.name], optimum,
+                                                    e.bound)] if m]
+            if found and e.name not in invalid:  # an invalid path is reported already
+                messages += found
+            if found:
+                bad.add(e.name)
+    for e, row in cell:
+        row.update(optimum=optimum, excess=cost_excess(costs[e.name], optimum),
+                   cost_ok=e.name not in bad)
+    return messages
 
 
 def run_table(rules, sizes, densities, queries: int, budget: float,
@@ -178,7 +221,8 @@ def run_table(rules, sizes, densities, queries: int, budget: float,
 
 
 def summarize_runs(runs: list) -> list:
-    """One row per (rule, size, density, engine): medians and the ratio to our A*."""
+    """One row per (rule, size, density, engine): medians, the ratio to our A*, whether
+    every cost passed its check, and (approximating engines) the largest excess."""
     import pandas as pd
 
     df = pd.DataFrame(runs)
@@ -187,16 +231,12 @@ def summarize_runs(runs: list) -> list:
     df["ratio"] = df["seconds"].to_numpy() / ref.reindex(
         pd.MultiIndex.from_frame(df[key])).to_numpy()
     df["exp_per_s"] = df["expanded"].astype(float) / df["seconds"]
+    approximate = {e.name for rule in df.rule.unique() for e in engines(rule)
+                   if e.bound is not None}
     rows = []
     order = {name: i for i, name in enumerate(OUR_ORDER)}
     for (rule, size, density, engine), g in df.groupby(
             ["rule", "size", "density", "engine"], sort=False):
-        ref_costs = df[(df.engine == OURS_ASTAR) & (df.rule == rule) & (df["size"] == size)
-                       & (df.density == density)].set_index("seed")["cost"]
-        agree = all(
-            math.isfinite(c) and abs(c - ref_costs[s]) <= REL_TOL * max(1.0, ref_costs[s])
-            for s, c in zip(g.seed, g.cost)
-        )
         rows.append(dict(
             rule=rule, size=int(size), density=float(density), engine=engine,
             queries=len(g), capped=bool(g.capped.any()),
@@ -206,7 +246,8 @@ def summarize_runs(runs: list) -> list:
             median_expanded=g.expanded.median() if g.expanded.notna().any() else math.nan,
             exp_per_s=g.exp_per_s.median() if g.exp_per_s.notna().any() else math.nan,
             ratio_to_ours=g.ratio.median(),
-            costs_agree=agree,
+            costs_agree=bool(g.cost_ok.all()),
+            excess_max=float(g.excess.max()) if engine in approximate else math.nan,
             _order=order.get(engine, len(order)),
         ))
     rows.sort(key=lambda r: (list(RULES).index(r["rule"]), r["size"], r["density"],

@@ -8,6 +8,8 @@ TARGET_EXP_PER_S = 10e6
 PREMISE_EXP_PER_S = 6e6
 #: Our time / pyastar2d's, at 256 and 1024, on its rule.
 TARGET_PYASTAR2D = 0.67
+#: cstar-pathfinding's time / ours (``search``), octile steps with corners cut, by size.
+TARGET_CSTAR = {64: 1.2, 1024: 2.5}
 #: python-pathfinding's time / ours.
 TARGET_PATHFINDING = 100.0
 #: scipy dijkstra's time / ours.
