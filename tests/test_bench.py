@@ -341,3 +341,244 @@ def test_bench_runs_as_a_script_from_another_folder(tmp_path):
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "usage: python benchmarks/bench.py" in proc.stdout
+
+
+# --------------------------------------------------------------------------- the C peers
+
+
+def _instance(grid, start, goal, costs=None):
+    """A hand-built bench instance (the fields the adapters read)."""
+    return instances.BenchInstance(np.ascontiguousarray(grid), start, goal, grid.shape[0],
+                                   0.0, 0, 0, 1, costs)
+
+
+def _dijkstra(grid, start, goal, costs, octile=True):
+    """The optimum by a plain Dijkstra on the grid itself (8 neighbours, corners cut, a
+    move costs its step times the cost of the cell entered): independent of the bench's
+    edge lists."""
+    import heapq
+
+    rows, cols = grid.shape
+    best = {start: 0.0}
+    heap = [(0.0, start)]
+    while heap:
+        d, (r, c) = heapq.heappop(heap)
+        if (r, c) == goal:
+            return d
+        if d > best[(r, c)]:
+            continue
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                nr, nc = r + dr, c + dc
+                if (dr or dc) and 0 <= nr < rows and 0 <= nc < cols and not grid[nr, nc]:
+                    step = math.sqrt(2) if (dr and dc and octile) else 1.0
+                    nd = d + step * costs[nr, nc]
+                    if nd < best.get((nr, nc), math.inf):
+                        best[(nr, nc)] = nd
+                        heapq.heappush(heap, (nd, (nr, nc)))
+    return math.inf
+
+
+def _v_or_u(k=10, r=5):
+    """Two corridors from S to G: a V of 2k diagonal moves (cost 2k sqrt 2, through
+    squeezes between obstacles) and a U of 2r + 2k - 4 straight moves and 2 diagonals
+    (its corners cut). The V is shorter by the exact rule (28.28 < 28.83 for k=10, r=5),
+    the U by integer steps 2 and 3 (58 < 60)."""
+    m = r + 1
+    grid = np.ones((m + k + 1, 2 * k + 1), bool)
+    for i in range(k + 1):
+        grid[m + i, i] = grid[m + k - i, k + i] = False
+    grid[m - r:m + 1, 0] = grid[m - r:m + 1, 2 * k] = grid[m - r, :] = False
+    return grid, (m, 0), (m, 2 * k)
+
+
+def test_cstar_cuts_corners_with_octile_steps():
+    pytest.importorskip("cstar.pathfinding")
+    grid = np.zeros((3, 3), bool)
+    grid[0, 1] = grid[1, 0] = True
+    conv = instances.RULES["octile/corner-cut"]
+    inst = _instance(grid, (0, 0), (2, 2))
+    out = peers._cstar_query(peers._cstar_build(inst, conv), inst, conv)
+    assert out.path.tolist() == [[0, 0], [1, 1], [2, 2]]  # through the squeeze
+    assert out.cost == pytest.approx(2 * math.sqrt(2))
+    grid, s, t = _v_or_u()
+    inst = _instance(grid, s, t)
+    out = peers._cstar_query(peers._cstar_build(inst, conv), inst, conv)
+    assert instances.path_cost(grid, out.path, s, t, conv) == pytest.approx(20 * math.sqrt(2))
+    with pytest.raises(ValueError, match="occupancy grid only"):
+        peers._cstar_build(_instance(grid, s, t, np.ones(grid.shape)), conv)
+
+
+def test_tcod_astar_cuts_corners_rows_first_and_lists_the_cells_after_the_start():
+    tcod_path = pytest.importorskip("tcod.path")
+    conv = instances.RULES["octile/corner-cut"]
+    grid = np.zeros((3, 3), bool)
+    grid[0, 1] = grid[1, 0] = True
+    cost = np.where(grid, 0, 1).astype(np.float32)
+    assert tcod_path.AStar(cost, diagonal=math.sqrt(2)).get_path(0, 0, 2, 2) == [(1, 1), (2, 2)]
+    wide = np.zeros((3, 5), bool)
+    wide[1:, 2] = True  # the only way across column 2 is row 0
+    inst = _instance(wide, (2, 0), (2, 4))
+    out = peers._tcod_astar_query(peers._tcod_astar_build(inst, conv), inst, conv)
+    assert tuple(out.path[0]) == (2, 0) and tuple(out.path[-1]) == (2, 4)
+    assert (0, 2) in map(tuple, out.path.tolist())
+    assert instances.path_cost(wide, out.path, (2, 0), (2, 4), conv) == pytest.approx(
+        4 * math.sqrt(2)) == _dijkstra(wide, (2, 0), (2, 4), np.ones(wide.shape))
+    walled = np.zeros((4, 4), bool)
+    walled[:, 2] = True
+    inst = _instance(walled, (0, 0), (3, 3))
+    out = peers._tcod_astar_query(peers._tcod_astar_build(inst, conv), inst, conv)
+    assert out.path is None and math.isnan(out.cost)
+
+
+def test_tcod_integer_steps_only_approximate_octile():
+    """Steps 2 and 3 take the U (cost 26 + 2 sqrt 2) where the optimum is the V (20 sqrt
+    2), an excess inside the bound; 70 and 99 take the V."""
+    pytest.importorskip("tcod.path")
+    conv = instances.RULES["octile/corner-cut"]
+    grid, s, t = _v_or_u()
+    optimum = _dijkstra(grid, s, t, np.ones(grid.shape))
+    assert optimum == pytest.approx(20 * math.sqrt(2))
+    inst = _instance(grid, s, t)
+    got = {}
+    for cardinal, diagonal in ((2, 3), (70, 99)):
+        graph = peers._tcod_graph_build(cardinal, diagonal)(inst, conv)
+        out = peers._tcod_graph_query(graph, inst, conv)
+        got[diagonal] = instances.path_cost(grid, out.path, s, t, conv)
+    assert got[3] == pytest.approx(26 + 2 * math.sqrt(2))
+    excess = instances.cost_excess(got[3], optimum)
+    assert 0.019 < excess < peers.integer_octile_bound(2, 3) == pytest.approx(
+        3 / (2 * math.sqrt(2)) - 1)
+    assert got[99] == pytest.approx(optimum, rel=1e-12)
+    assert instances.excess_problem("2/3", got[3], optimum, peers.integer_octile_bound(2, 3)) \
+        is None
+    assert "more than its approximation allows" in instances.excess_problem(
+        "2/3", got[3], optimum, peers.integer_octile_bound(70, 99))
+    assert "below the optimum" in instances.excess_problem("x", optimum - 0.1, optimum, 0.1)
+    # the bound is the worst case over paths: k = max(r / sqrt 2, sqrt 2 / r)
+    assert peers.integer_octile_bound(1, 1) == pytest.approx(math.sqrt(2) - 1)
+
+
+@pytest.mark.parametrize("name", ["cstar run_astar_2D", "tcod AStar",
+                                  f"tcod Pathfinder {peers.TCOD_CARDINAL}/{peers.TCOD_DIAGONAL}"])
+def test_new_peers_agree_with_scipy_on_seeded_instances(name):
+    rule = "octile/corner-cut"
+    (engine,) = [e for e in peers.engines(rule) if e.name == name]
+    pytest.importorskip(engine.requires)
+    conv = instances.RULES[rule]
+    for inst in instances.make_instances(24, 0.3, 4, conv):
+        state = engine.build(inst, conv)
+        out = engine.query(state, inst, conv)
+        cost = instances.path_cost(inst.grid, out.path, inst.start, inst.goal, conv)
+        ref = peers._scipy_query(peers._scipy_build(inst, conv), inst, conv).cost
+        if engine.bound is None:
+            assert cost == pytest.approx(ref, rel=1e-12)
+            assert out.cost == pytest.approx(cost, rel=1e-12)
+        else:
+            assert instances.excess_problem(name, cost, ref, engine.bound) is None
+
+
+def test_missing_c_peers_are_skipped_with_one_line(monkeypatch, capsys):
+    real = peers.importlib.import_module
+
+    def fake(name, *a, **k):
+        if name in ("tcod", "cstar.pathfinding"):
+            raise ImportError(f"No module named {name!r}")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(peers, "_AVAILABLE", {})
+    monkeypatch.setattr(peers.importlib, "import_module", fake)
+    runs, problems = table.run_cell("octile/corner-cut", 12, 0.2, 1, 1e-4, 1)
+    assert problems == []
+    names = {r["engine"] for r in runs}
+    assert not any(n.startswith(("tcod", "cstar")) for n in names)
+    assert peers.OURS_ASTAR in names
+    hints = [line for line in capsys.readouterr().err.splitlines()
+             if line.startswith("skipping")]
+    assert len(hints) == 2 and all(peers.INSTALL_HINT in line for line in hints)
+
+
+def test_an_approximating_peer_reports_its_excess_and_fails_past_its_bound(monkeypatch):
+    """A peer that returns the V/U map's U (2 % longer): within a bound of 5 % it agrees
+    and its excess is reported; with a bound of 1 % it is a disagreement."""
+    grid, s, t = _v_or_u()
+    conv = instances.RULES["octile/corner-cut"]
+    u_only = grid.copy()
+    u_only[s[0] + 1:, :] = True  # the V removed: our A* finds the U
+    longer = ast.search(u_only, s, t, "astar", conv).path
+
+    def u_peer(state, inst, c):
+        return peers.Outcome(path=longer)
+
+    monkeypatch.setattr(table, "make_instances", lambda *a: [_instance(grid, s, t)])
+    for bound, ok in ((0.05, True), (0.01, False)):
+        fake = [e for e in peers.engines("octile/corner-cut")
+                if e.name in (peers.OURS_ASTAR, peers.SCIPY)]
+        fake.append(peers.Engine("u peer", "octile/corner-cut", u_peer, bound=bound))
+        monkeypatch.setattr(table, "engines", lambda rule, fake=fake: fake)
+        runs, problems = table.run_cell("octile/corner-cut", 21, 0.0, 1, 1e-4, 1)
+        assert (problems == []) is ok
+        (row,) = [r for r in runs if r["engine"] == "u peer"]
+        assert row["excess"] == pytest.approx((26 + 2 * math.sqrt(2)) / (20 * math.sqrt(2)) - 1)
+        assert row["cost_ok"] is ok
+        assert row["optimum"] == pytest.approx(20 * math.sqrt(2))
+
+
+# --------------------------------------------------------------------------- costmaps
+
+
+def test_costmap_instances_reach_the_graph_and_the_path_check():
+    """A costmap (the cost of entering each cell) gives scipy's graph directed weights:
+    its optimum is a plain Dijkstra's on the grid, and the path check prices its path the
+    same; the tcod and pyastar2d adapters take the same costmap."""
+    rng = np.random.default_rng(7)
+    conv = instances.RULES["octile/corner-cut"]
+    checked = 0
+    for _ in range(4):
+        grid = rng.random((14, 14)) < 0.2
+        grid[0, 0] = grid[-1, -1] = False
+        costs = rng.integers(1, 9, grid.shape).astype(float)
+        costs[rng.random(grid.shape) < 0.05] = np.inf  # blocked by its cost
+        # tcod's AStar stops when it generates the goal and its h is the unscaled
+        # Euclidean distance: exact only while every cost is >= 1 and the goal's is 1.
+        costs[0, 0] = costs[-1, -1] = 1.0
+        inst = _instance(grid, (0, 0), (13, 13), costs)
+        want = _dijkstra(grid | np.isinf(costs), (0, 0), (13, 13), costs)
+        if not math.isfinite(want):
+            continue
+        checked += 1
+        out = peers._scipy_query(peers._scipy_build(inst, conv), inst, conv)
+        assert out.cost == pytest.approx(want, rel=1e-12)
+        assert instances.path_cost(grid, out.path, (0, 0), (13, 13), conv, costs) == \
+            pytest.approx(want, rel=1e-12)
+        if peers.available("tcod"):
+            for build, query, bound in (
+                    (peers._tcod_astar_build, peers._tcod_astar_query, peers.TCOD_ASTAR_BOUND),
+                    (peers._tcod_graph_build(70, 99), peers._tcod_graph_query,
+                     peers.integer_octile_bound(70, 99))):
+                got = query(build(inst, conv), inst, conv)
+                cost = instances.path_cost(grid, got.path, (0, 0), (13, 13), conv, costs)
+                assert instances.excess_problem("tcod", cost, want, bound) is None
+        if peers.available("pyastar2d"):
+            unit = instances.RULES["unit-diagonal/corner-cut"]
+            got = peers._pyastar2d_query(peers._pyastar2d_build(inst, unit), inst, unit)
+            assert instances.path_cost(grid, got.path, (0, 0), (13, 13), unit, costs) == \
+                pytest.approx(_dijkstra(grid | np.isinf(costs), (0, 0), (13, 13), costs,
+                                        octile=False), rel=1e-6)
+    assert checked >= 2
+    with pytest.raises(ValueError, match="cost inf"):
+        instances.path_cost(np.zeros((1, 2), bool), [(0, 0), (0, 1)], (0, 0), (0, 1), conv,
+                            np.array([[1.0, np.inf]]))
+    with pytest.raises(ValueError, match="integer cell costs"):
+        peers.integer_costs(_instance(np.zeros((2, 2), bool), (0, 0), (1, 1),
+                                      np.full((2, 2), 1.5)))
+
+
+def test_cell_costs_are_one_on_free_cells_without_a_costmap():
+    grid = np.array([[False, True], [False, False]])
+    c = instances.cell_costs(_instance(grid, (0, 0), (1, 1)))
+    assert c.tolist() == [[1.0, math.inf], [1.0, 1.0]]
+    costs = np.array([[2.0, 5.0], [np.inf, 3.0]])
+    c = instances.cell_costs(_instance(grid, (0, 0), (1, 1), costs))
+    assert c.tolist() == [[2.0, math.inf], [math.inf, 3.0]]
+    assert costs[0, 1] == 5.0  # the instance's array is not written
