@@ -6,11 +6,11 @@
     python benchmarks/bench.py --all               # the table, memory, batch, start-up
 
 ``make bench`` runs the first. It installs nothing. The peers come with the optional
-extra (``pip install -e ".[bench]"``: pyastar2d, pathfinding, networkx, scikit-image;
-scipy is a runtime dependency); a peer that is not importable is skipped with one line
-saying so. This is a script of the repository, not of the package: it finds ``data/`` and
-writes its results (``data/results/``, or ``reports/fast/results/`` with ``--quick``)
-from its own location.
+extra (``pip install -e ".[bench]"``: pyastar2d, pathfinding, networkx, scikit-image,
+tcod, cstar-pathfinding; scipy is a runtime dependency); a peer that is not importable is
+skipped with one line saying so. This is a script of the repository, not of the package:
+it finds ``data/`` and writes its results (``data/results/``, or ``reports/fast/results/``
+with ``--quick``) from its own location.
 
 The parts, one module each beside this one:
 
@@ -49,8 +49,9 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(
         prog="python benchmarks/bench.py",
         description="Time astar_study against pyastar2d, python-pathfinding, networkx, "
-                    "scipy and scikit-image on the same seeded instances, under matching "
-                    f"rules. Installs nothing: {INSTALL_HINT} for the peers.")
+                    "scipy, scikit-image, tcod and cstar-pathfinding on the same seeded "
+                    "instances, under matching rules. Installs nothing: "
+                    f"{INSTALL_HINT} for the peers.")
     ap.add_argument("--sizes", type=int, nargs="+", default=[64, 256, 1024])
     ap.add_argument("--densities", type=float, nargs="+", default=[0.1, 0.2, 0.3])
     ap.add_argument("--queries", type=int, default=10,
