@@ -350,8 +350,9 @@ def _cstar_query(walkable, inst, conv):
 
 #: tcod ``AStar`` sums its costs in float32 (its g and f arrays are C floats): a sum of
 #: n moves is off by less than n * 2**-24 of itself (6.6e-5 at the ~1,100 moves of a
-#: corner-to-corner path on 1024 x 1024), and a path chosen on values that far off costs
-#: at most twice that more than the optimum; 2e-4 covers paths of up to 1,600 moves.
+#: corner-to-corner path on 1024 x 1024), and a choice between two paths whose computed
+#: costs are each that far off errs by less than about twice it; 2e-4 covers paths of up
+#: to 1,600 moves.
 TCOD_ASTAR_BOUND = 2e-4
 #: The integer steps of tcod's ``SimpleGraph`` (its own examples' 70 and 99).
 TCOD_CARDINAL, TCOD_DIAGONAL = 70, 99
@@ -361,11 +362,12 @@ def integer_octile_bound(cardinal: int, diagonal: int) -> float:
     """The largest relative excess over the octile optimum of a path that is optimal for
     integer steps ``cardinal`` (straight) and ``diagonal``.
 
-    With r = diagonal / cardinal, a path's integer cost (in units of ``cardinal``) lies
-    between its octile cost and k times it, k = max(r / sqrt 2, sqrt 2 / r), for every
-    path (each move is scaled by 1 or r / sqrt 2); so the path that is optimal for the
-    integers costs at most k times the octile optimum. The same holds with cell costs
-    (each move is scaled the same way).
+    With r = diagonal / cardinal, the integers price a straight move as octile does and
+    a diagonal r / sqrt 2 times dearer, so a path's integer cost (in units of
+    ``cardinal``) lies between m and M times its octile cost, m = min(1, r / sqrt 2),
+    M = max(1, r / sqrt 2), for every path; the path that is optimal for the integers
+    then costs at most k = M / m = max(r / sqrt 2, sqrt 2 / r) times the octile optimum.
+    The same holds with cell costs (each move is scaled the same way).
 
     Examples
     --------
