@@ -21,7 +21,7 @@ import astar_study as ast
 from astar_study.maps.grids import DATA_ENV
 
 REPO = Path(__file__).resolve().parents[1]
-PEERS = ("pyastar2d", "pathfinding", "networkx", "skimage", "tcod")
+PEERS = ("pyastar2d", "pathfinding", "networkx", "skimage", "tcod", "cstar")
 
 #: What a user's shell would not have: the test run's own path to the checkout.
 _CHECKOUT_VARIABLES = ("PYTHONPATH", "PYTHONHOME", "PYTHONSTARTUP", "PYTHONUSERBASE",
