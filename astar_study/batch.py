@@ -18,8 +18,8 @@ import numpy as np
 
 from . import kernels as K
 from .conventions import as_conventions
-from .errors import AlgorithmError, EndpointError, GridError, SearchError
-from .search import SPECIAL, as_grid, kernel_plan
+from .errors import AlgorithmError, CostError, EndpointError, GridError, SearchError
+from .search import NO_COSTS, SPECIAL, as_costs, as_grid, kernel_plan
 from .workspace import Workspace, for_best_first
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
@@ -79,7 +79,8 @@ def search_function(rule):
     fn = _SEARCH_FNS.get(key)
     if fn is None:
         cells, base, open_list = Workspace(1, 2, False, False).search_args(0)
-        query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0))
+        query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0),
+                 NO_COSTS, 1.0)
         sample = (query, tuple(rule), cells, base, open_list, K.NO_TRACE)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
@@ -131,11 +132,49 @@ def _pack(grids_or_grid, n_queries, grid_index):
     rows = np.array([g.shape[0] for g in grids], dtype=np.int64)
     cols = np.array([g.shape[1] for g in grids], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(rows * cols)[:-1]]).astype(np.int64)
-    # One join of the grids' buffers (C-contiguous, as as_grid returns them), cheaper than
-    # np.concatenate of their reshapes for many small grids. Into a bytearray, so that
-    # the array is writeable (a read-only array is another Numba type).
-    flat = np.frombuffer(bytearray().join([g.data for g in grids]), dtype=np.bool_)
-    return grids, flat, offsets, rows, cols, grid_of
+    return grids, _join(grids), offsets, rows, cols, grid_of
+
+
+def _join(grids) -> np.ndarray:
+    """The grids' cells, flat, one after another. One join of their buffers (C-contiguous,
+    as as_grid returns them), cheaper than np.concatenate of their reshapes for many
+    small grids. Into a bytearray, so that the array is writeable (a read-only array is
+    another Numba type)."""
+    return np.frombuffer(bytearray().join([g.data for g in grids]), dtype=np.bool_)
+
+
+def _costmaps(costs, grids, many: bool):
+    """Validate ``costs`` for the packed ``grids`` (``many``: a list of grids was given,
+    so ``costs`` is a list too, one entry per grid, None for none). Returns (the grids
+    with the costmaps' blocked cells, the kernels' (costs, cost_offsets, h_scale), and per
+    grid the factor on its costs: a uniform costmap's one cost, else 1)."""
+    if many:
+        if not isinstance(costs, (list, tuple)) or len(costs) != len(grids):
+            raise CostError(
+                f"costs must be a list of one costmap (or None) per grid, {len(grids)} in "
+                f"all, when a list of grids is given; got {type(costs).__name__}"
+                + (f" of {len(costs)}" if isinstance(costs, (list, tuple)) else ""))
+        maps = [None if c is None else as_costs(c, g) for c, g in zip(costs, grids)]
+    else:
+        maps = [as_costs(costs, grids[0])]
+    n = len(grids)
+    cost_offsets = np.full(n, -1, dtype=np.int64)
+    h_scale = np.ones(n, dtype=np.float64)
+    factor = np.ones(n, dtype=np.float64)
+    parts, at = [], 0
+    for i, cm in enumerate(maps):
+        if cm is None:
+            continue
+        if cm.flat is None:  # uniform: the grid's search, its costs times that cost
+            factor[i] = cm.uniform
+        else:
+            cost_offsets[i] = at
+            h_scale[i] = cm.smallest
+            parts.append(cm.flat)
+            at += cm.flat.size
+    flat = np.concatenate(parts) if parts else NO_COSTS
+    blocked = [g if cm is None else cm.blocked for g, cm in zip(grids, maps)]
+    return blocked, (flat, cost_offsets, h_scale), factor
 
 
 def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
@@ -188,6 +227,7 @@ def search_many(
     grid_index=None,
     paths: bool = False,
     on_cycle: str = "raise",
+    costs=None,
     **options,
 ) -> BatchResult:
     """Run many independent queries in one jitted, parallel call.
@@ -208,6 +248,9 @@ def search_many(
     paths : bool
         Also return every path. Paths are read back by re-running each found query
         serially, so they cost about one more search per query.
+    costs : array_like or list, optional
+        Costmaps, as :func:`astar_study.search` takes them: one array for the one grid,
+        or with a list of grids a list of one costmap (or None) per grid.
 
     Returns
     -------
@@ -231,13 +274,20 @@ def search_many(
     else:  # one (row, col) pair for every grid
         n = len(grids_or_grid) if isinstance(grids_or_grid, (list, tuple)) else 1
     grids, flat, offsets, rows, cols, grid_of = _pack(grids_or_grid, n, grid_index)
+    given = grids  # (the costmaps go to search() again where paths are read back)
+    cost_maps = (NO_COSTS, np.full(len(grids), -1, np.int64), np.ones(len(grids)))
+    factor = None
+    if costs is not None:
+        grids, cost_maps, factor = _costmaps(costs, grids,
+                                             isinstance(grids_or_grid, (list, tuple)))
+        flat = _join(grids)
     s = _cells(starts, "starts", grids, grid_of, flat, offsets, rows, cols)
     t = _cells(goals, "goals", grids, grid_of, flat, offsets, rows, cols)
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        K.batch_search(search_function(args), flat, offsets, rows, cols, grid_of, s, t, args,
-                       worker_count(len(s)), out_i, out_f)
+        K.batch_search(search_function(args), (flat, offsets, rows, cols) + cost_maps,
+                       grid_of, s, t, args, worker_count(len(s)), out_i, out_f)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():
             # the first is the query that failed (a query taken later was not run: a
@@ -252,18 +302,22 @@ def search_many(
         q = int(np.argmax(cycle))
         raise SearchError(f"query {q}: parent pointers form a cycle (compare='f'); use compare='g'")
     found = out_i[:, 0] == K.FOUND
+    if factor is not None:  # uniform costmaps (search's _scaled)
+        out_f[:, 0] *= factor[grid_of]
     path_list = None
     if paths:
         from .search import search
 
+        many = isinstance(grids_or_grid, (list, tuple))
         path_list = []
         for q in range(len(s)):
-            g = grids[grid_of[q]]
+            g = given[grid_of[q]]
             if not found[q]:  # not found, or a flagged cycle
                 path_list.append(np.empty((0, 2), np.int64))
                 continue
+            c = costs[grid_of[q]] if (many and costs is not None) else costs
             r = search(g, divmod(int(s[q]), g.shape[1]), divmod(int(t[q]), g.shape[1]),
-                       algorithm, conv, weight, **options)
+                       algorithm, conv, weight, costs=c, **options)
             path_list.append(r.path)
     return BatchResult(
         found=found,
@@ -280,7 +334,7 @@ def search_many(
 
 
 def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weight=1.0, *,
-               repeats: int = 5, min_time: float = 2e-4, **options) -> float:
+               repeats: int = 5, min_time: float = 2e-4, costs=None, **options) -> float:
     """Median seconds per search of one query, timed around the kernel.
 
     Small grids take microseconds, below the resolution of one timed call, so the query
@@ -294,18 +348,27 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     on very short queries the call's own overhead, spread over a few repeats, counts
     too, so its times differ from those of distinct queries in the jitted batch
     (``search_many``) in either direction. Compare times from one method only.
+
+    ``costs`` is a costmap, as :func:`~astar_study.search` takes it (a uniform one is
+    timed as the grid without costs, as search runs it).
     """
     arr = as_grid(grid)
     conv, args = _kernel_args(algorithm, conventions, weight, options)
+    query_costs, smallest, live = NO_COSTS, 1.0, None
+    if costs is not None:
+        cm = as_costs(costs, arr)
+        arr = cm.blocked
+        if cm.flat is not None:
+            query_costs, smallest, live = cm.flat, cm.smallest, True
     cols = arr.shape[1]
     s = int(start[0]) * cols + int(start[1])
     t = int(goal[0]) * cols + int(goal[1])
     flat = arr.reshape(-1)
     rows = arr.shape[0]
     # The thread's workspace, as search uses it (a fresh one would add page faults).
-    ws = for_best_first(rows, cols, args)
+    ws = for_best_first(rows, cols, args, live=live)
 
-    query = (flat, rows, cols, s, t)
+    query = (flat, rows, cols, s, t, query_costs, smallest)
 
     def run(times):
         t0 = time.perf_counter()

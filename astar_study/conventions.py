@@ -1,4 +1,5 @@
-"""Search conventions: connectivity, step cost, heuristic, corner rule, goal test, ties.
+"""Search conventions: connectivity, step cost, heuristic, corner rule, goal test, ties,
+and how a costmap prices a move.
 
 The thesis and the Moving AI benchmark disagree on almost every one of these, and every
 count the thesis reports depends on them, so they are explicit values, never globals.
@@ -52,12 +53,21 @@ class TieBreak(IntEnum):
     SMALLER_H = 3  # equal f: smaller h first, then FIFO
 
 
+class CostRule(IntEnum):
+    """The cell cost a move pays on a costmap (``search(..., costs=...)``), times its
+    step cost."""
+
+    ENTERED = 0  # the cell entered (pyastar2d, tcod)
+    MEAN = 1  # the mean of the cell left and the cell entered (scikit-image MCP_Geometric)
+
+
 _ENUMS = {
     "step_cost": StepCost,
     "heuristic": Heuristic,
     "corner_cutting": CornerRule,
     "goal_test": GoalTest,
     "tie_break": TieBreak,
+    "cost_rule": CostRule,
 }
 
 
@@ -85,6 +95,12 @@ class Conventions:
         Stop when the goal is first generated as a child (thesis), or when it is popped.
     tie_break : {"fifo", "lifo", "larger_g", "smaller_h"}
         Order among open-list entries of equal f. Every rule is deterministic.
+    cost_rule : {"entered", "mean"}
+        With a costmap (``search(..., costs=...)``), the cell cost a move pays, times its
+        step cost: the cell entered (default, as pyastar2d and tcod), or the mean of the
+        cell left and the cell entered (as scikit-image's ``MCP_Geometric``). Without
+        costs it has no effect. Not part of :meth:`codes` (the kernels get it with the
+        algorithm's options).
 
     Examples
     --------
@@ -99,6 +115,7 @@ class Conventions:
     corner_cutting: str = "allowed"
     goal_test: str = "generate"
     tie_break: str = "fifo"
+    cost_rule: str = "entered"
 
     def __post_init__(self):
         c = self.connectivity
@@ -123,6 +140,7 @@ class Conventions:
             int(GoalTest[self.goal_test.upper()]),
             int(TieBreak[self.tie_break.upper()]),
         ))
+        object.__setattr__(self, "_cost_code", int(CostRule[self.cost_rule.upper()]))
 
     def replace(self, **changes) -> Conventions:
         """Return a copy with some fields changed (validated like the constructor)."""
@@ -133,8 +151,13 @@ class Conventions:
             raise ConventionError(f"{exc}; Conventions fields are {fields}") from None
 
     def codes(self) -> tuple[int, int, int, int, int, int]:
-        """The integer codes the kernels take, in the kernels' argument order."""
+        """The integer codes the kernels take, in the kernels' argument order (every
+        field but ``cost_rule``: :meth:`cost_code`)."""
         return self._codes
+
+    def cost_code(self) -> int:
+        """The :class:`CostRule` code of ``cost_rule``."""
+        return self._cost_code
 
 
 #: The thesis: 8 neighbours, unit steps, Manhattan h, corners cut, goal on generation.

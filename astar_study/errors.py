@@ -55,3 +55,8 @@ class SearchError(AstarStudyError):
 class DataNotFoundError(AstarStudyError, FileNotFoundError):
     """The repository's ``data/`` folder, or a file in it, cannot be found: run from a
     clone of the repository or set ``ASTAR_STUDY_DATA`` to its ``data/`` folder."""
+
+
+class CostError(AstarStudyError):
+    """A ``costs`` array is not a valid costmap for its grid (shape, NaN, a cost <= 0 on
+    a free cell, not numeric), or an algorithm cannot run on the costs given."""

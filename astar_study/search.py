@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -10,7 +11,7 @@ from . import kernels as K
 from .algorithms import ALGORITHMS, PENALIZED, TABLE, WEIGHTED
 from .conventions import Conventions, Heuristic, TieBreak, as_conventions
 from .drivers import run_jps, run_theta
-from .errors import AlgorithmError, EndpointError, GridError, SearchError
+from .errors import AlgorithmError, CostError, EndpointError, GridError, SearchError
 from .results import SearchResult, trace_frame
 from .workspace import for_best_first, needs_live
 
@@ -56,6 +57,106 @@ def as_grid(grid) -> np.ndarray:
     if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
         raise GridError("grid contains NaN or infinite values; use 0/1 or False/True")
     return np.ascontiguousarray(arr != 0)
+
+
+#: The kernels' costs where there are none (Query.costs): empty, so costs=None compiles
+#: the same signature as a costmap does.
+NO_COSTS = np.empty(0, dtype=np.float64)
+
+
+class Costmap(NamedTuple):
+    """A validated ``costs`` array (:func:`as_costs`)."""
+
+    blocked: np.ndarray  # bool, (rows, cols): the grid, or the grid | (costs == inf)
+    flat: np.ndarray | None  # float64, (rows * cols,), C order, for the kernels; None
+    #                          where every free cell costs the same (``uniform``)
+    uniform: float  # that one cost, or nan
+    smallest: float  # the smallest cost of a free cell (1.0 if none is free)
+    largest: float
+
+
+#: Why JPS and the Theta* variants take uniform costs only (:func:`search`).
+UNIFORM_ONLY = {
+    "jps": "its pruning of symmetric paths assumes that every move costs its length",
+    "theta": "its line-of-sight segments cost their length, not the cells they cross",
+}
+
+
+def as_costs(costs, grid: np.ndarray) -> Costmap:
+    """Validate a costmap for ``grid`` (:func:`as_grid`'s) or raise :class:`CostError`.
+
+    ``costs`` must be numbers of the grid's shape, no NaN, > 0 on every free cell; +inf
+    blocks a cell as the grid does; values on the grid's obstacles are not read (but for
+    NaN). Sums of the largest cost along a path must stay finite.
+    """
+    try:
+        arr = np.asarray(costs)
+    except Exception as exc:  # ragged nested lists and the like
+        raise CostError(f"costs is not convertible to an array: {exc}; pass a float array "
+                        f"of the grid's shape {grid.shape}") from None
+    if arr.dtype.kind == "b":
+        raise CostError("costs is a bool array; pass cell costs as numbers (> 0 on free "
+                        "cells, inf to block a cell), not an obstacle mask (that is the grid)")
+    if arr.dtype.kind not in "iuf":
+        raise CostError(f"costs dtype {arr.dtype} is not numeric; pass a float array of the "
+                        f"grid's shape {grid.shape} (> 0 on free cells, inf to block a cell)")
+    if arr.shape != grid.shape:
+        raise CostError(f"costs has shape {arr.shape} but the grid has shape {grid.shape}; "
+                        "pass one cost per cell of the grid")
+    # float64, C order and writeable, as the kernels take it (a read-only array is
+    # another Numba type and would compile the kernel again)
+    if arr.dtype != np.float64 or not arr.flags.c_contiguous or not arr.flags.writeable:
+        arr = np.array(arr, dtype=np.float64, order="C")
+    nan = np.isnan(arr)
+    if nan.any():
+        r, c = np.argwhere(nan)[0]
+        raise CostError(f"costs has {int(nan.sum())} NaN cell(s), the first at {(int(r), int(c))}; "
+                        "give every cell a number: a cost > 0, or inf to block it")
+    inf = arr == np.inf
+    blocked = grid | inf if inf.any() else grid
+    free = ~blocked
+    bad = free & ~(arr > 0)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise CostError(
+            f"costs[{int(r)}, {int(c)}] = {arr[r, c]} on a free cell ({int(bad.sum())} free "
+            "cell(s) cost <= 0); a move must cost > 0: give free cells positive costs, and "
+            "block a cell with inf (or in the grid)")
+    values = arr[free]
+    if values.size == 0:  # every cell blocked: the endpoints' checks say so
+        return Costmap(blocked, None, 1.0, 1.0, 1.0)
+    lo, hi = float(values.min()), float(values.max())
+    if not math.isfinite(hi * 2.0 * math.sqrt(2.0) * grid.size):
+        raise CostError(f"costs up to {hi:g} would overflow the cost of a path on this grid "
+                        f"of {grid.size} cells; scale the costs down")
+    if lo == hi:
+        return Costmap(blocked, None, lo, lo, hi)
+    return Costmap(blocked, arr.reshape(-1), math.nan, lo, hi)
+
+
+def _uniform_only(algorithm: str, cm: Costmap) -> None:
+    """Raise :class:`CostError` if ``algorithm`` (a kernel of its own) gets a costmap
+    whose free cells do not all cost the same."""
+    if cm.flat is not None:
+        raise CostError(
+            f"{algorithm}: costs are not uniform (free cells cost {cm.smallest:g} to "
+            f"{cm.largest:g}); {UNIFORM_ONLY[TABLE[algorithm].family]}, so it takes only "
+            "costs equal on every free cell. Use astar or dijkstra on this costmap, or "
+            "pass costs=None")
+
+
+def _scaled(res: SearchResult, c: float) -> SearchResult:
+    """``res`` of a search on a uniform costmap run without it, its cost and trace
+    values times the one cost ``c`` (:func:`search`)."""
+    if c == 1.0:
+        return res
+    frame = res.trace
+    if frame is not None:
+        for column in ("g", "h", "h_parent", "V", "f"):
+            frame[column] = frame[column] * c
+    counts = (res.expanded, res.generated, res.pushes, res.reopened)
+    return SearchResult._of(res.found, res.path, res.cost * c, res.length, counts, frame,
+                            res.algorithm, res.conventions, res.scanned)
 
 
 def as_cell(cell, grid: np.ndarray, name: str) -> tuple[int, int]:
@@ -169,9 +270,9 @@ def kernel_conventions(algorithm: str, conv: Conventions) -> tuple:
 def kernel_args(algorithm: str, conv: Conventions, codes: dict) -> K.Rule:
     """The kernel's :class:`~astar_study.kernels.Rule`: the conventions' codes as the
     algorithm runs them (:func:`kernel_conventions`) and its priority arguments
-    (:func:`algorithm_codes`). Pass it to the kernels as a plain tuple
+    (:func:`algorithm_codes`), and the cost rule. Pass it to the kernels as a plain tuple
     (:func:`kernel_plan` does)."""
-    return K.Rule(*kernel_conventions(algorithm, conv), **codes)
+    return K.Rule(*kernel_conventions(algorithm, conv), **codes, cost_rule=conv.cost_code())
 
 
 #: kernel_plan's answers, keyed by the algorithm, the conventions' codes and every option
@@ -193,7 +294,7 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
     the building. Only valid options are kept, so bad ones always reach the checks and
     raise there.
     """
-    key = (type(algorithm), algorithm, conv.codes(), type(weight), weight,
+    key = (type(algorithm), algorithm, conv.codes(), conv.cost_code(), type(weight), weight,
            type(optimal_child), optimal_child, type(compare), compare, type(reopen), reopen,
            type(penalty_on_update), penalty_on_update, type(penalty_scale), penalty_scale)
     try:
@@ -226,6 +327,7 @@ def search(
     reopen: bool = True,
     penalty_on_update: bool = False,
     penalty_scale: float = 1.0,
+    costs=None,
 ) -> SearchResult:
     """Find a path on a grid with one of the best-first algorithms.
 
@@ -265,6 +367,21 @@ def search(
         pseudo-code adds V only to children newly put in the open list).
     penalty_scale : float
         Modified A* only: factor on V = h(x) / h(start) * rows * cols (default 1).
+    costs : array_like of float, shape (rows, cols), optional
+        A costmap: the cost of each cell, > 0 and finite on free cells; ``inf`` blocks a
+        cell as the grid does (values on the grid's obstacles are not read, but NaN is an
+        error). A move then costs its step cost (1, or sqrt 2 for a diagonal under octile
+        steps) times the cell cost that ``conventions.cost_rule`` picks: the cell entered
+        (``"entered"``, default) or the mean of the two cells (``"mean"``). Every h is
+        scaled by the smallest cost of a free cell, so an admissible heuristic stays
+        admissible: A* and Dijkstra stay optimal, weighted A* within w of the optimum.
+        The modified A*'s V is scaled by that cost too, so that multiplying every cost by
+        a constant changes no choice of any algorithm. BFS still orders by moves; its
+        cost is the costmap's. ``cost``, the trace's g, h and f, and the counts mean what
+        they mean without costs. A uniform costmap (every free cell one cost c) runs as
+        the grid without costs, with ``cost`` and the trace's values times c; JPS,
+        Theta* and Lazy Theta* take only such a one (their pruning and line-of-sight
+        rules assume uniform costs). Default None: every cell costs 1.
 
     Returns
     -------
@@ -272,7 +389,7 @@ def search(
 
     Raises
     ------
-    GridError, EndpointError, AlgorithmError, ConventionError
+    GridError, EndpointError, AlgorithmError, ConventionError, CostError
         All ``ValueError`` subclasses, for bad input. An unreachable goal is not an error.
 
     References
@@ -287,19 +404,69 @@ def search(
     >>> res = ast.search(grid, (0, 0), (4, 4), "astar", "movingai")
     >>> res.found, res.moves, round(res.cost, 3)
     (True, 6, 6.828)
+
+    On a costmap, A* goes round the expensive cells when that is cheaper:
+
+    >>> costs = np.ones((5, 5)); costs[1:4, 1:4] = 10.0
+    >>> res = ast.search(np.zeros((5, 5), bool), (2, 0), (2, 4), "astar", "movingai",
+    ...                  costs=costs)
+    >>> res.moves, round(res.cost, 3)
+    (6, 6.828)
     """
     arr = as_grid(grid)
     conv = as_conventions(conventions)
+    cm = None
+    if costs is not None:
+        cm = as_costs(costs, arr)
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
     args, live = kernel_plan(algorithm, conv, weight, optimal_child, compare, reopen,
                              penalty_on_update, penalty_scale)
+    if cm is not None:
+        return _costed(arr, cm, s, t, algorithm, conv, args, live, trace)
     if algorithm in SPECIAL:
         return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
     rows, cols = arr.shape
     ws = for_best_first(rows, cols, args, trace, live)
     cells, base, open_list = ws.search_args(ws.take())
-    query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
+    query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1], NO_COSTS,
+             1.0)
+    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace)))
+    ws.keep_heap(*out.heap)
+    return _result(out, cols, algorithm, conv, trace)
+
+
+def _costed(arr, cm: Costmap, s, t, algorithm, conv, args, live, trace) -> SearchResult:
+    """:func:`search` on a validated costmap ``cm`` of grid ``arr``, from validated
+    endpoints ``s`` and ``t``, with :func:`kernel_plan`'s ``args`` and ``live``."""
+    for name, cell in (("start", s), ("goal", t)):
+        if cm.blocked[cell]:
+            raise EndpointError(f"{name} {cell} costs inf in costs (a blocked cell); choose "
+                                "a free cell")
+    if cm.flat is None:  # uniform: the grid's search, in units of that cost
+        if algorithm in SPECIAL:
+            res = SPECIAL[algorithm](algorithm, cm.blocked, s, t, conv, bool(trace))
+        else:
+            res = _best_first(cm.blocked, s, t, NO_COSTS, 1.0, algorithm, conv, args, live,
+                              trace)
+        return _scaled(res, cm.uniform)
+    if algorithm in SPECIAL:
+        _uniform_only(algorithm, cm)
+    # live keys on every costmap (kernels.core's docstring)
+    return _best_first(cm.blocked, s, t, cm.flat, cm.smallest, algorithm, conv, args, True,
+                       trace)
+
+
+def _best_first(blocked, s, t, costs, smallest, algorithm, conv, args, live,
+                trace) -> SearchResult:
+    """One best-first search (what :func:`search` runs inline without costs): obstacles
+    ``blocked``, the kernels' ``costs`` (flat, or :data:`NO_COSTS`) of ``smallest``
+    cost."""
+    rows, cols = blocked.shape
+    ws = for_best_first(rows, cols, args, trace, live)
+    cells, base, open_list = ws.search_args(ws.take())
+    query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1], costs,
+             smallest)
     out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace)))
     ws.keep_heap(*out.heap)
     return _result(out, cols, algorithm, conv, trace)

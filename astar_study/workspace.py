@@ -131,7 +131,9 @@ def needs_live(rule: tuple) -> bool:
     """Whether :func:`astar_study.kernels.best_first` with ``rule`` (a
     :class:`~astar_study.kernels.Rule` or the plain tuple of its fields,
     :func:`astar_study.search.kernel_plan`) needs the per-cell ``live`` keys: where stale
-    entries are not told by f (:func:`astar_study.kernels.stale_by_f`)."""
+    entries are not told by f (:func:`astar_study.kernels.stale_by_f`). On a costmap
+    every search needs them (:mod:`astar_study.kernels.core`); its callers pass
+    ``live=True`` to :func:`for_best_first` then."""
     rule = K.Rule(*rule)
     return not K.stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule)
 

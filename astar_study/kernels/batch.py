@@ -12,9 +12,13 @@ from .state import Cells, restamp, workspace_arrays
 
 
 @njit(parallel=True, **JIT)
-def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, rule,
-                 workers, out_i, out_f):
-    """Run queries ``q`` on grid ``grid_of[q]`` (flat, at ``offsets``) in parallel.
+def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, out_f):
+    """Run queries ``q`` on grid ``grid_of[q]`` in parallel.
+
+    ``maps`` is (flat, offsets, rows, cols, costs, cost_offsets, h_scale): grid ``i`` is
+    ``flat[offsets[i]:]``, ``rows[i]`` x ``cols[i]`` cells, and its costmap
+    ``costs[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
+    whose smallest cost is ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`).
 
     ``workers`` ``prange`` iterations (one per thread) each take the next query not yet
     taken, from a counter shared by all and advanced atomically (:func:`fetch_add`), until
@@ -45,9 +49,11 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, r
     The worker's loop is written in the ``prange`` body: a function between the two would
     be one more jitted level to compile on a cold start.
     """
+    flat, offsets, rows, cols, costs, cost_offsets, h_scale = maps
     nq = starts.shape[0]
     r = Rule(*rule)
-    with_live = not stale_by_f(r.g_coef, r.hp_coef, r.child_rule)
+    # live keys: where f does not tell stale entries, and on costmaps (core's docstring)
+    with_live = not stale_by_f(r.g_coef, r.hp_coef, r.child_rule) or costs.shape[0] > 0
     n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
     span = np.int64(0)  # largest rows + cols, for the bucket arrays
     for q in range(nq):  # any worker may take any query
@@ -67,7 +73,10 @@ def batch_search(search_fn, flat, offsets, rows, cols, grid_of, starts, goals, r
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
-            query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q])
+            co = cost_offsets[gi]
+            cells_of = costs[co: co + nr * nc] if co >= 0 else costs[0:0]
+            query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
+                     cells_of, h_scale[gi])
             res = Result(*search_fn(query, rule, cells, stamp, open_list, NO_TRACE))
             if res.heap[0].shape[0] == 0:  # the call raised (see above): no heap is empty
                 fetch_add(taken, nq)  # no worker takes another query

@@ -33,6 +33,14 @@ Octile costs are kept as move counts (unit and diagonal moves), and every g, h a
 :func:`counts_priority` allows (whole coefficients, or a weight with a power-of-two
 denominator), f is the one float :func:`octile_value` of its counts, so that rounding
 never decides a comparison of equal costs.
+
+On a costmap (``Query.costs`` not empty) a move costs its step cost times a cell cost
+(:func:`~astar_study.kernels.moves.move_cost`), g is a float sum of those, and every h is
+scaled by ``Query.h_scale``, the smallest cell cost of the map, so that a heuristic
+admissible (consistent) for unit cell costs stays so. Sums of arbitrary floats are not
+counts: a costed search runs on the heap, and tells stale entries by their ``live`` keys
+(an improvement smaller than an ulp of f would leave f unchanged). BFS's priority counts
+moves whatever the costs; only its reported cost is the costmap's.
 """
 
 from __future__ import annotations
@@ -42,7 +50,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..conventions import GoalTest, StepCost, TieBreak
+from ..conventions import CostRule, GoalTest, StepCost, TieBreak
 from .jit import (
     EV_GOAL_T,
     EV_POP_T,
@@ -75,6 +83,7 @@ from .moves import (
     counts_priority,
     heuristic,
     heuristic_counts,
+    move_cost,
     octile_value,
     pack_counts,
     priority_from_counts,
@@ -109,13 +118,16 @@ CHILD_NONE, CHILD_MIN_H, CHILD_MIN_F, CHILD_MIN_H_ANY = (int(c) for c in ChildRu
 
 
 class Query(NamedTuple):
-    """One query: the grid and its endpoints."""
+    """One query: the grid, its endpoints and its costmap."""
 
     blocked: np.ndarray  # bool, shape (rows * cols,): C-order obstacle map, True = blocked
     rows: int
     cols: int
     start: int  # flat cell ids, row * cols + col, free and in the grid
     goal: int
+    costs: np.ndarray  # float64, shape (rows * cols,): cell costs, > 0 and finite on free
+    #                    cells; shape (0,) for none (every cell costs 1, as without costs)
+    h_scale: float  # the smallest cost of a free cell (1.0 without costs): h's factor
 
 
 class Rule(NamedTuple):
@@ -138,6 +150,7 @@ class Rule(NamedTuple):
     v_on_update: bool  # V also on improved entries
     compare_f: bool  # improve an entry on a smaller f, not a smaller g
     reopen: bool  # move an improved closed cell back to the open list
+    cost_rule: int  # a CostRule code: which cell cost a move pays (costs only)
 
 
 class Result(NamedTuple):
@@ -145,7 +158,7 @@ class Result(NamedTuple):
 
     status: int  # FOUND, NOT_FOUND or PARENT_CYCLE
     path: np.ndarray  # int64, shape (k, 2): (row, col) cells, start first; (0, 2) if none
-    cost: float  # sum of step costs under step_cost, recomputed from the path
+    cost: float  # sum of move costs (step costs, times cell costs on a costmap), from the path
     length: float  # Euclidean length of the path
     expanded: int  # expansions (closings, re-expansions included)
     generated: int  # distinct cells ever put in the open list
@@ -172,11 +185,14 @@ class Priority(NamedTuple):
     heuristic: int
     gr: int  # the goal's row and column
     gc: int
+    costed: bool  # moves cost their cells' costs in g (a costmap, and not unit)
+    mean: bool  # the mean of the cells left and entered (CostRule.MEAN), else the entered
+    h_scale: float  # factor on every h: the smallest cell cost where costed, else 1.0
 
 
 class Node(NamedTuple):
-    """The cell being expanded, X: its row and column, g and h, and their move counts
-    where the priority is built from counts (else 0)."""
+    """The cell being expanded, X: its row and column, g and h, their move counts where
+    the priority is built from counts (else 0), and its cell cost (costed, else 0)."""
 
     r: int
     c: int
@@ -186,21 +202,26 @@ class Node(NamedTuple):
     dg: int
     sh: int  # unit and diagonal moves of h (exact_f only)
     dh: int
+    cost: float
 
 
 @njit(inline="always")
-def _priority(rule, goal, cols):
-    """The search's :class:`Priority`."""
-    exact = rule.step_cost == StepCost.OCTILE and not rule.priority_unit
+def _priority(rule, q):
+    """The search's :class:`Priority` for query ``q``."""
+    goal = q.goal
+    cols = q.cols
+    costed = q.costs.shape[0] > 0 and not rule.priority_unit
+    exact = rule.step_cost == StepCost.OCTILE and not rule.priority_unit and not costed
     exact_f = counts_priority(rule.step_cost, rule.priority_unit, rule.heuristic,
-                              rule.g_coef, rule.weight, rule.hp_coef)
-    q = count_scale(rule.g_coef, rule.weight, rule.hp_coef) if exact_f else np.int64(1)
-    gi = np.int64(rule.g_coef * q) if exact_f else np.int64(0)  # whole when exact_f
-    wi = np.int64(rule.weight * q) if exact_f else np.int64(0)
+                              rule.g_coef, rule.weight, rule.hp_coef) and not costed
+    scale = count_scale(rule.g_coef, rule.weight, rule.hp_coef) if exact_f else np.int64(1)
+    gi = np.int64(rule.g_coef * scale) if exact_f else np.int64(0)  # whole when exact_f
+    wi = np.int64(rule.weight * scale) if exact_f else np.int64(0)
     pi = np.int64(rule.hp_coef) if exact_f else np.int64(0)
-    return Priority(exact, exact_f, gi, wi, pi, 1.0 / q, rule.g_coef, rule.weight,
+    return Priority(exact, exact_f, gi, wi, pi, 1.0 / scale, rule.g_coef, rule.weight,
                     rule.hp_coef, rule.priority_unit, rule.step_cost, rule.heuristic,
-                    goal // cols, goal % cols)
+                    goal // cols, goal % cols, costed, rule.cost_rule == CostRule.MEAN,
+                    q.h_scale if costed else 1.0)
 
 
 @njit(inline="always")
@@ -230,8 +251,9 @@ def _g_of(pri, g, gbits, u):
 
 
 @njit(inline="always")
-def _node(pri, g, gbits, ux, cols):
-    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded."""
+def _node(pri, g, gbits, ux, cols, cp):
+    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded (``cp``: the
+    costs' pointer)."""
     r = np.int64(ux // np.uint64(cols))
     c = np.int64(ux % np.uint64(cols))
     sg = np.int64(0)
@@ -248,19 +270,23 @@ def _node(pri, g, gbits, ux, cols):
     if pri.exact_f:  # h from its counts, as heuristic() builds it
         sh, dh = heuristic_counts(pri.heuristic, r, c, pri.gr, pri.gc)
         hx = octile_value(sh, dh)
-    else:
-        hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc)
-    return Node(r, c, gx, hx, sg, dg, sh, dh)
+    else:  # (h_scale is 1.0 unless costed: the product is h itself)
+        hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc) * pri.h_scale
+    return Node(r, c, gx, hx, sg, dg, sh, dh, cp[ux] if pri.costed else 0.0)
 
 
 @njit(inline="always")
-def _child_g(pri, x, dr, dc):
-    """g of X's neighbour (x.r + dr, x.c + dc) through X, and the diagonal moves that
-    step adds to the counts (exact only, else 0)."""
+def _child_g(pri, x, dr, dc, costs, y):
+    """g of X's neighbour Y = (x.r + dr, x.c + dc), cell ``y``, through X, and the
+    diagonal moves that step adds to the counts (exact only, else 0); where costed, the
+    move costs its cells' costs (``costs``, an array or pointer) too."""
     if pri.exact:
         dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
-    return x.g + (1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)), np.int64(0)
+    step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
+    if pri.costed:
+        step = move_cost(step, x.cost, costs[y], pri.mean)
+    return x.g + step, np.int64(0)
 
 
 @njit(inline="always")
@@ -273,7 +299,7 @@ def _child_f(pri, x, yr, yc, gy, dd):
         f = priority_from_counts(pri.gi, pri.wi, pri.pi, x.sg + 1 - dd, x.dg + dd, sh, dh,
                                  x.sh, x.dh, pri.inv_q)
         return octile_value(sh, dh), f
-    hy = heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc)
+    hy = heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc) * pri.h_scale  # (see _node)
     return hy, pri.g_coef * gy + pri.weight * (hy + pri.hp_coef * x.h)
 
 
@@ -337,9 +363,9 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit):
         if rule.child_rule != ChildRule.MIN_H_ANY and not ok:
             continue
         if rule.child_rule == ChildRule.MIN_F:
-            gy, dd = _child_g(pri, x, dr, dc)
+            gy, dd = _child_g(pri, x, dr, dc, q.costs, y)
             _, val = _child_f(pri, x, yr, yc, gy, dd)
-        else:
+        else:  # (unscaled: h_scale > 0 keeps the order)
             val = heuristic(rule.heuristic, yr, yc, pri.gr, pri.gc)
         if val < best:  # strict: the first in neighbour order wins ties
             best = val
@@ -359,7 +385,7 @@ def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f):
     px = parent_of(pmove, cell, cols)
     hp = 0.0
     if px >= 0:
-        hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc)
+        hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc) * pri.h_scale
     _record(tr, ntr, kind, cell, px, x.g, x.h, hp, v, f)
 
 
@@ -372,7 +398,7 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on):
     start = q.start
     sr = start // q.cols
     sc = start % q.cols
-    h0 = heuristic(rule.heuristic, sr, sc, pri.gr, pri.gc)
+    h0 = heuristic(rule.heuristic, sr, sc, pri.gr, pri.gc) * pri.h_scale  # (see _node)
     f0 = rule.weight * h0
     if pri.exact_f:
         sh, dh = heuristic_counts(rule.heuristic, sr, sc, pri.gr, pri.gc)
@@ -385,7 +411,7 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on):
     cells.mark[start] = open_s
     if trace_on:
         cells.vcell[start] = 0.0
-    if not stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule):
+    if pri.costed or not stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule):
         cells.live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
     tie = rule.tie_break
     level = np.int64(0)
@@ -429,13 +455,14 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     Parameters
     ----------
     query : tuple
-        The fields of :class:`Query`: the grid, flat, and the endpoints' flat ids.
+        The fields of :class:`Query`: the grid, flat, the endpoints' flat ids, and the
+        costmap (flat, or empty) with its smallest cost.
     rule : tuple
         The fields of :class:`Rule` (:func:`astar_study.search.kernel_plan`).
     cells : tuple
         The fields of :class:`~astar_study.kernels.state.Cells`: a workspace
         (:func:`workspace_arrays`) for at least this grid, with ``live`` and ``vcell``
-        as this search needs them.
+        as this search needs them (``live`` for every search on a costmap).
     base : int
         The stamp base (:func:`restamp`): the search stamps ``base + 1`` and ``base + 2``,
         which no value left in ``mark`` may equal.
@@ -485,9 +512,9 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     :func:`octile_value` of integer counts. One word per cell, not g and an array of
     counts: at 1024 x 1024 the loop waits on the cell state's cache misses.
     """
-    blocked, rows, cols, start, goal = query
+    blocked, rows, cols, start, goal, costs, h_scale = query
     rule = Rule(*rule)
-    q = Query(blocked, rows, cols, start, goal)
+    q = Query(blocked, rows, cols, start, goal, costs, h_scale)
     cells = Cells(*cells)
     heap = OpenList(*open_list)  # the heap's arrays are replaced where they need room
     # The hot loop indexes arrays, and its inlined helpers get pointers (jit.pointer).
@@ -495,14 +522,16 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                                          cells.live, cells.vcell)
     gbits = pointer_as(g, np.int64)  # packed octile counts (see Notes)
     bu = pointer_as(blocked, np.uint8)
+    cp = pointer(costs)  # (read only where pri.costed: costs may be empty)
     open_s = base + 1
     closed_s = base + 2
-    pri = _priority(rule, goal, cols)
-    queue = queue_of(rule)
+    pri = _priority(rule, q)
+    # Float sums of cell costs are neither counts nor integers: the heap (module docstring).
+    queue = Queue.HEAP if pri.costed else queue_of(rule)
     bucket = queue == Queue.BUCKET
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
-    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule)
+    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and not pri.costed
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
     cmp_g = monotone or not rule.compare_f
     by_h = rule.tie_break == TieBreak.LARGER_G or rule.tie_break == TieBreak.SMALLER_H
@@ -518,8 +547,10 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, levels,
                                      open_s, tr, trace_on)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
-    # scale, and V is taken as 0 (only start == goal or the zero heuristic).
-    v_unit = rule.v_scale * rows * cols / h0 if h0 > 0.0 else 0.0
+    # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
+    # costmap V is in cost units, times the smallest cost as h is, so that scaling every
+    # cost scales f and changes no choice (h_scale is 1.0 otherwise: V as the thesis's).
+    v_unit = rule.v_scale * rows * cols * pri.h_scale / h0 if h0 > 0.0 else 0.0
     size = 1  # heap entries, or entries ever made (bucket and layered queues)
     seq = np.int64(1)  # typed, not a literal (see jit.NO_TRACE)
     in_queue = 1  # live entries of the bucket or layered queue
@@ -577,7 +608,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                 continue
             mark[ux] = closed_s
             expanded += 1
-            xn = _node(pri, pointer(g), gbits, ux, cols)
+            xn = _node(pri, pointer(g), gbits, ux, cols, cp)
             if trace_on:
                 _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
                                  vcell[x], f)
@@ -612,7 +643,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                 # already the least: skip it before computing its g.
                 if monotone and my == closed_s:
                     continue
-                gy, dd = _child_g(pri, xn, dr, dc)
+                gy, dd = _child_g(pri, xn, dr, dc, cp, uy)
                 seen = 1 if my == open_s else (2 if my == closed_s else 0)
                 # the common rejection, decided before computing h
                 if seen != 0 and cmp_g and not gy < _g_of(pri, pointer(g), gbits, uy):
@@ -682,6 +713,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     # With compare on g the parents form a tree (g strictly drops along every pointer);
     # with compare on f a cycle is possible and reported (read_path).
     status, path, cost, length = read_path(status, pmove, start, goal, rows * cols, cols,
-                                           rule.step_cost)
+                                           rule.step_cost, costs,
+                                           rule.cost_rule == CostRule.MEAN)
     return (status, path, cost, length, expanded, generated, pushes, reopened,
             tr[:ntr].copy(), (heap.hf, heap.ht, heap.hs, heap.hc))

@@ -1,5 +1,6 @@
-"""Moves on the grid: neighbour order, corner rules, step costs, heuristics, and the exact
-octile arithmetic (costs kept as counts of unit and diagonal moves)."""
+"""Moves on the grid: neighbour order, corner rules, step costs, a costmap's move costs,
+heuristics, and the exact octile arithmetic (costs kept as counts of unit and diagonal
+moves)."""
 
 from __future__ import annotations
 
@@ -170,6 +171,18 @@ def step_cost(kind, dr, dc):
     if kind == StepCost.OCTILE and dr != 0 and dc != 0:
         return SQRT2
     return 1.0
+
+
+@njit(**INNER)
+def move_cost(step, left, entered, mean):
+    """Cost of one move on a costmap: its ``step`` cost (:func:`step_cost`) times the
+    cell cost of the :class:`~astar_study.conventions.CostRule`: the cell ``entered``'s
+    cost, or with ``mean`` the mean of it and the cost of the cell ``left``. The search's
+    g and the path's reported cost both add these, in path order, so that the cost of a
+    path read back equals its g bit for bit."""
+    if mean:
+        return step * (0.5 * (left + entered))
+    return step * entered
 
 
 #: The diagonal moves of a packed octile cost (best_first's Notes): the low 32 bits, the

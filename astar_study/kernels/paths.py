@@ -9,7 +9,7 @@ from numba import njit
 
 from ..conventions import StepCost
 from .jit import FOUND, INNER, PARENT_CYCLE
-from .moves import DC8, DR8, SQRT2
+from .moves import DC8, DR8, SQRT2, move_cost, step_cost
 
 
 # The copies in the growing functions are loops, not ``b[:m] = a``: a slice assignment
@@ -126,12 +126,16 @@ def walk_back(pmove, start, goal, n, cols, cost_kind):
 
 
 @njit(inline="always")
-def read_path(status, pmove, start, goal, n, cols, cost_kind):
+def read_path(status, pmove, start, goal, n, cols, cost_kind, costs, mean):
     """The path of a search that ended with ``status``: (status, path, cost, length).
     Where ``FOUND``, the path from ``start`` to ``goal`` along the parent moves, as (row,
     col) cells, start first, and its cost and length; the status turns ``PARENT_CYCLE``,
     with cost and length 0, where the pointers form a cycle (:func:`walk_back`).
     Otherwise, and then, an empty (0, 2) path.
+
+    With a costmap (``costs``, flat, not empty; ``mean``: its cost rule) the cost is the
+    sum of the moves' :func:`~astar_study.kernels.moves.move_cost`, added from the start
+    as the search adds g; otherwise the step costs under ``cost_kind``.
 
     Built here, in (row, col) form, because search() returns it so: converting flat ids
     in Python would cost more than a small search. One allocation for every outcome: each
@@ -152,4 +156,12 @@ def read_path(status, pmove, start, goal, n, cols, cost_kind):
             cur = parent_of(pmove, cur, cols)
         path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
         path[0, 1] = start % cols
+        if costs.shape[0] > 0:
+            cost = 0.0
+            for i in range(1, count):
+                dr = path[i, 0] - path[i - 1, 0]
+                dc = path[i, 1] - path[i - 1, 1]
+                cost += move_cost(step_cost(cost_kind, dr, dc),
+                                  costs[path[i - 1, 0] * cols + path[i - 1, 1]],
+                                  costs[path[i, 0] * cols + path[i, 1]], mean)
     return status, path, cost, length
