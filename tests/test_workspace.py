@@ -147,7 +147,7 @@ def test_threads_have_workspaces_of_their_own():
 def test_batch_and_timer_workspaces_agree_with_search(algorithm):
     """``search_many``'s workers and the ``time_query`` loop reuse workspaces of their own
     inside one jitted call; their counts equal ``search``'s, query by query."""
-    from astar_study.search import kernel_plan
+    from astar_study.search import NO_COSTS, kernel_plan
 
     grids, starts, goals = random_queries(np.random.default_rng(3), 25, 20, 0.3)
     out = ast.search_many(grids, starts, goals, algorithm, "thesis")
@@ -157,6 +157,7 @@ def test_batch_and_timer_workspaces_agree_with_search(algorithm):
         g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
         cols = g.shape[1]
         ws = W.Workspace(g.size, sum(g.shape), algorithm == "modified_astar", False)
-        query = (g.reshape(-1), g.shape[0], cols, sr * cols + sc, tr * cols + tc)
+        query = (g.reshape(-1), g.shape[0], cols, sr * cols + sc, tr * cols + tc,
+                 NO_COSTS, 1.0)
         repeated, nxt, _ = K.repeat_search(query, rule, 3, *ws.search_args(ws.take()))
         assert repeated == res.expanded and nxt == 6  # bases 0, 2 and 4 used; 6 is next
