@@ -62,9 +62,10 @@ def _kernel_args(algorithm, conventions, weight, options):
 _SEARCH_FNS: dict = {}
 
 
-def search_function(rule):
+def search_function(rule, costed: bool = False):
     """:func:`astar_study.kernels.best_first` as a first-class function, for
-    :func:`astar_study.kernels.batch_search` with the kernel's ``rule`` (a plain tuple).
+    :func:`astar_study.kernels.batch_search` with the kernel's ``rule`` (a plain tuple),
+    on costmaps where ``costed`` (the specialisation with costs arrays, not None).
 
     An object of Numba's wrapper address protocol: the address of best_first's compiled
     C wrapper, for the argument types the batch passes (a search's, as
@@ -75,12 +76,12 @@ def search_function(rule):
     best_first itself is returned, and the batch links it as before (slower to compile
     only).
     """
-    key = tuple(map(type, rule))  # the rest of the signature is fixed
+    key = (tuple(map(type, rule)), bool(costed))  # the rest of the signature is fixed
     fn = _SEARCH_FNS.get(key)
     if fn is None:
         cells, base, open_list = Workspace(1, 2, False, False).search_args(0)
         query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0),
-                 NO_COSTS, 1.0)
+                 np.zeros(0, np.float64) if costed else NO_COSTS, 1.0)
         sample = (query, tuple(rule), cells, base, open_list, K.NO_TRACE)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
@@ -286,7 +287,8 @@ def search_many(
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        K.batch_search(search_function(args), (flat, offsets, rows, cols) + cost_maps,
+        K.batch_search(search_function(args, cost_maps[0] is not NO_COSTS),
+                       (flat, offsets, rows, cols) + cost_maps,
                        grid_of, s, t, args, worker_count(len(s)), out_i, out_f)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():

@@ -59,9 +59,9 @@ def as_grid(grid) -> np.ndarray:
     return np.ascontiguousarray(arr != 0)
 
 
-#: The kernels' costs where there are none (Query.costs): empty, so costs=None compiles
-#: the same signature as a costmap does.
-NO_COSTS = np.empty(0, dtype=np.float64)
+#: The kernels' costs where there are none (Query.costs): None, a type of its own, whose
+#: specialisation of the kernels has no costmap code (kernels.moves.has_costs).
+NO_COSTS = None
 
 
 class Costmap(NamedTuple):
@@ -460,8 +460,8 @@ def _costed(arr, cm: Costmap, s, t, algorithm, conv, args, live, trace) -> Searc
 def _best_first(blocked, s, t, costs, smallest, algorithm, conv, args, live,
                 trace) -> SearchResult:
     """One best-first search (what :func:`search` runs inline without costs): obstacles
-    ``blocked``, the kernels' ``costs`` (flat, or :data:`NO_COSTS`) of ``smallest``
-    cost."""
+    ``blocked``, the kernels' ``costs`` (flat, or :data:`NO_COSTS`) whose smallest is
+    ``smallest``."""
     rows, cols = blocked.shape
     ws = for_best_first(rows, cols, args, trace, live)
     cells, base, open_list = ws.search_args(ws.take())

@@ -163,7 +163,7 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
                 assert out_i[q, 0] == K.FOUND
                 assert out_i[q, 2] == wants[q].expanded and out_f[q, 0] == wants[q].cost
 
-    monkeypatch.setattr(batch, "search_function", lambda a: Failing())
+    monkeypatch.setattr(batch, "search_function", lambda *a: Failing())
     with pytest.raises(MemoryError,
                        match=r"query 1 ran out .* [1-3] of 4 queries have no result"):
         ast.search_many(grid, starts, goals, "astar", "movingai")

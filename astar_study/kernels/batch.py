@@ -7,6 +7,7 @@ from numba import njit, prange
 
 from .core import Result, Rule, best_first
 from .jit import FOUND, JIT, NO_TRACE, OUT_OF_MEMORY, fetch_add
+from .moves import costs_of_grid, has_costs
 from .queues import stale_by_f
 from .state import Cells, restamp, workspace_arrays
 
@@ -18,7 +19,9 @@ def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, 
     ``maps`` is (flat, offsets, rows, cols, costs, cost_offsets, h_scale): grid ``i`` is
     ``flat[offsets[i]:]``, ``rows[i]`` x ``cols[i]`` cells, and its costmap
     ``costs[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
-    whose smallest cost is ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`).
+    whose smallest cost is ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`);
+    ``costs`` is None where no grid has one (the specialisation without costmap code,
+    :func:`~astar_study.kernels.moves.has_costs`).
 
     ``workers`` ``prange`` iterations (one per thread) each take the next query not yet
     taken, from a counter shared by all and advanced atomically (:func:`fetch_add`), until
@@ -53,7 +56,7 @@ def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, 
     nq = starts.shape[0]
     r = Rule(*rule)
     # live keys: where f does not tell stale entries, and on costmaps (core's docstring)
-    with_live = not stale_by_f(r.g_coef, r.hp_coef, r.child_rule) or costs.shape[0] > 0
+    with_live = not stale_by_f(r.g_coef, r.hp_coef, r.child_rule) or has_costs(costs)
     n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
     span = np.int64(0)  # largest rows + cols, for the bucket arrays
     for q in range(nq):  # any worker may take any query
@@ -73,10 +76,8 @@ def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, 
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
-            co = cost_offsets[gi]
-            cells_of = costs[co: co + nr * nc] if co >= 0 else costs[0:0]
             query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
-                     cells_of, h_scale[gi])
+                     costs_of_grid(costs, cost_offsets[gi], nr * nc), h_scale[gi])
             res = Result(*search_fn(query, rule, cells, stamp, open_list, NO_TRACE))
             if res.heap[0].shape[0] == 0:  # the call raised (see above): no heap is empty
                 fetch_add(taken, nq)  # no worker takes another query

@@ -34,13 +34,15 @@ Octile costs are kept as move counts (unit and diagonal moves), and every g, h a
 denominator), f is the one float :func:`octile_value` of its counts, so that rounding
 never decides a comparison of equal costs.
 
-On a costmap (``Query.costs`` not empty) a move costs its step cost times a cell cost
+On a costmap (``Query.costs`` neither None nor empty) a move costs its step cost times a cell cost
 (:func:`~astar_study.kernels.moves.move_cost`), g is a float sum of those, and every h is
 scaled by ``Query.h_scale``, the smallest cell cost of the map, so that a heuristic
 admissible (consistent) for unit cell costs stays so. Sums of arbitrary floats are not
 counts: a costed search runs on the heap, and tells stale entries by their ``live`` keys
 (an improvement smaller than an ulp of f would leave f unchanged). BFS's priority counts
-moves whatever the costs; only its reported cost is the costmap's.
+moves whatever the costs; only its reported cost is the costmap's. A query without a
+costmap passes None, which compiles a specialisation of its own where the costmap's
+branches are constants and compile away (:func:`~astar_study.kernels.moves.has_costs`).
 """
 
 from __future__ import annotations
@@ -67,6 +69,7 @@ from .jit import (
     TRACE_COLUMNS,
     U1,
     ChildRule,
+    costs_pointer,
     pointer,
     pointer_as,
     trailing_zeros,
@@ -78,9 +81,11 @@ from .moves import (
     DR4,
     DR8,
     MOVES,
+    cell_cost,
     corner_ok,
     count_scale,
     counts_priority,
+    has_costs,
     heuristic,
     heuristic_counts,
     move_cost,
@@ -126,7 +131,7 @@ class Query(NamedTuple):
     start: int  # flat cell ids, row * cols + col, free and in the grid
     goal: int
     costs: np.ndarray  # float64, shape (rows * cols,): cell costs, > 0 and finite on free
-    #                    cells; shape (0,) for none (every cell costs 1, as without costs)
+    #                    cells; None, or shape (0,), for none (moves cost their steps)
     h_scale: float  # the smallest cost of a free cell (1.0 without costs): h's factor
 
 
@@ -210,7 +215,7 @@ def _priority(rule, q):
     """The search's :class:`Priority` for query ``q``."""
     goal = q.goal
     cols = q.cols
-    costed = q.costs.shape[0] > 0 and not rule.priority_unit
+    costed = has_costs(q.costs) and not rule.priority_unit
     exact = rule.step_cost == StepCost.OCTILE and not rule.priority_unit and not costed
     exact_f = counts_priority(rule.step_cost, rule.priority_unit, rule.heuristic,
                               rule.g_coef, rule.weight, rule.hp_coef) and not costed
@@ -272,7 +277,7 @@ def _node(pri, g, gbits, ux, cols, cp):
         hx = octile_value(sh, dh)
     else:  # (h_scale is 1.0 unless costed: the product is h itself)
         hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc) * pri.h_scale
-    return Node(r, c, gx, hx, sg, dg, sh, dh, cp[ux] if pri.costed else 0.0)
+    return Node(r, c, gx, hx, sg, dg, sh, dh, cell_cost(cp, ux) if pri.costed else 0.0)
 
 
 @njit(inline="always")
@@ -285,7 +290,7 @@ def _child_g(pri, x, dr, dc, costs, y):
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
     step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
     if pri.costed:
-        step = move_cost(step, x.cost, costs[y], pri.mean)
+        step = move_cost(step, x.cost, cell_cost(costs, y), pri.mean)
     return x.g + step, np.int64(0)
 
 
@@ -456,7 +461,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     ----------
     query : tuple
         The fields of :class:`Query`: the grid, flat, the endpoints' flat ids, and the
-        costmap (flat, or empty) with its smallest cost.
+        costmap (flat, or None) with its smallest cost.
     rule : tuple
         The fields of :class:`Rule` (:func:`astar_study.search.kernel_plan`).
     cells : tuple
@@ -522,7 +527,7 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                                          cells.live, cells.vcell)
     gbits = pointer_as(g, np.int64)  # packed octile counts (see Notes)
     bu = pointer_as(blocked, np.uint8)
-    cp = pointer(costs)  # (read only where pri.costed: costs may be empty)
+    cp = costs_pointer(costs)  # (read only where pri.costed: costs may be None or empty)
     open_s = base + 1
     closed_s = base + 2
     pri = _priority(rule, q)

@@ -107,6 +107,24 @@ else:
         return ptr(a, dtype), codegen
 
 
+if numba.config.DISABLE_JIT:
+    def costs_pointer(costs):
+        """``costs`` itself (None, or an array: what its pointer would index)."""
+        return costs
+else:
+    from numba.extending import overload as _overload
+
+    def costs_pointer(costs):
+        """:func:`pointer` of a query's costs array, or None where it has none
+        (:func:`astar_study.kernels.moves.has_costs`)."""
+
+    @_overload(costs_pointer)
+    def _costs_pointer(costs):
+        if isinstance(costs, _types.NoneType):
+            return lambda costs: None
+        return lambda costs: pointer(costs)
+
+
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller keeps
 # a stale compiled copy of a callee changed in another module of this folder. `make`
 # therefore drops the whole cache whenever any source of the package is newer than it.
