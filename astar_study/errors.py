@@ -82,3 +82,8 @@ class ImageTooLargeError(MapImageError):
 
 class OutsideMapError(AstarStudyError):
     """A world point, or a cell, lies outside the map."""
+
+
+class CostError(AstarStudyError):
+    """A ``costs`` array is not a valid costmap for its grid (shape, NaN, a cost <= 0 on
+    a free cell, not numeric), or an algorithm cannot run on the costs given."""

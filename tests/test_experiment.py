@@ -142,8 +142,9 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
     def run(workers):
         out_i = np.zeros((4, 6), np.int64)
         out_f = np.zeros((4, 2))
-        K.batch_search(Failing(), flat, np.zeros(1, np.int64), np.array([6]),
-                       np.array([6]), np.zeros(4, np.int64), np.array([1, 5, 6, 14]),
+        maps = (flat, np.zeros(1, np.int64), np.array([6]), np.array([6]), batch.NO_COSTS,
+                np.full(1, -1, np.int64), np.ones(1))
+        K.batch_search(Failing(), maps, np.zeros(4, np.int64), np.array([1, 5, 6, 14]),
                        np.full(4, 35), args, workers, out_i, out_f)
         return out_i, out_f
 
@@ -162,7 +163,7 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
                 assert out_i[q, 0] == K.FOUND
                 assert out_i[q, 2] == wants[q].expanded and out_f[q, 0] == wants[q].cost
 
-    monkeypatch.setattr(batch, "search_function", lambda a: Failing())
+    monkeypatch.setattr(batch, "search_function", lambda *a: Failing())
     with pytest.raises(MemoryError,
                        match=r"query 1 ran out .* [1-3] of 4 queries have no result"):
         ast.search_many(grid, starts, goals, "astar", "movingai")
