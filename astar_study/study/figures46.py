@@ -32,8 +32,11 @@ __all__ = [
     "ALGORITHMS",
     "METRICS",
     "READINGS",
+    "OCR_CLASSES",
     "thesis_test1",
     "thesis_counts",
+    "ocr_pattern",
+    "ocr_cells",
     "search_all",
     "counts_table",
     "readings_table",
@@ -74,6 +77,91 @@ _CLAIMS = (
     ("improved < A*", (("improved_astar", "astar"),)),
     ("modified < A*", (("modified_astar", "astar"),)),
 )
+
+
+#: What each glyph of the OCR of Fig 4.6 stands for (the figure's key: ``*`` traversed,
+#: ``#`` obstacle, ``.`` free and untraversed, S, G). The OCR writes ``*`` also as ``×``
+#: and the dots as ``÷``, ``•`` or ``:``; any other glyph (``1``, ``2``, ``4``, ``ł``) is
+#: "unreadable", an empty cell "lost".
+OCR_CLASSES = {"*": "traversed", "×": "traversed", "#": "obstacle", "S": "start",
+               "G": "goal", ".": "free", "÷": "free", "•": "free", ":": "free"}
+
+_OCR_COLUMNS = ("ocr_row", "ocr_col", "first_row", "last_row", "symbols")
+
+
+def ocr_pattern() -> pd.DataFrame:
+    """The printed Fig 4.6 as its OCR shows it: one row per cell of the OCR's table.
+
+    The thesis's figure survives only as a garbled OCR table of 10 rows x 20 columns
+    (``study/data/maps/fig46_ocr.csv``, transcribed symbol for symbol; see
+    ``fig46_reconstructed.md``). Its columns are the grid's columns; each of its rows is a
+    band of grid rows (rows 1-3, then pairs 4-5 ... 18-19, then row 20: the
+    reconstruction's assumption, each band could be a row off).
+
+    Returns
+    -------
+    DataFrame
+        ``ocr_row``, ``ocr_col`` (1-based, 10 x 20), ``first_row``, ``last_row`` (the band
+        of grid rows, 1-based), ``symbols`` (the cell's glyphs as printed, spaces kept,
+        ``""`` where the OCR kept nothing), ``glyphs`` (list of the glyphs, spaces
+        dropped) and ``classes`` (list of :data:`OCR_CLASSES` values, one per glyph).
+
+    Raises
+    ------
+    AstarStudyError
+        If the file does not have 10 x 20 cells or its bands do not tile rows 1-20.
+
+    References
+    ----------
+    Thesis §4.4, Fig 4.6 (the previous improved A*; 222 traversed printed).
+
+    Examples
+    --------
+    >>> ocr = ocr_pattern()
+    >>> ocr.shape[0], sum(c.count("traversed") for c in ocr.classes)
+    (200, 155)
+    """
+    path = paper.data_file("maps", "fig46_ocr.csv")
+    df = pd.read_csv(path, dtype={"symbols": str}, keep_default_na=False)
+    if tuple(df.columns) != _OCR_COLUMNS:
+        raise AstarStudyError(f"{path}: columns must be {list(_OCR_COLUMNS)}, got "
+                              f"{list(df.columns)}")
+    if len(df) != 200 or set(zip(df.ocr_row, df.ocr_col)) != {
+            (r, c) for r in range(1, 11) for c in range(1, 21)}:
+        raise AstarStudyError(f"{path}: needs each of the 10 x 20 OCR cells once")
+    bands = df.drop_duplicates("ocr_row").sort_values("ocr_row")
+    if (bands.first_row.iloc[0] != 1 or bands.last_row.iloc[-1] != 20
+            or (bands.first_row.to_numpy()[1:] != bands.last_row.to_numpy()[:-1] + 1).any()):
+        raise AstarStudyError(f"{path}: the bands of grid rows must tile rows 1-20 in order")
+    df["glyphs"] = [[g for g in s if not g.isspace()] for s in df["symbols"]]
+    df["classes"] = [[OCR_CLASSES.get(g, "unreadable") for g in gl] for gl in df["glyphs"]]
+    return df.sort_values(["ocr_row", "ocr_col"], ignore_index=True)
+
+
+def ocr_cells(ocr: pd.DataFrame | None = None) -> pd.DataFrame:
+    """:func:`ocr_pattern` spread over the grid: one row per glyph, placed in its band.
+
+    A cell's glyphs are stacked top to bottom in reading order, each taking an equal
+    slice of the band (``top``, ``bottom`` in grid rows, 0-based edges: row 1 spans 0 to
+    1); a cell the OCR lost is one ``"lost"`` slice over the whole band.
+
+    Returns
+    -------
+    DataFrame
+        ``ocr_row``, ``col`` (1-based), ``first_row`` (the band's first grid row,
+        1-based), ``top``, ``bottom``, ``glyph``, ``cls``.
+    """
+    ocr = ocr_pattern() if ocr is None else ocr
+    rows = []
+    for r in ocr.itertuples():
+        top, height = r.first_row - 1, r.last_row - r.first_row + 1
+        items = list(zip(r.glyphs, r.classes)) or [("", "lost")]
+        step = height / len(items)
+        for k, (glyph, cls) in enumerate(items):
+            rows.append(dict(ocr_row=int(r.ocr_row), col=int(r.ocr_col),
+                             first_row=int(r.first_row), top=top + k * step,
+                             bottom=top + (k + 1) * step, glyph=glyph, cls=cls))
+    return pd.DataFrame(rows)
 
 
 def thesis_test1() -> pd.DataFrame:

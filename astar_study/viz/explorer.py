@@ -14,12 +14,14 @@ from ..errors import AstarStudyError
 from ..maps.grids import random_grid
 from ..search import WEIGHTED, as_grid, search
 from .grid import COLORS, _steps_of, cell_sets, plot_grid
+from .style import algorithm_label, conventions_label, styled
 
 __all__ = ["draw_search", "explore", "animate_search"]
 
 
+@styled
 def draw_search(grid, start, goal, algorithm: str = "astar", conventions="thesis", ax=None,
-                one_based_ticks: bool = False, legend: bool = True, **options):
+                one_based_ticks: bool = True, legend: bool = True, **options):
     """Run one traced search and draw it: expanded and generated cells, path, counts.
 
     Parameters
@@ -40,8 +42,10 @@ def draw_search(grid, start, goal, algorithm: str = "astar", conventions="thesis
     arr = as_grid(grid)
     sets = cell_sets(res, arr.shape)
     status = f"{res.moves} moves, cost {res.cost:.3f}" if res.found else "no path"
-    title = (f"{algorithm}: {status}\nexpanded {res.expanded} · generated {res.generated} · "
-             f"pushes {res.pushes} · reopened {res.reopened}")
+    conv = conventions_label(conventions) if isinstance(conventions, str) else "custom"
+    title = (f"{algorithm_label(algorithm)}, {conv} conventions: {status}\n"
+             f"{res.expanded} expanded, {res.generated} generated, {res.pushes} pushes, "
+             f"{res.reopened} re-opened")
     ax = plot_grid(arr, start, goal, path=res.path, expanded=sets["expanded"],
                    generated=sets["generated"], ax=ax, title=title,
                    one_based_ticks=one_based_ticks, legend=legend)
@@ -118,8 +122,9 @@ def explore(size, density: float, seed: int, start=(0, 0), goal=None,
 # --- animation -----------------------------------------------------------------------------
 
 
+@styled
 def animate_search(grid, start, goal, algorithm: str = "astar", conventions="thesis",
-                   interval: int = 50, max_frames: int = 300, one_based_ticks: bool = False,
+                   interval: int = 50, max_frames: int = 300, one_based_ticks: bool = True,
                    figsize=(4.0, 4.2), dpi: int = 72, **options):
     """An animation of a search's expansion order, rebuilt from its trace.
 
@@ -192,9 +197,10 @@ def animate_search(grid, start, goal, algorithm: str = "astar", conventions="the
     (path_line,) = ax.plot([], [], color=COLORS["path"], lw=2, zorder=3)
     (ring,) = ax.plot([], [], marker="o", ms=max(4.0, 120.0 / max(rows, cols)), mfc="none",
                       mec="black", mew=1.2, linestyle="none", zorder=5)
-    title = ax.set_title("", fontsize=8)
+    title = ax.set_title("")
     fig.tight_layout()
     obstacles = arr.reshape(-1)
+    name = algorithm_label(algorithm)
 
     def update(i):
         k = shown[i]
@@ -212,7 +218,7 @@ def animate_search(grid, start, goal, algorithm: str = "astar", conventions="the
         else:
             path_line.set_data([], [])
         status = (f", {res.moves} moves" if res.found else ", no path") if last else ""
-        title.set_text(f"{algorithm}: expansion {k}/{n_exp}{status}")
+        title.set_text(f"{name}: expansion {k}/{n_exp}{status}")
         return image, path_line, ring, title
 
     anim = FuncAnimation(fig, update, frames=n_frames, interval=interval, blit=False,

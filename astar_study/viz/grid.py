@@ -12,7 +12,11 @@ under the headless Agg backend (nbmake, CI). :func:`plot_grid`, :func:`plot_trav
 (so a notebook shows them); close them with ``plt.close(fig)`` in scripts and tests.
 
 Colours: obstacles dark grey, generated (ever put in the open list) light blue, expanded
-(popped and closed) medium blue, the path an orange line, S a green and G a red marker.
+(popped and closed) medium blue, the path an orange line, S a bluish-green square and G a
+vermillion star (Okabe-Ito colours, told apart with colour-vision deficiencies; the shapes
+differ too). Rows and columns are labelled 1-based, as the thesis prints them, and the
+axis labels say so. Every figure is drawn in the package's style
+(:mod:`astar_study.viz.style`).
 
 References
 ----------
@@ -31,6 +35,7 @@ from ..errors import AstarStudyError
 from ..lazy import pd
 from ..results import SearchResult, trace_of
 from ..search import as_cell, as_grid
+from .style import PAGE_WIDTH, algorithm_label, styled
 
 __all__ = [
     "COLORS",
@@ -47,9 +52,9 @@ COLORS = {
     "generated": "#c6dbef",
     "expanded": "#6baed6",
     "obstacle": "#2b2b2b",
-    "path": "#e6550d",
-    "start": "#31a354",
-    "goal": "#de2d26",
+    "path": "#E69F00",
+    "start": "#009E73",
+    "goal": "#D55E00",
 }
 
 #: Count attributes of a SearchResult that a panel title reports.
@@ -275,16 +280,31 @@ def _cmap():
                            COLORS["obstacle"]])
 
 
-def _legend_handles():
+def _legend_handles(endpoints: bool = True):
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    return [
+    handles = [
         Patch(facecolor=COLORS["obstacle"], label="obstacle"),
-        Patch(facecolor=COLORS["generated"], edgecolor="#999999", label="generated"),
-        Patch(facecolor=COLORS["expanded"], label="expanded"),
+        Patch(facecolor=COLORS["generated"], edgecolor="#999999", lw=0.5,
+              label="generated (put in the open list)"),
+        Patch(facecolor=COLORS["expanded"], label="expanded (closed)"),
         Line2D([], [], color=COLORS["path"], lw=2, label="path"),
     ]
+    if endpoints:
+        handles += [
+            Line2D([], [], marker="s", color=COLORS["start"], linestyle="none", ms=5,
+                   label="start S"),
+            Line2D([], [], marker="*", color=COLORS["goal"], linestyle="none", ms=7,
+                   label="goal G"),
+        ]
+    return handles
+
+
+def _axis_labels(ax, one_based: bool) -> None:
+    suffix = " (1-based)" if one_based else " (0-based)"
+    ax.set_xlabel("column" + suffix)
+    ax.set_ylabel("row" + suffix)
 
 
 def _tick_positions(n: int, offset: int, most: int = 8) -> list:
@@ -298,8 +318,30 @@ def _tick_positions(n: int, offset: int, most: int = 8) -> list:
     return ticks
 
 
+def grid_frame(ax, rows: int, cols: int, one_based_ticks: bool = True,
+               gridlines: bool | None = None) -> None:
+    """The frame of a map drawing: cell ``(r, c)`` (0-based) centred at ``x = c, y = r``,
+    row 0 at the top, round tick labels (1-based by default, said in the axis labels),
+    thin lines between cells (default for maps of at most 60 x 60)."""
+    if gridlines is None:
+        gridlines = max(rows, cols) <= 60
+    if gridlines:  # two line collections: far cheaper to draw than minor-tick grids
+        ax.vlines(np.arange(0.5, cols - 1, 1.0), -0.5, rows - 0.5, color="#bbbbbb", lw=0.3,
+                  zorder=2)
+        ax.hlines(np.arange(0.5, rows - 1, 1.0), -0.5, cols - 0.5, color="#bbbbbb", lw=0.3,
+                  zorder=2)
+    offset = 1 if one_based_ticks else 0
+    for n, setter in ((cols, ax.set_xticks), (rows, ax.set_yticks)):
+        ticks = _tick_positions(n, offset)
+        setter(ticks, [str(k + offset) for k in ticks])  # fixed ticks: cheap to redraw
+    ax.set_xlim(-0.5, cols - 0.5)
+    ax.set_ylim(rows - 0.5, -0.5)
+    _axis_labels(ax, one_based_ticks)
+
+
+@styled
 def plot_grid(grid, start, goal, path=None, expanded=None, generated=None, ax=None,
-              title: str | None = None, one_based_ticks: bool = False,
+              title: str | None = None, one_based_ticks: bool = True,
               legend: bool = False, gridlines: bool | None = None):
     """Draw a grid with the cells a search touched, its path, S and G.
 
@@ -317,8 +359,9 @@ def plot_grid(grid, start, goal, path=None, expanded=None, generated=None, ax=No
     ax : matplotlib Axes, optional
         Drawn into; default a new figure from ``plt.subplots``.
     title : str, optional
-    one_based_ticks : bool, default False
-        Label rows and columns from 1, as the thesis prints them (§4.3, Fig 4.6).
+    one_based_ticks : bool, default True
+        Label rows and columns from 1, as the thesis prints them (§4.3, Fig 4.6); the
+        axis labels say which (``"column (1-based)"``). The cells passed in stay 0-based.
     legend : bool, default False
         Add a legend of the cell classes.
     gridlines : bool, optional
@@ -342,58 +385,46 @@ def plot_grid(grid, start, goal, path=None, expanded=None, generated=None, ax=No
         import matplotlib.pyplot as plt
 
         rows, cols = arr.shape
-        side = 4.5 if max(rows, cols) <= 30 else 6.0
-        _, ax = plt.subplots(figsize=(side * cols / max(rows, cols) + 0.5,
+        side = 3.0 if max(rows, cols) <= 30 else 4.5
+        _, ax = plt.subplots(figsize=(side * cols / max(rows, cols) + 0.6,
                                       side * rows / max(rows, cols) + 0.5))
     codes = _codes(arr, _as_mask(expanded, arr.shape, "expanded"),
                    _as_mask(generated, arr.shape, "generated"))
     ax.imshow(codes, cmap=_cmap(), vmin=-0.5, vmax=3.5, interpolation="nearest",
               origin="upper")
     rows, cols = arr.shape
-    if gridlines is None:
-        gridlines = max(rows, cols) <= 60
-    if gridlines:  # two line collections: far cheaper to draw than minor-tick grids
-        ax.vlines(np.arange(0.5, cols - 1, 1.0), -0.5, rows - 0.5, color="#bbbbbb", lw=0.4,
-                  zorder=2)
-        ax.hlines(np.arange(0.5, rows - 1, 1.0), -0.5, cols - 0.5, color="#bbbbbb", lw=0.4,
-                  zorder=2)
+    grid_frame(ax, rows, cols, one_based_ticks, gridlines)
     p = _as_path(path)
     if len(p):
         ax.plot(p[:, 1], p[:, 0], color=COLORS["path"], lw=2, solid_capstyle="round",
                 zorder=3)
-    marker = min(10.0, max(3.0, 60.0 / max(rows, cols)))
+    marker = min(9.0, max(3.0, 110.0 / max(rows, cols)))
     ax.plot([s[1]], [s[0]], marker="s", color=COLORS["start"], ms=marker, zorder=4,
             linestyle="none")
     ax.plot([t[1]], [t[0]], marker="*", color=COLORS["goal"], ms=marker * 1.3, zorder=4,
             linestyle="none")
-    offset = 1 if one_based_ticks else 0
-    for n, setter in ((cols, ax.set_xticks), (rows, ax.set_yticks)):
-        ticks = _tick_positions(n, offset)
-        setter(ticks, [str(k + offset) for k in ticks])  # fixed ticks: cheap to redraw
-    ax.set_xlim(-0.5, cols - 0.5)
-    ax.set_ylim(rows - 0.5, -0.5)
-    ax.set_xlabel("column" + (" (1-based)" if one_based_ticks else ""))
-    ax.set_ylabel("row" + (" (1-based)" if one_based_ticks else ""))
     if title is not None:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title)
     if legend:
-        ax.legend(handles=_legend_handles(), loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                  fontsize=8, frameon=False)
+        ax.legend(handles=_legend_handles(), loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return ax
 
 
 def _panel_title(label: str, res: SearchResult, metric: str, thesis: float | None) -> str:
-    text = (f"{label}: {res.moves} moves\nexpanded {res.expanded} · generated "
-            f"{res.generated} · pushes {res.pushes}")
+    """``label`` in words, our counts, and the thesis's count beside the one of ``metric``
+    (no difference is printed: the thesis does not say what it counts)."""
+    status = f"{res.moves} moves" if res.found else "no path"
+    text = (f"{algorithm_label(label)}\n{status}, {res.expanded} expanded,\n"
+            f"{res.generated} generated, {res.pushes} pushes")
     if thesis is not None and not (isinstance(thesis, float) and math.isnan(thesis)):
-        ours = getattr(res, metric)
-        text += f"\nthesis {thesis:g} vs our {metric} {ours} ({ours - thesis:+g})"
+        text += f"\nthesis: {thesis:g} traversed (ours: {getattr(res, metric)} {metric})"
     return text
 
 
+@styled
 def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
                    metric: str = "expanded", thesis_counts: Mapping | None = None,
-                   one_based_ticks: bool = True, panel_size: float = 3.6):
+                   one_based_ticks: bool = True, panel_size: float | None = None):
     """Side-by-side panels of the cells each algorithm traversed, with their counts.
 
     Parameters
@@ -403,6 +434,8 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
         0-based (row, col).
     results : dict of str -> SearchResult
         One panel per entry, in order; each computed with ``trace=True`` on this grid.
+        The keys are algorithm labels (``"astar"``, ``"weighted_astar_w2"``), titled in
+        words (:func:`~astar_study.viz.style.algorithm_label`).
     metric : {"expanded", "generated", "pushes"}
         Our count that the thesis's number is set beside in the titles.
     thesis_counts : dict of str -> number, optional
@@ -410,8 +443,8 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
         thesis line).
     one_based_ticks : bool, default True
         Tick labels from 1, as the thesis's figures.
-    panel_size : float
-        Inches per panel.
+    panel_size : float, optional
+        Inches per panel; default: the panels share a page's width (at most 3.2 in each).
 
     Returns
     -------
@@ -432,20 +465,23 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
     arr = as_grid(grid)
     thesis_counts = dict(thesis_counts or {})
     n = len(results)
-    fig, axes = plt.subplots(1, n, figsize=(panel_size * n, panel_size + 0.9), squeeze=False)
+    side = panel_size if panel_size is not None else min(3.2, PAGE_WIDTH / n)
+    extra = 0.75 if thesis_counts else 0.6  # the title lines
+    fig, axes = plt.subplots(1, n, figsize=(side * n, side + extra + 0.35), squeeze=False)
     for ax, (label, res) in zip(axes[0], results.items()):
         sets = cell_sets(res, arr.shape)
         plot_grid(arr, start, goal, path=res.path, expanded=sets["expanded"],
                   generated=sets["generated"], ax=ax, one_based_ticks=one_based_ticks,
                   title=_panel_title(label, res, metric, thesis_counts.get(label)))
-    fig.legend(handles=_legend_handles(), loc="lower center", ncol=4, fontsize=8,
-               frameon=False, bbox_to_anchor=(0.5, -0.02))
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.tight_layout(rect=(0, 0.07, 1, 1), w_pad=0.8)
+    fig.legend(handles=_legend_handles(), loc="lower center", ncol=3,
+               bbox_to_anchor=(0.5, 0.0))
     return fig
 
 
+@styled
 def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | None = None,
-               one_based_ticks: bool = True, panel_size: float = 2.8):
+               one_based_ticks: bool = True, panel_size: float | None = None):
     """The search drawn after each of the given expansions, one panel per step.
 
     Closed cells are drawn as expanded, cells in the open list as generated; the cell
@@ -462,8 +498,8 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
         Expansion counts to draw (0 = the start alone); default every step, from 0 to
         ``result.expanded``.
     one_based_ticks : bool, default True
-    panel_size : float
-        Inches per panel.
+    panel_size : float, optional
+        Inches per panel; default: the panels share a page's width (at most 2.6 in each).
 
     Returns
     -------
@@ -475,6 +511,7 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
     Thesis §4.3, Fig 4.2-4.5 (the worked example drawn step by step).
     """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     arr = as_grid(grid)
     trace = trace_of(result, "plot_steps")
@@ -486,7 +523,8 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
     if min(steps) < 0 or max(steps) > n_pops:
         raise AstarStudyError(f"steps must lie in 0..{n_pops} (the expansions), got {steps}")
     off = 1 if one_based_ticks else 0
-    fig, axes = plt.subplots(1, len(steps), figsize=(panel_size * len(steps), panel_size + 0.6),
+    side = panel_size if panel_size is not None else min(2.6, PAGE_WIDTH / len(steps))
+    fig, axes = plt.subplots(1, len(steps), figsize=(side * len(steps), side + 0.6),
                              squeeze=False)
     for ax, k in zip(axes[0], steps):
         sets = cell_sets(trace, arr.shape, steps=k)
@@ -500,9 +538,11 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
         plot_grid(arr, start, goal, path=path, expanded=sets["closed"],
                   generated=sets["open"], ax=ax, title=title, one_based_ticks=one_based_ticks)
         if k > 0:
-            ax.plot([cur.col], [cur.row], marker="o", ms=14, mfc="none", mec="black", mew=1.5,
-                    linestyle="none", zorder=5)
-    fig.legend(handles=_legend_handles(), loc="lower center", ncol=4, fontsize=8,
-               frameon=False, bbox_to_anchor=(0.5, -0.03))
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+            ax.plot([cur.col], [cur.row], marker="o", ms=min(14.0, 300.0 / max(arr.shape)),
+                    mfc="none", mec="black", mew=1.2, linestyle="none", zorder=5)
+    fig.tight_layout(rect=(0, 0.1, 1, 1), w_pad=0.6)
+    handles = _legend_handles()
+    handles.append(Line2D([], [], marker="o", mfc="none", mec="black", linestyle="none",
+                          ms=7, label="expanded at this step"))
+    fig.legend(handles=handles, loc="lower center", ncol=4, bbox_to_anchor=(0.5, 0.0))
     return fig
