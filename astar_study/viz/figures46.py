@@ -231,6 +231,6 @@ def plot_seeded_distribution(runs, metrics, algorithms, thesis_counts: Mapping,
     figure's, titled with their number, size and density. Returns the figure."""
     fig = plot_count_distribution(runs, list(metrics), list(algorithms),
                                   thesis_counts=thesis_counts, by=by)
-    fig.suptitle(f"{runs.instance.nunique()} seeded 20 x 20 maps like Fig 4.6 ({density:.0%} "
+    fig.suptitle(f"{runs.instance.nunique()} seeded 20 × 20 maps like Fig 4.6 ({density:.0%} "
                  "obstacles, start (1,8), goal (20,20)): our counts and the thesis's")
     return fig
