@@ -199,10 +199,12 @@ def plot_thesis_beside_ours(fig46: Mapping, results: Mapping, thesis_counts: Map
               "thesis: lost or garbled in the OCR", "thesis: edge of an OCR row",
               "obstacle (#); ours: read from the OCR", "ours: obstacle guessed",
               *(h.get_label() for h in ours[1:])]
+    height = fig.get_figheight()
+    fig.tight_layout(rect=(0, 1.08 / height, 1, 1 - 0.32 / height), w_pad=1.0)
     fig.suptitle("Fig 4.6 of the thesis beside our searches on the reconstructed 20 × 20 "
                  "map (start (1,8), goal (20,20), 1-based)", y=0.995)
-    fig.tight_layout(rect=(0, 0.21, 1, 0.97), w_pad=1.0)
-    fig.legend(handles, labels, loc="lower center", ncol=3, bbox_to_anchor=(0.5, 0.05),
+    fig.legend(handles, labels, loc="lower center", ncol=3,
+               bbox_to_anchor=(0.5, 0.33 / height),
                handler_map={tuple: HandlerTuple(ndivide=1)})
     fig.text(0.5, 0.0, "The OCR's 10 rows cover the 20 grid rows (taken as rows 1-3, 4-5, "
              "..., 18-19, 20; each band possibly a row off), the glyphs of a cell stacked "

@@ -1,10 +1,17 @@
-"""Figures of the density sweeps (notebook 04), and what every study figure shares: one
-colour and one name per algorithm, the metric labels, a log axis with plain tick labels and
-one legend per figure (:mod:`astar_study.viz.audit` draws with them too).
+"""Figures of the density sweeps (notebook 04), and what the study figures share beyond
+:mod:`astar_study.viz.style`: the metric labels, the values each metric can take, a log
+axis with plain tick labels and one legend per figure (:mod:`astar_study.viz.audit` draws
+with them too).
 
 The figures read the tables of :mod:`astar_study.study.sweeps` (or
 :func:`astar_study.summarize` output) and return a matplotlib Figure (:func:`plot_sweep`:
 an Axes). matplotlib is imported when a figure is drawn, not with the module.
+
+Bands are 95 % confidence intervals of the mean (t intervals; Wilson for the share of
+solvable draws) clipped to the values a metric can take: a count is at least 1, a time
+or a ratio at least 0, ``cost / optimum - 1`` at least 0 (a t interval over a few draws
+can reach below). Means over fewer than :data:`~astar_study.viz.style.FEW` draws are
+drawn with hollow markers and a fainter band.
 """
 
 from __future__ import annotations
@@ -17,10 +24,23 @@ from ..errors import AstarStudyError
 from ..lazy import pd
 from ..study.experiment import summarize
 from ..study.sweeps import relative_to, summarize_sweep
+from .style import (
+    ALGORITHM_COLORS,
+    ALGORITHM_NAMES,
+    ALGORITHM_ORDER,
+    FEW,
+    PAGE_WIDTH,
+    algorithm_color,
+    algorithm_label,
+    algorithm_marker,
+    conventions_label,
+    styled,
+)
 
 __all__ = [
     "ALGORITHM_COLORS",
     "ALGORITHM_NAMES",
+    "METRIC_BOUNDS",
     "METRIC_LABELS",
     "SWEEP_METRICS",
     "algorithm_label",
@@ -34,71 +54,65 @@ __all__ = [
 #: Metrics of the density sweep, in panel order (``solvable`` is the share of draws).
 SWEEP_METRICS = ("expanded", "generated", "suboptimality", "time_s", "solvable")
 
-#: Axis label of each metric (and of its ratio to A*).
+#: Axis label of each metric (and of its ratio to A*), in words with units.
 METRIC_LABELS = {
     "expanded": "expanded cells",
     "generated": "generated cells",
     "pushes": "open-list insertions",
-    "suboptimality": "cost / optimum - 1",
+    "suboptimality": "path cost / optimum − 1",
     "time_s": "time per query (µs)",
     "solvable": "share of solvable draws",
     "moves": "moves",
-    "expanded_vs_astar": "expanded / A* expanded",
-    "generated_vs_astar": "generated / A* generated",
-    "time_s_vs_astar": "time / A* time",
+    "expanded_vs_astar": "expanded / A*'s expanded",
+    "generated_vs_astar": "generated / A*'s generated",
+    "time_s_vs_astar": "time / A*'s time",
 }
 
-#: One colour per algorithm, the same in every figure.
-ALGORITHM_COLORS = {
-    "astar": "tab:blue",
-    "improved_astar": "tab:orange",
-    "modified_astar": "tab:green",
-    "dijkstra": "tab:gray",
-    "weighted_astar": "tab:purple",
-    "weighted_astar_w2": "tab:purple",
-    "(all draws)": "black",
+#: The values each metric can take, (lowest, highest): bands are clipped to them. A
+#: search expands and generates at least its start; ``cost / optimum - 1`` is at least 0
+#: when the optimum is the true one (Theta*'s any-angle paths are the exception: they are
+#: not drawn by these functions).
+METRIC_BOUNDS = {
+    "expanded": (1.0, None),
+    "generated": (1.0, None),
+    "pushes": (1.0, None),
+    "suboptimality": (0.0, None),
+    "time_s": (0.0, None),
+    "solvable": (0.0, 1.0),
+    "moves": (0.0, None),
 }
 
-#: How the figures name each algorithm (and the share of solvable draws).
-ALGORITHM_NAMES = {
-    "astar": "A*",
-    "improved_astar": "previous improved A*",
-    "modified_astar": "modified A*",
-    "weighted_astar": "weighted A*",
-    "weighted_astar_w2": "weighted A* (w = 2)",
-    "dijkstra": "Dijkstra",
-    "(all draws)": "all draws",
-}
-
-#: Algorithms in the order the figure legends list them; the others follow.
-_LEGEND_ORDER = [ALGORITHM_NAMES[k] for k in
-                 ("astar", "improved_astar", "modified_astar", "weighted_astar", "(all draws)")]
+#: Names in the order the figure legends list them; the others follow.
+_LEGEND_ORDER = [ALGORITHM_NAMES[k] for k in ALGORITHM_ORDER]
 
 #: Metrics :func:`sweep_figure` draws on a log axis.
 _LOG_METRICS = {"expanded", "generated", "pushes", "time_s"}
 
 
-def algorithm_label(name) -> str:
-    """The name a figure gives an algorithm label (``"improved_astar"`` ->
-    ``"previous improved A*"``); unknown labels as they are."""
-    return ALGORITHM_NAMES.get(name, str(name))
+def _bounds(metric: str) -> tuple:
+    if metric.endswith("_vs_astar") or "_vs_" in metric:
+        return (0.0, None)
+    return METRIC_BOUNDS.get(metric, (None, None))
 
 
 def log_axis(ax):
     """A log y axis with plain tick labels (12, 50, 200 rather than 1.2 x 10^1)."""
-    from matplotlib.ticker import FuncFormatter, LogLocator
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     ax.set_yscale("log")
     fmt = FuncFormatter(lambda v, _: f"{v:g}")
     ax.yaxis.set_major_formatter(fmt)
     ax.yaxis.set_minor_locator(LogLocator(subs=(2, 3, 5)))
-    ax.yaxis.set_minor_formatter(fmt)
-    ax.tick_params(axis="y", which="minor", labelsize=7)
+    lo, hi = ax.get_ylim()
+    # minor labels only where the decades are few, so that labels never crowd
+    ax.yaxis.set_minor_formatter(fmt if hi / max(lo, 1e-300) < 300 else NullFormatter())
+    ax.tick_params(axis="y", which="minor", labelsize=6)
 
 
-def figure_legend(fig, axes, ncol=None, y=0.965):
+def figure_legend(fig, axes, ncol=None, y=0.965, extra=()):
     """One legend for the whole figure, above the panels, gathered from every axes of
-    ``axes`` (each label once), in a fixed order: A*, previous improved, modified, ..."""
+    ``axes`` (each label once), in a fixed order: A*, improved, modified, weighted, ...;
+    ``extra`` handles (with labels) follow."""
     handles = {}
     for ax in np.ravel(axes):
         for h, lab in zip(*ax.get_legend_handles_labels()):
@@ -111,10 +125,29 @@ def figure_legend(fig, axes, ncol=None, y=0.965):
         return len(_LEGEND_ORDER)
 
     labels = sorted(handles, key=key)
-    fig.legend([handles[k] for k in labels], labels, loc="upper center",
-               ncol=ncol or len(labels), bbox_to_anchor=(0.5, y), frameon=False)
+    items = [handles[k] for k in labels] + list(extra)
+    labels += [h.get_label() for h in extra]
+    return fig.legend(items, labels, loc="upper center", ncol=ncol or len(labels),
+                      bbox_to_anchor=(0.5, y))
 
 
+def _runs(mask: np.ndarray) -> list:
+    """Index runs ``[i, j]`` (inclusive) where ``mask`` holds, each widened by one point on
+    either side so that bands of neighbouring runs meet."""
+    out, i, n = [], 0, len(mask)
+    while i < n:
+        if mask[i]:
+            j = i
+            while j + 1 < n and mask[j + 1]:
+                j += 1
+            out.append((max(i - 1, 0), min(j + 1, n - 1)))
+            i = j + 1
+        else:
+            i += 1
+    return out
+
+
+@styled
 def plot_sweep(
     summary: pd.DataFrame,
     x: str = "density",
@@ -128,15 +161,20 @@ def plot_sweep(
     colors: dict | None = None,
     legend: bool = True,
     label_format: str = "{hue}",
+    few: int | None = FEW,
 ):
     """Lines with 95 % confidence bands from :func:`astar_study.summarize` output.
+
+    Bands are clipped to the values the metric can take (:data:`METRIC_BOUNDS`; a ratio
+    ``*_vs_*`` at least 0). Where the summary has a column ``n`` and a mean rests on fewer
+    than ``few`` samples, its marker is hollow and its band fainter.
 
     Parameters
     ----------
     summary : DataFrame
         Long format, columns ``x``, ``hue`` (and ``style``), ``metric``, ``mean``,
-        ``ci_low``, ``ci_high``. Filter it to one panel's worth first (e.g. one size and
-        one conventions): each (hue, style, x) must occur once.
+        ``ci_low``, ``ci_high`` (and optionally ``n``). Filter it to one panel's worth
+        first (e.g. one size and one conventions): each (hue, style, x) must occur once.
     x : str
         Column on the horizontal axis.
     metric : str
@@ -155,7 +193,10 @@ def plot_sweep(
         Colour per hue value (default :data:`ALGORITHM_COLORS`, then the colour cycle).
     legend : bool
     label_format : str
-        Legend text, with ``{hue}`` and ``{style}`` fields.
+        Legend text, with ``{hue}`` (the algorithm in words) and ``{style}`` fields.
+    few : int, optional
+        Below this ``n`` a mean is drawn faded (default
+        :data:`~astar_study.viz.style.FEW`; None: never).
 
     Returns
     -------
@@ -194,14 +235,15 @@ def plot_sweep(
             "(e.g. one size and one conventions) first"
         )
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 3.5))
-    colors = dict(ALGORITHM_COLORS, **(colors or {}))
+        _, ax = plt.subplots(figsize=(3.4, 2.4))
+    colors = dict(colors or {})
     cycle = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
     styles = ["-", "--", ":", "-."]
+    low, high = _bounds(metric)
     hue_values = list(dict.fromkeys(sel[hue]))
     style_values = list(dict.fromkeys(sel[style])) if style else [None]
-    for hi, hv in enumerate(hue_values):
-        color = colors.get(hv, cycle[hi % len(cycle)])
+    for hi_, hv in enumerate(hue_values):
+        color = colors.get(hv) or (algorithm_color(hv, default=cycle[hi_ % len(cycle)]))
         for si, sv in enumerate(style_values):
             part = sel[sel[hue] == hv]
             if style:
@@ -210,20 +252,61 @@ def plot_sweep(
                 continue
             part = part.sort_values(x)
             xs = part[x].to_numpy(float)
-            ax.plot(xs, part["mean"].to_numpy(float) * scale, styles[si % len(styles)],
-                    marker="o", ms=3, color=color,
-                    label=label_format.format(hue=algorithm_label(hv), style=sv))
-            ax.fill_between(xs, part["ci_low"].to_numpy(float) * scale,
-                            part["ci_high"].to_numpy(float) * scale, color=color,
-                            alpha=0.18, lw=0)
+            mean = part["mean"].to_numpy(float) * scale
+            lo = part["ci_low"].to_numpy(float)
+            hi = part["ci_high"].to_numpy(float)
+            lo = np.clip(lo, low, None) if low is not None else lo
+            hi = np.clip(hi, None, high) if high is not None else hi
+            faded = (part["n"].to_numpy(float) < few if few is not None and "n" in part
+                     else np.zeros(len(part), bool))
+            label = label_format.format(hue=algorithm_label(hv),
+                                        style=conventions_label(sv))
+            marker = algorithm_marker(hv)
+            ax.plot(xs, mean, styles[si % len(styles)], color=color, label=label,
+                    marker=marker, ms=2.8, markevery=[int(k) for k in np.flatnonzero(~faded)])
+            if faded.any():
+                ax.plot(xs[faded], mean[faded], marker, ms=2.8, mfc="white", mec=color,
+                        mew=0.7, linestyle="none", zorder=3)
+            for alpha, mask in ((0.2, ~faded), (0.08, faded)):
+                for i, j in _runs(mask) if mask.any() else []:
+                    if alpha == 0.2:  # the solid band covers its own points only
+                        i, j = (i + 1 if not mask[i] else i), (j - 1 if not mask[j] else j)
+                    ax.fill_between(xs[i:j + 1], lo[i:j + 1] * scale, hi[i:j + 1] * scale,
+                                    color=color, alpha=alpha, lw=0)
     ax.set_xlabel(x.replace("_", " "))
     ax.set_ylabel(ylabel if ylabel is not None else METRIC_LABELS.get(metric, metric))
-    ax.grid(alpha=0.3)
+    ax.grid(alpha=0.4)
     if legend:
-        ax.legend(fontsize=8)
+        ax.legend()
     return ax
 
 
+def _few_handle():
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], marker="o", mfc="white", mec="black", linestyle="none", ms=3.5,
+                  label=f"hollow: fewer than {FEW} solvable draws (fainter band)")
+
+
+def _solvable_counts(ax, part: pd.DataFrame, twin: bool) -> None:
+    """On a share-of-solvable-draws panel, a dotted line where :data:`FEW` draws remain
+    solvable and, with ``twin``, a right-hand axis of the number of solvable draws (only
+    when every density has the same number of draws)."""
+    totals = set(part["n"].astype(int))
+    if len(totals) != 1:
+        return
+    total = totals.pop()
+    ax.axhline(FEW / total, color="#D55E00", lw=0.7, ls=":")
+    if twin:
+        right = ax.twinx()
+        lo, hi = ax.get_ylim()
+        right.set_ylim(lo * total, hi * total)
+        right.set_ylabel(f"solvable draws (n of {total})")
+        right.tick_params(axis="y", labelsize=6)
+
+
+
+@styled
 def sweep_figure(
     summary: pd.DataFrame,
     conventions: str = "thesis",
@@ -231,24 +314,28 @@ def sweep_figure(
     metrics: Sequence[str] = SWEEP_METRICS,
     title: str | None = None,
 ):
-    """A grid of sweep panels for one conventions preset: rows = sizes, cols = metrics.
+    """A grid of sweep panels for one conventions preset: rows = metrics, cols = sizes.
 
     Parameters
     ----------
     summary : DataFrame
         :func:`summarize_sweep` output (columns ``conventions``, ``size``, ``density``,
-        ``algorithm``, ``metric``, ``mean``, ``ci_low``, ``ci_high``).
+        ``algorithm``, ``metric``, ``n``, ``mean``, ``ci_low``, ``ci_high``).
     conventions : str
         The ``conventions`` label to draw (``"thesis"``, ``"movingai"``, ...).
     sizes : sequence of str, optional
-        ``size`` labels, top to bottom (default: as they occur).
+        ``size`` labels, left to right (default: as they occur).
     metrics : sequence of str
-        Panel columns; counts and time on a log axis, time in µs.
+        Panel rows; counts and time on a log axis, time in µs. The share of solvable draws
+        gets a second axis with their number and a dotted line at
+        :data:`~astar_study.viz.style.FEW`.
     title : str, optional
 
     Returns
     -------
     matplotlib Figure
+        ``fig.axes[:len(metrics) * len(sizes)]`` are the panels, row by row; second axes
+        follow.
     """
     import matplotlib.pyplot as plt
 
@@ -258,10 +345,12 @@ def sweep_figure(
                               f"{sorted(summary['conventions'].unique())}")
     sizes = list(sizes) if sizes is not None else list(dict.fromkeys(sub["size"]))
     metrics = list(metrics)
-    fig, axes = plt.subplots(len(sizes), len(metrics), figsize=(3.6 * len(metrics),
-                             2.8 * len(sizes)), squeeze=False, sharex=True)
-    for i, size in enumerate(sizes):
-        for j, m in enumerate(metrics):
+    height = 1.5 * len(metrics) + 1.0
+    fig, axes = plt.subplots(len(metrics), len(sizes), figsize=(PAGE_WIDTH, height),
+                             squeeze=False, sharex=True)
+    twins = []
+    for i, m in enumerate(metrics):
+        for j, size in enumerate(sizes):
             ax = axes[i, j]
             part = sub[(sub["size"] == size) & (sub["metric"] == m)]
             if part.empty:
@@ -269,25 +358,29 @@ def sweep_figure(
                 continue
             plot_sweep(part, "density", m, ax=ax, legend=False,
                        scale=1e6 if m == "time_s" else 1.0,
-                       ylabel=METRIC_LABELS.get(m, m) if j else
-                       f"{size}\n{METRIC_LABELS.get(m, m)}")
+                       ylabel=METRIC_LABELS.get(m, m) if j == 0 else "")
             if m in _LOG_METRICS:
                 log_axis(ax)
             if m == "solvable":
                 ax.set_ylim(-0.03, 1.03)
+                twins.append((ax, part, j == len(sizes) - 1))
             if i == 0:
-                ax.set_title(METRIC_LABELS.get(m, m), fontsize=10)
-            if i < len(sizes) - 1:
-                ax.set_xlabel("")
-            else:
-                ax.set_xlabel("obstacle density")
-    fig.suptitle(title or f"Density sweep under {conventions.upper()} conventions "
-                 "(mean, 95 % CI)", y=0.995)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.55 / fig.get_figheight()))
-    figure_legend(fig, axes, y=1 - 0.3 / fig.get_figheight())
+                ax.set_title(size.replace("x", " × ") + " cells")
+            ax.set_xlabel("obstacle density" if i == len(metrics) - 1 else "")
+    for ax, part, right in twins:
+        _solvable_counts(ax, part, right)
+    few = (sub["n"] < FEW).any() if "n" in sub else False
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.62 / height), h_pad=0.6, w_pad=0.8)
+    fig.suptitle(title or f"Density sweep under the {conventions_label(conventions)} "
+                 "conventions: mean over the solvable draws\n(bands: 95 % CI, clipped to "
+                 f"possible values; dotted: {FEW} solvable draws)", y=0.997)
+    axes_main = axes[:-1] if metrics[-1] == "solvable" else axes
+    figure_legend(fig, axes_main, y=1 - 0.38 / height,
+                  extra=[_few_handle()] if few else ())
     return fig
 
 
+@styled
 def conventions_figure(
     df: pd.DataFrame,
     sizes: Sequence[str] | None = None,
@@ -313,8 +406,11 @@ def conventions_figure(
     Returns
     -------
     matplotlib Figure
+        ``fig.axes[:3 * len(sizes)]`` are the panels, row by row; second axes follow.
     """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     sub = df[df["conventions"].isin(list(conventions))]
     if sub["conventions"].nunique() < 2:
@@ -327,29 +423,44 @@ def conventions_figure(
     s_sub = summarize(rel, by=by, metrics=["suboptimality"], method=method)
     s_solv = summarize_sweep(sub, metrics=("expanded",))
     s_solv = s_solv[s_solv["metric"] == "solvable"]
-    rows = [(s_rel, ratio, f"expanded / {algorithm_label(baseline)} expanded"),
-            (s_sub, "suboptimality", "cost / optimum - 1"),
-            (s_solv, "solvable", "share of solvable draws")]
+    rows = [(s_rel, ratio, f"expanded / {algorithm_label(baseline)}'s expanded"),
+            (s_sub, "suboptimality", METRIC_LABELS["suboptimality"]),
+            (s_solv, "solvable", METRIC_LABELS["solvable"])]
     sizes = list(sizes) if sizes is not None else list(dict.fromkeys(sub["size"]))
-    fig, axes = plt.subplots(len(rows), len(sizes), figsize=(4.4 * len(sizes), 3.0 * len(rows)),
+    height = 1.75 * len(rows) + 1.0
+    fig, axes = plt.subplots(len(rows), len(sizes), figsize=(PAGE_WIDTH, height),
                              squeeze=False, sharex=True)
-    for j, size in enumerate(sizes):
-        for i, (summ, m, lab) in enumerate(rows):
+    twins = []
+    for i, (summ, m, lab) in enumerate(rows):
+        for j, size in enumerate(sizes):
             ax = axes[i, j]
             part = summ[summ["size"] == size]
             plot_sweep(part, "density", m, hue="algorithm", style="conventions", ax=ax,
                        legend=False, ylabel=lab if j == 0 else "",
                        label_format="{hue} ({style})")
             if m == ratio:
-                ax.axhline(1.0, color="k", lw=0.8)
+                ax.axhline(1.0, color="black", lw=0.7)
                 log_axis(ax)
             if m == "solvable":
                 ax.set_ylim(-0.03, 1.03)
+                twins.append((ax, part[part["conventions"] == conventions[0]],
+                              j == len(sizes) - 1))
             if i == 0:
-                ax.set_title(size)
+                ax.set_title(size.replace("x", " × ") + " cells")
             ax.set_xlabel("obstacle density" if i == len(rows) - 1 else "")
-    fig.suptitle(f"{conventions[0].upper()} (solid) vs {conventions[1].upper()} (dashed): "
-                 "mean, 95 % CI", y=0.995)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.8 / fig.get_figheight()))
-    figure_legend(fig, axes, ncol=4, y=1 - 0.3 / fig.get_figheight())
+    for ax, part, right in twins:
+        _solvable_counts(ax, part, right)
+    algs = sorted(set(s_sub["algorithm"]), key=lambda a: _LEGEND_ORDER.index(
+        algorithm_label(a)) if algorithm_label(a) in _LEGEND_ORDER else 99)
+    handles = [Patch(color=algorithm_color(a), label=algorithm_label(a)) for a in algs]
+    handles += [Line2D([], [], color="black", ls=ls, label=f"{conventions_label(c)} "
+                       "conventions") for ls, c in zip(("-", "--"), conventions)]
+    handles.append(_few_handle())
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.85 / height), h_pad=0.6, w_pad=0.8)
+    fig.suptitle(f"{conventions_label(conventions[0])} against "
+                 f"{conventions_label(conventions[1])} conventions on the same draws: mean "
+                 "over the solvable draws\n(bands: 95 % CI, clipped to possible values; "
+                 f"dotted: {FEW} solvable draws)", y=0.997)
+    fig.legend(handles=handles, loc="upper center", ncol=3,
+               bbox_to_anchor=(0.5, 1 - 0.38 / height))
     return fig
