@@ -467,13 +467,13 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
     n = len(results)
     side = panel_size if panel_size is not None else min(3.2, PAGE_WIDTH / n)
     extra = 0.75 if thesis_counts else 0.6  # the title lines
-    fig, axes = plt.subplots(1, n, figsize=(side * n, side + extra + 0.35), squeeze=False)
+    fig, axes = plt.subplots(1, n, figsize=(side * n, side + extra + 0.1), squeeze=False)
     for ax, (label, res) in zip(axes[0], results.items()):
         sets = cell_sets(res, arr.shape)
         plot_grid(arr, start, goal, path=res.path, expanded=sets["expanded"],
                   generated=sets["generated"], ax=ax, one_based_ticks=one_based_ticks,
                   title=_panel_title(label, res, metric, thesis_counts.get(label)))
-    fig.tight_layout(rect=(0, 0.07, 1, 1), w_pad=0.8)
+    fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1), w_pad=0.8)
     fig.legend(handles=_legend_handles(), loc="lower center", ncol=3,
                bbox_to_anchor=(0.5, 0.0))
     return fig
@@ -540,7 +540,7 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
         if k > 0:
             ax.plot([cur.col], [cur.row], marker="o", ms=min(14.0, 300.0 / max(arr.shape)),
                     mfc="none", mec="black", mew=1.2, linestyle="none", zorder=5)
-    fig.tight_layout(rect=(0, 0.1, 1, 1), w_pad=0.6)
+    fig.tight_layout(rect=(0, 0.42 / fig.get_figheight(), 1, 1), w_pad=0.6)
     handles = _legend_handles()
     handles.append(Line2D([], [], marker="o", mfc="none", mec="black", linestyle="none",
                           ms=7, label="expanded at this step"))
