@@ -15,6 +15,7 @@ import astar_study as ast  # noqa: E402
 from astar_study.study import audit as au  # noqa: E402
 from astar_study.study import paper  # noqa: E402
 from astar_study.viz import audit as vau  # noqa: E402
+from figure_checks import check_figure  # noqa: E402
 
 ALGS = ["astar", "improved_astar", "modified_astar"]
 
@@ -214,12 +215,21 @@ def test_closest_readings_synthetic():
 def test_readings_figure(grid):
     means = au.reading_means(grid)
     scores = au.closest_readings(means)
-    fig = vau.readings_figure(scores, means, top=5)
+    fig = check_figure(lambda: vau.readings_figure(scores, means, top=5))
     bars = fig.axes[0]
     # the top 5, then the default reading (with each traversed metric) wherever it ranks
     extra = int(scores.iloc[5:].is_default.sum())
     assert len(bars.patches) == 5 + extra
     assert len(fig.axes[1].collections) == 6  # closest and default, three algorithms each
+    # the key spells each shown reading out in words, no option codes
+    key = [t.get_text() for t in fig.axes[2].texts]
+    assert not any(code in key for code in ("min_h", "min_h_any", "generate", "fifo"))
+    shown = pd.concat([scores.iloc[:5], scores[scores.is_default & (scores["rank"] > 5)]])
+    for _, row in shown.iterrows():
+        assert f"#{int(row['rank'])}" in key
+    assert set(vau.reading_words(scores.iloc[0])) <= set(key)
+    bold = {t.get_text() for t in fig.axes[2].texts if t.get_fontweight() == "bold"}
+    assert {f"#{int(r)}" for r in scores[scores.is_default]["rank"]} <= bold
 
 
 # --- audit: sensitivity and admissible heuristics ---------------------------------------------
@@ -250,8 +260,8 @@ def test_sensitivity_weight(test_like):
     assert row.expanded == ref.expanded
     assert row.expanded_vs_astar == pytest.approx(ref.expanded / base.expanded)
     s = ast.summarize(w, by=["weight", "algorithm"], metrics=["expanded_vs_astar"])
-    fig = vau.sensitivity_figure(s, s.rename(columns={"weight": "penalty_scale"}),
-                                metrics=("expanded_vs_astar",))
+    fig = check_figure(lambda: vau.sensitivity_figure(
+        s, s.rename(columns={"weight": "penalty_scale"}), metrics=("expanded_vs_astar",)))
     assert len(fig.axes) == 2
     with pytest.raises(ast.AstarStudyError, match="param"):
         au.sensitivity(test_like, "w", [1.0])
@@ -268,6 +278,20 @@ def test_compare_settings_admissible(test_like):
     assert (a.suboptimality.abs() < 1e-12).all()
     s = ast.summarize(st, by=["setting", "algorithm"], metrics=["expanded_vs_astar",
                                                                  "suboptimality"])
-    fig = vau.admissible_figure(s)
+    fig = check_figure(lambda: vau.admissible_figure(s))
     assert len(fig.axes) == 2
     assert len(fig.axes[0].patches) == 2 * len(ALGS)
+    # the bars of a setting stand left to right in the legend's order
+    ax = fig.axes[0]
+    by_label = {c.get_label(): c for c in ax.containers}
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    lefts = [min(p.get_x() for p in by_label[lab].patches) for lab in legend]
+    assert lefts == sorted(lefts) and len(legend) == len(ALGS)
+    # every value label sits above its bar's error bar, none below 0
+    for coll in ax.collections:
+        for seg in getattr(coll, "get_segments", list)():
+            assert min(seg[:, 1]) >= 0.0
+    tops = {round(p.get_x() + p.get_width() / 2, 6): p.get_height() for p in ax.patches}
+    for text in ax.texts:
+        x, y = text.xy
+        assert y >= tops[round(x, 6)] - 1e-12 and text.get_text() == f"{tops[round(x, 6)]:.2f}"

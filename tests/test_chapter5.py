@@ -53,14 +53,29 @@ def test_plot_traversed_draws_every_test(runs):
     import matplotlib.pyplot as plt
 
     from astar_study.viz import chapter5 as c5_viz
+    from astar_study.viz.style import algorithm_label
+    from figure_checks import check_figure, check_legend_words
 
-    fig = c5_viz.plot_traversed(runs)
+    fig = check_figure(lambda: c5_viz.plot_traversed(runs))
     ax = fig.axes[0]
     assert [t.get_text() for t in ax.get_xticklabels()] == [f"Test {t}" for t in range(1, 8)]
-    assert ax.get_yscale() == "log"
-    labels = ax.get_legend_handles_labels()[1]
-    assert "dijkstra: ours, expanded" in labels and "free cells of the map" in labels
-    assert sum("thesis 'traversed'" in s for s in labels) == len(c5.ALGORITHMS)
+    assert ax.get_yscale() == "log" and ax.get_ylabel()
+    labels = check_legend_words(fig)
+    # a factored legend: one colour per algorithm, one marker per quantity
+    assert len(labels) <= 12
+    assert {algorithm_label(a) for a in c5.ALGORITHMS} <= set(labels)
+    assert "ours: Dijkstra expanded (mean)" in labels and "free cells of the map" in labels
+    # every mark stays inside its test's slot (x = test - 1, +-0.5)
+    for coll in ax.collections:
+        offsets = coll.get_offsets() if hasattr(coll, "get_offsets") else []
+        for x, _ in np.asarray(offsets).reshape(-1, 2):
+            assert abs(x - round(x)) < 0.5
+    # the thick bars are the 95 % CIs of our means, from summarize
+    summ = ast.summarize(runs, by=("test", "algorithm"), metrics=("expanded",))
+    want = summ[(summ.test == 1) & (summ.algorithm == "astar")].iloc[0]
+    thick = [c for c in ax.collections if np.isclose(c.get_linewidth()[0], 2.2)]
+    segs = [s for c in thick for s in c.get_segments()]
+    assert any(np.allclose(sorted(s[:, 1]), [want.ci_low, want.ci_high]) for s in segs)
     plt.close(fig)
 
 

@@ -14,6 +14,7 @@ import astar_study as ast  # noqa: E402
 from astar_study.study import figures46 as f46  # noqa: E402
 from astar_study.study import paper  # noqa: E402
 from astar_study.viz import figures46 as f46_viz  # noqa: E402
+from figure_checks import check_figure, legend_texts, tick_labels  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -163,5 +164,87 @@ def test_viz_side_by_side_text(fig46):
 def test_viz_seeded_distribution_title(seeded):
     fig = f46_viz.plot_seeded_distribution(seeded, f46.METRICS, f46.ALGORITHMS,
                                            f46.thesis_counts(), 0.03)
-    assert fig.get_suptitle().startswith(f"{seeded.instance.nunique()} seeded")
+    assert fig.get_suptitle().startswith(f"{seeded.instance.nunique()} seeded 20 × 20 maps")
     plt.close(fig)
+
+
+# --- the printed Fig 4.6 as its OCR shows it -------------------------------------------------
+
+
+def test_ocr_pattern_holds_what_the_reconstruction_notes_count():
+    ocr = f46.ocr_pattern()
+    assert ocr.shape[0] == 200
+    classes = [c for cell in ocr["classes"] for c in cell]
+    # fig46_reconstructed.md: 155 '*' (with '×') and 11 '#'
+    assert classes.count("traversed") == 155 and classes.count("obstacle") == 11
+    at = ocr.set_index(["ocr_row", "ocr_col"])
+    assert at.loc[(1, 8), "glyphs"] == ["*", "S", "#"]  # S in the start's column 8
+    assert at.loc[(10, 20), "glyphs"] == ["G"]  # G in the goal's cell (20,20)
+    assert at.loc[(10, 19), "classes"] == ["obstacle"]
+    assert (ocr.loc[ocr.symbols == "", "classes"].map(len) == 0).all()
+    bands = ocr.drop_duplicates("ocr_row")[["first_row", "last_row"]].to_numpy().tolist()
+    assert bands[0] == [1, 3] and bands[-1] == [20, 20]
+    # the '#' the OCR shows are the reconstruction's legible obstacles, column for column
+    legible = paper.fig46_map()["legible"]
+    ocr_cols = sorted(int(r.ocr_col) for r in ocr.itertuples() for c in r.classes
+                      if c == "obstacle")
+    assert ocr_cols == sorted(int(c) + 1 for c in np.nonzero(legible)[1])
+
+
+def test_ocr_cells_stack_the_glyphs_in_their_band():
+    cells = f46.ocr_cells()
+    start = cells[cells.cls == "start"].iloc[0]
+    assert start.col == 8 and (start.top, start.bottom) == (1.0, 2.0)  # middle of rows 1-3
+    # every band is tiled by its cell's slices, lost cells included
+    for _, part in cells.groupby(["ocr_row", "col"]):
+        assert part.top.min() == part.first_row.iloc[0] - 1
+        assert np.isclose((part.bottom - part.top).sum(),
+                          part.bottom.max() - part.top.min())
+    assert set(cells.cls) == {"traversed", "free", "obstacle", "start", "goal", "lost",
+                              "unreadable"}
+
+
+def test_ocr_pattern_refuses_a_broken_file(tmp_path, monkeypatch):
+    bad = tmp_path / "fig46_ocr.csv"
+    rows = paper.data_file("maps", "fig46_ocr.csv").read_text(encoding="utf-8").splitlines()
+    bad.write_text("\n".join(rows[:-1]) + "\n", encoding="utf-8")
+    monkeypatch.setattr(paper, "data_file", lambda *parts: bad)
+    with pytest.raises(ast.AstarStudyError, match="fig46_ocr.csv: needs each of the 10 x 20"):
+        f46.ocr_pattern()
+
+
+def test_viz_thesis_beside_ours_merges_identical_searches(fig46):
+    g, s, t = fig46["grid"], fig46["start"], fig46["goal"]
+    counts = f46.thesis_counts()
+    thesis_conv = f46.search_all(g, s, t, trace=True)
+    # on this map the three THESIS searches are one and the same, cell for cell
+    sets = [ast.viz.cell_sets(r, g) for r in thesis_conv.values()]
+    same = all(np.array_equal(a[k], sets[0][k]) for a in sets for k in ("expanded",
+                                                                        "generated"))
+    fig = check_figure(lambda: f46_viz.plot_thesis_beside_ours(fig46, thesis_conv, counts))
+    assert len(fig.axes) == (2 if same else 1 + len(thesis_conv))
+    title = fig.axes[1].get_title().replace("\u00a0", " ").replace("\n", " ")
+    assert "A*, improved A* (thesis §4.1) and modified A* (thesis §4.4)" in title
+    assert "thesis: 388 / 222 / 131 traversed" in title
+    movingai = f46.search_all(g, s, t, conventions="movingai", trace=True)
+    fig = f46_viz.plot_thesis_beside_ours(fig46, movingai, counts, "movingai")
+    assert len(fig.axes) == 1 + len({r.expanded for r in movingai.values()})
+    for ax in fig.axes:
+        assert tick_labels(ax)[0] == "1" and ax.get_xlabel() == "column (1-based)"
+    # the guessed obstacle is crossed in every panel of ours, nowhere in the thesis's
+    guessed = {tuple(c) for c in np.argwhere(g & ~fig46["legible"]).tolist()}
+    for ax in fig.axes[1:]:
+        crosses = [ln for ln in ax.lines if ln.get_marker() == "x"]
+        assert {(int(y), int(x)) for ln in crosses
+                for x, y in zip(ln.get_xdata(), ln.get_ydata())} == guessed
+    assert not [ln for ln in fig.axes[0].lines if ln.get_marker() == "x"]
+    texts = legend_texts(fig)
+    assert "ours: obstacle guessed" in texts and "thesis: traversed (*)" in texts
+
+
+def test_viz_seeded_distribution_is_styled(seeded):
+    fig = check_figure(lambda: f46_viz.plot_seeded_distribution(
+        seeded, f46.METRICS, f46.ALGORITHMS, f46.thesis_counts(), 0.03))
+    for ax, alg in zip(fig.axes, f46.ALGORITHMS):  # the far thesis counts, named at the edge
+        assert ax.get_xlim()[1] < f46.thesis_counts()[alg]
+        assert f"thesis: {f46.thesis_counts()[alg]} →" in [t.get_text() for t in ax.texts]

@@ -12,6 +12,7 @@ import pytest  # noqa: E402
 import astar_study as ast  # noqa: E402
 from astar_study.study import scenarios as sc  # noqa: E402
 from astar_study.viz import scenarios as sc_viz  # noqa: E402
+from figure_checks import check_figure, check_legend_words  # noqa: E402
 
 ALGORITHMS = ["astar", "improved_astar", "modified_astar",
               {"algorithm": "weighted_astar", "weight": 2.0, "label": "weighted_astar_w2"},
@@ -73,11 +74,24 @@ def test_carry_over(runs):
 
 
 def test_plot_by_bucket(runs):
-    fig = sc_viz.plot_by_bucket(runs)
+    fig = check_figure(lambda: sc_viz.plot_by_bucket(runs))
     assert len(fig.axes) == 2 * 3
-    assert fig.axes[0].get_ylabel() == "arena.map\nmedian expanded"
-    assert len(fig.axes[0].lines) == runs.algorithm.nunique()
+    axes = np.array(fig.axes).reshape(3, 2)  # rows: expanded, time, suboptimality
+    assert axes[0, 0].get_ylabel() == "expanded cells\n(median)"
+    assert axes[0, 0].get_title().startswith("arena\ngame map")
+    assert len(axes[0, 0].lines) == runs.algorithm.nunique()
+    assert "optimal path length ÷ 4" in fig.get_supxlabel()
+    assert "Theta*" in fig.get_suptitle()
+    texts = check_legend_words(fig)
+    assert "weighted A* (w = 2)" in texts and "JPS" in texts
+    # each point is the median of a group of neighbouring buckets
+    arena = runs[(runs["map"] == "arena.map") & (runs.algorithm == "astar")]
+    x, y = axes[0, 0].lines[0].get_data()
+    first = arena[arena.bucket == arena.bucket.min()]
+    assert x[0] == pytest.approx(first.bucket.mean()) and y[0] == first.expanded.median()
     plt.close(fig)
     fig = sc_viz.plot_by_bucket(runs, maps=["8room_000.map"])
     assert len(fig.axes) == 3
     plt.close(fig)
+    with pytest.raises(ast.AstarStudyError, match="not in the runs"):
+        sc_viz.plot_by_bucket(runs, maps=["nope.map"])

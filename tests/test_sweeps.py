@@ -13,6 +13,8 @@ import pytest  # noqa: E402
 import astar_study as ast  # noqa: E402
 from astar_study.study import sweeps as sw  # noqa: E402
 from astar_study.viz import sweeps as vsw  # noqa: E402
+from astar_study.viz.style import FEW  # noqa: E402
+from figure_checks import check_figure, check_legend_words  # noqa: E402
 
 ALGS = ["astar", "improved_astar", "modified_astar"]
 SIZES = [(8, 9), (12, 12)]
@@ -184,19 +186,89 @@ def test_plot_sweep_errors():
         vsw.plot_sweep(s.drop(columns="ci_low"), metric="expanded")
 
 
+def _labelled_lines(ax):
+    return [ln for ln in ax.lines if not ln.get_label().startswith("_")]
+
+
+def _bands(ax):
+    """(ymin, ymax) of every band (fill_between) of the axes."""
+    out = []
+    for coll in ax.collections:
+        for path in coll.get_paths():
+            ys = path.vertices[:, 1]
+            out.append((ys.min(), ys.max()))
+    return out
+
+
 def test_sweep_and_conventions_figures(sweep):
     s = sw.summarize_sweep(sweep)
-    fig = vsw.sweep_figure(s, "thesis")
-    axes = np.array(fig.axes).reshape(len(SIZES), len(vsw.SWEEP_METRICS))
+    fig = check_figure(lambda: vsw.sweep_figure(s, "thesis"))
+    n_main = len(SIZES) * len(vsw.SWEEP_METRICS)
+    axes = np.array(fig.axes[:n_main]).reshape(len(vsw.SWEEP_METRICS), len(SIZES))
     assert axes[0, 0].get_yscale() == "log"
-    assert len(axes[1, 2].lines) == len(ALGS)  # suboptimality, one line per algorithm
-    assert len(axes[0, -1].lines) == 1  # the share of solvable draws
+    sub = list(vsw.SWEEP_METRICS).index("suboptimality")
+    assert len(_labelled_lines(axes[sub, 1])) == len(ALGS)  # one line per algorithm
+    assert len(_labelled_lines(axes[-1, 0])) == 1  # the share of solvable draws
+    # the left column names the metrics, the bottom row the density; sizes head columns
+    assert [ax.get_ylabel() for ax in axes[:, 0]] == [vsw.METRIC_LABELS[m]
+                                                      for m in vsw.SWEEP_METRICS]
+    assert {ax.get_xlabel() for ax in axes[-1]} == {"obstacle density"}
+    assert [ax.get_title() for ax in axes[0]] == ["8 × 9 cells", "12 × 12 cells"]
+    # a second axis counts the solvable draws (6 per size and density here)
+    twin = fig.axes[n_main:]
+    assert len(twin) == 1 and twin[0].get_ylim() == pytest.approx(
+        tuple(6 * v for v in axes[-1, -1].get_ylim()))
+    for ax in axes[sub]:
+        assert min(lo for lo, _ in _bands(ax)) >= 0.0  # cost / optimum - 1 >= 0
+    for ax in axes[-1]:
+        lo, hi = zip(*_bands(ax))
+        assert min(lo) >= 0.0 and max(hi) <= 1.0
     with pytest.raises(ast.AstarStudyError, match="conventions"):
         vsw.sweep_figure(s, "other")
-    fig2 = vsw.conventions_figure(sweep)
-    # 3 rows x 2 sizes; suboptimality panel: 3 algorithms x 2 conventions
-    assert len(fig2.axes) == 3 * len(SIZES)
-    assert len(fig2.axes[len(SIZES)].lines) == 2 * len(ALGS)
+    fig2 = check_figure(lambda: vsw.conventions_figure(sweep))
+    # 3 rows x 2 sizes (then the second axes); suboptimality: 3 algorithms x 2 conventions
+    assert len(fig2.axes) == 3 * len(SIZES) + 1
+    assert len(_labelled_lines(fig2.axes[len(SIZES)])) == 2 * len(ALGS)
+    texts = check_legend_words(fig2)
+    assert "THESIS conventions" in texts and "Moving AI conventions" in texts
+
+
+def _few_summary(metric="suboptimality"):
+    """Two algorithms over three densities; t intervals reaching below 0; few draws at the
+    last density."""
+    return pd.DataFrame({
+        "density": [0.0, 0.3, 0.6] * 2, "algorithm": ["astar"] * 3 + ["modified_astar"] * 3,
+        "metric": metric, "mean": [0.0, 0.02, 0.05, 0.01, 0.04, 0.08],
+        "ci_low": [0.0, -0.01, -0.2, 0.0, 0.01, -0.1], "ci_high": [0.0, 0.05, 0.3, 0.02,
+                                                                     0.07, 0.26],
+        "n": [60, 60, 3, 60, 60, 3]})
+
+
+def test_plot_sweep_clips_bands_to_possible_values():
+    ax = vsw.plot_sweep(_few_summary(), metric="suboptimality", few=None)
+    assert min(lo for lo, _ in _bands(ax)) == 0.0  # clipped where the t interval was < 0
+    assert max(hi for _, hi in _bands(ax)) == pytest.approx(0.3)  # the top is kept
+    share = _few_summary("solvable").assign(ci_high=[1.0, 1.02, 1.1, 1.0, 1.0, 1.05])
+    ax = vsw.plot_sweep(share, metric="solvable", few=None)
+    lo, hi = zip(*_bands(ax))
+    assert min(lo) == 0.0 and max(hi) == 1.0
+    counts = _few_summary("expanded")
+    counts[["mean", "ci_low", "ci_high"]] = counts[["mean", "ci_low", "ci_high"]] * 100 + 2
+    ax = vsw.plot_sweep(counts, metric="expanded", few=None)
+    assert min(lo for lo, _ in _bands(ax)) == 1.0  # a search expands at least its start
+
+
+def test_plot_sweep_fades_means_of_few_draws():
+    ax = vsw.plot_sweep(_few_summary(), metric="suboptimality")
+    hollow = [ln for ln in ax.lines if ln.get_markerfacecolor() == "white"]
+    # one hollow marker per algorithm, at the density with n = 3 < FEW
+    assert 3 < FEW and len(hollow) == 2
+    assert all(list(ln.get_xdata()) == [0.6] for ln in hollow)
+    solid = _labelled_lines(ax)
+    assert all(ln.get_markevery() == [0, 1] for ln in solid)
+    # the faint band covers the last step only; the solid band stops at the last full point
+    alphas = sorted({round(c.get_alpha(), 2) for c in ax.collections})
+    assert alphas == [0.08, 0.2]
 
 
 def test_headline_table(sweep):

@@ -20,6 +20,15 @@ import pytest  # noqa: E402
 import astar_study as ast  # noqa: E402
 from astar_study import viz  # noqa: E402
 from astar_study.errors import TraceError  # noqa: E402
+from astar_study.viz import style  # noqa: E402
+from figure_checks import (  # noqa: E402
+    STYLE,
+    check_figure,
+    check_legend_words,
+    legend_texts,
+    rc_unchanged,
+    tick_labels,
+)
 
 pytestmark = pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")
 
@@ -182,15 +191,21 @@ def test_plot_traversed_panels_and_titles():
     results = {a: ast.search(m["grid"], m["start"], m["goal"], a, trace=True)
                for a in THESIS_ALGS}
     thesis = {"astar": 388, "improved_astar": 222}
-    fig = viz.plot_traversed(m["grid"], m["start"], m["goal"], results, "generated", thesis)
+    fig = check_figure(lambda: viz.plot_traversed(m["grid"], m["start"], m["goal"], results,
+                                                  "generated", thesis))
     assert isinstance(fig, matplotlib.figure.Figure)
     assert len(fig.axes) == 3
     for ax, (label, res) in zip(fig.axes, results.items()):
         title = ax.get_title()
-        assert label in title
-        assert f"expanded {res.expanded}" in title and f"pushes {res.pushes}" in title
-        assert ("thesis" in title) == (label in thesis)
-    assert f"thesis 388 vs our generated {results['astar'].generated}" in fig.axes[0].get_title()
+        assert title.startswith(style.algorithm_label(label) + "\n") and "_" not in title
+        assert f"{res.expanded} expanded" in title and f"{res.pushes} pushes" in title
+        assert ("thesis: " in title) == (label in thesis)
+        assert ax.get_xlabel() == "column (1-based)" and ax.get_ylabel() == "row (1-based)"
+    # the thesis's count beside ours, with no difference printed (it does not say what it
+    # counts, so a difference would mean nothing)
+    assert title_line(fig.axes[0], -1) == (
+        f"thesis: 388 traversed (ours: {results['astar'].generated} generated)")
+    assert not any("(-" in ax.get_title() or "(+" in ax.get_title() for ax in fig.axes)
     with pytest.raises(ast.AstarStudyError, match="metric"):
         viz.plot_traversed(m["grid"], m["start"], m["goal"], results, "time")
     with pytest.raises(TraceError):
@@ -198,8 +213,14 @@ def test_plot_traversed_panels_and_titles():
                            {"a": ast.search(m["grid"], m["start"], m["goal"])})
 
 
+def title_line(ax, k):
+    return ax.get_title().splitlines()[k]
+
+
 def test_plot_steps(example, example_result):
-    fig = viz.plot_steps(example["grid"], example["start"], example["goal"], example_result)
+    fig = check_figure(lambda: viz.plot_steps(example["grid"], example["start"],
+                                              example["goal"], example_result))
+    assert tick_labels(fig.axes[0]) == ["1", "2", "3", "4", "5"]
     assert len(fig.axes) == example_result.expanded + 1
     assert fig.axes[1].get_title() == "step 1: expand (2,1)"
     fig = viz.plot_steps(example["grid"], example["start"], example["goal"], example_result,
@@ -210,30 +231,62 @@ def test_plot_steps(example, example_result):
                        steps=[9])
 
 
+def _texts(ax):
+    return [t.get_text() for t in ax.texts]
+
+
 def test_plot_count_distribution():
     inst = ast.random_instances((12, 12), 0.1, range(8), start=(0, 3), goal=(11, 11))
     df = ast.run_experiment(inst, THESIS_ALGS, timing=False, optimum=False, progress=False)
-    fig = viz.plot_count_distribution(df, thesis_counts={"astar": 500})
+    fig = check_figure(lambda: viz.plot_count_distribution(df, thesis_counts={"astar": 500}))
     assert len(fig.axes) == 9
-    lo, hi = fig.axes[0].get_xlim()
-    assert lo < 500 < hi  # the thesis's value is in view
-    fig = viz.plot_count_distribution(df, metrics=["expanded"], algorithms=["astar"])
+    ax = fig.axes[0]
+    lo, hi = ax.get_xlim()
+    # 500 is far beyond these counts: named at the edge, the axis keeps the data's range
+    assert hi < 500 and "thesis: 500 →" in _texts(ax)
+    assert hi <= df[df.algorithm == "astar"].expanded.max() + 1
+    assert [a.get_xlabel() for a in fig.axes[:3]] == ["expanded cells"] * 3
+    assert [a.get_title() for a in fig.axes[:3]] == [style.algorithm_label(a)
+                                                      for a in THESIS_ALGS]
+    assert f"mean {df[df.algorithm == 'astar'].expanded.mean():.1f}" in _texts(ax)
+    near = df[df.algorithm == "astar"].expanded.max() + 1
+    fig = viz.plot_count_distribution(df, metrics=["expanded"], algorithms=["astar"],
+                                      thesis_counts={"astar": near})
     assert len(fig.axes) == 1
     heights = sum(p.get_height() for p in fig.axes[0].patches)
     assert heights == 8  # every map in one histogram
-    both = pd.concat([df.assign(conventions="thesis"), df.assign(conventions="other")])
+    lo, hi = fig.axes[0].get_xlim()
+    assert lo < near < hi  # a thesis value near the data is drawn to scale
+    both = pd.concat([df.assign(conventions="thesis"), df.assign(conventions="movingai")])
     fig = viz.plot_count_distribution(both, ["expanded"], ["astar"], by="conventions")
-    assert sum(p.get_height() for p in fig.axes[0].patches) == 16
-    assert len(fig.axes[0].get_legend().get_texts()) == 2
+    assert sum(p.get_height() for p in fig.axes[0].patches if p.get_fill()) == 8
+    texts = check_legend_words(fig)
+    assert texts == ["ours, THESIS conventions", "our mean, THESIS conventions",
+                     "ours, Moving AI conventions", "our mean, Moving AI conventions"]
     with pytest.raises(ast.AstarStudyError, match="columns"):
         viz.plot_count_distribution(df, metrics=["nope"])
 
 
+def test_plot_count_distribution_counts_a_long_tail():
+    # 40 maps of 10 to 14 and two far beyond: the axis ends near the bulk, the two counted
+    counts = [10 + k % 5 for k in range(40)] + [300, 400]
+    df = pd.DataFrame({"algorithm": "astar", "expanded": counts})
+    fig = viz.plot_count_distribution(df, metrics=["expanded"])
+    ax = fig.axes[0]
+    assert ax.get_xlim()[1] < 30
+    assert "2 maps beyond, up to 400 →" in _texts(ax)
+    assert sum(p.get_height() for p in ax.patches) == 40
+
+
 def test_draw_search():
     m = ast.random_grid((15, 15), 0.2, seed=2, solvable=True)
-    ax, res = viz.draw_search(m.grid, m.start, m.goal, "modified_astar", "thesis",
-                              penalty_scale=0.5)
-    assert res.found and f"expanded {res.expanded}" in ax.get_title()
+    with rc_unchanged():
+        ax, res = viz.draw_search(m.grid, m.start, m.goal, "modified_astar", "thesis",
+                                  penalty_scale=0.5)
+    assert res.found and f"{res.expanded} expanded" in ax.get_title()
+    assert ax.get_title().startswith("modified A* (thesis §4.4), THESIS conventions")
+    assert tick_labels(ax)[0] == "1" and ax.get_xlabel() == "column (1-based)"
+    check_legend_words(ax.figure)
     np.testing.assert_array_equal(np.asarray(ax.images[0].get_array()) == 2,
                                   viz.cell_sets(res, m.grid)["expanded"])
 
@@ -281,3 +334,54 @@ def test_explore_drops_options_that_do_not_apply():
     assert tuple(res.path[0]) == (0, 9) and tuple(res.path[-1]) == (7, 0)  # clipped, negative
     with pytest.raises(ast.AstarStudyError, match="unknown options"):
         viz.explore(5, 0.0, 0, colour="red")
+
+
+def test_animation_is_one_based(example, collect_animations):
+    anim = viz.animate_search(example["grid"], example["start"], example["goal"],
+                              "improved_astar")
+    ax = anim._fig.axes[0]
+    assert tick_labels(ax) == ["1", "2", "3", "4", "5"]
+    assert ax.get_xlabel() == "column (1-based)"
+    anim._func(0)
+    assert ax.get_title().startswith("improved A* (thesis §4.1): expansion")
+
+
+# --- style and names -----------------------------------------------------------------------
+
+
+def test_every_algorithm_has_words_a_colour_and_a_marker():
+    for name in (*ast.ALGORITHMS, "weighted_astar_w2", "weighted_astar_w1.5"):
+        label = style.algorithm_label(name)
+        assert "_" not in label and label != name
+        assert style.algorithm_color(name).startswith("#")
+        assert style.algorithm_marker(name)
+    assert style.algorithm_label("weighted_astar_w1.5") == "weighted A* (w = 1.5)"
+    assert style.algorithm_label("weighted_astar_w2") == "weighted A* (w = 2)"
+    assert style.algorithm_color("weighted_astar_w2") == style.algorithm_color("weighted_astar")
+    # the algorithms the figures compare have colours of their own
+    main = ["astar", "improved_astar", "modified_astar", "weighted_astar", "jps",
+            "theta_star", "dijkstra"]
+    assert len({style.algorithm_color(a) for a in main}) == len(main)
+    assert len({style.algorithm_marker(a) for a in main}) == len(main)
+    assert style.algorithm_label("some_label") == "some label"
+
+
+def test_style_is_shipped_and_applied_only_inside():
+    from pathlib import Path
+
+    import tomllib
+
+    assert style.STYLE_FILE.is_file()
+    pyproject = tomllib.loads((Path(__file__).resolve().parent.parent / "pyproject.toml")
+                              .read_text())
+    data = pyproject["tool"]["setuptools"]["package-data"]["astar_study.viz"]
+    assert style.STYLE_FILE.name in data or "*.mplstyle" in data
+    assert float(STYLE["font.size"]) == 8.0 and STYLE["legend.frameon"] is False
+    before = plt.rcParams["font.size"]
+    with rc_unchanged():
+        with style.paper_style():
+            assert plt.rcParams["font.size"] == float(STYLE["font.size"])
+    assert plt.rcParams["font.size"] == before
+    fig, ax = plt.subplots()  # outside the style: matplotlib's defaults
+    assert ax.xaxis.label.get_fontsize() == matplotlib.rcParamsDefault["font.size"] == 10.0
+    assert legend_texts(fig) == []
