@@ -174,7 +174,7 @@ def write_results(df: pd.DataFrame, path) -> Path:
     return path
 
 
-def save_figure(fig, path, dpi: int = 130) -> Path:
+def save_figure(fig, path, dpi: int = 200) -> Path:
     """Save a matplotlib figure to ``path``, atomically, in the format its suffix names.
 
     Parameters
@@ -185,7 +185,8 @@ def save_figure(fig, path, dpi: int = 130) -> Path:
         ``.svg``, ...); relative to the current folder. Its folder is created if
         missing. A bare name is refused, as is a path inside the installed package.
     dpi : int
-        Resolution of raster formats.
+        Resolution of raster formats; the default suits a paper (a page-wide figure of
+        the package's style, 7 in, is 1400 px wide).
 
     Returns
     -------
