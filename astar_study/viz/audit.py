@@ -197,9 +197,9 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
     ]
     a2.legend(handles=handles, loc="upper left", ncol=2)
     fig.text(0.01, 0.005, "P: the modified A*'s optimal child (least h among the free "
-             "neighbours, least f, or least h among all 8); V: its penalty; counts: expanded "
-             "cells, generated cells or open-list insertions.", fontsize=6, ha="left",
-             va="bottom")
+             "neighbours, least f, or least h among all 8); V: its penalty;\ncounts: "
+             "expanded cells, generated cells or open-list insertions.", fontsize=6,
+             ha="left", va="bottom")
     return fig
 
 

@@ -193,8 +193,8 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
     if far_drawn:
         handles.append(Line2D([], [], color="#D55E00", marker="$→$", linestyle="none",
                               ms=7, label="the thesis's count, far off the scale"))
-    top = 0.58 / figsize[1]
-    fig.tight_layout(rect=(0, 0, 1, 1 - top - 0.25 / figsize[1]), h_pad=0.8)
+    # room above the panels for the legend (two rows) and a title below the figure's top
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.62 / figsize[1]), h_pad=0.8)
     fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 3),
                bbox_to_anchor=(0.5, 1 - 0.28 / figsize[1]))
     return fig

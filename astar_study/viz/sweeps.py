@@ -456,7 +456,7 @@ def conventions_figure(
     handles += [Line2D([], [], color="black", ls=ls, label=f"{conventions_label(c)} "
                        "conventions") for ls, c in zip(("-", "--"), conventions)]
     handles.append(_few_handle())
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.85 / height), h_pad=0.6, w_pad=0.8)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.74 / height), h_pad=0.6, w_pad=0.8)
     fig.suptitle(f"{conventions_label(conventions[0])} against "
                  f"{conventions_label(conventions[1])} conventions on the same draws: mean "
                  "over the solvable draws\n(bands: 95 % CI, clipped to possible values; "
