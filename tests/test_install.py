@@ -127,6 +127,17 @@ def test_the_wheel_holds_every_module_and_nothing_else(wheel):
         entry_points).decode()
 
 
+@pytest.mark.slow
+def test_the_wheel_ships_the_data_files(wheel):
+    names = set(zipfile.ZipFile(wheel).namelist())
+    # what the package reads at run time: the figures' style, the thesis's transcriptions
+    data = {p.relative_to(REPO).as_posix() for p in (REPO / "astar_study").rglob("*")
+            if p.is_file() and p.suffix in (".mplstyle", ".csv", ".txt", ".json")}
+    assert "astar_study/viz/astar_study.mplstyle" in data
+    assert "astar_study/study/data/maps/fig46_ocr.csv" in data
+    assert data <= names, sorted(data - names)
+
+
 def _fresh_venv(root: Path) -> Path:
     """A new virtual environment whose own site-packages is empty, and which sees the
     test run's site-packages after it (the dependencies: numpy, numba, pandas, ...) through
