@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .style import PAGE_WIDTH, algorithm_color, algorithm_label, styled
+
 __all__ = ["plot_ros_map", "plot_tradeoff"]
 
 
@@ -14,6 +16,7 @@ def _world_xy(rosmap, cells) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(x, float), np.asarray(y, float)
 
 
+@styled
 def plot_ros_map(rosmap, paths=None, places=None, layer=None, ax=None, title=None):
     """A ROS map drawn in its own frame (x right, y up, metres), with paths and places.
 
@@ -23,7 +26,8 @@ def plot_ros_map(rosmap, paths=None, places=None, layer=None, ax=None, title=Non
         From :func:`~astar_study.maps.ros.read_ros_map`: free cells white, occupied
         black, unknown grey.
     paths : dict, optional
-        Label -> path (k x 2 cells, as :func:`~astar_study.search` returns it).
+        Label -> path (k x 2 cells, as :func:`~astar_study.search` returns it); an
+        algorithm's name as label is drawn in its colour and named in words.
     places : dict, optional
         Name -> (x, y) in metres, marked and labelled.
     layer : array of uint8, optional
@@ -39,7 +43,8 @@ def plot_ros_map(rosmap, paths=None, places=None, layer=None, ax=None, title=Non
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(9, 9 * rosmap.grid.shape[0] / rosmap.grid.shape[1]))
+        rows, cols = rosmap.grid.shape
+        _, ax = plt.subplots(figsize=(PAGE_WIDTH, PAGE_WIDTH * min(1.4, rows / cols) + 0.6))
     rows, cols = rosmap.grid.shape
     res = float(rosmap.resolution)
     x0, y0 = float(rosmap.origin[0]), float(rosmap.origin[1])
@@ -51,46 +56,50 @@ def plot_ros_map(rosmap, paths=None, places=None, layer=None, ax=None, title=Non
         masked = np.ma.masked_equal(np.asarray(layer), 0)
         ax.imshow(masked, cmap="magma_r", vmin=0, vmax=255, alpha=0.45, extent=extent,
                   interpolation="nearest")
-    for label, path in (paths or {}).items():
+    for i, (label, path) in enumerate((paths or {}).items()):
         if len(path):
             x, y = _world_xy(rosmap, path)
-            ax.plot(x, y, lw=1.8, label=label)
+            # an algorithm in its colour and words; other labels as given, next colour
+            # each line thinner than the one before, so that shared stretches show both
+            ax.plot(x, y, lw=max(0.8, 2.6 - 0.6 * i), color=algorithm_color(label, default=None),
+                    label=algorithm_label(label), solid_capstyle="butt")
     for name, (px, py) in (places or {}).items():
         ax.plot(px, py, "o", ms=7, mfc="white", mec="black", zorder=5)
-        ax.annotate(name, (px, py), xytext=(5, 5), textcoords="offset points", fontsize=9,
+        ax.annotate(name, (px, py), xytext=(5, 5), textcoords="offset points",
                     bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.8))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
     if paths:
-        ax.legend(loc="best", fontsize=8, framealpha=0.9)
+        ax.legend(loc="best", framealpha=0.9)
     if title:
         ax.set_title(title)
     return ax
 
 
-def plot_tradeoff(table, ax=None):
-    """Path length against minimum clearance, one line per cost scaling factor, one
-    point per inflation radius (annotated): :func:`clearance_tradeoff`'s table.
+@styled
+def plot_tradeoff(table, axes=None):
+    """Minimum clearance and path length against the inflation radius, one line per cost
+    scaling factor: :func:`~astar_study.study.robot_maps.clearance_tradeoff`'s table.
 
     Returns
     -------
-    matplotlib Axes
+    ndarray of matplotlib Axes
+        The two panels (clearance, length).
     """
     import matplotlib.pyplot as plt
 
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6.5, 4.5))
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, PAGE_WIDTH * 0.4), sharex=True)
     for k, part in table.groupby("cost_scaling_factor"):
         part = part.sort_values("inflation_radius_m")
-        ax.plot(part.min_clearance_m, part.length_m, "o-", label=f"k = {k:g} / m")
-        for r, c, length in zip(part.inflation_radius_m, part.min_clearance_m,
-                                part.length_m):
-            ax.annotate(f"{r:g} m", (c, length), xytext=(4, -10), textcoords="offset points",
-                        fontsize=7, color="0.35")
-    ax.set_xlabel("minimum clearance along the path (m)")
-    ax.set_ylabel("path length (m)")
-    ax.set_title("Clearance bought with length (labels: inflation radius)")
-    ax.legend(title="cost scaling factor", fontsize=8)
-    ax.grid(alpha=0.3)
-    return ax
+        for ax, column in zip(axes, ("min_clearance_m", "length_m")):
+            ax.plot(part.inflation_radius_m, part[column], "o-", ms=3.5, label=f"{k:g} / m")
+    axes[0].set_ylabel("minimum clearance along the path (m)")
+    axes[1].set_ylabel("path length (m)")
+    for ax in axes:
+        ax.set_xlabel("inflation radius (m)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(title="cost scaling factor", loc="upper left")
+    axes[0].figure.suptitle("Clearance bought with length: A* on Nav2 inflation layers")
+    return axes
