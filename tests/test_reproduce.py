@@ -14,8 +14,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def cli(*args, cwd):
+    env = {k: v for k, v in os.environ.items() if k != "ASTAR_STUDY_FAST"}  # a full run
     return subprocess.run([sys.executable, "-m", "astar_study", *args], capture_output=True,
-                          text=True, env=dict(os.environ), cwd=cwd, timeout=600)
+                          text=True, env=env, cwd=cwd, timeout=600)
 
 
 def _fake_clone(root: Path, cells=("print('hello')",)) -> Path:
@@ -66,3 +67,9 @@ def test_runs_the_notebooks_of_the_clone_around_the_current_folder(tmp_path):
     assert (clone / "ran.txt").read_text() == "ok"
     assert (clone / "reports" / "01_tiny.ipynb").is_file()
     assert (clone / "reports" / "01_tiny.html").is_file()
+    import nbformat
+
+    executed = nbformat.read(clone / "reports" / "01_tiny.ipynb", as_version=4)
+    assert executed.metadata["astar_study"] == {"fast": False}  # the mode it ran in
+    assert sorted(p.name for p in (clone / "reports").iterdir()) == [
+        "01_tiny.html", "01_tiny.ipynb"]  # no temporary file left

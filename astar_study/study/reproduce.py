@@ -6,15 +6,18 @@ The clone is found from the current folder (it or one of its parents holds
 the package is installed. Each notebook runs with ``notebooks/`` as its working folder and
 writes its result tables and figures where its parameters cell says (``data/results/`` and
 ``docs/figures/`` of the clone); the executed copies (``.ipynb`` and ``.html``) go to the
-git-ignored ``reports/``. Set ``ASTAR_STUDY_FAST=1`` for the small CI-sized run.
+git-ignored ``reports/``. Set ``ASTAR_STUDY_FAST=1`` for the small CI-sized run. Each
+executed copy records the mode it ran in (``metadata["astar_study"]["fast"]``), which the
+documentation site shows (``docs/stage_notebooks.py``).
 """
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from pathlib import Path
+
+from .outputs import atomic_file, fast_mode
 
 #: Exit status outside a clone (the command line's status for unusable arguments).
 NOT_A_CHECKOUT = 2
@@ -41,30 +44,43 @@ def find_checkout(start=None) -> Path | None:
     return None
 
 
-def run_notebooks(root: Path) -> int:
-    """Execute every notebook of the clone at ``root``; executed copies to ``reports/``."""
+def execute_notebook(path: Path, out_dir: Path, html: bool = True,
+                     timeout: int = 1800) -> Path:
+    """Execute the notebook at ``path`` in its own folder; write the executed copy to
+    ``out_dir`` (same name; ``.html`` beside it when ``html``), atomically.
+
+    The copy's ``metadata["astar_study"]["fast"]`` records whether it ran in fast mode
+    (:func:`~astar_study.study.outputs.fast_mode`). Returns the executed ``.ipynb``.
+    """
     import nbformat
     from nbclient import NotebookClient
-    from nbconvert import HTMLExporter
 
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    nb.metadata["astar_study"] = {"fast": fast_mode()}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    out = out_dir / path.name
+    with atomic_file(out) as tmp:
+        nbformat.write(nb, tmp)
+    if html:
+        from nbconvert import HTMLExporter
+
+        body, _ = HTMLExporter().from_notebook_node(nb)
+        with atomic_file(out.with_suffix(".html")) as tmp:
+            Path(tmp).write_text(body, encoding="utf-8")
+    return out
+
+
+def run_notebooks(root: Path) -> int:
+    """Execute every notebook of the clone at ``root``; executed copies to ``reports/``."""
     notebooks = notebooks_of(root)
     reports = root / "reports"
-    reports.mkdir(exist_ok=True)
     total = time.perf_counter()
     for path in notebooks:
         t0 = time.perf_counter()
         print(f"executing {path.name} ...", flush=True)
-        nb = nbformat.read(path, as_version=4)
-        NotebookClient(nb, timeout=1800, kernel_name="python3",
-                       resources={"metadata": {"path": str(path.parent)}}).execute()
-        out = reports / path.name
-        tmp = out.with_suffix(".ipynb.tmp")
-        nbformat.write(nb, tmp)
-        os.replace(tmp, out)
-        html, _ = HTMLExporter().from_notebook_node(nb)
-        tmp = out.with_suffix(".html.tmp")
-        tmp.write_text(html, encoding="utf-8")
-        os.replace(tmp, out.with_suffix(".html"))
+        out = execute_notebook(path, reports)
         print(f"  done in {time.perf_counter() - t0:.1f} s -> {out.relative_to(root)}")
     print(f"all {len(notebooks)} notebooks in {time.perf_counter() - total:.1f} s")
     return 0
