@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 # Numba's on-disk cache; CI points this at a throwaway directory (.ci/run).
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
 
-.PHONY: test reproduce bench soak clean numba-cache
+.PHONY: test reproduce docs linkcheck bench soak clean numba-cache
 
 # Numba's cache keys a function on its own file only, so a kernel in jps.py that inlines
 # helpers of kernels.py would keep a stale copy after kernels.py changes: drop the whole
@@ -22,11 +22,15 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[dev,notebooks,distributed]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,notebooks,distributed,docs]"
 	touch $@
 
 $(VENV)/.installed-reproduce: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[notebooks]"
+	touch $@
+
+$(VENV)/.installed-docs: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e ".[docs,notebooks]"
 	touch $@
 
 # Every notebook in fast mode under nbmake. Now and then the widget cell of
@@ -50,6 +54,23 @@ test: $(VENV)/.installed-test numba-cache
 reproduce: $(VENV)/.installed-reproduce numba-cache
 	$(BIN)/astar-study reproduce
 
+# The documentation site, into docs/_build/html (open its index.html): the pages of docs/,
+# the API reference from the docstrings, and the notebooks as `make reproduce` executed
+# them. docs/stage_notebooks.py stages the executed copies into docs/notebooks/ and
+# executes in fast mode, after saying so in one line, the notebooks that have no fresh
+# copy; nothing fresh is executed again. Every Sphinx warning is an error.
+SPHINX = $(BIN)/python -m sphinx -W --keep-going -q
+docs: $(VENV)/.installed-docs numba-cache
+	@$(BIN)/python docs/stage_notebooks.py
+	$(SPHINX) -b html docs docs/_build/html
+	@echo "docs: the site is in docs/_build/html/index.html"
+
+# The site's links: every internal link and anchor (external ones too with
+# LINKCHECK_EXTERNAL=1, on a machine that reaches them); report in docs/_build/linkcheck.
+linkcheck: $(VENV)/.installed-docs numba-cache
+	@$(BIN)/python docs/stage_notebooks.py
+	$(SPHINX) -b linkcheck docs docs/_build/linkcheck
+
 # Speed against the peers (pyastar2d, python-pathfinding, networkx, scipy, scikit-image).
 # Installs nothing itself: first `.venv/bin/pip install -e ".[bench]"`.
 bench: numba-cache
@@ -60,4 +81,5 @@ soak: $(VENV)/.installed-test numba-cache
 	$(BIN)/python -m pytest -q -m soak tests/
 
 clean:
-	rm -rf $(VENV) .numba_cache reports .pytest_cache .hypothesis
+	rm -rf $(VENV) .numba_cache reports .pytest_cache .hypothesis \
+		docs/_build docs/notebooks docs/generated docs/_generated

@@ -449,8 +449,8 @@ def closest_readings(our_means: pd.DataFrame, thesis_values: pd.DataFrame | None
 
     so d = ln 2 = 0.69 means "a factor 2 off, on average", in either direction, and a cell
     of 1000 counts as much as a cell of 70. Also given: ``factor`` = exp(d); ``bias`` =
-    exp(mean ln ratio) (> 1: ours larger); ``mean_rel_error`` = mean |ours - thesis| /
-    thesis; ``max_abs_log``; and ``ratio_distance``, the same log distance on the ratios
+    exp(mean ln ratio) (> 1: ours larger); ``mean_rel_error`` = ``mean |ours - thesis|
+    / thesis``; ``max_abs_log``; and ``ratio_distance``, the same log distance on the ratios
     modified / A* and previous / A* within each test (a reading can get the thesis's
     *relative* savings right with the wrong scale, or the reverse).
 

@@ -49,13 +49,16 @@ def execute_notebook(path: Path, out_dir: Path, html: bool = True,
     """Execute the notebook at ``path`` in its own folder; write the executed copy to
     ``out_dir`` (same name; ``.html`` beside it when ``html``), atomically.
 
-    The copy's ``metadata["astar_study"]["fast"]`` records whether it ran in fast mode
-    (:func:`~astar_study.study.outputs.fast_mode`). Returns the executed ``.ipynb``.
+    ``timeout`` is per cell, in seconds; a notebook's ``metadata["execution"]["timeout"]``
+    (as nbmake reads it) overrides it. The copy's ``metadata["astar_study"]["fast"]``
+    records whether it ran in fast mode (:func:`~astar_study.study.outputs.fast_mode`).
+    Returns the executed ``.ipynb``.
     """
     import nbformat
     from nbclient import NotebookClient
 
     nb = nbformat.read(path, as_version=4)
+    timeout = nb.metadata.get("execution", {}).get("timeout", timeout)
     NotebookClient(nb, timeout=timeout, kernel_name="python3",
                    resources={"metadata": {"path": str(path.parent)}}).execute()
     nb.metadata["astar_study"] = {"fast": fast_mode()}
