@@ -153,6 +153,7 @@ MOVINGAI = Conventions(
     tie_break="larger_g",
 )
 
+#: The presets by the names every ``conventions=`` argument takes.
 PRESETS = {"thesis": THESIS, "movingai": MOVINGAI}
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -42,12 +43,7 @@ templates_path = ["_templates"]
 myst_enable_extensions = ["colon_fence", "dollarmath"]
 myst_heading_anchors = 3  # thesis_reading.md#ambiguities and the like, as on GitHub
 nb_execution_mode = "off"  # the staged notebooks carry the outputs make reproduce made
-nb_merge_streams = True
-# The explorer's widgets need a live kernel; the static page shows their text form.
-nb_mime_priority_overrides = [
-    ("html", "application/vnd.jupyter.widget-view+json", None),
-    ("html", "application/vnd.jupyter.widget-state+json", None),
-]
+nb_merge_streams = False  # keep each print beside the table it introduces
 
 # --- API reference ---------------------------------------------------------------------
 autosummary_generate = True
@@ -65,6 +61,7 @@ html_static_path = ["_static"]
 html_css_files = ["site.css"]
 html_theme_options = {
     "navigation_with_keys": False,
+    "header_links_before_dropdown": 6,
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc", "sourcelink"],
     "footer_start": ["copyright"],
@@ -137,5 +134,16 @@ def _write_if_changed(path: Path, text: str) -> None:
         path.write_text(text, encoding="utf-8")
 
 
+def _drop_stale_stubs() -> None:
+    """Remove the autosummary stubs of names no longer listed in api.md (autosummary
+    writes stubs but never deletes one, and Sphinx warns of a page in no toctree)."""
+    listed = set(re.findall(r"^ {3}(astar_study[\w.]*)\s*$", (HERE / "api.md").read_text(),
+                            re.MULTILINE))
+    for stub in (HERE / "generated").glob("*.rst"):
+        if stub.stem not in listed:
+            stub.unlink()
+
+
+_drop_stale_stubs()
 _write_if_changed(HERE / "_generated" / "algorithms.md", algorithms_table())
 _write_if_changed(HERE / "_generated" / "conventions.md", conventions_table())

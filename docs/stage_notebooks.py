@@ -19,7 +19,8 @@ made from a fast-mode run says so in a note under its title, since the notebooks
 quote the full run's numbers.
 
 Staging also rewrites the notebooks' links to the documentation (``../docs/x.md`` from
-``notebooks/``) to where the pages are in the site, and removes staged copies whose
+``notebooks/``) to where the pages are in the site, replaces the outputs of interactive
+widgets (which need a kernel) by one line saying so, and removes staged copies whose
 notebook is gone. A file is rewritten only when its content changes, so that Sphinx
 rebuilds only what changed. Any failure is one line on stderr and exit status 1.
 
@@ -50,6 +51,10 @@ FAST_NOTE = (
     "`make docs`, puts the full run here.\n"
     "```"
 )
+
+WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+WIDGET_NOTE = ("[interactive widgets: they need a running Python kernel; open this notebook "
+               "in Jupyter (jupyter lab notebooks/) to use them]\n")
 
 _LINK = re.compile(r"(\]\()([^)\s]+)(\))")
 
@@ -115,20 +120,41 @@ def _source_text(cell: dict) -> str:
     return "".join(src) if isinstance(src, list) else src
 
 
+def _is_widget(output: dict) -> bool:
+    return WIDGET_MIME in output.get("data", {})
+
+
+def _without_widgets(outputs: list) -> list:
+    """``outputs`` with its widget views replaced by one line: a static page has no kernel
+    to run them, and their text form (``VBox(children=...``) says nothing."""
+    if not any(_is_widget(o) for o in outputs):
+        return outputs
+    first = next(i for i, o in enumerate(outputs) if _is_widget(o))
+    kept = [o for o in outputs if not _is_widget(o)]
+    note = {"output_type": "stream", "name": "stdout", "text": WIDGET_NOTE}
+    return kept[:first] + [note] + kept[first:]
+
+
 def prepare(nb: dict, fast: bool) -> dict:
-    """The notebook as the site shows it: links moved, the fast-mode note added."""
+    """The notebook as the site shows it: links moved, widget views replaced by a line
+    (see :func:`_without_widgets`), the fast-mode note added."""
     cells = []
     for cell in nb.get("cells", []):
         if cell.get("cell_type") == "markdown":
             text = _LINK.sub(lambda m: m[1] + _rewrite_link(m[2]) + m[3], _source_text(cell))
             cell = {**cell, "source": text}
+        elif cell.get("outputs"):
+            cell = {**cell, "outputs": _without_widgets(cell["outputs"])}
         cells.append(cell)
+    metadata = {k: v for k, v in nb.get("metadata", {}).items() if k != "widgets"}
     if fast:
         note = {"cell_type": "markdown", "metadata": {}, "source": FAST_NOTE}
+        if (nb.get("nbformat"), nb.get("nbformat_minor", 0)) >= (4, 5):
+            note["id"] = "astar-study-fast-mode-note"  # cell ids are required from 4.5 on
         first_md = next((i for i, c in enumerate(cells) if c.get("cell_type") == "markdown"),
                         None)
         cells.insert(0 if first_md is None else first_md + 1, note)
-    return {**nb, "cells": cells}
+    return {**nb, "metadata": metadata, "cells": cells}
 
 
 def _write_if_changed(path: Path, text: str) -> bool:
