@@ -65,10 +65,11 @@ docs: $(VENV)/.installed-docs numba-cache
 	$(SPHINX) -b html docs docs/_build/html
 	@echo "docs: the site is in docs/_build/html/index.html"
 
-# The site's links: every internal link and anchor (external ones too with
-# LINKCHECK_EXTERNAL=1, on a machine that reaches them); report in docs/_build/linkcheck.
-linkcheck: $(VENV)/.installed-docs numba-cache
-	@$(BIN)/python docs/stage_notebooks.py
+# The site's links, after building it: every internal link and anchor of every page
+# (docs/check_links.py), then Sphinx's linkcheck, which checks the external addresses only
+# with LINKCHECK_EXTERNAL=1 (on a machine that reaches them); report in docs/_build/linkcheck.
+linkcheck: docs
+	$(BIN)/python docs/check_links.py docs/_build/html
 	$(SPHINX) -b linkcheck docs docs/_build/linkcheck
 
 # Speed against the peers (pyastar2d, python-pathfinding, networkx, scipy, scikit-image).

@@ -32,7 +32,6 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "numpydoc",
-    "sphinx.ext.viewcode",
     "sphinx_copybutton",
 ]
 
@@ -40,7 +39,7 @@ exclude_patterns = ["_build", "_generated", "**.ipynb_checkpoints", "figures/REA
 templates_path = ["_templates"]
 
 # --- MyST and notebooks ---------------------------------------------------------------
-myst_enable_extensions = ["colon_fence", "dollarmath"]
+myst_enable_extensions = ["colon_fence"]  # no dollarmath: "$" in a text stays "$"
 myst_heading_anchors = 3  # thesis_reading.md#ambiguities and the like, as on GitHub
 nb_execution_mode = "off"  # the staged notebooks carry the outputs make reproduce made
 nb_merge_streams = False  # keep each print beside the table it introduces
@@ -67,7 +66,10 @@ html_theme_options = {
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
-html_sidebars = {"index": []}
+# The pages without sub-pages have nothing for the left sidebar: their width goes to the text.
+html_sidebars = {page: [] for page in ("index", "conventions", "algorithms", "thesis_reading",
+                                        "notebooks", "performance", "benchmarks",
+                                        "bench_results", "cluster")}
 html_show_sourcelink = False
 
 # --- link check: internal links at least; the site names no other host ------------------
