@@ -166,10 +166,18 @@ def _write_if_changed(path: Path, text: str) -> bool:
     return True
 
 
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
 def _one_line(exc: BaseException) -> str:
-    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
-    # nbclient's CellExecutionError ends with the exception's own "Name: message" line
-    return f"{type(exc).__name__}: {lines[-1] if lines else ''}"
+    """``exc`` in one line; for a failed cell (nbclient's CellExecutionError, which has
+    ``ename`` and ``evalue``) the cell's own exception."""
+    if getattr(exc, "ename", None):
+        inner = f"{exc.ename}: {exc.evalue}"
+    else:
+        lines = [ln.strip() for ln in _ANSI.sub("", str(exc)).splitlines() if ln.strip()]
+        inner = lines[-1] if lines else ""
+    return f"{type(exc).__name__}: {_ANSI.sub('', inner).splitlines()[0] if inner else ''}"
 
 
 def execute_fast(root: Path, sources: list[Path]) -> None:
@@ -183,7 +191,8 @@ def execute_fast(root: Path, sources: list[Path]) -> None:
     for source in sources:
         t0 = time.perf_counter()
         try:
-            execute_notebook(source, root / FAST_COPIES, html=False, timeout=300)
+            execute_notebook(source, root / FAST_COPIES, html=False, timeout=300,
+                             quiet=True)
         except ImportError as exc:
             raise StageError(f"cannot execute notebooks ({_one_line(exc)}); install the "
                              "package with its docs extra: pip install -e '.[docs]'") from None

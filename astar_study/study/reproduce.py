@@ -13,6 +13,7 @@ documentation site shows (``docs/stage_notebooks.py``).
 
 from __future__ import annotations
 
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -45,14 +46,15 @@ def find_checkout(start=None) -> Path | None:
 
 
 def execute_notebook(path: Path, out_dir: Path, html: bool = True,
-                     timeout: int = 1800) -> Path:
+                     timeout: int = 1800, quiet: bool = False) -> Path:
     """Execute the notebook at ``path`` in its own folder; write the executed copy to
     ``out_dir`` (same name; ``.html`` beside it when ``html``), atomically.
 
     ``timeout`` is per cell, in seconds; a notebook's ``metadata["execution"]["timeout"]``
-    (as nbmake reads it) overrides it. The copy's ``metadata["astar_study"]["fast"]``
-    records whether it ran in fast mode (:func:`~astar_study.study.outputs.fast_mode`).
-    Returns the executed ``.ipynb``.
+    (as nbmake reads it) overrides it. ``quiet`` drops the kernel's own stderr (its
+    start-up warnings; a failing cell is still raised, as nbclient's CellExecutionError).
+    The copy's ``metadata["astar_study"]["fast"]`` records whether it ran in fast mode
+    (:func:`~astar_study.study.outputs.fast_mode`). Returns the executed ``.ipynb``.
     """
     import nbformat
     from nbclient import NotebookClient
@@ -60,7 +62,8 @@ def execute_notebook(path: Path, out_dir: Path, html: bool = True,
     nb = nbformat.read(path, as_version=4)
     timeout = nb.metadata.get("execution", {}).get("timeout", timeout)
     NotebookClient(nb, timeout=timeout, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+                   resources={"metadata": {"path": str(path.parent)}}).execute(
+        **({"stderr": subprocess.DEVNULL} if quiet else {}))
     nb.metadata["astar_study"] = {"fast": fast_mode()}
     out_dir.mkdir(parents=True, exist_ok=True)
     out = out_dir / path.name
