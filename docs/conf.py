@@ -47,6 +47,7 @@ nb_merge_streams = False  # keep each print beside the table it introduces
 # --- API reference ---------------------------------------------------------------------
 autosummary_generate = True
 autosummary_imported_members = False
+autosummary_ignore_module_all = False  # a module page lists its __all__ (viz re-exports)
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"  # numpydoc's Parameters sections say the types in words
 numpydoc_show_class_members = False  # the classes' Attributes sections list the fields
@@ -92,8 +93,27 @@ def _site_links(app, docname, source):
         source[0] = source[0].replace(f"]({target})", f"]({page})")
 
 
+def _module_sections(app, what, name, obj, options, lines):
+    """A module docstring's numpydoc sections (``References`` over a dashed line) as
+    rubrics: numpydoc leaves module docstrings alone, and docutils would make each one a
+    section of the page that every member after it falls into."""
+    if what != "module":
+        return
+    out, i = [], 0
+    while i < len(lines):
+        title, rule = lines[i].strip(), lines[i + 1].strip() if i + 1 < len(lines) else ""
+        if title and re.fullmatch(r"-{3,}", rule) and len(rule) >= len(title):
+            out += [f".. rubric:: {title}", ""]
+            i += 2
+        else:
+            out.append(lines[i])
+            i += 1
+    lines[:] = out
+
+
 def setup(app):
     app.connect("source-read", _site_links)
+    app.connect("autodoc-process-docstring", _module_sections)
 
 
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
