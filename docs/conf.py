@@ -35,7 +35,7 @@ extensions = [
     "sphinx_copybutton",
 ]
 
-exclude_patterns = ["_build", "_generated", "**.ipynb_checkpoints", "figures/README*"]
+exclude_patterns = ["_build", "_generated", "**.ipynb_checkpoints"]
 templates_path = ["_templates"]
 
 # --- MyST and notebooks ---------------------------------------------------------------

@@ -19,10 +19,11 @@ made from a fast-mode run says so in a note under its title, since the notebooks
 quote the full run's numbers.
 
 Staging also rewrites the notebooks' links to the documentation (``../docs/x.md`` from
-``notebooks/``) to where the pages are in the site, replaces the outputs of interactive
-widgets (which need a kernel) by one line saying so, and removes staged copies whose
-notebook is gone. A file is rewritten only when its content changes, so that Sphinx
-rebuilds only what changed. Any failure is one line on stderr and exit status 1.
+``notebooks/``) to where the pages are in the site, drops progress bars, replaces the
+outputs of interactive widgets (which need a kernel) by one line saying so, and removes
+staged copies whose notebook is gone. A file is rewritten only when its content
+changes, so that Sphinx rebuilds only what changed. Any failure is one line on stderr and
+exit status 1.
 
 Usage: ``python docs/stage_notebooks.py [--root CLONE] [--dest FOLDER] [--no-execute]
 [--no-outputs]``.
@@ -55,6 +56,10 @@ FAST_NOTE = (
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 WIDGET_NOTE = ("[interactive widgets: they need a running Python kernel; open this notebook "
                "in Jupyter (jupyter lab notebooks/) to use them]\n")
+
+#: Parts of widget model names that take input (sliders, menus, boxes, buttons).
+CONTROLS = ("Slider", "Dropdown", "Text", "Checkbox", "Button", "Select", "Toggle", "Picker",
+            "Play", "Combobox")
 
 _LINK = re.compile(r"(\]\()([^)\s]+)(\))")
 
@@ -124,9 +129,37 @@ def _is_widget(output: dict) -> bool:
     return WIDGET_MIME in output.get("data", {})
 
 
-def _without_widgets(outputs: list) -> list:
-    """``outputs`` with its widget views replaced by one line: a static page has no kernel
-    to run them, and their text form (``VBox(children=...``) says nothing."""
+def _widget_models(model_id: str, states: dict) -> set:
+    """The model names of the widget ``model_id`` and its children, from the notebook's
+    saved widget state (empty when the state was not saved)."""
+    names, todo, seen = set(), [model_id], set()
+    while todo:
+        mid = todo.pop()
+        if mid in seen or mid not in states:
+            continue
+        seen.add(mid)
+        state = states[mid].get("state", {})
+        names.add(state.get("_model_name", ""))
+        todo += [c.removeprefix("IPY_MODEL_") for c in state.get("children", [])
+                 if isinstance(c, str)]
+    return names
+
+
+def _is_progress_bar(output: dict, states: dict) -> bool:
+    """A tqdm bar (a progress widget without controls): its text form shows its first
+    state (``0%|``), never how the run went."""
+    names = _widget_models(output["data"][WIDGET_MIME].get("model_id", ""), states)
+    if names:
+        return (any(n.endswith("ProgressModel") for n in names)
+                and not any(k in n for n in names for k in CONTROLS))
+    return bool(re.match(r"\s*\d+%\|", "".join(output["data"].get("text/plain", ""))))
+
+
+def _without_widgets(outputs: list, states: dict) -> list:
+    """``outputs`` without progress bars and with its other widget views replaced by one
+    line: a static page has no kernel to run them, and their text form
+    (``VBox(children=...``) says nothing."""
+    outputs = [o for o in outputs if not (_is_widget(o) and _is_progress_bar(o, states))]
     if not any(_is_widget(o) for o in outputs):
         return outputs
     first = next(i for i, o in enumerate(outputs) if _is_widget(o))
@@ -138,13 +171,15 @@ def _without_widgets(outputs: list) -> list:
 def prepare(nb: dict, fast: bool) -> dict:
     """The notebook as the site shows it: links moved, widget views replaced by a line
     (see :func:`_without_widgets`), the fast-mode note added."""
+    states = nb.get("metadata", {}).get("widgets", {}).get(
+        "application/vnd.jupyter.widget-state+json", {}).get("state", {})
     cells = []
     for cell in nb.get("cells", []):
         if cell.get("cell_type") == "markdown":
             text = _LINK.sub(lambda m: m[1] + _rewrite_link(m[2]) + m[3], _source_text(cell))
             cell = {**cell, "source": text}
         elif cell.get("outputs"):
-            cell = {**cell, "outputs": _without_widgets(cell["outputs"])}
+            cell = {**cell, "outputs": _without_widgets(cell["outputs"], states)}
         cells.append(cell)
     metadata = {k: v for k, v in nb.get("metadata", {}).items() if k != "widgets"}
     if fast:

@@ -157,6 +157,33 @@ def test_links_into_docs_move_with_the_notebook(target, expected):
     assert stage_nb._rewrite_link(target) == expected
 
 
+def test_progress_bars_go_controls_become_one_line():
+    def view(model_id, text):
+        return {"output_type": "display_data", "metadata": {}, "data": {
+            "application/vnd.jupyter.widget-view+json": {"model_id": model_id},
+            "text/plain": text}}
+
+    def model(name, children=()):
+        return {"model_name": name, "state": {"_model_name": name,
+                                              "children": [f"IPY_MODEL_{c}" for c in children]}}
+
+    states = {"bar": model("HBoxModel", ["html", "progress"]), "html": model("HTMLModel"),
+              "progress": model("FloatProgressModel"),
+              "ui": model("VBoxModel", ["row"]), "row": model("HBoxModel", ["slider"]),
+              "slider": model("IntSliderModel")}
+    nb = _notebook([("code", "run()")])
+    nb["cells"][0]["outputs"] = [view("bar", "  0%|   | 0/1400"), view("ui", "VBox(...)")]
+    nb["metadata"]["widgets"] = {"application/vnd.jupyter.widget-state+json": {
+        "state": states}}
+    assert [o.get("text") for o in stage_nb.prepare(nb, False)["cells"][0]["outputs"]] == [
+        stage_nb.WIDGET_NOTE]
+    del nb["metadata"]["widgets"]  # no saved state: tqdm's text form tells a bar
+    assert [o.get("text") for o in stage_nb.prepare(nb, False)["cells"][0]["outputs"]] == [
+        stage_nb.WIDGET_NOTE]
+    nb["cells"][0]["outputs"] = [view("bar", "  0%|   | 0/1400")]
+    assert stage_nb.prepare(nb, False)["cells"][0]["outputs"] == []
+
+
 def test_widget_views_become_one_line():
     widget = {"output_type": "display_data", "metadata": {}, "data": {
         "application/vnd.jupyter.widget-view+json": {"model_id": "x"},
