@@ -54,8 +54,8 @@ FAST_NOTE = (
 )
 
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
-WIDGET_NOTE = ("[interactive widgets: they need a running Python kernel; open this notebook "
-               "in Jupyter (jupyter lab notebooks/) to use them]\n")
+WIDGET_NOTE = ("[interactive widgets: they need a live kernel; open this notebook in Jupyter "
+               "to use them]\n")
 
 #: Parts of widget model names that take input (sliders, menus, boxes, buttons).
 CONTROLS = ("Slider", "Dropdown", "Text", "Checkbox", "Button", "Select", "Toggle", "Picker",
