@@ -63,7 +63,7 @@ html_theme_options = {
     "navigation_with_keys": False,
     "header_links_before_dropdown": 6,
     "show_toc_level": 2,
-    "secondary_sidebar_items": ["page-toc", "sourcelink"],
+    "secondary_sidebar_items": ["page-toc"],
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
@@ -73,7 +73,7 @@ html_sidebars = {page: [] for page in ("index", "conventions", "algorithms", "th
                                         "bench_results", "cluster")}
 html_show_sourcelink = False
 
-# --- link check: internal links at least; the site names no other host ------------------
+# --- link check (make linkcheck): external addresses only with LINKCHECK_EXTERNAL=1 -------
 linkcheck_ignore = [] if os.environ.get("LINKCHECK_EXTERNAL") else [r"https?://"]
 linkcheck_anchors = True
 linkcheck_timeout = 10
