@@ -30,7 +30,41 @@ RULES: dict[str, Conventions] = {
         connectivity=8, step_cost="unit", heuristic="chebyshev", corner_cutting="allowed",
         goal_test="expand", tie_break="larger_g",
     ),
+    # The same two corner-cutting rules on a costmap: a move costs its step (1, or sqrt 2
+    # under octile) times the cost of the cell entered, as pyastar2d and tcod charge.
+    "costmap/unit-diagonal/corner-cut": Conventions(
+        connectivity=8, step_cost="unit", heuristic="chebyshev", corner_cutting="allowed",
+        goal_test="expand", tie_break="larger_g", cost_rule="entered",
+    ),
+    "costmap/octile/corner-cut": MOVINGAI.replace(corner_cutting="allowed",
+                                                  cost_rule="entered"),
 }
+
+#: Cell costs of the costmap rules' instances: integers drawn uniformly from
+#: [COST_LOW, COST_HIGH] on every free cell. Integers because three peers sum or take
+#: them exactly only so: pyastar2d and tcod's ``AStar`` add float32s (a sum of integers
+#: below 2**24 is exact in float32; a corner-to-corner path on 1024 x 1024 costs under
+#: 2e4), and tcod's graphs take integer costs only. The smallest is 1 because pyastar2d
+#: refuses weights below 1 (its Chebyshev h is admissible only for moves of at least 1).
+#: Independent draws per cell rather than a smooth field: the cheapest path then wanders
+#: cell by cell, with many near-ties, which no engine can shortcut by following a
+#: gradient.
+COST_LOW, COST_HIGH = 1, 9
+
+
+def is_costmap_rule(rule: str) -> bool:
+    """Whether a rule's instances carry a costmap (:func:`make_instances`)."""
+    return rule.startswith("costmap/")
+
+
+def seeded_costs(grid: np.ndarray, seed: int) -> np.ndarray:
+    """The costmap of one instance: integers in [COST_LOW, COST_HIGH] (float64) on every
+    free cell, ``inf`` on the obstacles, from their own random stream (``[seed, 1]``), so
+    that the map itself is the one the same seed gives without costs."""
+    rng = np.random.default_rng([int(seed), 1])
+    costs = rng.integers(COST_LOW, COST_HIGH + 1, grid.shape).astype(np.float64)
+    costs[grid] = np.inf
+    return costs
 
 
 @dataclass(frozen=True)
@@ -83,15 +117,20 @@ def instance_seed(size: int, density: float, query: int) -> int:
     return 1_000_000 * int(size) + 1_000 * int(round(100 * density)) + int(query)
 
 
-def make_instances(size: int, density: float, queries: int, conventions) -> list:
+def make_instances(size: int, density: float, queries: int, conventions,
+                   costmap: bool = False) -> list:
     """The ``queries`` seeded corner-to-corner instances of one (size, density) cell,
-    each solvable under ``conventions`` (a rule's conventions or a preset name)."""
+    each solvable under ``conventions`` (a rule's conventions or a preset name); with
+    ``costmap``, each with its :func:`seeded_costs` (costs block nothing, so the maps are
+    the same)."""
     out = []
     for q in range(queries):
         seed = instance_seed(size, density, q)
         m = ast.random_grid((size, size), density, seed, solvable=True,
                             conventions=conventions)
-        out.append(BenchInstance(m.grid, m.start, m.goal, size, density, q, seed, m.draws))
+        costs = seeded_costs(m.grid, seed) if costmap else None
+        out.append(BenchInstance(m.grid, m.start, m.goal, size, density, q, seed, m.draws,
+                                 costs))
     return out
 
 

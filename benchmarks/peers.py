@@ -20,6 +20,22 @@ A peer is compared only under the rule its own movement and costs follow:
     pyastar2d (``allow_diagonal=True``; a move costs the weight of the cell entered, 1
     here, with no corner test, and its default heuristic with diagonals is the L-inf norm,
     i.e. Chebyshev), scikit-image's plain ``MCP`` (cost = sum of the cells entered).
+``costmap/unit-diagonal/corner-cut``
+    the same moves on a seeded costmap (:func:`instances.seeded_costs`), a move costing
+    the cost of the cell entered: ours (astar), scipy's ``dijkstra`` on the directed
+    graph (the optimum), pyastar2d (its weights, scaled to a smallest of 1, which it
+    requires), scikit-image's plain ``MCP``, tcod's ``Pathfinder`` on a
+    ``SimpleGraph(cardinal=1, diagonal=1)`` (exact: integer costs, Chebyshev h) and
+    tcod's ``AStar`` with ``diagonal=1`` (an approximation with no fixed bound: its
+    Euclidean h overestimates unit diagonals, and it stops when it generates the goal).
+``costmap/octile/corner-cut``
+    octile steps times the cost of the cell entered: ours (astar), scipy's ``dijkstra``,
+    tcod's ``AStar`` (diagonal sqrt 2; no fixed bound: stopping when the goal is
+    generated is exact only while entering the goal costs its bare step, i.e. the goal
+    cell costs the map's smallest) and tcod's ``Pathfinder`` 70/99 (within
+    :func:`integer_octile_bound`). No JPS (ours refuses non-uniform costs), no cstar
+    (an occupancy grid only), no plain kernel (no costs), no pyastar2d (unit diagonals
+    only), no ``MCP_Geometric`` (it charges the mean of the two cells).
 
 An engine is exact (``Engine.bound`` None: its cost must equal the optimum) or
 approximates the rule within a relative bound it documents (its path is checked move by
@@ -289,8 +305,14 @@ def _pathfinding_query(state, inst, conv):
 
 def _pyastar2d_build(inst, conv):
     # The weight of the cell entered; np.inf never improves a cost, so it blocks.
-    # pyastar2d refuses weights below 1: a costmap would be scaled by 1 / its minimum.
-    return cell_costs(inst).astype(np.float32)
+    # pyastar2d refuses weights below 1 (astar_path checks weights.min() >= 1, since its
+    # unscaled Chebyshev h is admissible only then), so a costmap is divided by its
+    # smallest free cost: the same optimal paths, priced in units of that cost (exact in
+    # float32 where the smallest is 1 or a power of two and the costs are integers).
+    c = cell_costs(inst)
+    free = np.isfinite(c)
+    smallest = float(c[free].min()) if free.any() else 1.0
+    return (c / smallest).astype(np.float32)
 
 
 def _pyastar2d_query(weights, inst, conv):
@@ -319,7 +341,8 @@ def _mcp_query(geometric):
         cum, _ = mcp.find_costs([inst.start], [inst.goal])
         cost = float(cum[inst.goal])
         if not geometric:
-            cost -= 1.0  # plain MCP counts the start cell's own cost (1) too
+            # plain MCP counts the start cell's own cost too (1 without a costmap)
+            cost -= float(cell_costs(inst)[inst.start])
         path = np.asarray(mcp.traceback(inst.goal), dtype=np.int64)
         return Outcome(path=path, cost=cost)
     return query
@@ -500,7 +523,60 @@ def engines(rule: str) -> list:
             Engine("skimage MCP", rule, _mcp_query(False), _mcp_build(False), "skimage",
                    note="Dijkstra; path by traceback"),
         ]
+    if rule in ("costmap/unit-diagonal/corner-cut", "costmap/octile/corner-cut"):
+        return _ours(rule) + [_scipy_engine(rule)] + _costmap_peers(rule)
     raise ValueError(f"unknown rule {rule!r}; choose one of {list(RULES)}")
+
+
+def _scipy_engine(rule: str) -> Engine:
+    return Engine(SCIPY, rule, _scipy_query, _scipy_build, "scipy",
+                  note="single-source, all cells, on the directed graph of the rule's moves "
+                       "(each weighs its step times the cost of the cell entered); path read "
+                       "from predecessors; the optimum the others are checked against")
+
+
+#: What tcod's ``AStar`` is on a costmap: no fixed bound (``Engine.bound`` inf: its cost
+#: is checked against the optimum from below only, and its excess reported).
+TCOD_ASTAR_COSTMAP_NOTE = (
+    "libtcod's A* on the float32 costmap: a move costs the entered cell's cost times 1 or "
+    "`diagonal`; Euclidean h, unscaled; it stops when it first GENERATES the goal, which "
+    "is optimal only while entering the goal costs its bare step (a goal cell of the map's "
+    "smallest cost) and h is admissible: an APPROXIMATION with no fixed bound here")
+
+
+def _costmap_peers(rule: str) -> list:
+    """The peers of the two costmap rules (:func:`engines`)."""
+    if rule == "costmap/unit-diagonal/corner-cut":
+        return [
+            Engine("pyastar2d", rule, _pyastar2d_query, _pyastar2d_build, "pyastar2d",
+                   note="allow_diagonal=True, Heuristic.DEFAULT (L-inf); weights = the "
+                        "costmap over its smallest free cost (pyastar2d refuses weights "
+                        "below 1), float32"),
+            Engine("skimage MCP", rule, _mcp_query(False), _mcp_build(False), "skimage",
+                   note="Dijkstra on the costmap (a move costs the cell entered, "
+                        "diagonals too); path by traceback; the start cell's cost taken "
+                        "off its cumulative cost"),
+            Engine("tcod Pathfinder 1/1", rule, _tcod_graph_query, _tcod_graph_build(1, 1),
+                   "tcod",
+                   note="SimpleGraph(cardinal=1, diagonal=1) on the integer costmap: a move "
+                        "costs the entered cell's cost; integer Chebyshev h (greed 1 = the "
+                        "smallest cost), goal on expansion: exact"),
+            Engine("tcod AStar", rule, _tcod_astar_query, _tcod_astar_build, "tcod",
+                   bound=math.inf,
+                   note=TCOD_ASTAR_COSTMAP_NOTE + "; with diagonal=1 its Euclidean h "
+                        "overestimates too (sqrt 2 for one diagonal move)"),
+        ]
+    return [
+        Engine("tcod AStar", rule, _tcod_astar_query, _tcod_astar_build, "tcod",
+               bound=math.inf, note=TCOD_ASTAR_COSTMAP_NOTE + " (diagonal=sqrt 2)"),
+        Engine(f"tcod Pathfinder {TCOD_CARDINAL}/{TCOD_DIAGONAL}", rule,
+               _tcod_graph_query, _tcod_graph_build(TCOD_CARDINAL, TCOD_DIAGONAL),
+               "tcod", bound=integer_octile_bound(TCOD_CARDINAL, TCOD_DIAGONAL),
+               note=f"SimpleGraph(cardinal={TCOD_CARDINAL}, diagonal={TCOD_DIAGONAL}) on the "
+                    "integer costmap: integer steps APPROXIMATE octile (the bound holds with "
+                    "cell costs: every move is scaled alike), integer octile h, goal on "
+                    "expansion"),
+    ]
 
 
 #: Module name -> whether it imported (asked once per process).

@@ -36,6 +36,7 @@ from instances import (
     cost_disagreements,
     cost_excess,
     excess_problem,
+    is_costmap_rule,
     make_instances,
     path_cost,
 )
@@ -69,10 +70,15 @@ def time_call(fn: Callable, budget: float, max_reps: int):
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel the bench calls, outside the timing."""
     g = np.zeros((6, 6), bool)
-    for conv in RULES.values():
-        ast.search(g, (0, 0), (5, 5), "astar", conv)
-        ast.time_query(g, (0, 0), (5, 5), "astar", conv, repeats=1)
-        if conv.step_cost == "octile":
+    # Non-uniform costs: a uniform costmap runs as the grid without costs (search's
+    # docstring), which would leave the costed specialisation uncompiled.
+    costs = np.ones(g.shape)
+    costs[2, 3] = 2.0
+    for rule, conv in RULES.items():
+        kw = {"costs": costs} if is_costmap_rule(rule) else {}
+        ast.search(g, (0, 0), (5, 5), "astar", conv, **kw)
+        ast.time_query(g, (0, 0), (5, 5), "astar", conv, repeats=1, **kw)
+        if conv.step_cost == "octile" and not kw:
             ast.search(g, (0, 0), (5, 5), "jps", conv)
 
 
@@ -122,7 +128,7 @@ def run_cell(rule: str, size: int, density: float, queries: int, budget: float,
     conv = RULES[rule]
     todo = [e for e in engines(rule) if available(e.requires)]
     runs, problems = [], []
-    for inst in make_instances(size, density, queries, conv):
+    for inst in make_instances(size, density, queries, conv, is_costmap_rule(rule)):
         where = f"{rule} {size} {density} seed {inst.seed}"
         costs, cell, invalid = {}, [], set()
         for e in todo:
@@ -210,7 +216,7 @@ def run_table(rules, sizes, densities, queries: int, budget: float,
                     runs += cell_runs
                     problems += cell_problems
                     cell_steal.append(steal.share)
-                    print(f"  {rule:26s} {size:5d} {density:.2f}: "
+                    print(f"  {rule:33s} {size:5d} {density:.2f}: "
                           f"{time.perf_counter() - t0:6.1f} s, stolen "
                           f"{steal_text(steal.share)}", file=sys.stderr)
     print(f"  table: {time.perf_counter() - t_start:.0f} s, stolen "
