@@ -18,6 +18,7 @@ from targets import (
     TARGET_EXP_PER_S,
     TARGET_PATHFINDING,
     TARGET_PYASTAR2D,
+    TARGET_PYASTAR2D_COSTMAP,
     TARGET_SCIPY,
 )
 
@@ -33,7 +34,9 @@ INTRO = (
     " (see `benchmarks/README.md` for what is timed and how). Rules: `octile/no-corner-cut` ="
     " MOVINGAI (8 neighbours, diagonal sqrt 2, no corner cutting); `octile/corner-cut` = the "
     "same with corners cut; `unit-diagonal/corner-cut` = pyastar2d's rule (every move 1, "
-    "corners cut, Chebyshev h). Every path is checked move by move under its row's rule and "
+    "corners cut, Chebyshev h); `costmap/...` = the same corner-cutting rules on a seeded "
+    "costmap (integer cell costs 1 to 9), a move costing its step times the cost of the "
+    "cell entered. Every path is checked move by move under its row's rule and "
     "its exact cost recomputed: \"costs agree\" = equal to the optimum (scipy's Dijkstra where "
     "it runs, else our A*) for an exact engine, within its documented bound for one that only"
     " approximates the rule, whose largest excess over the optimum (relative) is \"cost "
@@ -107,12 +110,14 @@ def target_rows(rows: list) -> list:
             out.append(row(f"A* expansions/s, MOVINGAI, 1024, 20 % ({engine})",
                            f">= {TARGET_EXP_PER_S:.3g}", got,
                            lambda v: v >= TARGET_EXP_PER_S))
-    for size in (256, 1024):
-        got = [1.0 / r["ratio_to_ours"]
-               for r in pick("unit-diagonal/corner-cut", "pyastar2d", size)]
-        if got:
-            out.append(row(f"our time / pyastar2d's, its rule, {size}",
-                           f"<= {TARGET_PYASTAR2D}", got, lambda v: v <= TARGET_PYASTAR2D))
+    for rule, what, want in (("unit-diagonal/corner-cut", "its rule", TARGET_PYASTAR2D),
+                             ("costmap/unit-diagonal/corner-cut", "its rule on a costmap",
+                              TARGET_PYASTAR2D_COSTMAP)):
+        for size in (256, 1024):
+            got = [1.0 / r["ratio_to_ours"] for r in pick(rule, "pyastar2d", size)]
+            if got:
+                out.append(row(f"our time / pyastar2d's, {what}, {size}", f"<= {want}", got,
+                               lambda v, want=want: v <= want))
     for size, want in TARGET_CSTAR.items():
         got = [r["ratio_to_ours"] for r in pick("octile/corner-cut", "cstar run_astar_2D", size)]
         if got:
@@ -201,7 +206,8 @@ def engine_notes(rows: list) -> list:
         present = {r["engine"] for r in rows if r["rule"] == rule}
         for e in engines(rule):
             if e.name in present and e.note:
-                bound = "" if e.bound is None else f" Bound on the excess: {e.bound:.3g}."
+                bound = "" if e.bound is None else " No fixed bound on the excess." \
+                    if math.isinf(e.bound) else f" Bound on the excess: {e.bound:.3g}."
                 lines.append(f"- `{rule}`, {e.name}: {e.note}.{bound}")
     return lines
 

@@ -582,3 +582,123 @@ def test_cell_costs_are_one_on_free_cells_without_a_costmap():
     c = instances.cell_costs(_instance(grid, (0, 0), (1, 1), costs))
     assert c.tolist() == [[2.0, math.inf], [math.inf, 3.0]]
     assert costs[0, 1] == 5.0  # the instance's array is not written
+
+
+# --------------------------------------------------------------------------- costmap rules
+
+COSTMAP_RULES = [r for r in instances.RULES if instances.is_costmap_rule(r)]
+
+
+def test_costmap_instances_are_seeded_integer_costs_on_the_same_maps():
+    conv = instances.RULES["costmap/unit-diagonal/corner-cut"]
+    a = instances.make_instances(24, 0.3, 3, conv, True)
+    b = instances.make_instances(24, 0.3, 3, conv, True)
+    plain = instances.make_instances(24, 0.3, 3, conv)
+    for x, y, p in zip(a, b, plain):
+        assert np.array_equal(x.grid, p.grid) and p.costs is None
+        assert np.array_equal(x.costs, y.costs)
+        free = x.costs[~x.grid]
+        assert np.isinf(x.costs[x.grid]).all()
+        assert np.array_equal(free, np.round(free))
+        assert free.min() >= instances.COST_LOW and free.max() <= instances.COST_HIGH
+        assert len(np.unique(free)) == instances.COST_HIGH - instances.COST_LOW + 1
+    assert not np.array_equal(a[0].costs, a[1].costs)
+
+
+@pytest.mark.parametrize("rule", COSTMAP_RULES)
+def test_costmap_peers_agree_with_an_independent_dijkstra(rule):
+    """On tiny seeded costmaps every exact engine of the rule (scipy's graph, ours,
+    pyastar2d, MCP, tcod's Pathfinder 1/1) costs what a plain Dijkstra on the grid gives;
+    an approximating one (tcod) is never below it and within its bound; a missing peer
+    is skipped."""
+    conv = instances.RULES[rule]
+    octile = conv.step_cost == "octile"
+    ran = set()
+    for inst in instances.make_instances(16, 0.2, 4, conv, True):
+        want = _dijkstra(inst.grid, inst.start, inst.goal, inst.costs, octile=octile)
+        for e in peers.engines(rule):
+            if not peers.available(e.requires):
+                continue
+            state = None if e.build is None else e.build(inst, conv)
+            out = e.query(state, inst, conv)
+            if e.kernel_timed:
+                out = out[1]
+            cost = table._checked_cost(out, inst, conv)
+            if e.bound is None:
+                assert cost == pytest.approx(want, rel=1e-12), e.name
+            else:
+                assert instances.excess_problem(e.name, cost, want, e.bound) is None, e.name
+            ran.add(e.name)
+    assert {peers.OURS_ASTAR, peers.OURS_KERNEL, peers.SCIPY} <= ran
+    assert peers.OURS_JPS not in ran and peers.PLAIN not in ran
+
+
+def test_costmap_unit_rule_names_its_peers():
+    names = {e.name for e in peers.engines("costmap/unit-diagonal/corner-cut")}
+    assert {"pyastar2d", "skimage MCP", "tcod Pathfinder 1/1", "tcod AStar"} <= names
+    octile = {e.name: e for e in peers.engines("costmap/octile/corner-cut")}
+    assert "cstar run_astar_2D" not in octile and "pyastar2d" not in octile
+    assert math.isinf(octile["tcod AStar"].bound)
+    assert octile[f"tcod Pathfinder {peers.TCOD_CARDINAL}/{peers.TCOD_DIAGONAL}"].bound == \
+        peers.integer_octile_bound(peers.TCOD_CARDINAL, peers.TCOD_DIAGONAL)
+
+
+def test_pyastar2d_refuses_weights_below_one_so_the_adapter_scales_them():
+    pyastar2d = pytest.importorskip("pyastar2d")
+    conv = instances.RULES["costmap/unit-diagonal/corner-cut"]
+    rng = np.random.default_rng(3)
+    grid = rng.random((12, 12)) < 0.2
+    grid[0, 0] = grid[-1, -1] = False
+    costs = rng.integers(1, 8, grid.shape) / 4.0  # 0.25 to 1.75: exact in float32
+    inst = _instance(grid, (0, 0), (11, 11), costs)
+    raw = np.where(grid, np.inf, costs).astype(np.float32)
+    with pytest.raises(ValueError, match="Minimum cost"):
+        pyastar2d.astar_path(raw, (0, 0), (11, 11), allow_diagonal=True)
+    weights = peers._pyastar2d_build(inst, conv)
+    assert float(weights[np.isfinite(weights)].min()) == 1.0
+    out = peers._pyastar2d_query(weights, inst, conv)
+    want = _dijkstra(grid, (0, 0), (11, 11), np.where(grid, np.inf, costs), octile=False)
+    assert math.isfinite(want)
+    assert instances.path_cost(grid, out.path, (0, 0), (11, 11), conv, costs) == \
+        pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("rule", COSTMAP_RULES)
+def test_tcod_astar_stops_when_it_generates_a_dear_goal(rule):
+    """S = (1, 0), G = (0, 2) costing 10; (0, 0) and (1, 2) blocked. A = (1, 1) (cost 1)
+    is G's diagonal neighbour, B = (0, 1) (cost 2) its straight one. tcod's AStar pops A
+    first (f = 1 + its h, the distance to G, below B's) and stops on generating G from
+    it: 1 + 10 d, where the optimum enters G straight from B: g(B) + 10. No fixed bound:
+    the excess grows with the goal's cost."""
+    pytest.importorskip("tcod.path")
+    conv = instances.RULES[rule]
+    d = math.sqrt(2) if conv.step_cost == "octile" else 1.0
+    grid = np.array([[True, False, False], [False, False, True]])
+    costs = np.array([[1.0, 2.0, 10.0], [1.0, 1.0, 1.0]])
+    inst = _instance(grid, (1, 0), (0, 2), costs)
+    (engine,) = [e for e in peers.engines(rule) if e.name == "tcod AStar"]
+    out = engine.query(engine.build(inst, conv), inst, conv)
+    cost = instances.path_cost(grid, out.path, (1, 0), (0, 2), conv, costs)
+    optimum = _dijkstra(grid, (1, 0), (0, 2), np.where(grid, np.inf, costs), octile=d != 1)
+    g_b = min(2.0 * d, 1.0 + 2.0)  # B diagonally from S, or through A
+    assert optimum == pytest.approx(min(1.0 + 10.0 * d, g_b + 10.0))
+    assert out.path.tolist() == [[1, 0], [1, 1], [0, 2]]
+    assert cost == pytest.approx(1.0 + 10.0 * d)
+    if d != 1:
+        assert optimum == pytest.approx(g_b + 10.0)
+        assert instances.cost_excess(cost, optimum) > 0.1
+    else:  # unit diagonals: entering G costs 10 from A as from B, and A is nearer S
+        assert cost == pytest.approx(optimum)
+    assert instances.excess_problem("tcod AStar", cost, optimum, engine.bound) is None
+    assert "below the optimum" in instances.excess_problem("tcod AStar", optimum - 1,
+                                                           optimum, engine.bound)
+
+
+def test_costmap_pyastar2d_target_reaches_the_report():
+    row = dict(rule="costmap/unit-diagonal/corner-cut", engine="pyastar2d", size=256,
+               density=0.2, ratio_to_ours=2.0)
+    (target,) = report.target_rows([row, dict(row, engine=peers.OURS_ASTAR,
+                                              ratio_to_ours=1.0)])
+    assert "costmap" in target["target"] and target["achieved"] == 0.5 and target["met"]
+    (slow,) = report.target_rows([dict(row, ratio_to_ours=1.25)])
+    assert slow["achieved"] == 0.8 and not slow["met"]
