@@ -668,8 +668,9 @@ def test_tcod_astar_stops_when_it_generates_a_dear_goal(rule):
     """S = (1, 0), G = (0, 2) costing 10; (0, 0) and (1, 2) blocked. A = (1, 1) (cost 1)
     is G's diagonal neighbour, B = (0, 1) (cost 2) its straight one. tcod's AStar pops A
     first (f = 1 + its h, the distance to G, below B's) and stops on generating G from
-    it: 1 + 10 d, where the optimum enters G straight from B: g(B) + 10. No fixed bound:
-    the excess grows with the goal's cost."""
+    it: 1 + 10 d. Under octile (d = sqrt 2) the optimum enters G straight from B, g(B) +
+    10, so the excess grows with the goal's cost (no fixed bound); under unit diagonals
+    (d = 1) A's way is the optimum."""
     pytest.importorskip("tcod.path")
     conv = instances.RULES[rule]
     d = math.sqrt(2) if conv.step_cost == "octile" else 1.0
