@@ -33,22 +33,21 @@ class _UsageError(Exception):
     pass
 
 
-def _cell(text: str) -> tuple[int, int]:
+def _pair(text: str, cast, what: str) -> tuple:
+    """Two comma-separated values of type ``cast``; ``what`` names them in the error."""
     try:
-        r, c = (int(v) for v in text.split(","))
+        a, b = (cast(v) for v in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected ROW,COL (0-based integers), got {text!r}") from None
-    return r, c
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    return a, b
+
+
+def _cell(text: str) -> tuple[int, int]:
+    return _pair(text, int, "ROW,COL (0-based integers)")
 
 
 def _point(text: str) -> tuple[float, float]:
-    try:
-        x, y = (float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected X,Y (metres in the map's frame), got {text!r}") from None
-    return x, y
+    return _pair(text, float, "X,Y (metres in the map's frame)")
 
 
 #: Widest map ``--show`` prints as text; wider ones are drawn with ``--figure``.

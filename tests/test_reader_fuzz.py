@@ -3,31 +3,13 @@ package's format error, never anything else."""
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 import astar_study as ast
+from mutations import mutated
 
 MAP = ast.data_path("movingai", "arena.map").read_bytes()
 # A short scenario file: the header and the first 20 scenarios.
 SCEN = b"".join(ast.data_path("movingai", "arena.map.scen").read_bytes().splitlines(True)[:21])
-
-
-@st.composite
-def mutated(draw, data):
-    out = bytearray(data)
-    for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["cut", "duplicate", "flip", "delete"]))
-        i = draw(st.integers(0, max(0, len(out) - 1)))
-        if kind == "cut":
-            out = out[:i]
-        elif kind == "duplicate":
-            j = draw(st.integers(i, min(len(out), i + 200)))
-            out = out[:j] + out[i:j] + out[j:]
-        elif kind == "flip" and out:
-            out[i] ^= 1 << draw(st.integers(0, 7))
-        elif kind == "delete" and out:
-            out = out[:i] + out[i + 1:]
-    return bytes(out)
 
 
 SETTINGS = settings(max_examples=150, deadline=None,

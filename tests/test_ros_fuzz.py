@@ -5,10 +5,10 @@ import io
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 from PIL import Image
 
 import astar_study as ast
+from mutations import mutated
 
 # A 40 x 30 crop of Nav2's depot (free, occupied and unknown pixels) as PGM, an RGBA PNG
 # of it for scale mode (some pixels transparent), and a YAML naming the PGM.
@@ -36,26 +36,6 @@ IMAGE_TOKENS = [b"\x00", b"\xff" * 4, b"99999 99999", b"65535", b"IHDR", b"IDAT"
                 b"\x7f\xff\xff\xff", b"P6", b"P2", b"#"]
 
 
-@st.composite
-def mutated(draw, data, tokens):
-    out = bytearray(data)
-    for _ in range(draw(st.integers(1, 4))):
-        kind = draw(st.sampled_from(["cut", "duplicate", "flip", "delete", "insert"]))
-        i = draw(st.integers(0, max(0, len(out) - 1)))
-        if kind == "cut":
-            out = out[:i]
-        elif kind == "duplicate":
-            j = draw(st.integers(i, min(len(out), i + 200)))
-            out = out[:j] + out[i:j] + out[j:]
-        elif kind == "flip" and out:
-            out[i] ^= 1 << draw(st.integers(0, 7))
-        elif kind == "delete" and out:
-            out = out[:i] + out[i + 1:]
-        elif kind == "insert":
-            out = out[:i] + draw(st.sampled_from(tokens)) + out[i:]
-    return bytes(out)
-
-
 SETTINGS = settings(max_examples=200, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])
 
@@ -74,7 +54,7 @@ def check_map(m, shape=None):
 
 
 @SETTINGS
-@given(mutated(YAML, YAML_TOKENS))
+@given(mutated(YAML, YAML_TOKENS, max_edits=4))
 def test_mutated_yaml(tmp_path, monkeypatch, data):
     monkeypatch.chdir(tmp_path)  # a tag that ran a command would touch the marker here
     (tmp_path / "img.pgm").write_bytes(PGM)
@@ -91,7 +71,7 @@ def test_mutated_yaml(tmp_path, monkeypatch, data):
 
 
 @SETTINGS
-@given(mutated(PGM, IMAGE_TOKENS))
+@given(mutated(PGM, IMAGE_TOKENS, max_edits=4))
 def test_mutated_pgm(tmp_path, data):
     (tmp_path / "img.pgm").write_bytes(data)
     path = tmp_path / "m.yaml"
@@ -104,7 +84,7 @@ def test_mutated_pgm(tmp_path, data):
 
 
 @SETTINGS
-@given(mutated(PNG, IMAGE_TOKENS))
+@given(mutated(PNG, IMAGE_TOKENS, max_edits=4))
 def test_mutated_png_scale(tmp_path, data):
     (tmp_path / "img.png").write_bytes(data)
     path = tmp_path / "m.yaml"
@@ -117,7 +97,7 @@ def test_mutated_png_scale(tmp_path, data):
 
 
 @SETTINGS
-@given(mutated(PNG, IMAGE_TOKENS))
+@given(mutated(PNG, IMAGE_TOKENS, max_edits=4))
 def test_mutated_image_map(tmp_path, data):
     (tmp_path / "img.png").write_bytes(data)
     try:
