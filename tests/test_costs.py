@@ -545,3 +545,41 @@ def test_any_costmap_gives_a_valid_result_or_a_clear_error(seed, specials, algor
         return
     if res.found and algorithm not in ("theta_star", "lazy_theta_star"):
         check_path(res, grid, costs, start, goal, ast.MOVINGAI)
+
+
+_PLAIN_PYTHON_COSTED = """
+import json
+import numpy as np
+import astar_study as ast
+rng = np.random.default_rng(6)
+grid = rng.random((9, 11)) < 0.2
+costs = rng.uniform(0.5, 4.0, grid.shape)
+costs[rng.random(grid.shape) < 0.1] = np.inf
+grid[0, 0] = grid[8, 10] = False
+costs[0, 0] = costs[8, 10] = 1.0
+mean = ast.MOVINGAI.replace(cost_rule="mean")
+out = [[r.expanded, r.cost] for r in (
+    ast.search(grid, (0, 0), (8, 10), a, c, costs=costs)
+    for a in ("astar", "modified_astar", "bfs") for c in (ast.MOVINGAI, mean))]
+many = ast.search_many([grid, grid], [(0, 0)] * 2, [(8, 10)] * 2, "astar", "movingai",
+                       costs=[costs, None])
+print(json.dumps([out, many.expanded.tolist(), many.cost.tolist()]))
+"""
+
+
+def test_costed_kernels_run_as_plain_python():
+    """Under NUMBA_DISABLE_JIT=1 the costmap's helpers (the overloads that compile away
+    without costs) run as Python, with the jitted results."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    runs = []
+    for disable in ("1", "0"):
+        env = dict(os.environ, NUMBA_DISABLE_JIT=disable)
+        proc = subprocess.run([sys.executable, "-c", _PLAIN_PYTHON_COSTED], env=env,
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    assert runs[0] == runs[1]

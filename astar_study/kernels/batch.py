@@ -6,8 +6,7 @@ import numpy as np
 from numba import njit, prange
 
 from .core import Result, Rule, best_first
-from .jit import FOUND, JIT, NO_TRACE, OUT_OF_MEMORY, fetch_add
-from .moves import costs_of_grid, has_costs
+from .jit import FOUND, JIT, NO_TRACE, OUT_OF_MEMORY, costs_of_grid, fetch_add, has_costs
 from .queues import stale_by_f
 from .state import Cells, restamp, workspace_arrays
 
@@ -21,7 +20,7 @@ def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, 
     ``costs[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
     whose smallest cost is ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`);
     ``costs`` is None where no grid has one (the specialisation without costmap code,
-    :func:`~astar_study.kernels.moves.has_costs`).
+    :func:`~astar_study.kernels.jit.has_costs`).
 
     ``workers`` ``prange`` iterations (one per thread) each take the next query not yet
     taken, from a counter shared by all and advanced atomically (:func:`fetch_add`), until

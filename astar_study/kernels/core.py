@@ -42,7 +42,7 @@ counts: a costed search runs on the heap, and tells stale entries by their ``liv
 (an improvement smaller than an ulp of f would leave f unchanged). BFS's priority counts
 moves whatever the costs; only its reported cost is the costmap's. A query without a
 costmap passes None, which compiles a specialisation of its own where the costmap's
-branches are constants and compile away (:func:`~astar_study.kernels.moves.has_costs`).
+branches are constants and compile away (:func:`~astar_study.kernels.jit.has_costs`).
 """
 
 from __future__ import annotations
@@ -69,7 +69,9 @@ from .jit import (
     TRACE_COLUMNS,
     U1,
     ChildRule,
+    cell_cost,
     costs_pointer,
+    has_costs,
     pointer,
     pointer_as,
     trailing_zeros,
@@ -81,11 +83,9 @@ from .moves import (
     DR4,
     DR8,
     MOVES,
-    cell_cost,
     corner_ok,
     count_scale,
     counts_priority,
-    has_costs,
     heuristic,
     heuristic_counts,
     move_cost,
@@ -284,7 +284,7 @@ def _node(pri, g, gbits, ux, cols, cp):
 def _child_g(pri, x, dr, dc, costs, y):
     """g of X's neighbour Y = (x.r + dr, x.c + dc), cell ``y``, through X, and the
     diagonal moves that step adds to the counts (exact only, else 0); where costed, the
-    move costs its cells' costs (``costs``, an array or pointer) too."""
+    move costs its cells' costs (``costs``, a :func:`costs_pointer`) too."""
     if pri.exact:
         dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
@@ -368,7 +368,7 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit):
         if rule.child_rule != ChildRule.MIN_H_ANY and not ok:
             continue
         if rule.child_rule == ChildRule.MIN_F:
-            gy, dd = _child_g(pri, x, dr, dc, q.costs, y)
+            gy, dd = _child_g(pri, x, dr, dc, costs_pointer(q.costs), y)
             _, val = _child_f(pri, x, yr, yc, gy, dd)
         else:  # (unscaled: h_scale > 0 keeps the order)
             val = heuristic(rule.heuristic, yr, yc, pri.gr, pri.gc)

@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
-from numba import njit, types
-from numba.extending import overload
+from numba import njit
 
 from ..conventions import CornerRule, Heuristic, StepCost
 from .jit import INNER
@@ -173,51 +171,6 @@ def step_cost(kind, dr, dc):
     if kind == StepCost.OCTILE and dr != 0 and dc != 0:
         return SQRT2
     return 1.0
-
-
-# A query without a costmap carries costs=None (kernels.core.Query), a type of its own: the
-# kernels compile one specialisation for it, where has_costs is the constant False and
-# LLVM drops every branch that reads costs, so that the loops run as they would with no
-# costmap code at all; a costmap compiles the other, once. The two helpers below are
-# what those branches call, so that they also type (and compile away) with None.
-def has_costs(costs):
-    """Whether a query has a costmap: ``costs`` (flat, or None) is not None and not
-    empty (a batch's grid without costs gets an empty slice of its costs)."""
-    return costs is not None and len(costs) > 0
-
-
-def cell_cost(costs, cell):
-    """The cost of ``cell`` (``costs`` an array or its pointer); 1.0 where ``costs`` is
-    None (never read there: see :func:`has_costs`)."""
-    return 1.0 if costs is None else costs[cell]
-
-
-def costs_of_grid(costs, at, n):
-    """A batch's costs of one grid: the ``n`` cells of ``costs`` from ``at``, an empty
-    slice where ``at`` is -1 (that grid has none), None where ``costs`` is None."""
-    if costs is None:
-        return None
-    return costs[at: at + n] if at >= 0 else costs[0:0]
-
-
-if not numba.config.DISABLE_JIT:
-    @overload(costs_of_grid)
-    def _costs_of_grid(costs, at, n):
-        if isinstance(costs, types.NoneType):
-            return lambda costs, at, n: None
-        return lambda costs, at, n: costs[at: at + n] if at >= 0 else costs[0:0]
-
-    @overload(has_costs)
-    def _has_costs(costs):
-        if isinstance(costs, types.NoneType):
-            return lambda costs: False
-        return lambda costs: costs.shape[0] > 0
-
-    @overload(cell_cost)
-    def _cell_cost(costs, cell):
-        if isinstance(costs, types.NoneType):
-            return lambda costs, cell: 1.0
-        return lambda costs, cell: costs[cell]
 
 
 @njit(**INNER)

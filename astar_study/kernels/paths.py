@@ -8,8 +8,8 @@ import numpy as np
 from numba import njit
 
 from ..conventions import StepCost
-from .jit import FOUND, INNER, PARENT_CYCLE
-from .moves import DC8, DR8, SQRT2, cell_cost, has_costs, move_cost, step_cost
+from .jit import FOUND, INNER, PARENT_CYCLE, cell_cost, costs_pointer, has_costs
+from .moves import DC8, DR8, SQRT2, move_cost, step_cost
 
 
 # The copies in the growing functions are loops, not ``b[:m] = a``: a slice assignment
@@ -134,7 +134,7 @@ def read_path(status, pmove, start, goal, n, cols, cost_kind, costs, mean):
     Otherwise, and then, an empty (0, 2) path.
 
     With a costmap (``costs``, flat, neither None nor empty: see
-    :func:`~astar_study.kernels.moves.has_costs`; ``mean``: its cost rule) the cost is
+    :func:`~astar_study.kernels.jit.has_costs`; ``mean``: its cost rule) the cost is
     the sum of the moves' :func:`~astar_study.kernels.moves.move_cost`, added from the
     start as the search adds g; otherwise the step costs under ``cost_kind``.
 
@@ -158,11 +158,12 @@ def read_path(status, pmove, start, goal, n, cols, cost_kind, costs, mean):
         path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
         path[0, 1] = start % cols
         if has_costs(costs):
+            cp = costs_pointer(costs)
             cost = 0.0
             for i in range(1, count):
                 dr = path[i, 0] - path[i - 1, 0]
                 dc = path[i, 1] - path[i - 1, 1]
                 cost += move_cost(step_cost(cost_kind, dr, dc),
-                                  cell_cost(costs, path[i - 1, 0] * cols + path[i - 1, 1]),
-                                  cell_cost(costs, path[i, 0] * cols + path[i, 1]), mean)
+                                  cell_cost(cp, path[i - 1, 0] * cols + path[i - 1, 1]),
+                                  cell_cost(cp, path[i, 0] * cols + path[i, 1]), mean)
     return status, path, cost, length
