@@ -147,7 +147,8 @@ def _join(grids) -> np.ndarray:
 def _costmaps(costs, grids, many: bool):
     """Validate ``costs`` for the packed ``grids`` (``many``: a list of grids was given,
     so ``costs`` is a list too, one entry per grid, None for none). Returns (the grids
-    with the costmaps' blocked cells, the kernels' (costs, cost_offsets, h_scale), and per
+    with the costmaps' blocked cells, :func:`astar_study.kernels.batch_search`'s
+    ``costs``: (cells, cost_offsets, h_scale), None where no costmap is left, and per
     grid the factor on its costs: a uniform costmap's one cost, else 1)."""
     if many:
         if not isinstance(costs, (list, tuple)) or len(costs) != len(grids):
@@ -173,9 +174,10 @@ def _costmaps(costs, grids, many: bool):
             h_scale[i] = cm.smallest
             parts.append(cm.flat)
             at += cm.flat.size
-    flat = np.concatenate(parts) if parts else NO_COSTS
     blocked = [g if cm is None else cm.blocked for g, cm in zip(grids, maps)]
-    return blocked, (flat, cost_offsets, h_scale), factor
+    if not parts:  # none, or uniform ones only
+        return blocked, None, factor
+    return blocked, (np.concatenate(parts), cost_offsets, h_scale), factor
 
 
 def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
@@ -276,8 +278,7 @@ def search_many(
         n = len(grids_or_grid) if isinstance(grids_or_grid, (list, tuple)) else 1
     grids, flat, offsets, rows, cols, grid_of = _pack(grids_or_grid, n, grid_index)
     given = grids  # (the costmaps go to search() again where paths are read back)
-    cost_maps = (NO_COSTS, np.full(len(grids), -1, np.int64), np.ones(len(grids)))
-    factor = None
+    cost_maps = factor = None
     if costs is not None:
         grids, cost_maps, factor = _costmaps(costs, grids,
                                              isinstance(grids_or_grid, (list, tuple)))
@@ -287,9 +288,8 @@ def search_many(
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        K.batch_search(search_function(args, cost_maps[0] is not NO_COSTS),
-                       (flat, offsets, rows, cols) + cost_maps,
-                       grid_of, s, t, args, worker_count(len(s)), out_i, out_f)
+        K.batch_search(search_function(args, cost_maps is not None), (flat, offsets, rows, cols),
+                       cost_maps, grid_of, s, t, args, worker_count(len(s)), out_i, out_f)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():
             # the first is the query that failed (a query taken later was not run: a

@@ -60,7 +60,7 @@ def as_grid(grid) -> np.ndarray:
 
 
 #: The kernels' costs where there are none (Query.costs): None, a type of its own, whose
-#: specialisation of the kernels has no costmap code (kernels.moves.has_costs).
+#: specialisation of the kernels has no costmap code (kernels.jit.has_costs).
 NO_COSTS = None
 
 

@@ -192,14 +192,13 @@ def _jitted_batch(grids, starts, goals) -> Callable:
     where = (grids, grid_of, flat, offsets, rows, cols)
     s_cells = B._cells(starts, "starts", *where)
     t_cells = B._cells(goals, "goals", *where)
-    maps = (flat, offsets, rows, cols, B.NO_COSTS, np.full(len(grids), -1, np.int64),
-            np.ones(len(grids)))
 
     def run(threads):
         out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
         out_f = np.zeros((len(s_cells), 2), dtype=np.float64)
-        K.batch_search(B.search_function(args), maps, grid_of, s_cells, t_cells, args,
-                       B.worker_count(len(s_cells), threads), out_i, out_f)
+        K.batch_search(B.search_function(args), (flat, offsets, rows, cols), None, grid_of,
+                       s_cells, t_cells, args, B.worker_count(len(s_cells), threads), out_i,
+                       out_f)
     return run
 
 

@@ -142,10 +142,9 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
     def run(workers):
         out_i = np.zeros((4, 6), np.int64)
         out_f = np.zeros((4, 2))
-        maps = (flat, np.zeros(1, np.int64), np.array([6]), np.array([6]), batch.NO_COSTS,
-                np.full(1, -1, np.int64), np.ones(1))
-        K.batch_search(Failing(), maps, np.zeros(4, np.int64), np.array([1, 5, 6, 14]),
-                       np.full(4, 35), args, workers, out_i, out_f)
+        K.batch_search(Failing(), (flat, np.zeros(1, np.int64), np.array([6]), np.array([6])),
+                       None, np.zeros(4, np.int64), np.array([1, 5, 6, 14]), np.full(4, 35),
+                       args, workers, out_i, out_f)
         return out_i, out_f
 
     # One worker takes the queries in order: 0 runs, 1 fails, 2 and 3 are never taken.

@@ -2,25 +2,48 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import overload
 
 from .core import Result, Rule, best_first
-from .jit import FOUND, JIT, NO_TRACE, OUT_OF_MEMORY, costs_of_grid, fetch_add, has_costs
+from .jit import FOUND, INNER, JIT, NO_TRACE, OUT_OF_MEMORY, fetch_add
 from .queues import stale_by_f
 from .state import Cells, restamp, workspace_arrays
 
 
+def costs_of_grid(costs, i, n):
+    """The costmap of a batch's grid ``i`` of ``n`` cells and its smallest cost, as
+    :class:`~astar_study.kernels.core.Query` takes them (:func:`batch_search`'s
+    ``costs``): (None, 1.0) where ``costs`` is None, an empty slice where grid ``i`` has
+    none."""
+    if costs is None:
+        return None, 1.0
+    cells, offsets, h_scale = costs
+    at = offsets[i]
+    return (cells[at: at + n] if at >= 0 else cells[0:0]), h_scale[i]
+
+
+if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
+    @overload(costs_of_grid, jit_options=INNER)
+    def _costs_of_grid(costs, i, n):
+        if isinstance(costs, types.NoneType):
+            return lambda costs, i, n: (None, 1.0)
+        return costs_of_grid
+
+
 @njit(parallel=True, **JIT)
-def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, out_f):
+def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, out_i,
+                 out_f):
     """Run queries ``q`` on grid ``grid_of[q]`` in parallel.
 
-    ``maps`` is (flat, offsets, rows, cols, costs, cost_offsets, h_scale): grid ``i`` is
-    ``flat[offsets[i]:]``, ``rows[i]`` x ``cols[i]`` cells, and its costmap
-    ``costs[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
-    whose smallest cost is ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`);
-    ``costs`` is None where no grid has one (the specialisation without costmap code,
-    :func:`~astar_study.kernels.jit.has_costs`).
+    ``maps`` is (flat, offsets, rows, cols): grid ``i`` is ``flat[offsets[i]:]``,
+    ``rows[i]`` x ``cols[i]`` cells. ``costs`` is None where no grid has a costmap (the
+    specialisation without costmap code, :func:`~astar_study.kernels.jit.has_costs`),
+    else (cells, cost_offsets, h_scale): grid ``i``'s costmap is
+    ``cells[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
+    and its smallest cost ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`).
 
     ``workers`` ``prange`` iterations (one per thread) each take the next query not yet
     taken, from a counter shared by all and advanced atomically (:func:`fetch_add`), until
@@ -51,11 +74,11 @@ def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, 
     The worker's loop is written in the ``prange`` body: a function between the two would
     be one more jitted level to compile on a cold start.
     """
-    flat, offsets, rows, cols, costs, cost_offsets, h_scale = maps
+    flat, offsets, rows, cols = maps
     nq = starts.shape[0]
     r = Rule(*rule)
     # live keys: where f does not tell stale entries, and on costmaps (core's docstring)
-    with_live = not stale_by_f(r.g_coef, r.hp_coef, r.child_rule) or has_costs(costs)
+    with_live = not stale_by_f(r.g_coef, r.hp_coef, r.child_rule) or costs is not None
     n = np.int64(0)  # typed, not a literal 0 (see NO_TRACE)
     span = np.int64(0)  # largest rows + cols, for the bucket arrays
     for q in range(nq):  # any worker may take any query
@@ -75,8 +98,9 @@ def batch_search(search_fn, maps, grid_of, starts, goals, rule, workers, out_i, 
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
+            cost_cells, h_scale = costs_of_grid(costs, gi, nr * nc)
             query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
-                     costs_of_grid(costs, cost_offsets[gi], nr * nc), h_scale[gi])
+                     cost_cells, h_scale)
             res = Result(*search_fn(query, rule, cells, stamp, open_list, NO_TRACE))
             if res.heap[0].shape[0] == 0:  # the call raised (see above): no heap is empty
                 fetch_add(taken, nq)  # no worker takes another query

@@ -114,35 +114,22 @@ else:
 # intrinsics, not overloads: their constants are in the caller's own code before LLVM
 # optimises it, not behind a call that LLVM inlines only at the end (and overloads
 # inlined in Numba's IR miscompiled inside the search loop's inlined helpers).
-def _has_costs_py(costs):
-    """Whether a query has a costmap: ``costs`` (flat, or None) is not None and not
-    empty (a batch's grid without one gets an empty slice of the batch's costs)."""
-    return costs is not None and len(costs) > 0
-
-
-def _cell_cost_py(cp, cell):
-    """The cost of ``cell``, from :func:`costs_pointer`'s ``cp``; 1.0 where ``cp`` is
-    None (never read there: see :func:`has_costs`)."""
-    return 1.0 if cp is None else cp[cell]
-
-
 if numba.config.DISABLE_JIT:
-    has_costs = _has_costs_py
-    cell_cost = _cell_cost_py
+    def has_costs(costs):
+        """Whether a query has a costmap: ``costs`` (flat, or None) is not None and not
+        empty (a batch's grid without one gets an empty slice of the batch's costs)."""
+        return costs is not None and len(costs) > 0
+
+    def cell_cost(cp, cell):
+        """The cost of ``cell``, from :func:`costs_pointer`'s ``cp``; 1.0 where ``cp`` is
+        None (never read there: see :func:`has_costs`)."""
+        return 1.0 if cp is None else cp[cell]
 
     def costs_pointer(costs):
         """``costs`` itself (None, or an array: what its pointer would index)."""
         return costs
 
-    def costs_of_grid(costs, at, n):
-        """A batch's costs of one grid: the ``n`` cells of ``costs`` from ``at``, an
-        empty slice where ``at`` is -1 (that grid has none), None where ``costs`` is."""
-        if costs is None:
-            return None
-        return costs[at: at + n] if at >= 0 else costs[0:0]
 else:
-    from numba.extending import overload as _overload
-
     def _flat(a):
         return isinstance(a, _types.Array) and a.ndim == 1 and a.layout == "C"
 
@@ -193,16 +180,6 @@ else:
             return builder.load(builder.gep(args[0], [args[1]]))
 
         return _types.float64(cp, cell), codegen
-
-    def costs_of_grid(costs, at, n):
-        """A batch's costs of one grid: the ``n`` cells of ``costs`` from ``at``, an
-        empty slice where ``at`` is -1 (that grid has none), None where ``costs`` is."""
-
-    @_overload(costs_of_grid)
-    def _costs_of_grid(costs, at, n):
-        if isinstance(costs, _types.NoneType):
-            return lambda costs, at, n: None
-        return lambda costs, at, n: costs[at: at + n] if at >= 0 else costs[0:0]
 
 
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller keeps

@@ -173,7 +173,9 @@ def step_cost(kind, dr, dc):
     return 1.0
 
 
-@njit(**INNER)
+# Inlined, not a call: it is typed in the specialisation without costs too (where it
+# compiles away), and a call would compile a function of its own on every cold start.
+@njit(inline="always")
 def move_cost(step, left, entered, mean):
     """Cost of one move on a costmap: its ``step`` cost (:func:`step_cost`) times the
     cell cost of the :class:`~astar_study.conventions.CostRule`: the cell ``entered``'s
