@@ -583,3 +583,25 @@ def test_costed_kernels_run_as_plain_python():
         assert proc.returncode == 0, proc.stderr[-2000:]
         runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
     assert runs[0] == runs[1]
+
+
+def test_searches_without_costs_compile_only_the_specialisation_without_them():
+    """costs=None passes None in the query (a type of its own), so that the kernels
+    compiled for it hold no costmap code; a process that never passes costs compiles
+    no other specialisation (search and search_many alike)."""
+    import subprocess
+    import sys
+
+    script = """
+import numpy as np, astar_study as ast
+from astar_study import kernels as K
+g = np.zeros((6, 6), bool)
+for a, c in (("astar", "movingai"), ("modified_astar", "thesis"), ("bfs", "thesis")):
+    ast.search(g, (0, 0), (5, 5), a, c)
+ast.search_many(g, [(0, 0)], [(5, 5)], "astar", "movingai")
+print(sorted({str(sig[0][5]) for sig in K.best_first.signatures}))
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split("\n")[-2] == "['none']"
