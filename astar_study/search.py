@@ -107,25 +107,28 @@ def as_costs(costs, grid: np.ndarray) -> Costmap:
     # another Numba type and would compile the kernel again)
     if arr.dtype != np.float64 or not arr.flags.c_contiguous or not arr.flags.writeable:
         arr = np.array(arr, dtype=np.float64, order="C")
-    nan = np.isnan(arr)
-    if nan.any():
+    # max is NaN if any cell is, and +inf if any cell blocks (else no == pass is needed)
+    top = arr.max()
+    if math.isnan(top):
+        nan = np.isnan(arr)
         r, c = np.argwhere(nan)[0]
-        raise CostError(f"costs has {int(nan.sum())} NaN cell(s), the first at {(int(r), int(c))}; "
-                        "give every cell a number: a cost > 0, or inf to block it")
-    inf = arr == np.inf
-    blocked = grid | inf if inf.any() else grid
+        raise CostError(f"costs has {int(nan.sum())} NaN cell(s), the first at "
+                        f"{(int(r), int(c))}; give every cell a number: a cost > 0, or inf "
+                        "to block it")
+    blocked = grid | (arr == np.inf) if top == np.inf else grid
     free = ~blocked
-    bad = free & ~(arr > 0)
-    if bad.any():
+    values = arr[free]
+    lo = float(values.min()) if values.size else np.inf
+    if lo <= 0:
+        bad = free & ~(arr > 0)
         r, c = np.argwhere(bad)[0]
         raise CostError(
             f"costs[{int(r)}, {int(c)}] = {arr[r, c]} on a free cell ({int(bad.sum())} free "
             "cell(s) cost <= 0); a move must cost > 0: give free cells positive costs, and "
             "block a cell with inf (or in the grid)")
-    values = arr[free]
-    if values.size == 0:  # every cell blocked: the endpoints' checks say so
+    if lo == np.inf:  # every cell blocked: the endpoints' checks say so
         return Costmap(blocked, None, 1.0, 1.0, 1.0)
-    lo, hi = float(values.min()), float(values.max())
+    hi = float(values.max())
     if not math.isfinite(hi * 2.0 * math.sqrt(2.0) * grid.size):
         raise CostError(f"costs up to {hi:g} would overflow the cost of a path on this grid "
                         f"of {grid.size} cells; scale the costs down")
