@@ -16,7 +16,8 @@ heuristic, corners cut, goal on expansion, larger-g ties) on seeded 20 % random 
 Two modes:
 
 - in one process (default): both packages are imported side by side (the package
-  imports itself only relatively, so it loads under another name), and each round times
+  imports itself only relatively, so it loads under another name; they compile into a
+  temporary Numba cache, so a first run takes a minute longer), and each round times
   both in the order A, B, B, A (B, A, A, B on odd rounds), each timing the fastest of
   ``--reps`` passes. The pairs are seconds apart, so a slow spell of a shared machine
   falls on both sides of most of them.
@@ -37,6 +38,7 @@ import gc
 import importlib.util
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -150,6 +152,20 @@ HEADER = (f"{'case':22s} {'new/old':>7s} {'range':>12s} {'best wall':>9s} {'best
 
 
 def in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> None:
+    # Numba's cache keys a function by its file, and pickles its module's name: entries
+    # compiled here as ab_old / ab_new would be loaded (and fail) by astar_study from a
+    # shared cache, so this process compiles into a cache of its own, removed after.
+    cache = tempfile.mkdtemp(prefix="nc-ab-inprocess-")
+    os.environ["NUMBA_CACHE_DIR"] = cache
+    try:
+        _in_process(old, new, names, rounds, reps)
+    finally:
+        shutil.rmtree(cache, ignore_errors=True)
+
+
+def _in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> None:
+    if "numba" in sys.modules:
+        raise SystemExit("ab.py: numba was imported before the cache was set")
     sides = (load_package(old, "ab_old"), load_package(new, "ab_new"))
     print(f"old: {sides[0].__file__}\nnew: {sides[1].__file__}\n"
           f"{rounds} rounds in one process, fastest of {reps} passes\n{HEADER}")
