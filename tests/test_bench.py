@@ -493,8 +493,9 @@ def test_missing_c_peers_are_skipped_with_one_line(monkeypatch, capsys):
     names = {r["engine"] for r in runs}
     assert not any(n.startswith(("tcod", "cstar")) for n in names)
     assert peers.OURS_ASTAR in names
+    # Only the two faked peers count: other optional peers may be missing on this machine.
     hints = [line for line in capsys.readouterr().err.splitlines()
-             if line.startswith("skipping")]
+             if line.startswith(("skipping tcod", "skipping cstar"))]
     assert len(hints) == 2 and all(peers.INSTALL_HINT in line for line in hints)
 
 
