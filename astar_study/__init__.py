@@ -125,3 +125,9 @@ __all__ += [
     "inflation_layer",
     "mask_layer",
 ]
+
+# --- replanning: D* Lite and LPA* (issue 23, item 1) ---
+from .errors import ReplanningError  # noqa: E402
+from .replanning import DStarLite, LPAStar  # noqa: E402
+
+__all__ += ["DStarLite", "LPAStar", "ReplanningError"]

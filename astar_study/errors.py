@@ -87,3 +87,10 @@ class OutsideMapError(AstarStudyError):
 class CostError(AstarStudyError):
     """A ``costs`` array is not a valid costmap for its grid (shape, NaN, a cost <= 0 on
     a free cell, not numeric), or an algorithm cannot run on the costs given."""
+
+
+class ReplanningError(AstarStudyError):
+    """A replanner (:class:`~astar_study.DStarLite`, :class:`~astar_study.LPAStar`) got
+    input it cannot take: an inconsistent heuristic, an update of cells outside the map
+    or of the robot's own cell to an obstacle, a cost below its floor, or an illegal
+    move."""

@@ -626,3 +626,120 @@ def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
     return hf, ht, hs, hc, tr
 
 
+
+
+# ------------------------------------------------------------------ the keyed heap
+# The incremental searches (D* Lite, LPA*: :mod:`.dstar`) change and remove the key of
+# a cell that is in the queue, which lazy deletion cannot do without losing their
+# correctness argument (a cell is in the queue exactly when it is locally inconsistent).
+# So they use an indexed binary heap: one entry per cell at most, ``pos[cell]`` its
+# position (-1: not in the heap), keys (k1, k2) compared lexicographically, then the cell
+# id, so that the pop order is fully determined by the keys.
+
+
+class KeyedHeap(NamedTuple):
+    """An indexed binary heap of cells keyed by (k1, k2) (:func:`keyed_heap`)."""
+
+    k1: np.ndarray  # float64 (n,): the entry's first key
+    k2: np.ndarray  # float64 (n,): its second key
+    hc: np.ndarray  # int32 (n,): its cell
+    pos: np.ndarray  # int32 (n,): per cell, its position in the heap, -1 if not in it
+    size: np.ndarray  # int64 (1,): entries
+
+
+@njit(**JIT)
+def keyed_heap(n):
+    """An empty :class:`KeyedHeap` for cells 0 .. n - 1 (as a plain tuple): room for every
+    cell once, so it never grows."""
+    pos = np.empty(n, dtype=np.int32)
+    for i in range(n):
+        pos[i] = -1
+    size = np.empty(1, dtype=np.int64)
+    size[0] = 0
+    return (np.empty(n, dtype=np.float64), np.empty(n, dtype=np.float64),
+            np.empty(n, dtype=np.int32), pos, size)
+
+
+@njit(inline="always")
+def _keyed_before(a1, a2, ac, b1, b2, bc):
+    # (k1, k2, cell) order
+    if a1 != b1:
+        return a1 < b1
+    if a2 != b2:
+        return a2 < b2
+    return ac < bc
+
+
+@njit(**INNER)
+def _keyed_place(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell) at hole ``i`` and sift it up or down to its place."""
+    hk1, hk2, hc, pos = kh.k1, kh.k2, kh.hc, kh.pos
+    size = kh.size[0]
+    while i > 0:  # up
+        up = (i - 1) >> 1
+        if not _keyed_before(k1, k2, cell, hk1[up], hk2[up], hc[up]):
+            break
+        hk1[i] = hk1[up]
+        hk2[i] = hk2[up]
+        hc[i] = hc[up]
+        pos[hc[i]] = i
+        i = up
+    while True:  # down
+        best = 2 * i + 1
+        if best >= size:
+            break
+        r = best + 1
+        if r < size and _keyed_before(hk1[r], hk2[r], hc[r], hk1[best], hk2[best], hc[best]):
+            best = r
+        if not _keyed_before(hk1[best], hk2[best], hc[best], k1, k2, cell):
+            break
+        hk1[i] = hk1[best]
+        hk2[i] = hk2[best]
+        hc[i] = hc[best]
+        pos[hc[i]] = i
+        i = best
+    hk1[i] = k1
+    hk2[i] = k2
+    hc[i] = cell
+    pos[cell] = i
+
+
+@njit(**JIT)
+def keyed_push(kh, cell, k1, k2):
+    """Insert ``cell``, which is not in the heap, with key (k1, k2)."""
+    i = kh.size[0]
+    kh.size[0] = i + 1
+    _keyed_place(kh, i, k1, k2, cell)
+
+
+@njit(**JIT)
+def keyed_update(kh, cell, k1, k2):
+    """Change the key of ``cell``, which is in the heap, to (k1, k2)."""
+    _keyed_place(kh, np.int64(kh.pos[cell]), k1, k2, cell)
+
+
+@njit(**JIT)
+def keyed_remove(kh, cell):
+    """Remove ``cell``, which is in the heap: the last entry fills its hole."""
+    i = np.int64(kh.pos[cell])
+    kh.pos[cell] = -1
+    last = kh.size[0] - 1
+    kh.size[0] = last
+    if i != last:
+        _keyed_place(kh, i, kh.k1[last], kh.k2[last], np.int64(kh.hc[last]))
+
+
+@njit(**JIT)
+def keyed_pop(kh):
+    """Remove the smallest entry (the heap is not empty) and return its cell."""
+    cell = np.int64(kh.hc[0])
+    keyed_remove(kh, cell)
+    return cell
+
+
+@njit(**JIT)
+def keyed_clear(kh):
+    """Empty the heap (every ``pos`` of its entries back to -1)."""
+    for i in range(kh.size[0]):
+        kh.pos[kh.hc[i]] = -1
+    kh.size[0] = 0

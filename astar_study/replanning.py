@@ -1,0 +1,442 @@
+"""Replanning on a map that changes: D* Lite (a moving robot) and LPA* (a fixed start).
+
+Both keep their search between calls and, after :meth:`update` changes cells of the
+known map, re-expand only what the change can affect (the kernels are in
+:mod:`astar_study.kernels.dstar`; the queue is the keyed heap of
+:mod:`astar_study.kernels.queues`).
+
+>>> import numpy as np, astar_study as ast
+>>> planner = ast.DStarLite(np.zeros((5, 5), bool), (0, 0), (4, 4))
+>>> planner.plan().cost == 4 * 2 ** 0.5
+True
+>>> planner.update([(1, 1), (2, 2)], True)
+>>> res = planner.plan(); round(res.cost, 3), res.expanded
+(6.828, 16)
+
+References
+----------
+S. Koenig and M. Likhachev, "Fast Replanning for Navigation in Unknown Terrain", IEEE
+Transactions on Robotics 21(3), 2005 (D* Lite, Fig. 4: the optimised version); S. Koenig,
+M. Likhachev and D. Furcy, "Lifelong Planning A*", Artificial Intelligence 155, 2004.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .conventions import Conventions, CostRule, as_conventions
+from .errors import ReplanningError, SearchError
+from .kernels import dstar, queues
+from .kernels.moves import corner_ok_py
+from .results import SearchResult, rows_cols
+from .search import NO_COSTS, as_cell, as_costs, as_grid
+
+#: The heuristics the replanners take for each (connectivity, step cost): the consistent
+#: ones, h(s) <= c(s, s') + h(s') for every move, which D* Lite's and LPA*'s optimality
+#: needs, that are sums of moves (the kernels keep keys exact as move counts:
+#: astar_study.kernels.dstar). Euclidean is consistent where octile is, and octile
+#: dominates it.
+CONSISTENT = {
+    (4, "unit"): ("zero", "manhattan", "octile", "chebyshev"),
+    (4, "octile"): ("zero", "manhattan", "octile", "chebyshev"),
+    (8, "unit"): ("zero", "chebyshev"),
+    (8, "octile"): ("zero", "chebyshev", "octile"),
+}
+
+
+def check_consistent(conv: Conventions, name: str) -> None:
+    """Raise :class:`ReplanningError` unless ``conv.heuristic`` is consistent for its
+    moves (:data:`CONSISTENT`)."""
+    ok = CONSISTENT[(conv.connectivity, conv.step_cost)]
+    if conv.heuristic == "euclidean":
+        raise ReplanningError(
+            f"{name}: the euclidean heuristic is not supported: its keys are not sums of "
+            "moves, which the kernels keep exact (a tie broken by rounding can stop the "
+            f"search too early); use one of {list(ok)} (octile dominates euclidean)")
+    if conv.heuristic not in ok:
+        raise ReplanningError(
+            f"{name}: heuristic {conv.heuristic!r} is not consistent with "
+            f"connectivity={conv.connectivity} and step_cost={conv.step_cost!r} (it "
+            "overestimates a move), and an incremental search with it returns paths that "
+            f"are not the shortest; use one of {list(ok)}, e.g. "
+            f"conventions.replace(heuristic={ok[-1]!r})")
+
+
+class LPAStar:
+    """Lifelong Planning A*: shortest paths from a fixed start to a goal on a grid whose
+    cells change between plans.
+
+    Parameters
+    ----------
+    grid : array_like of bool or numbers, shape (rows, cols)
+        The known map; nonzero / True is an obstacle. The planner keeps a copy.
+    start, goal : tuple of int
+        ``(row, col)``; the start must be free (and stays so: :meth:`update` refuses to
+        block it); the goal must be free now, and may be blocked by an update.
+    conventions : str or Conventions
+        Connectivity, step cost, heuristic and corner rule as for :func:`search`. The
+        heuristic must be consistent for the moves (:data:`CONSISTENT`: on 8 neighbours
+        with unit steps only ``chebyshev`` and ``zero``; with octile steps ``octile``,
+        ``chebyshev``, ``zero``; on 4 neighbours any but ``euclidean``), else
+        :class:`ReplanningError`: with an inconsistent h the incremental search's
+        termination test no longer proves g(target) optimal. ``euclidean`` is refused
+        too: the kernels keep keys exact as move counts, which it is not. ``goal_test`` and
+        ``tie_break`` do not apply: the search stops by its own test (the target's key
+        no larger than the queue's least, and the target not underconsistent: the goal
+        test on expansion of an incremental search), and equal keys (k1, k2) are ordered
+        by cell id.
+    costs : array_like of float, shape (rows, cols), optional
+        A costmap, as :func:`search` takes it (``conventions.cost_rule`` prices a move;
+        ``inf`` blocks a cell). Every h is scaled by the smallest cost of a free cell at
+        construction, so an update may not give a free cell a smaller cost. A grid
+        obstacle later freed by ``update(cells, False)`` costs its value in ``costs``,
+        or that smallest cost where the value is not a finite positive number.
+
+    Attributes
+    ----------
+    start, goal : tuple of int
+    grid : ndarray of bool
+        A copy of the known map.
+    conventions : Conventions
+    expanded_total : int
+        Expansions over every :meth:`plan` so far.
+
+    Notes
+    -----
+    State: per cell g and rhs (float64), the known map (1 byte), the keyed heap's
+    (k1, k2, cell) slot and the cell's heap position (8 + 8 + 4 + 4 bytes), and without
+    a costmap g and rhs again as exact move counts (8 + 8 bytes): 57 bytes per cell; on
+    a costmap 41 plus the costs' 8, 49 (:meth:`state_bytes`).
+    """
+
+    _toward = False  # LPA*: rhs looks back at the start
+    _name = "lpa_star"
+
+    def __init__(self, grid, start, goal, conventions="movingai", costs=None):
+        arr = as_grid(grid)
+        conv = as_conventions(conventions)
+        check_consistent(conv, type(self).__name__)
+        self._shape = arr.shape
+        rows, cols = arr.shape
+        if costs is not None:
+            cm = as_costs(costs, arr)
+            blocked = np.array(cm.blocked, dtype=bool, order="C")
+            flat = np.array(costs, dtype=np.float64).reshape(-1)
+            smallest = cm.smallest
+            fix = ~(np.isfinite(flat) & (flat > 0))
+            flat[fix] = smallest
+            self._floor = smallest
+        else:
+            blocked = arr.copy()
+            flat = NO_COSTS
+            smallest = 1.0
+            self._floor = None
+        s = as_cell(start, blocked, "start")
+        t = as_cell(goal, blocked, "goal")
+        self._blocked = blocked.reshape(-1)
+        self._costs = flat
+        self._conv = conv
+        exact = flat is NO_COSTS
+        self._rule = (conv.connectivity, conv.codes()[1], conv.codes()[2], conv.codes()[3],
+                      self._toward, conv.cost_code() == int(CostRule.MEAN),
+                      float(smallest), exact)
+        n = rows * cols
+        self._g = np.empty(n, dtype=np.float64)
+        self._rhs = np.empty(n, dtype=np.float64)
+        self._gc = np.empty(n if exact else 1, dtype=np.int64)  # move counts (exact keys)
+        self._rc = np.empty(n if exact else 1, dtype=np.int64)
+        self._heap = queues.keyed_heap(n)
+        self._start = s
+        self._goal = t
+        self._km = 0.0
+        self._kmc = 0
+        self.expanded_total = 0
+        dstar.initialize(self._field(), self._rule, self._ends(), self._heap)
+
+    # -- the kernels' arguments
+    def _field(self):
+        rows, cols = self._shape
+        return (self._blocked, self._costs, rows, cols, self._g, self._rhs, self._gc,
+                self._rc)
+
+    def _flat(self, cell):
+        return cell[0] * self._shape[1] + cell[1]
+
+    def _ends(self):
+        """(source, target, k_m): LPA* searches from the start toward the goal."""
+        return (self._flat(self._start), self._flat(self._goal), 0.0, 0)
+
+    # -- public face
+    @property
+    def start(self) -> tuple:
+        return self._start
+
+    @property
+    def goal(self) -> tuple:
+        return self._goal
+
+    @property
+    def conventions(self) -> Conventions:
+        return self._conv
+
+    @property
+    def grid(self) -> np.ndarray:
+        """A copy of the known map, (rows, cols) bool, True = obstacle."""
+        return self._blocked.reshape(self._shape).copy()
+
+    @property
+    def costs(self) -> np.ndarray | None:
+        """A copy of the known costmap (inf where blocked), or None."""
+        if self._costs is None:
+            return None
+        out = self._costs.copy()
+        out[self._blocked] = np.inf
+        return out.reshape(self._shape)
+
+    def state_bytes(self) -> int:
+        """Bytes of the per-cell state (Notes)."""
+        arrays = (self._g, self._rhs, self._gc, self._rc, self._blocked, *self._heap[:4])
+        extra = self._costs.nbytes if self._costs is not None else 0
+        return sum(a.nbytes for a in arrays) + extra
+
+    def plan(self) -> SearchResult:
+        """Bring the search up to date and return the current shortest path.
+
+        Returns
+        -------
+        SearchResult
+            ``path`` from the robot's (the start's) cell to the goal, ``cost`` (``nan``
+            and ``found`` False when the known map does not connect them), ``expanded``
+            of this call (over- and underconsistent expansions), ``generated`` the
+            queue insertions of this call, ``pushes`` insertions and key changes,
+            ``reopened`` the underconsistent expansions (cells whose settled g was
+            raised). ``algorithm`` is ``"dstar_lite"`` or ``"lpa_star"``.
+        """
+        self._before_plan()
+        field, ends = self._field(), self._ends()
+        counts = dstar.compute(field, self._rule, ends, self._heap)
+        self.expanded_total += counts[0]
+        status, flat, cost, length = dstar.read_plan(field, self._rule, ends)
+        if status == dstar.BROKEN:
+            raise SearchError(f"{self._name}: the g values do not lead from "
+                              f"{self._start} to {self._goal}; this is a bug, please "
+                              "report it with the map and the updates")
+        found = status == dstar.FOUND
+        path = rows_cols(flat, self._shape[1])
+        return SearchResult._of(found, path, cost if found else math.nan,
+                                length if found else math.nan, counts, None, self._name,
+                                self._conv)
+
+    def _before_plan(self):
+        pass
+
+    def update(self, cells, blocked=None, *, costs=None) -> None:
+        """Change cells of the known map.
+
+        Parameters
+        ----------
+        cells : array_like of int, shape (k, 2) or (2,)
+            ``(row, col)`` cells, inside the map.
+        blocked : bool or array_like of k bools, optional
+            True: the cell becomes an obstacle; False: free (at its known cost, on a
+            costmap).
+        costs : float or array_like of k floats, optional (keyword)
+            On a planner built with ``costs``: the cells' new costs, each finite and at
+            least the smallest cost the planner was built with, or ``inf`` to block.
+            Give ``blocked`` or ``costs``, not both.
+
+        Raises
+        ------
+        ReplanningError
+            Cells outside the map or not integer pairs, a value count that does not
+            match, blocking the robot's cell (the start), ``costs`` without a costmap,
+            or a cost below the floor.
+        """
+        flat, new_blocked, new_costs = self._changes(cells, blocked, costs)
+        if flat.size == 0:
+            return
+        self._before_update()
+        if self._costs is not None:
+            self._costs[flat] = new_costs
+        dstar.change(self._field(), self._rule, self._ends(), self._heap, flat, new_blocked)
+
+    def _before_update(self):
+        pass
+
+    def _changes(self, cells, blocked, costs):
+        """Validate an update; return the flat cells that change, their new blocked
+        values and, on a costmap, their new costs (an empty array otherwise)."""
+        name = type(self).__name__
+        rows, cols = self._shape
+        try:
+            arr = np.asarray(cells)
+        except Exception as exc:
+            raise ReplanningError(f"{name}.update: cells is not an array of (row, col) "
+                                  f"pairs: {exc}") from None
+        if arr.ndim == 1 and arr.shape[0] == 2:
+            arr = arr.reshape(1, 2)
+        if arr.size == 0:
+            arr = arr.reshape(0, 2)
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise ReplanningError(f"{name}.update: cells must have shape (k, 2) of (row, "
+                                  f"col) pairs, got shape {arr.shape}")
+        if arr.dtype.kind == "b" or arr.dtype.kind not in "iuf" or (
+                arr.dtype.kind == "f" and not np.all(arr == np.floor(arr))):
+            raise ReplanningError(f"{name}.update: cells must be integer (row, col) pairs, "
+                                  f"got dtype {arr.dtype}")
+        arr = arr.astype(np.int64)
+        k = arr.shape[0]
+        outside = ((arr[:, 0] < 0) | (arr[:, 0] >= rows) | (arr[:, 1] < 0)
+                   | (arr[:, 1] >= cols))
+        if outside.any():
+            r, c = arr[np.argmax(outside)]
+            raise ReplanningError(
+                f"{name}.update: cell {(int(r), int(c))} is outside the map of shape "
+                f"{self._shape} (rows 0..{rows - 1}, cols 0..{cols - 1}); update only "
+                "cells inside the map")
+        flat = arr[:, 0] * cols + arr[:, 1]
+        if (blocked is None) == (costs is None):
+            raise ReplanningError(f"{name}.update: give either blocked (True/False per "
+                                  "cell) or costs= (new cell costs), exactly one of them")
+        if costs is not None:
+            new_costs = self._cost_values(costs, k, name)
+            new_blocked = new_costs == np.inf
+        else:
+            new_blocked = self._blocked_values(blocked, k, name)
+            new_costs = (self._costs[flat].copy() if self._costs is not None
+                         else np.empty(0, np.float64))
+        robot = self._flat(self._start)
+        if np.any(new_blocked & (flat == robot)):
+            raise ReplanningError(
+                f"{name}.update: cell {self._start} is the robot's own cell and cannot "
+                "become an obstacle; a robot senses its own cell as free (move it first)")
+        if self._costs is not None:
+            new_costs = np.where(new_blocked, self._costs[flat], new_costs)
+            keep = (new_blocked != self._blocked[flat]) | (new_costs != self._costs[flat])
+            new_costs = np.ascontiguousarray(new_costs[keep])
+        else:
+            keep = new_blocked != self._blocked[flat]
+        return (np.ascontiguousarray(flat[keep]), np.ascontiguousarray(new_blocked[keep]),
+                new_costs)
+
+    @staticmethod
+    def _blocked_values(blocked, k, name):
+        vals = np.asarray(blocked)
+        if vals.dtype.kind not in "biu" or not np.all((vals == 0) | (vals == 1)):
+            raise ReplanningError(f"{name}.update: blocked must be a bool or k bools (True "
+                                  f"= obstacle), got {blocked!r}")
+        vals = np.broadcast_to(vals.astype(bool), (k,)) if vals.ndim == 0 else vals
+        if vals.shape != (k,):
+            raise ReplanningError(f"{name}.update: blocked has shape {vals.shape} but there "
+                                  f"are {k} cells; pass one bool, or one per cell")
+        return np.array(vals, dtype=bool)
+
+    def _cost_values(self, costs, k, name):
+        if self._costs is None:
+            raise ReplanningError(f"{name}.update: costs= needs a planner built with a "
+                                  "costmap (costs=...); this one has none, so pass "
+                                  "blocked=True/False instead")
+        try:
+            vals = np.asarray(costs, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ReplanningError(f"{name}.update: costs must be numbers, got {costs!r}") \
+                from None
+        vals = np.broadcast_to(vals, (k,)) if vals.ndim == 0 else vals
+        if vals.shape != (k,):
+            raise ReplanningError(f"{name}.update: costs has shape {vals.shape} but there "
+                                  f"are {k} cells; pass one cost, or one per cell")
+        bad = np.isnan(vals) | (vals < self._floor)
+        if bad.any():
+            raise ReplanningError(
+                f"{name}.update: cost {vals[np.argmax(bad)]} is NaN or below "
+                f"{self._floor:g}, the smallest cost the planner was built with (its "
+                "heuristic is scaled by it, and would overestimate); give costs >= it, "
+                "inf to block, or build a new planner")
+        return np.array(vals)
+
+
+class DStarLite(LPAStar):
+    """D* Lite (Koenig and Likhachev 2005, Fig. 4, optimised, with the key modifier k_m):
+    a robot's shortest path to a goal on a known map that changes as it moves.
+
+    It searches from the goal toward the robot, so that its g values (distances to the
+    goal) stay valid as the robot moves; after :meth:`update` only the cells whose
+    distance changed and that can matter for the robot's cell are re-expanded. Parameters
+    as :class:`LPAStar` (``start`` is the robot's first cell), with the same requirement
+    of a consistent heuristic: D* Lite also needs h to obey the triangle inequality
+    between robot positions, h(a, s) <= h(a, b) + h(b, s), for k_m to keep the queue's
+    keys lower bounds; every heuristic of :data:`CONSISTENT` is a metric, so does.
+
+    Attributes
+    ----------
+    start : tuple of int
+        The robot's current cell (:meth:`move_to` moves it).
+    goal, grid, conventions, expanded_total
+        As :class:`LPAStar`'s.
+
+    Examples
+    --------
+    >>> import numpy as np, astar_study as ast
+    >>> planner = ast.DStarLite(np.zeros((3, 3), bool), (0, 0), (2, 2))
+    >>> planner.move_to(tuple(planner.plan().path[1])); planner.start
+    (1, 1)
+    """
+
+    _toward = True  # D* Lite: rhs looks toward the goal
+    _name = "dstar_lite"
+
+    def __init__(self, grid, start, goal, conventions="movingai", costs=None):
+        super().__init__(grid, start, goal, conventions, costs)
+        self._last = self._start  # s_last of Fig. 4
+
+    def _ends(self):
+        """(source, target, k_m): D* Lite searches from the goal toward the robot."""
+        return (self._flat(self._goal), self._flat(self._start), self._km, self._kmc)
+
+    def _rebase(self):
+        """Fig. 4's k_m += h(s_last, s_start); s_last = s_start, where the robot moved."""
+        if self._last != self._start:
+            h, counts = dstar.heuristic_between(self._rule, self._shape[1],
+                                                self._flat(self._last),
+                                                self._flat(self._start))
+            self._km += h
+            self._kmc += counts  # packed counts add as pairs (fewer than 2**32 moves)
+            self._last = self._start
+
+    _before_plan = _rebase
+    _before_update = _rebase
+
+    def move_to(self, cell) -> None:
+        """Move the robot to ``cell``, one legal move from its current cell on the known
+        map (a neighbour under the connectivity, free, and allowed by the corner rule).
+
+        Raises
+        ------
+        ReplanningError
+            If ``cell`` is not a (row, col) pair, is outside the map, is not a neighbour,
+            is an obstacle on the known map, or the corner rule forbids the move.
+        """
+        name = "DStarLite.move_to"
+        try:
+            r, c = as_cell(cell, np.zeros(self._shape, bool), "cell")
+        except Exception as exc:
+            raise ReplanningError(f"{name}: {exc}") from None
+        sr, sc = self._start
+        dr, dc = r - sr, c - sc
+        conv = self._conv
+        if max(abs(dr), abs(dc)) != 1 or (conv.connectivity == 4 and dr != 0 and dc != 0):
+            raise ReplanningError(
+                f"{name}: {(r, c)} is not a {conv.connectivity}-connected neighbour of the "
+                f"robot's cell {self._start}; move one step at a time (plan().path[1])")
+        grid = self._blocked.reshape(self._shape)
+        if grid[r, c]:
+            raise ReplanningError(f"{name}: {(r, c)} is an obstacle on the known map; "
+                                  "move to a free neighbour (plan().path[1])")
+        if not corner_ok_py(self._blocked, self._shape[1], sr, sc, dr, dc,
+                            conv.codes()[3]):
+            raise ReplanningError(
+                f"{name}: the diagonal move {self._start} -> {(r, c)} cuts a corner, which "
+                f"corner_cutting={conv.corner_cutting!r} forbids; go round it")
+        self._start = (r, c)

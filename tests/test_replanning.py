@@ -1,0 +1,463 @@
+"""D* Lite and LPA* (astar_study/replanning.py), and the keyed heap they use.
+
+References: after every update, the planner's cost must equal a fresh Dijkstra on the
+known map from the robot's cell (the package's ``search(..., "dijkstra")``, and on a few
+sequences the heapq Dijkstra and scipy's csgraph Dijkstra of tests/reference.py, which
+share no code with the package); every path must be legal on the known map and cost what
+is reported. The expansion properties are exact consequences of the algorithms' key
+order, checked against reference distances.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import astar_study as ast
+from astar_study.kernels import queues
+from astar_study.replanning import CONSISTENT
+from reference import distances, legal_move, move_cost, scipy_cost
+
+CORNERS = ("allowed", "if_one_free", "never")
+
+
+def all_rules():
+    """Every consistent (connectivity, step cost, heuristic) with every corner rule."""
+    out = []
+    for (conn, step), hs in sorted(CONSISTENT.items()):
+        for h in hs:
+            for corner in CORNERS:
+                out.append(ast.Conventions(connectivity=conn, step_cost=step, heuristic=h,
+                                           corner_cutting=corner))
+    return out
+
+
+RULES = all_rules()
+
+
+def rule_id(conv):
+    return f"{conv.connectivity}-{conv.step_cost}-{conv.heuristic}-{conv.corner_cutting}"
+
+
+# --- checks ------------------------------------------------------------------------------
+
+
+def fresh_cost(grid, start, goal, conv, costs=None):
+    """The optimal cost on the known map by the package's Dijkstra (inf if none)."""
+    if grid[goal]:
+        return math.inf
+    # (goal on expansion: Dijkstra stopping on generation is not optimal)
+    res = ast.search(grid, start, goal, "dijkstra", conv.replace(goal_test="expand"),
+                     costs=costs)
+    return res.cost if res.found else math.inf
+
+
+def check_path(res, grid, start, goal, conv, costs=None):
+    """The path is legal on the known map, from start to goal, and costs res.cost."""
+    path = [tuple(map(int, p)) for p in res.path]
+    assert path[0] == tuple(start) and path[-1] == tuple(goal)
+    total = 0.0
+    cells = grid.tolist()
+    for (r, c), (nr, nc) in zip(path, path[1:]):
+        dr, dc = nr - r, nc - c
+        assert max(abs(dr), abs(dc)) == 1, (path, r, c)
+        if conv.connectivity == 4:
+            assert dr == 0 or dc == 0
+        assert legal_move(cells, r, c, dr, dc, conv.corner_cutting), ((r, c), (nr, nc))
+        step = move_cost(dr, dc, conv.step_cost)
+        if costs is not None:
+            cell = costs[nr, nc] if conv.cost_rule == "entered" else \
+                0.5 * (costs[r, c] + costs[nr, nc])
+            step *= cell
+        total += step
+    assert not grid[path[0]]
+    assert math.isclose(total, res.cost, rel_tol=1e-9, abs_tol=1e-9)
+    assert res.moves == len(path) - 1
+
+
+def check_plan(planner, res, conv, costs=None):
+    grid = planner.grid
+    want = fresh_cost(grid, planner.start, planner.goal, conv, costs)
+    if math.isinf(want):
+        assert not res.found and res.path.shape == (0, 2) and math.isnan(res.cost)
+    else:
+        assert res.found
+        assert math.isclose(res.cost, want, rel_tol=1e-9, abs_tol=1e-9), (res.cost, want)
+        check_path(res, grid, planner.start, planner.goal, conv, costs)
+    return want
+
+
+def random_sequence(rng, conv, size, density, steps, planner_cls=ast.DStarLite,
+                    moves=True, reference=False):
+    """One random update sequence; returns the number of plans checked."""
+    rows, cols = size
+    grid = rng.random((rows, cols)) < density
+    free = np.argwhere(~grid)
+    if len(free) < 2:
+        return 0
+    i, j = rng.choice(len(free), 2, replace=False)
+    start, goal = tuple(map(int, free[i])), tuple(map(int, free[j]))
+    planner = planner_cls(grid, start, goal, conv)
+    checked = 0
+    for _ in range(steps):
+        res = planner.plan()
+        want = check_plan(planner, res, conv)
+        if reference:  # the independent references on the known map
+            known = planner.grid
+            ref = math.inf if known[planner.goal] else scipy_cost(
+                known, planner.start, planner.goal, conv)
+            assert (math.isinf(ref) and math.isinf(want)) or math.isclose(ref, want)
+            d = distances(known, planner.start, conv)[planner.goal]
+            d = math.inf if known[planner.goal] else d
+            assert (math.isinf(d) and math.isinf(want)) or math.isclose(d, want)
+        checked += 1
+        if moves and res.found and len(res.path) > 1 and rng.random() < 0.5:
+            planner.move_to(tuple(map(int, res.path[1])))
+        # a few cells flip; sometimes the goal itself is blocked or freed
+        k = int(rng.integers(1, 4))
+        cells = rng.integers(0, [rows, cols], size=(k, 2))
+        if rng.random() < 0.15:
+            cells[0] = planner.goal
+        cells = [tuple(map(int, c)) for c in cells if tuple(map(int, c)) != planner.start]
+        if not cells:
+            continue
+        if rng.random() < 0.5:
+            blocked = rng.random(len(cells)) < 0.6
+        else:
+            blocked = bool(rng.random() < 0.6)
+        planner.update(cells, blocked)
+    return checked
+
+
+# --- the keyed heap -----------------------------------------------------------------------
+
+
+@settings(max_examples=60)
+@given(st.lists(st.tuples(st.sampled_from("pucr"), st.integers(0, 15),
+                          st.integers(0, 4), st.integers(0, 3)), max_size=80))
+def test_keyed_heap_matches_a_sorted_reference(ops):
+    n = 16
+    kh = queues.KeyedHeap(*queues.keyed_heap(n))
+    ref = {}  # cell -> (k1, k2)
+    for op, cell, a, b in ops:
+        k1, k2 = float(a), float(b)
+        if op == "p" and cell not in ref:
+            queues.keyed_push(kh, cell, k1, k2)
+            ref[cell] = (k1, k2)
+        elif op == "u" and cell in ref:
+            queues.keyed_update(kh, cell, k1, k2)
+            ref[cell] = (k1, k2)
+        elif op == "r" and cell in ref:
+            queues.keyed_remove(kh, cell)
+            del ref[cell]
+        elif op == "c" and ref:  # pop
+            want = min(ref, key=lambda c: (*ref[c], c))
+            assert queues.keyed_pop(kh) == want
+            del ref[want]
+        size = int(kh.size[0])
+        assert size == len(ref)
+        for c in range(n):  # positions index the entries, -1 outside the heap
+            p = int(kh.pos[c])
+            assert (p >= 0) == (c in ref)
+            if p >= 0:
+                assert kh.hc[p] == c and (kh.k1[p], kh.k2[p]) == ref[c]
+        for i in range(1, size):  # heap order
+            up = (i - 1) // 2
+            assert (kh.k1[up], kh.k2[up], kh.hc[up]) <= (kh.k1[i], kh.k2[i], kh.hc[i])
+    queues.keyed_clear(kh)
+    assert kh.size[0] == 0 and np.all(kh.pos == -1)
+
+
+# --- costs equal a fresh Dijkstra after every update ---------------------------------------
+
+
+@pytest.mark.parametrize("conv", RULES, ids=rule_id)
+def test_dstar_lite_matches_dijkstra_over_random_updates(conv):
+    rng = np.random.default_rng(zlib.crc32(rule_id(conv).encode()))
+    checked = 0
+    for _ in range(20):
+        size = (int(rng.integers(3, 14)), int(rng.integers(3, 14)))
+        checked += random_sequence(rng, conv, size, float(rng.uniform(0.0, 0.45)), 12)
+    assert checked > 100
+
+
+@pytest.mark.parametrize("conv", RULES[::3], ids=rule_id)
+def test_lpa_star_matches_dijkstra_over_random_updates(conv):
+    rng = np.random.default_rng(7 + zlib.crc32(rule_id(conv).encode()))
+    checked = 0
+    for _ in range(20):
+        size = (int(rng.integers(3, 14)), int(rng.integers(3, 14)))
+        checked += random_sequence(rng, conv, size, float(rng.uniform(0.0, 0.45)), 12,
+                                   planner_cls=ast.LPAStar, moves=False)
+    assert checked > 100
+
+
+@pytest.mark.parametrize("conv", [ast.MOVINGAI, RULES[0], RULES[-1]], ids=rule_id)
+def test_against_the_independent_references(conv):
+    rng = np.random.default_rng(23)
+    for _ in range(6):
+        random_sequence(rng, conv, (9, 11), 0.3, 8, reference=True)
+
+
+@st.composite
+def update_sequences(draw):
+    rows = draw(st.integers(2, 9))
+    cols = draw(st.integers(2, 9))
+    grid = np.array(draw(st.lists(st.booleans(), min_size=rows * cols,
+                                  max_size=rows * cols)), bool).reshape(rows, cols)
+    cell = st.tuples(st.integers(0, rows - 1), st.integers(0, cols - 1))
+    start = draw(cell)
+    goal = draw(cell)
+    grid[start] = grid[goal] = False
+    steps = draw(st.lists(st.tuples(st.lists(cell, min_size=1, max_size=4), st.booleans(),
+                                    st.booleans()), max_size=10))
+    conv = draw(st.sampled_from(RULES))
+    return grid, start, goal, steps, conv
+
+
+@given(update_sequences())
+def test_hypothesis_update_sequences(case):
+    grid, start, goal, steps, conv = case
+    planner = ast.DStarLite(grid, start, goal, conv)
+    lpa = ast.LPAStar(grid, start, goal, conv)
+    check_plan(planner, planner.plan(), conv)
+    for cells, value, move in steps:
+        res = planner.plan()
+        if move and res.found and len(res.path) > 1:
+            planner.move_to(tuple(map(int, res.path[1])))
+        cells = [c for c in cells if c != planner.start]
+        if cells:
+            planner.update(cells, value)
+        check_plan(planner, planner.plan(), conv)
+        lcells = [c for c in cells if c != lpa.start]
+        if lcells:
+            lpa.update(lcells, value)
+        check_plan(lpa, lpa.plan(), conv)
+
+
+def test_goal_blocked_then_freed():
+    grid = np.zeros((6, 6), bool)
+    planner = ast.DStarLite(grid, (0, 0), (5, 5), "movingai")
+    first = planner.plan()
+    planner.update([(5, 5)], True)
+    assert not planner.plan().found
+    planner.move_to((1, 1))
+    planner.update([(5, 5)], False)
+    res = planner.plan()
+    assert res.found and math.isclose(res.cost, first.cost - math.sqrt(2))
+    # walled off, then reopened
+    planner.update([(4, c) for c in range(6)], True)
+    assert not planner.plan().found
+    planner.update([(4, 3)], False)
+    check_plan(planner, planner.plan(), ast.MOVINGAI)
+
+
+@pytest.mark.parametrize("kind", ["uniform", "integer", "real"])
+def test_costmaps_match_dijkstra_on_the_costmap(kind):
+    """Float keys on a costmap: uniform and integer costs make many exact ties (the
+    widened stop test's case, kernels/dstar.py), real ones almost none."""
+    rng = np.random.default_rng(5)
+    for rule in ("entered", "mean"):
+        for cls in (ast.DStarLite, ast.LPAStar):
+            conv = ast.MOVINGAI.replace(cost_rule=rule)
+            for _ in range(15):
+                grid = rng.random((9, 9)) < 0.2
+                if kind == "uniform":
+                    costs = np.full((9, 9), 2.0)
+                elif kind == "integer":
+                    costs = rng.integers(1, 4, (9, 9)).astype(float)
+                else:
+                    costs = rng.uniform(1.0, 5.0, (9, 9))
+                costs[0, 0] = 1.0  # the floor: updates draw costs from 1 up
+                grid[0, 0] = grid[8, 8] = False
+                planner = cls(grid, (0, 0), (8, 8), conv, costs=costs.copy())
+                for _ in range(8):
+                    res = planner.plan()
+                    known = planner.costs
+                    check_plan(planner, res, conv, known)
+                    if cls is ast.DStarLite and res.found and len(res.path) > 1:
+                        planner.move_to(tuple(map(int, res.path[1])))
+                    cells = rng.integers(0, 9, (3, 2))
+                    cells = [tuple(map(int, c)) for c in cells
+                             if tuple(map(int, c)) != planner.start]
+                    if not cells:
+                        continue
+                    values = (rng.integers(1, 4, len(cells)).astype(float)
+                              if kind != "real" else rng.uniform(1.0, 8.0, len(cells)))
+                    values[rng.random(len(cells)) < 0.3] = np.inf
+                    planner.update(cells, costs=values)
+                    if rng.random() < 0.3:
+                        planner.update(cells[:1], False)
+
+
+# --- expansion properties -------------------------------------------------------------------
+
+
+def h_of(conv, a, b):
+    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return {"zero": 0.0, "manhattan": dr + dc, "chebyshev": max(dr, dc),
+            "octile": max(dr, dc) + (math.sqrt(2) - 1) * min(dr, dc)}[conv.heuristic]
+
+
+@pytest.mark.parametrize("conv", RULES[::2], ids=rule_id)
+def test_first_plan_expands_between_the_a_star_bounds(conv):
+    """A first plan is A* with the same consistent h: it must expand every cell with
+    d(source, s) + h(s, target) < C* and none with more than C* (each at most once),
+    where d are the reference distances; A* obeys the same bounds."""
+    rng = np.random.default_rng(11)
+    for _ in range(15):
+        grid = rng.random((12, 12)) < 0.25
+        free = np.argwhere(~grid)
+        i, j = rng.choice(len(free), 2, replace=False)
+        start, goal = tuple(map(int, free[i])), tuple(map(int, free[j]))
+        for cls, source, target in ((ast.LPAStar, start, goal), (ast.DStarLite, goal, start)):
+            d = distances(grid, source, conv)
+            best = d[target]
+            if math.isinf(best):
+                continue
+            f = np.array([[d[r, c] + h_of(conv, (r, c), target) for c in range(12)]
+                          for r in range(12)])
+            lo = int((f < best - 1e-9).sum())
+            hi = int((f <= best + 1e-9).sum())
+            res = cls(grid, start, goal, conv).plan()
+            assert res.reopened == 0
+            assert lo <= res.expanded <= hi, (cls.__name__, lo, res.expanded, hi)
+
+
+def test_a_change_far_from_the_search_expands_nothing():
+    """A changed cell whose whole 3 x 3 block has d(goal, s) + h(s, robot) above C*
+    queues keys above the robot's, so the replan expands no cell; a change next to the
+    path must expand some."""
+    rng = np.random.default_rng(3)
+    conv = ast.MOVINGAI
+    zero_checked = 0
+    for _ in range(20):
+        grid = rng.random((40, 40)) < 0.2
+        grid[0, 0] = grid[39, 39] = False
+        if not ast.search(grid, (0, 0), (39, 39), "astar", conv).found:
+            continue
+        planner = ast.DStarLite(grid, (0, 0), (39, 39), conv)
+        first = planner.plan()
+        d = distances(grid, (39, 39), conv)
+        far = [(r, c) for r in range(1, 39) for c in range(1, 39)
+               if not grid[r, c] and all(
+                   d[r + a, c + b] + h_of(conv, (r + a, c + b), (0, 0)) > first.cost + 1e-9
+                   for a in (-1, 0, 1) for b in (-1, 0, 1))]
+        if not far:
+            continue
+        cell = far[int(rng.integers(len(far)))]
+        planner.update([cell], True)
+        res = planner.plan()
+        assert res.expanded == 0 and math.isclose(res.cost, first.cost)
+        zero_checked += 1
+        on_path = tuple(map(int, first.path[len(first.path) // 2]))
+        planner.update([on_path], True)
+        res = planner.plan()
+        assert res.expanded > 0
+        check_plan(planner, res, conv)
+    assert zero_checked >= 5
+
+
+def test_a_second_plan_without_changes_expands_nothing():
+    grid = np.zeros((10, 10), bool)
+    for cls in (ast.DStarLite, ast.LPAStar):
+        planner = cls(grid, (0, 0), (9, 9))
+        first = planner.plan()
+        again = planner.plan()
+        assert again.expanded == 0 and again.cost == first.cost
+        assert planner.expanded_total == first.expanded
+
+
+# --- the interface ---------------------------------------------------------------------------
+
+
+def test_attributes_and_copies():
+    grid = np.zeros((4, 5), bool)
+    planner = ast.DStarLite(grid, (0, 0), (3, 4), "movingai")
+    grid[1, 1] = True  # the caller's array is not the planner's
+    assert not planner.grid[1, 1]
+    known = planner.grid
+    known[2, 2] = True  # nor is the copy it hands out
+    assert not planner.grid[2, 2]
+    assert planner.start == (0, 0) and planner.goal == (3, 4)
+    assert planner.conventions == ast.MOVINGAI
+    res = planner.plan()
+    assert isinstance(res, ast.SearchResult) and res.algorithm == "dstar_lite"
+    assert planner.expanded_total == res.expanded
+    planner.move_to((1, 1))
+    assert planner.start == (1, 1)
+    planner.update(np.empty((0, 2), int), True)  # nothing to do
+    assert planner.state_bytes() == 57 * 20
+    lpa = ast.LPAStar(np.zeros((4, 5)), (0, 0), (3, 4))
+    assert not hasattr(lpa, "move_to") and lpa.plan().algorithm == "lpa_star"
+
+
+# --- bad input ---------------------------------------------------------------------------------
+
+
+def test_bad_input():
+    grid = np.zeros((4, 4), bool)
+    grid[1, 2] = grid[2, 1] = True
+    p = ast.DStarLite(grid, (1, 1), (3, 3), "movingai")
+    err = ast.ReplanningError
+    with pytest.raises(err, match="outside the map"):
+        p.update([(4, 0)], True)
+    with pytest.raises(err, match="outside the map"):
+        p.update([(0, -1)], False)
+    with pytest.raises(err, match="robot's own cell"):
+        p.update([(0, 0), (1, 1)], True)
+    assert not p.grid[0, 0]  # nothing applied
+    with pytest.raises(err, match="shape"):
+        p.update([[1, 2, 3]], True)
+    with pytest.raises(err, match="integer"):
+        p.update([(0.5, 1)], True)
+    with pytest.raises(err, match="one per cell"):
+        p.update([(0, 0), (0, 1)], [True, False, True])
+    with pytest.raises(err, match="bool"):
+        p.update([(0, 0)], 2)
+    with pytest.raises(err, match="exactly one"):
+        p.update([(0, 0)])
+    with pytest.raises(err, match="built with a costmap"):
+        p.update([(0, 0)], costs=[2.0])
+    with pytest.raises(err, match="not a 8-connected neighbour"):
+        p.move_to((3, 3))
+    with pytest.raises(err, match="obstacle"):
+        p.move_to((1, 2))
+    with pytest.raises(err, match="cuts a corner"):
+        p.move_to((2, 2))
+    with pytest.raises(err, match="outside"):
+        p.move_to((-1, 0))
+    with pytest.raises(err, match="pair"):
+        p.move_to("ab")
+    p4 = ast.DStarLite(np.zeros((3, 3)), (1, 1), (2, 2),
+                       ast.MOVINGAI.replace(connectivity=4, heuristic="manhattan"))
+    with pytest.raises(err, match="4-connected"):
+        p4.move_to((2, 2))
+    with pytest.raises(err, match="not consistent"):
+        ast.DStarLite(grid, (0, 0), (3, 3), "thesis")
+    with pytest.raises(err, match="not consistent"):
+        ast.LPAStar(grid, (0, 0), (3, 3), ast.MOVINGAI.replace(step_cost="unit"))
+    with pytest.raises(ast.EndpointError):
+        ast.DStarLite(grid, (1, 2), (3, 3))
+    with pytest.raises(ast.EndpointError):
+        ast.LPAStar(grid, (0, 0), (9, 9))
+    lpa = ast.LPAStar(grid, (0, 0), (3, 3))
+    with pytest.raises(err, match="robot's own cell"):
+        lpa.update([(0, 0)], True)
+    costs = np.full((4, 4), 2.0)
+    pc = ast.DStarLite(grid, (0, 0), (3, 3), costs=costs)
+    with pytest.raises(err, match="below 2"):
+        pc.update([(0, 1)], costs=[1.0])
+    with pytest.raises(err, match="NaN"):
+        pc.update([(0, 1)], costs=[math.nan])
+    with pytest.raises(err, match="robot's own cell"):
+        pc.update([(0, 0)], costs=[math.inf])
+    with pytest.raises(ast.CostError):
+        ast.DStarLite(grid, (0, 0), (3, 3), costs=np.zeros((4, 4)))
+    assert issubclass(err, ast.AstarStudyError)
+
