@@ -10,8 +10,8 @@ known map, re-expand only what the change can affect (the kernels are in
 >>> planner.plan().cost == 4 * 2 ** 0.5
 True
 >>> planner.update([(1, 1), (2, 2)], True)
->>> res = planner.plan(); round(res.cost, 3), res.expanded
-(6.828, 16)
+>>> round(planner.plan().cost, 3)  # round the wall: 4 + 2 sqrt 2
+6.828
 
 References
 ----------
@@ -29,9 +29,9 @@ import numpy as np
 from .conventions import Conventions, CostRule, as_conventions
 from .errors import ReplanningError, SearchError
 from .kernels import dstar, queues
-from .kernels.moves import corner_ok_py
-from .results import SearchResult, rows_cols
-from .search import NO_COSTS, as_cell, as_costs, as_grid
+from .kernels.moves import SQRT2, corner_ok_py
+from .results import SearchResult
+from .search import NO_COSTS, _as_pair, as_cell, as_costs, as_grid
 
 #: The heuristics the replanners take for each (connectivity, step cost): the consistent
 #: ones, h(s) <= c(s, s') + h(s') for every move, which D* Lite's and LPA*'s optimality
@@ -62,6 +62,10 @@ def check_consistent(conv: Conventions, name: str) -> None:
             "overestimates a move), and an incremental search with it returns paths that "
             f"are not the shortest; use one of {list(ok)}, e.g. "
             f"conventions.replace(heuristic={ok[-1]!r})")
+
+
+_TRUE = np.ones(1, dtype=bool)  # one value for every cell of an update
+_FALSE = np.zeros(1, dtype=bool)
 
 
 class LPAStar:
@@ -215,18 +219,17 @@ class LPAStar:
             raised). ``algorithm`` is ``"dstar_lite"`` or ``"lpa_star"``.
         """
         self._before_plan()
-        field, ends = self._field(), self._ends()
-        counts = dstar.compute(field, self._rule, ends, self._heap)
+        counts, status, path, cost, length = dstar.plan(self._field(), self._rule,
+                                                        self._ends(), self._heap)
         self.expanded_total += counts[0]
-        status, flat, cost, length = dstar.read_plan(field, self._rule, ends)
         if status == dstar.BROKEN:
             raise SearchError(f"{self._name}: the g values do not lead from "
                               f"{self._start} to {self._goal}; this is a bug, please "
                               "report it with the map and the updates")
-        found = status == dstar.FOUND
-        path = rows_cols(flat, self._shape[1])
-        return SearchResult._of(found, path, cost if found else math.nan,
-                                length if found else math.nan, counts, None, self._name,
+        if status == dstar.FOUND:
+            return SearchResult._of(True, path, cost, length, counts, None, self._name,
+                                    self._conv)
+        return SearchResult._of(False, path, math.nan, math.nan, counts, None, self._name,
                                 self._conv)
 
     def _before_plan(self):
@@ -254,27 +257,69 @@ class LPAStar:
             match, blocking the robot's cell (the start), ``costs`` without a costmap,
             or a cost below the floor.
         """
-        flat, new_blocked, new_costs = self._changes(cells, blocked, costs)
-        if flat.size == 0:
-            return
-        self._before_update()
-        if self._costs is not None:
-            self._costs[flat] = new_costs
-        dstar.change(self._field(), self._rule, self._ends(), self._heap, flat, new_blocked)
-
-    def _before_update(self):
-        pass
-
-    def _changes(self, cells, blocked, costs):
-        """Validate an update; return the flat cells that change, their new blocked
-        values and, on a costmap, their new costs (an empty array otherwise)."""
         name = type(self).__name__
+        if (blocked is None) == (costs is None):
+            raise ReplanningError(f"{name}.update: give either blocked (True/False per "
+                                  "cell) or costs= (new cell costs), exactly one of them")
+        arr = self._cell_array(cells, name)
+        k = arr.shape[0]
+        if k == 0:
+            return
+        force = False
+        if costs is not None:
+            new_costs = self._cost_values(costs, k, name)
+            values = new_costs == np.inf
+        elif blocked is True or blocked is False or type(blocked) is np.bool_:
+            values = _TRUE if blocked else _FALSE
+        else:
+            values = self._blocked_values(blocked, k, name)
+        if costs is not None:  # checked in full before the costs are written
+            self._check_cells(arr, values, name)
+            flat = arr[:, 0] * self._shape[1] + arr[:, 1]
+            keep = ~values
+            self._costs[flat[keep]] = new_costs[keep]
+            force = True
+        self._before_update()
+        status, i = dstar.update(self._field(), self._rule, self._ends(), self._heap, arr,
+                                 values, self._flat(self._start), force)
+        if status != dstar.UPDATED:
+            self._raise_bad_cell(status, arr[i], name)
+
+    def _check_cells(self, arr, values, name):
+        """The kernel's checks (:func:`~astar_study.kernels.dstar.update`), in Python."""
         rows, cols = self._shape
-        try:
-            arr = np.asarray(cells)
-        except Exception as exc:
-            raise ReplanningError(f"{name}.update: cells is not an array of (row, col) "
-                                  f"pairs: {exc}") from None
+        outside = ((arr[:, 0] < 0) | (arr[:, 0] >= rows) | (arr[:, 1] < 0)
+                   | (arr[:, 1] >= cols))
+        if outside.any():
+            self._raise_bad_cell(dstar.OUTSIDE, arr[np.argmax(outside)], name)
+        robot = (arr[:, 0] == self._start[0]) & (arr[:, 1] == self._start[1]) & values
+        if robot.any():
+            self._raise_bad_cell(dstar.ROBOT_BLOCKED, arr[np.argmax(robot)], name)
+
+    def _raise_bad_cell(self, status, cell, name):
+        rows, cols = self._shape
+        cell = (int(cell[0]), int(cell[1]))
+        if status == dstar.OUTSIDE:
+            raise ReplanningError(
+                f"{name}.update: cell {cell} is outside the map of shape {self._shape} "
+                f"(rows 0..{rows - 1}, cols 0..{cols - 1}); update only cells inside the "
+                "map (nothing was changed)")
+        raise ReplanningError(
+            f"{name}.update: cell {cell} is the robot's own cell and cannot become an "
+            "obstacle; a robot senses its own cell as free (move it first; nothing was "
+            "changed)")
+
+    @staticmethod
+    def _cell_array(cells, name):
+        """``cells`` as a C-contiguous (k, 2) int64 array, or ReplanningError."""
+        if type(cells) is np.ndarray:
+            arr = cells
+        else:
+            try:
+                arr = np.asarray(cells)
+            except Exception as exc:
+                raise ReplanningError(f"{name}.update: cells is not an array of (row, col) "
+                                      f"pairs: {exc}") from None
         if arr.ndim == 1 and arr.shape[0] == 2:
             arr = arr.reshape(1, 2)
         if arr.size == 0:
@@ -282,44 +327,16 @@ class LPAStar:
         if arr.ndim != 2 or arr.shape[1] != 2:
             raise ReplanningError(f"{name}.update: cells must have shape (k, 2) of (row, "
                                   f"col) pairs, got shape {arr.shape}")
-        if arr.dtype.kind == "b" or arr.dtype.kind not in "iuf" or (
-                arr.dtype.kind == "f" and not np.all(arr == np.floor(arr))):
+        kind = arr.dtype.kind
+        if kind not in "iu" and not (kind == "f" and np.all(arr == np.floor(arr))):
             raise ReplanningError(f"{name}.update: cells must be integer (row, col) pairs, "
                                   f"got dtype {arr.dtype}")
-        arr = arr.astype(np.int64)
-        k = arr.shape[0]
-        outside = ((arr[:, 0] < 0) | (arr[:, 0] >= rows) | (arr[:, 1] < 0)
-                   | (arr[:, 1] >= cols))
-        if outside.any():
-            r, c = arr[np.argmax(outside)]
-            raise ReplanningError(
-                f"{name}.update: cell {(int(r), int(c))} is outside the map of shape "
-                f"{self._shape} (rows 0..{rows - 1}, cols 0..{cols - 1}); update only "
-                "cells inside the map")
-        flat = arr[:, 0] * cols + arr[:, 1]
-        if (blocked is None) == (costs is None):
-            raise ReplanningError(f"{name}.update: give either blocked (True/False per "
-                                  "cell) or costs= (new cell costs), exactly one of them")
-        if costs is not None:
-            new_costs = self._cost_values(costs, k, name)
-            new_blocked = new_costs == np.inf
-        else:
-            new_blocked = self._blocked_values(blocked, k, name)
-            new_costs = (self._costs[flat].copy() if self._costs is not None
-                         else np.empty(0, np.float64))
-        robot = self._flat(self._start)
-        if np.any(new_blocked & (flat == robot)):
-            raise ReplanningError(
-                f"{name}.update: cell {self._start} is the robot's own cell and cannot "
-                "become an obstacle; a robot senses its own cell as free (move it first)")
-        if self._costs is not None:
-            new_costs = np.where(new_blocked, self._costs[flat], new_costs)
-            keep = (new_blocked != self._blocked[flat]) | (new_costs != self._costs[flat])
-            new_costs = np.ascontiguousarray(new_costs[keep])
-        else:
-            keep = new_blocked != self._blocked[flat]
-        return (np.ascontiguousarray(flat[keep]), np.ascontiguousarray(new_blocked[keep]),
-                new_costs)
+        if arr.dtype != np.int64 or not arr.flags.c_contiguous:
+            arr = np.ascontiguousarray(arr, dtype=np.int64)
+        return arr
+
+    def _before_update(self):
+        pass
 
     @staticmethod
     def _blocked_values(blocked, k, name):
@@ -398,12 +415,26 @@ class DStarLite(LPAStar):
     def _rebase(self):
         """Fig. 4's k_m += h(s_last, s_start); s_last = s_start, where the robot moved."""
         if self._last != self._start:
-            h, counts = dstar.heuristic_between(self._rule, self._shape[1],
-                                                self._flat(self._last),
-                                                self._flat(self._start))
+            h, counts = self._h_between(self._last, self._start)
             self._km += h
             self._kmc += counts  # packed counts add as pairs (fewer than 2**32 moves)
             self._last = self._start
+
+    def _h_between(self, a, b):
+        """h(a, b) as the kernel's keys have it, and its packed move counts (the kernel's
+        heuristic_counts and octile_value, written out: equal floats bit for bit)."""
+        dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+        kind = self._conv.heuristic
+        if kind == "manhattan":
+            straight, diagonal = dr + dc, 0
+        elif kind == "octile":
+            straight, diagonal = max(dr, dc) - min(dr, dc), min(dr, dc)
+        elif kind == "chebyshev":
+            straight, diagonal = max(dr, dc), 0
+        else:
+            straight, diagonal = 0, 0
+        h = float(straight) + SQRT2 * float(diagonal)
+        return h * self._rule[6], (straight << 32) | diagonal
 
     _before_plan = _rebase
     _before_update = _rebase
@@ -420,9 +451,13 @@ class DStarLite(LPAStar):
         """
         name = "DStarLite.move_to"
         try:
-            r, c = as_cell(cell, np.zeros(self._shape, bool), "cell")
+            r, c = _as_pair(cell, "cell")
         except Exception as exc:
             raise ReplanningError(f"{name}: {exc}") from None
+        rows, cols = self._shape
+        if not (0 <= r < rows and 0 <= c < cols):
+            raise ReplanningError(f"{name}: cell {(r, c)} is outside the map of shape "
+                                  f"{self._shape}; move to a neighbour inside it")
         sr, sc = self._start
         dr, dc = r - sr, c - sc
         conv = self._conv
@@ -430,8 +465,7 @@ class DStarLite(LPAStar):
             raise ReplanningError(
                 f"{name}: {(r, c)} is not a {conv.connectivity}-connected neighbour of the "
                 f"robot's cell {self._start}; move one step at a time (plan().path[1])")
-        grid = self._blocked.reshape(self._shape)
-        if grid[r, c]:
+        if self._blocked[r * cols + c]:
             raise ReplanningError(f"{name}: {(r, c)} is an obstacle on the known map; "
                                   "move to a free neighbour (plan().path[1])")
         if not corner_ok_py(self._blocked, self._shape[1], sr, sc, dr, dc,

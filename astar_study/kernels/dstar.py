@@ -53,7 +53,17 @@ import numpy as np
 from numba import njit
 
 from ..conventions import StepCost
-from .jit import FOUND, INNER, JIT, NOT_FOUND, cell_cost, costs_pointer, has_costs
+from .jit import (
+    FOUND,
+    INNER,
+    JIT,
+    NOT_FOUND,
+    cell_cost,
+    costs_pointer,
+    has_costs,
+    pointer,
+    pointer_as,
+)
 from .moves import (
     DC4,
     DC8,
@@ -64,7 +74,6 @@ from .moves import (
     heuristic_counts,
     move_cost,
     octile_value,
-    pack_counts,
     step_cost,
     unpack_counts,
 )
@@ -116,6 +125,23 @@ class Ends(NamedTuple):
     kmc: int  # the same as packed move counts (Rule.exact)
 
 
+@njit(inline="always")
+def _field_pointers(field):
+    """The :class:`Field` of the data pointers of the plain tuple ``field`` (jit.pointer
+    says why: the helpers below get many arrays per call, each a reference count
+    otherwise), the map's bools read as bytes. The caller keeps the arrays alive."""
+    blocked, costs, rows, cols, g, rhs, gc, rc = field
+    return Field(pointer_as(blocked, np.uint8), costs_pointer(costs), rows, cols, pointer(g),
+                 pointer(rhs), pointer(gc), pointer(rc))
+
+
+@njit(inline="always")
+def _heap_pointers(heap):
+    """The :class:`~astar_study.kernels.queues.KeyedHeap` of the pointers of ``heap``."""
+    k1, k2, hc, pos, size = heap
+    return KeyedHeap(pointer(k1), pointer(k2), pointer(hc), pointer(pos), pointer(size))
+
+
 @njit(**INNER)
 def _value(counts):
     """The float of packed move counts (infinite for NO_COUNTS)."""
@@ -135,8 +161,8 @@ def _edge(f, rule, s, sr, sc, dr, dc):
     if not corner_ok(f.blocked, cols, sr, sc, dr, dc, rule.corner):
         return INF
     step = step_cost(rule.step_cost, dr, dc)
-    if has_costs(f.costs):
-        cp = costs_pointer(f.costs)
+    if not rule.exact:  # a costmap (f.costs a pointer; without one it is None, and
+        cp = f.costs  # cell_cost's constant 1.0 keeps this dead branch typed)
         if rule.toward:  # the robot moves s -> t
             return move_cost(step, cell_cost(cp, s), cell_cost(cp, t), rule.mean)
         return move_cost(step, cell_cost(cp, t), cell_cost(cp, s), rule.mean)
@@ -252,14 +278,14 @@ def _before_target(exact, a1, a2, b1, b2):
 def initialize(field, rule, ends, heap):
     """Initialize() of Fig. 4: every g and rhs infinite, rhs(source) = 0, the source
     alone in the (emptied) queue."""
-    f = Field(*field)
-    kh = KeyedHeap(*heap)
+    f = _field_pointers(field)
+    kh = _heap_pointers(heap)
     ends = Ends(*ends)
     rule = Rule(*rule)
-    for i in range(f.g.shape[0]):
+    for i in range(field[4].shape[0]):
         f.g[i] = INF
         f.rhs[i] = INF
-    for i in range(f.gc.shape[0]):
+    for i in range(field[6].shape[0]):
         f.gc[i] = NO_COUNTS
         f.rc[i] = NO_COUNTS
     keyed_clear(kh)
@@ -274,10 +300,10 @@ def compute(field, rule, ends, heap):
     Returns (expanded, generated, pushes, reopened): cells expanded (over- and
     underconsistent), queue insertions, insertions and key changes, underconsistent
     expansions (a cell whose g had settled put back into the queue)."""
-    f = Field(*field)
+    f = _field_pointers(field)
     rule = Rule(*rule)
     ends = Ends(*ends)
-    kh = KeyedHeap(*heap)
+    kh = _heap_pointers(heap)
     g, rhs = f.g, f.rhs
     rows, cols = f.rows, f.cols
     eight = rule.connectivity == 8
@@ -354,23 +380,125 @@ def compute(field, rule, ends, heap):
     return expanded, generated, pushes, reopened
 
 
+@njit(**INNER)
+def _next_cell(f, rule, cur):
+    """The neighbour s' of ``cur`` of least c(cur, s') + g(s') (the first in neighbour
+    order among equals), or -1 if every one is infinite."""
+    rows, cols = f.rows, f.cols
+    eight = rule.connectivity == 8
+    sr = cur // cols
+    sc = cur % cols
+    best = INF
+    nxt = np.int64(-1)
+    for k in range(8 if eight else 4):
+        dr = DR8[k] if eight else DR4[k]
+        dc = DC8[k] if eight else DC4[k]
+        r = sr + dr
+        c = sc + dc
+        if r < 0 or r >= rows or c < 0 or c >= cols:
+            continue
+        v, _ = _via(f, rule, cur, sr, sc, dr, dc)
+        if v < best:
+            best = v
+            nxt = r * cols + c
+    return nxt
+
+
+@njit(**INNER)
+def _read_plan(f, rule, ends, costed):
+    """The path from the target to the source along the g values, after the search:
+    from each cell :func:`_next_cell`. Returns (status, path as (row, col) rows from the
+    robot's cell, its cost, its Euclidean length): D* Lite's walk is the robot's way,
+    LPA*'s is reversed. Walked twice, to count and to fill, so that nothing of the
+    map's size is allocated.
+
+    The cost is added in the robot's direction (start to goal) as
+    :func:`~astar_study.kernels.paths.read_path` adds it: move counts under the step
+    cost, or on a costmap (``costed``) the moves' costs in path order."""
+    cols = f.cols
+    n = f.rows * cols
+    target = np.int64(ends.target)
+    source = np.int64(ends.source)
+    if f.rhs[target] == INF:
+        return NOT_FOUND, np.empty((0, 2), dtype=np.int64), INF, INF
+    count = 1
+    cur = target
+    while cur != source:
+        cur = _next_cell(f, rule, cur)
+        count += 1
+        if cur < 0 or count > n:
+            return BROKEN, np.empty((0, 2), dtype=np.int64), INF, INF
+    flat = np.empty(count, dtype=np.int64)
+    cur = target
+    for i in range(count):
+        flat[i if rule.toward else count - 1 - i] = cur  # LPA*: the walk went goal -> start
+        if i + 1 < count:
+            cur = _next_cell(f, rule, cur)
+    path = np.empty((count, 2), dtype=np.int64)
+    for i in range(count):
+        path[i, 0] = flat[i] // cols
+        path[i, 1] = flat[i] % cols
+    cost, length = path_metrics(flat, cols, rule.step_cost)
+    if costed:
+        cp = f.costs
+        cost = 0.0
+        for i in range(1, count):
+            dr = path[i, 0] - path[i - 1, 0]
+            dc = path[i, 1] - path[i - 1, 1]
+            cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, flat[i - 1]),
+                              cell_cost(cp, flat[i]), rule.mean)
+    return FOUND, path, cost, length
+
+
 @njit(**JIT)
-def change(field, rule, ends, heap, cells, blocked):
-    """Set the known map's ``cells`` (flat ids) to ``blocked`` (bools; on a costmap the
-    caller has written their new costs), then recompute rhs and requeue every cell of
-    their 3 x 3 blocks: every move whose cost a cell changes (into it, out of it, or past
-    its corner) starts and ends in its block. The caller has updated k_m first (Fig. 4,
-    before the edge updates)."""
-    f = Field(*field)
+def plan(field, rule, ends, heap):
+    """:func:`compute`, then the path (:func:`_read_plan`), in one call: (the four
+    counts of :func:`compute`, status, path, cost, length)."""
+    counts = compute(field, rule, ends, heap)
+    status, path, cost, length = _read_plan(_field_pointers(field), Rule(*rule), Ends(*ends),
+                                            has_costs(field[1]))
+    return counts, status, path, cost, length
+
+
+#: :func:`update`'s statuses.
+UPDATED, OUTSIDE, ROBOT_BLOCKED = 0, 1, 2
+
+
+@njit(**JIT)
+def update(field, rule, ends, heap, cells, blocked, robot, force):
+    """Check, then apply, an update of the known map: ``cells`` (k, 2) (row, col), their
+    new ``blocked`` values (k of them, or 1 for all). Returns (status, index of the first
+    bad cell): ``OUTSIDE`` for a cell outside the map, ``ROBOT_BLOCKED`` for the cell
+    ``robot`` (flat) made an obstacle; then nothing is applied. Otherwise the cells that
+    change (all of them where ``force``: their costs did, written by the caller) are
+    set, and the rhs of their 3 x 3 blocks recomputed and requeued (every move whose
+    cost a cell changes, into it, out of it or past its corner, starts and ends in its
+    block). The caller has updated k_m first (Fig. 4, before the edge updates)."""
+    f = _field_pointers(field)
     rule = Rule(*rule)
     ends = Ends(*ends)
-    kh = KeyedHeap(*heap)
+    kh = _heap_pointers(heap)
     rows, cols = f.rows, f.cols
-    for i in range(cells.shape[0]):
-        f.blocked[cells[i]] = blocked[i]
-    for i in range(cells.shape[0]):
-        xr = cells[i] // cols
-        xc = cells[i] % cols
+    k = cells.shape[0]
+    one = blocked.shape[0] == 1
+    for i in range(k):
+        r = cells[i, 0]
+        c = cells[i, 1]
+        if r < 0 or r >= rows or c < 0 or c >= cols:
+            return OUTSIDE, i
+        if r * cols + c == robot and blocked[0 if one else i]:
+            return ROBOT_BLOCKED, i
+    changed = np.empty(k, dtype=np.bool_)
+    for i in range(k):
+        x = cells[i, 0] * cols + cells[i, 1]
+        v = np.uint8(blocked[0 if one else i])
+        changed[i] = force or f.blocked[x] != v
+        f.blocked[x] = v
+    for i in range(k):
+        if not changed[i]:
+            continue
+        xr = cells[i, 0]
+        xc = cells[i, 1]
         for r in range(max(xr - 1, 0), min(xr + 2, rows)):
             for c in range(max(xc - 1, 0), min(xc + 2, cols)):
                 s = np.int64(r * cols + c)
@@ -378,75 +506,4 @@ def change(field, rule, ends, heap, cells, blocked):
                     v, vc = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
                 _update_vertex(f, rule, ends, kh, s)
-
-
-@njit(**JIT)
-def read_plan(field, rule, ends):
-    """The path from the target to the source along the g values, after :func:`compute`:
-    from each cell the neighbour s' of least c(s, s') + g(s') (the first in neighbour
-    order among equals). Returns (status, path as flat ids from the robot's cell, its
-    cost, its Euclidean length): D* Lite's walk is the robot's way, LPA*'s is reversed.
-
-    The cost is added in the robot's direction (start to goal) as
-    :func:`~astar_study.kernels.paths.read_path` adds it."""
-    f = Field(*field)
-    rule = Rule(*rule)
-    ends = Ends(*ends)
-    rows, cols = f.rows, f.cols
-    n = rows * cols
-    eight = rule.connectivity == 8
-    target = np.int64(ends.target)
-    if f.rhs[target] == INF:
-        return NOT_FOUND, np.empty(0, dtype=np.int64), INF, INF
-    buf = np.empty(n, dtype=np.int64)
-    buf[0] = target
-    count = 1
-    cur = target
-    while cur != ends.source:
-        if count >= n:
-            return BROKEN, np.empty(0, dtype=np.int64), INF, INF
-        sr = cur // cols
-        sc = cur % cols
-        best = INF
-        nxt = np.int64(-1)
-        for k in range(8 if eight else 4):
-            dr = DR8[k] if eight else DR4[k]
-            dc = DC8[k] if eight else DC4[k]
-            r = sr + dr
-            c = sc + dc
-            if r < 0 or r >= rows or c < 0 or c >= cols:
-                continue
-            v, _ = _via(f, rule, cur, sr, sc, dr, dc)
-            if v < best:
-                best = v
-                nxt = r * cols + c
-        if nxt < 0:
-            return BROKEN, np.empty(0, dtype=np.int64), INF, INF
-        buf[count] = nxt
-        count += 1
-        cur = nxt
-    path = buf[:count].copy()
-    if not rule.toward:  # LPA*: the walk went goal -> start
-        path = path[::-1].copy()
-    cost, length = path_metrics(path, cols, rule.step_cost)
-    if has_costs(f.costs):
-        cp = costs_pointer(f.costs)
-        cost = 0.0
-        for i in range(1, count):
-            dr = path[i] // cols - path[i - 1] // cols
-            dc = path[i] % cols - path[i - 1] % cols
-            cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, path[i - 1]),
-                              cell_cost(cp, path[i]), rule.mean)
-    return FOUND, path, cost, length
-
-
-@njit(**JIT)
-def heuristic_between(rule, cols, a, b):
-    """h between flat cells ``a`` and ``b`` under ``rule`` (scaled as the keys' h), and
-    its packed counts (0 unless exact): D* Lite's k_m increment h(s_last, s_start)."""
-    rule = Rule(*rule)
-    ar, ac, br, bc = a // cols, a % cols, b // cols, b % cols
-    if rule.exact:
-        straight, diagonal = heuristic_counts(rule.heuristic, ar, ac, br, bc)
-        return octile_value(straight, diagonal), pack_counts(straight, diagonal)
-    return heuristic(rule.heuristic, ar, ac, br, bc) * rule.h_scale, np.int64(0)
+    return UPDATED, np.int64(-1)
