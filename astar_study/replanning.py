@@ -340,6 +340,8 @@ class LPAStar:
 
     @staticmethod
     def _blocked_values(blocked, k, name):
+        if type(blocked) is np.ndarray and blocked.dtype == bool and blocked.shape == (k,):
+            return np.ascontiguousarray(blocked)  # the common case, without the checks
         vals = np.asarray(blocked)
         if vals.dtype.kind not in "biu" or not np.all((vals == 0) | (vals == 1)):
             raise ReplanningError(f"{name}.update: blocked must be a bool or k bools (True "

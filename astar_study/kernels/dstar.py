@@ -63,13 +63,13 @@ from .jit import (
     has_costs,
     pointer,
     pointer_as,
+    trailing_zeros,
 )
 from .moves import (
-    DC4,
+    CONN4_BITS,
     DC8,
-    DR4,
     DR8,
-    corner_ok,
+    MOVES,
     heuristic,
     heuristic_counts,
     move_cost,
@@ -142,7 +142,7 @@ def _heap_pointers(heap):
     return KeyedHeap(pointer(k1), pointer(k2), pointer(hc), pointer(pos), pointer(size))
 
 
-@njit(**INNER)
+@njit(inline="always")
 def _value(counts):
     """The float of packed move counts (infinite for NO_COUNTS)."""
     if counts < 0:
@@ -151,43 +151,63 @@ def _value(counts):
     return octile_value(straight, diagonal)
 
 
-@njit(**INNER)
-def _edge(f, rule, s, sr, sc, dr, dc):
-    """c(s, s') of rhs(s) through its neighbour s' = (sr + dr, sc + dc), in the grid."""
-    cols = f.cols
-    t = s + dr * cols + dc
-    if f.blocked[s] or f.blocked[t]:
-        return INF
-    if not corner_ok(f.blocked, cols, sr, sc, dr, dc, rule.corner):
-        return INF
-    step = step_cost(rule.step_cost, dr, dc)
-    if not rule.exact:  # a costmap (f.costs a pointer; without one it is None, and
-        cp = f.costs  # cell_cost's constant 1.0 keeps this dead branch typed)
-        if rule.toward:  # the robot moves s -> t
-            return move_cost(step, cell_cost(cp, s), cell_cost(cp, t), rule.mean)
-        return move_cost(step, cell_cost(cp, t), cell_cost(cp, s), rule.mean)
-    return step
+@njit(inline="always")
+def _legal(f, rule, s):
+    """The moves out of cell ``s`` that are legal on the known map, as bits k of DR8 /
+    DC8 order (with 4 neighbours only the orthogonal ones, CONN4_BITS): into a free cell
+    of the grid, past its corner as the corner rule allows, from a free ``s`` (none from
+    a blocked one). The same table as the A* kernel's (moves.MOVES). A move is legal
+    exactly when its reverse is, so these are also the moves into ``s``."""
+    if f.blocked[s]:
+        return np.int64(0)
+    rows, cols = f.rows, f.cols
+    r = s // cols
+    c = s % cols
+    bu = f.blocked
+    if r > 0 and r < rows - 1 and c > 0 and c < cols - 1:
+        up = s - cols
+        dn = s + cols
+        ob = (np.int64(bu[up - 1]) | (np.int64(bu[up]) << 1) | (np.int64(bu[up + 1]) << 2)
+              | (np.int64(bu[s - 1]) << 3) | (np.int64(bu[s + 1]) << 4)
+              | (np.int64(bu[dn - 1]) << 5) | (np.int64(bu[dn]) << 6)
+              | (np.int64(bu[dn + 1]) << 7))
+    else:
+        ob = np.int64(0)
+        for k in range(8):
+            yr = r + DR8[k]
+            yc = c + DC8[k]
+            if yr < 0 or yr >= rows or yc < 0 or yc >= cols or bu[yr * cols + yc]:
+                ob |= np.int64(1) << k
+    bits = np.int64(MOVES[rule.corner, ob])
+    return bits if rule.connectivity == 8 else bits & CONN4_BITS
 
 
-@njit(**INNER)
-def _through(f, rule, s, sr, sc, dr, dc, gt, gtc):
-    """c(s, s') + g(s') for the neighbour s' = (sr + dr, sc + dc) whose g is ``gt``
-    (counts ``gtc``): (value, packed counts; NO_COUNTS unless exact)."""
-    e = _edge(f, rule, s, sr, sc, dr, dc)
-    if e == INF or gt == INF:
+@njit(inline="always")
+def _through(f, rule, s, k, gt, gtc):
+    """c(s, s') + g(s') for the legal move k (DR8 / DC8) from s to s' whose g is ``gt``
+    (counts ``gtc``): (value, packed counts; NO_COUNTS unless exact). c is the step cost,
+    on a costmap times the cells' costs in the robot's direction (module docstring)."""
+    if gt == INF:
         return INF, NO_COUNTS
+    dr = DR8[k]
+    dc = DC8[k]
     if rule.exact:
         diagonal = rule.step_cost == StepCost.OCTILE and dr != 0 and dc != 0
         c = gtc + (np.int64(1) if diagonal else np.int64(1) << 32)
         return _value(c), c
-    return e + gt, NO_COUNTS
+    step = step_cost(rule.step_cost, dr, dc)
+    cp = f.costs  # a costmap (without one it is None, and cell_cost's constant 1.0
+    t = s + dr * f.cols + dc  # keeps this branch, never taken, typed)
+    if rule.toward:  # the robot moves s -> t
+        return move_cost(step, cell_cost(cp, s), cell_cost(cp, t), rule.mean) + gt, NO_COUNTS
+    return move_cost(step, cell_cost(cp, t), cell_cost(cp, s), rule.mean) + gt, NO_COUNTS
 
 
-@njit(**INNER)
-def _via(f, rule, s, sr, sc, dr, dc):
-    """c(s, s') + g(s') for the neighbour s' = (sr + dr, sc + dc) (:func:`_through`)."""
-    t = s + dr * f.cols + dc
-    return _through(f, rule, s, sr, sc, dr, dc, f.g[t], f.gc[t] if rule.exact else NO_COUNTS)
+@njit(inline="always")
+def _via(f, rule, s, k):
+    """c(s, s') + g(s') for the legal move k from s (:func:`_through`)."""
+    t = s + DR8[k] * f.cols + DC8[k]
+    return _through(f, rule, s, k, f.g[t], f.gc[t] if rule.exact else NO_COUNTS)
 
 
 @njit(**INNER)
@@ -215,21 +235,14 @@ def _key(f, rule, ends, s):
 @njit(**INNER)
 def _best_rhs(f, rule, s):
     """min over neighbours s' of c(s, s') + g(s'), and its counts (the rhs of a cell
-    that is not the source)."""
-    rows, cols = f.rows, f.cols
-    sr = s // cols
-    sc = s % cols
-    eight = rule.connectivity == 8
+    that is not the source); the first in neighbour order among equals."""
     best = INF
     bestc = NO_COUNTS
-    for k in range(8 if eight else 4):
-        dr = DR8[k] if eight else DR4[k]
-        dc = DC8[k] if eight else DC4[k]
-        r = sr + dr
-        c = sc + dc
-        if r < 0 or r >= rows or c < 0 or c >= cols:
-            continue
-        v, vc = _via(f, rule, s, sr, sc, dr, dc)
+    moves = _legal(f, rule, s)
+    while moves != 0:
+        k = trailing_zeros(moves)
+        moves &= moves - 1
+        v, vc = _via(f, rule, s, k)
         if v < best:
             best = v
             bestc = vc
@@ -305,9 +318,7 @@ def compute(field, rule, ends, heap):
     ends = Ends(*ends)
     kh = _heap_pointers(heap)
     g, rhs = f.g, f.rhs
-    rows, cols = f.rows, f.cols
-    eight = rule.connectivity == 8
-    nnb = 8 if eight else 4
+    cols = f.cols
     target = np.int64(ends.target)
     source = np.int64(ends.source)
     expanded = 0
@@ -327,24 +338,19 @@ def compute(field, rule, ends, heap):
             pushes += 1
             continue
         expanded += 1
-        ur = u // cols
-        uc = u % cols
         if g[u] > rhs[u]:  # overconsistent: g settles
             g[u] = rhs[u]
             if rule.exact:
                 f.gc[u] = f.rc[u]
             keyed_remove(kh, u)
-            for k in range(nnb):
-                dr = DR8[k] if eight else DR4[k]
-                dc = DC8[k] if eight else DC4[k]
-                r = ur + dr
-                c = uc + dc
-                if r < 0 or r >= rows or c < 0 or c >= cols:
-                    continue
-                s = r * cols + c
+            moves = _legal(f, rule, u)  # (the moves into u: the reverses of these)
+            while moves != 0:
+                k = trailing_zeros(moves)
+                moves &= moves - 1
+                s = u + DR8[k] * cols + DC8[k]
                 if s == source:
                     continue
-                v, vc = _via(f, rule, s, r, c, -dr, -dc)
+                v, vc = _via(f, rule, s, 7 - k)  # 7 - k: the reverse move (DR8 order)
                 if v < rhs[s]:
                     _set_rhs(f, rule, s, v, vc)
                     kind = _update_vertex(f, rule, ends, kh, s)
@@ -357,17 +363,14 @@ def compute(field, rule, ends, heap):
             if rule.exact:
                 f.gc[u] = NO_COUNTS
             reopened += 1
-            for k in range(nnb):
-                dr = DR8[k] if eight else DR4[k]
-                dc = DC8[k] if eight else DC4[k]
-                r = ur + dr
-                c = uc + dc
-                if r < 0 or r >= rows or c < 0 or c >= cols:
-                    continue
-                s = r * cols + c
+            moves = _legal(f, rule, u)
+            while moves != 0:
+                k = trailing_zeros(moves)
+                moves &= moves - 1
+                s = u + DR8[k] * cols + DC8[k]
                 if s == source or rhs[s] == INF:
                     continue
-                v, _ = _through(f, rule, s, r, c, -dr, -dc, g_old, g_oldc)
+                v, _ = _through(f, rule, s, 7 - k, g_old, g_oldc)
                 if rhs[s] == v:  # s relied on u (the same sum, computed again: exact)
                     v, vc = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
@@ -384,23 +387,16 @@ def compute(field, rule, ends, heap):
 def _next_cell(f, rule, cur):
     """The neighbour s' of ``cur`` of least c(cur, s') + g(s') (the first in neighbour
     order among equals), or -1 if every one is infinite."""
-    rows, cols = f.rows, f.cols
-    eight = rule.connectivity == 8
-    sr = cur // cols
-    sc = cur % cols
     best = INF
     nxt = np.int64(-1)
-    for k in range(8 if eight else 4):
-        dr = DR8[k] if eight else DR4[k]
-        dc = DC8[k] if eight else DC4[k]
-        r = sr + dr
-        c = sc + dc
-        if r < 0 or r >= rows or c < 0 or c >= cols:
-            continue
-        v, _ = _via(f, rule, cur, sr, sc, dr, dc)
+    moves = _legal(f, rule, cur)
+    while moves != 0:
+        k = trailing_zeros(moves)
+        moves &= moves - 1
+        v, _ = _via(f, rule, cur, k)
         if v < best:
             best = v
-            nxt = r * cols + c
+            nxt = cur + DR8[k] * f.cols + DC8[k]
     return nxt
 
 
@@ -409,8 +405,7 @@ def _read_plan(f, rule, ends, costed):
     """The path from the target to the source along the g values, after the search:
     from each cell :func:`_next_cell`. Returns (status, path as (row, col) rows from the
     robot's cell, its cost, its Euclidean length): D* Lite's walk is the robot's way,
-    LPA*'s is reversed. Walked twice, to count and to fill, so that nothing of the
-    map's size is allocated.
+    LPA*'s is reversed.
 
     The cost is added in the robot's direction (start to goal) as
     :func:`~astar_study.kernels.paths.read_path` adds it: move counts under the step
@@ -421,19 +416,27 @@ def _read_plan(f, rule, ends, costed):
     source = np.int64(ends.source)
     if f.rhs[target] == INF:
         return NOT_FOUND, np.empty((0, 2), dtype=np.int64), INF, INF
+    buf = np.empty(min(n, 2 * (f.rows + cols)), dtype=np.int64)  # doubled when full
+    buf[0] = target
     count = 1
     cur = target
     while cur != source:
         cur = _next_cell(f, rule, cur)
-        count += 1
-        if cur < 0 or count > n:
+        if cur < 0 or count >= n:
             return BROKEN, np.empty((0, 2), dtype=np.int64), INF, INF
-    flat = np.empty(count, dtype=np.int64)
-    cur = target
-    for i in range(count):
-        flat[i if rule.toward else count - 1 - i] = cur  # LPA*: the walk went goal -> start
-        if i + 1 < count:
-            cur = _next_cell(f, rule, cur)
+        if count == buf.shape[0]:
+            grown = np.empty(min(n, 2 * count), dtype=np.int64)
+            for i in range(count):
+                grown[i] = buf[i]
+            buf = grown
+        buf[count] = cur
+        count += 1
+    if rule.toward:
+        flat = buf[:count]
+    else:  # LPA*: the walk went goal -> start
+        flat = np.empty(count, dtype=np.int64)
+        for i in range(count):
+            flat[i] = buf[count - 1 - i]
     path = np.empty((count, 2), dtype=np.int64)
     for i in range(count):
         path[i, 0] = flat[i] // cols
