@@ -388,6 +388,14 @@ class DStarLite(LPAStar):
     between robot positions, h(a, s) <= h(a, b) + h(b, s), for k_m to keep the queue's
     keys lower bounds; every heuristic of :data:`CONSISTENT` is a metric, so does.
 
+    Among paths of equal cost, :meth:`plan` returns the one its g values give from the
+    robot's cell: at each cell the first neighbour, in the package's neighbour order
+    (row-major over the 3 x 3 block), of least move cost plus g. A* breaks the same ties
+    by its ``tie_break`` rule instead, so the two may return different optimal paths on
+    the same known map; a robot that follows them senses different cells, and the
+    costs they travel in unknown terrain can then differ (each step is optimal for what
+    it knows).
+
     Attributes
     ----------
     start : tuple of int
