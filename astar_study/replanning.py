@@ -64,6 +64,7 @@ def check_consistent(conv: Conventions, name: str) -> None:
             f"conventions.replace(heuristic={ok[-1]!r})")
 
 
+_BOOL = np.dtype(bool)
 _TRUE = np.ones(1, dtype=bool)  # one value for every cell of an update
 _FALSE = np.zeros(1, dtype=bool)
 
@@ -157,13 +158,16 @@ class LPAStar:
         self._km = 0.0
         self._kmc = 0
         self.expanded_total = 0
-        dstar.initialize(self._field(), self._rule, self._ends(), self._heap)
+        self._field = (self._blocked, self._costs, rows, cols, self._g, self._rhs, self._gc,
+                       self._rc)  # the kernels' Field: the same arrays for life
+        # The last plan's path while nothing has changed since (the suffix trick of
+        # DStarLite.plan): (path, straight and diagonal moves up to each cell), the
+        # robot's index on it.
+        self._cached = None
+        self._at = 0
+        dstar.initialize(self._field, self._rule, self._ends(), self._heap)
 
     # -- the kernels' arguments
-    def _field(self):
-        rows, cols = self._shape
-        return (self._blocked, self._costs, rows, cols, self._g, self._rhs, self._gc,
-                self._rc)
 
     def _flat(self, cell):
         return cell[0] * self._shape[1] + cell[1]
@@ -218,8 +222,10 @@ class LPAStar:
             ``reopened`` the underconsistent expansions (cells whose settled g was
             raised). ``algorithm`` is ``"dstar_lite"`` or ``"lpa_star"``.
         """
+        if self._cached is not None:
+            return self._suffix()
         self._before_plan()
-        counts, status, path, cost, length = dstar.plan(self._field(), self._rule,
+        counts, status, path, cost, length = dstar.plan(self._field, self._rule,
                                                         self._ends(), self._heap)
         self.expanded_total += counts[0]
         if status == dstar.BROKEN:
@@ -227,6 +233,8 @@ class LPAStar:
                               f"{self._start} to {self._goal}; this is a bug, please "
                               "report it with the map and the updates")
         if status == dstar.FOUND:
+            if self._reuse:
+                self._keep(path)
             return SearchResult._of(True, path, cost, length, counts, None, self._name,
                                     self._conv)
         return SearchResult._of(False, path, math.nan, math.nan, counts, None, self._name,
@@ -234,6 +242,28 @@ class LPAStar:
 
     def _before_plan(self):
         pass
+
+    #: Whether plan() may answer from the last path while nothing changed (DStarLite).
+    _reuse = False
+
+    def _keep(self, path):
+        """Keep ``path`` for :meth:`_suffix`: its cumulative straight and diagonal moves."""
+        steps = np.abs(np.diff(path, axis=0)).sum(axis=1)
+        straight = np.concatenate(([0], np.cumsum(steps == 1)))
+        diagonal = np.concatenate(([0], np.cumsum(steps == 2)))
+        self._cached = (path.copy(), straight, diagonal)
+        self._at = 0
+
+    def _suffix(self) -> SearchResult:
+        """The kept path from the robot's index on, as a fresh plan would cost it
+        (:func:`~astar_study.kernels.paths.path_metrics`' sums, from the move counts)."""
+        path, straight, diagonal = self._cached
+        i = self._at
+        s = float(straight[-1] - straight[i])
+        d = float(diagonal[-1] - diagonal[i])
+        step = SQRT2 if self._conv.step_cost == "octile" else 1.0
+        return SearchResult._of(True, path[i:].copy(), s + step * d, s + SQRT2 * d,
+                                (0, 0, 0, 0), None, self._name, self._conv)
 
     def update(self, cells, blocked=None, *, costs=None) -> None:
         """Change cells of the known map.
@@ -280,10 +310,12 @@ class LPAStar:
             self._costs[flat[keep]] = new_costs[keep]
             force = True
         self._before_update()
-        status, i = dstar.update(self._field(), self._rule, self._ends(), self._heap, arr,
+        status, i = dstar.update(self._field, self._rule, self._ends(), self._heap, arr,
                                  values, self._flat(self._start), force)
         if status != dstar.UPDATED:
             self._raise_bad_cell(status, arr[i], name)
+        if i > 0:  # cells changed: the next plan searches
+            self._cached = None
 
     def _check_cells(self, arr, values, name):
         """The kernel's checks (:func:`~astar_study.kernels.dstar.update`), in Python."""
@@ -340,7 +372,7 @@ class LPAStar:
 
     @staticmethod
     def _blocked_values(blocked, k, name):
-        if type(blocked) is np.ndarray and blocked.dtype == bool and blocked.shape == (k,):
+        if type(blocked) is np.ndarray and blocked.dtype is _BOOL and blocked.shape == (k,):
             return np.ascontiguousarray(blocked)  # the common case, without the checks
         vals = np.asarray(blocked)
         if vals.dtype.kind not in "biu" or not np.all((vals == 0) | (vals == 1)):
@@ -413,10 +445,16 @@ class DStarLite(LPAStar):
 
     _toward = True  # D* Lite: rhs looks toward the goal
     _name = "dstar_lite"
+    # Fig. 4 searches only after changes: between them the robot follows its g values.
+    # plan() then answers from the last path (the robot moved along it, the map did not
+    # change, so its rest is still a shortest path), without a search: ``expanded`` 0.
+    # Not on a costmap, where a fresh plan adds the costs in path order.
+    _reuse = True
 
     def __init__(self, grid, start, goal, conventions="movingai", costs=None):
         super().__init__(grid, start, goal, conventions, costs)
         self._last = self._start  # s_last of Fig. 4
+        self._reuse = self._costs is None
 
     def _ends(self):
         """(source, target, k_m): D* Lite searches from the goal toward the robot."""
@@ -434,13 +472,14 @@ class DStarLite(LPAStar):
         """h(a, b) as the kernel's keys have it, and its packed move counts (the kernel's
         heuristic_counts and octile_value, written out: equal floats bit for bit)."""
         dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+        lo, hi = (dr, dc) if dr < dc else (dc, dr)
         kind = self._conv.heuristic
         if kind == "manhattan":
             straight, diagonal = dr + dc, 0
         elif kind == "octile":
-            straight, diagonal = max(dr, dc) - min(dr, dc), min(dr, dc)
+            straight, diagonal = hi - lo, lo
         elif kind == "chebyshev":
-            straight, diagonal = max(dr, dc), 0
+            straight, diagonal = hi, 0
         else:
             straight, diagonal = 0, 0
         h = float(straight) + SQRT2 * float(diagonal)
@@ -484,3 +523,10 @@ class DStarLite(LPAStar):
                 f"{name}: the diagonal move {self._start} -> {(r, c)} cuts a corner, which "
                 f"corner_cutting={conv.corner_cutting!r} forbids; go round it")
         self._start = (r, c)
+        if self._cached is not None:  # along the kept path, or off it (then forget it)
+            path = self._cached[0]
+            i = self._at + 1
+            if i < len(path) and path[i, 0] == r and path[i, 1] == c:
+                self._at = i
+            else:
+                self._cached = None

@@ -22,6 +22,7 @@ re-expands times the time of one A* expansion (a from-scratch A* on the same map
 time over its expansions); and the memory of D* Lite's state per cell.
 
     python benchmarks/replanning.py [--fast] [--runs 10] [--size 256] [--radius 2]
+                                    [--best-of 3]
 
 The targets (issue 23, item 6): D* Lite's total expansions at most 1/5 of repeated A*'s
 (median over runs), its total time at most 1/3; one update + plan within 10x the time
@@ -39,6 +40,24 @@ import astar_study as ast
 from machine import StealMeter, machine_reference, reference_text, steal_text
 
 CONV = ast.MOVINGAI  # octile steps and heuristic, no corner cutting
+
+
+class Clock:
+    """Wall and CPU seconds (this thread's, ``time.thread_time``) of the blocks timed
+    with it. On a shared machine the scheduler takes the CPU away for whole ticks (4 ms
+    stalls inside calls of microseconds); CPU time leaves those out."""
+
+    def __init__(self):
+        self.wall = 0.0
+        self.cpu = 0.0
+
+    def __enter__(self):
+        self._w, self._c = time.perf_counter(), time.thread_time()
+        return self
+
+    def __exit__(self, *exc):
+        self.wall += time.perf_counter() - self._w
+        self.cpu += time.thread_time() - self._c
 
 
 def sense(true_grid, known, cell, radius):
@@ -70,56 +89,54 @@ def legal_path(known, path, corner):
 def navigate_dstar(true_grid, start, goal, radius, max_steps):
     """The robot's loop with D* Lite; returns the run's figures."""
     known = np.zeros_like(true_grid)
-    t0 = time.perf_counter()
-    planner = ast.DStarLite(known, start, goal, CONV)
-    planning = time.perf_counter() - t0
+    clock = Clock()
+    with clock:
+        planner = ast.DStarLite(known, start, goal, CONV)
     cell, cost, steps, plans = start, 0.0, 0, 0
     while cell != goal and steps < max_steps:
         cells, values = sense(true_grid, known, cell, radius)
         known[cells[:, 0], cells[:, 1]] = values
-        t0 = time.perf_counter()
-        if len(cells):
-            planner.update(cells, values)
-        res = planner.plan()
-        planning += time.perf_counter() - t0
+        with clock:
+            if len(cells):
+                planner.update(cells, values)
+            res = planner.plan()
         plans += 1
         if not res.found:
             break
         nxt = (int(res.path[1, 0]), int(res.path[1, 1]))
-        t0 = time.perf_counter()
-        planner.move_to(nxt)
-        planning += time.perf_counter() - t0
+        with clock:
+            planner.move_to(nxt)
         cost += np.sqrt(2.0) if (nxt[0] != cell[0] and nxt[1] != cell[1]) else 1.0
         cell, steps = nxt, steps + 1
     return dict(reached=cell == goal, cost=cost, steps=steps, plans=plans,
-                expanded=planner.expanded_total, seconds=planning,
+                expanded=planner.expanded_total, seconds=clock.wall, cpu=clock.cpu,
                 state_bytes=planner.state_bytes())
 
 
 def navigate_astar(true_grid, start, goal, radius, max_steps, only_when_blocked):
     """The robot's loop with A* from scratch (module docstring)."""
     known = np.zeros_like(true_grid)
-    cell, cost, steps, plans, expanded, planning = start, 0.0, 0, 0, 0, 0.0
+    cell, cost, steps, plans, expanded, clock = start, 0.0, 0, 0, 0, Clock()
     path, i = None, 0  # the current plan and the robot's index on it
     while cell != goal and steps < max_steps:
         cells, values = sense(true_grid, known, cell, radius)
         known[cells[:, 0], cells[:, 1]] = values
-        t0 = time.perf_counter()
-        stale = path is None or (len(cells) > 0 and (
-            not only_when_blocked or not legal_path(known, path[i:], CONV.corner_cutting)))
-        if stale:
-            res = ast.search(known, cell, goal, "astar", CONV)
-            plans += 1
-            expanded += res.expanded
-            path, i = (res.path if res.found else None), 0
-        planning += time.perf_counter() - t0
+        with clock:
+            stale = path is None or (len(cells) > 0 and (
+                not only_when_blocked
+                or not legal_path(known, path[i:], CONV.corner_cutting)))
+            if stale:
+                res = ast.search(known, cell, goal, "astar", CONV)
+                plans += 1
+                expanded += res.expanded
+                path, i = (res.path if res.found else None), 0
         if path is None:
             break
         nxt = (int(path[i + 1, 0]), int(path[i + 1, 1]))
         cost += np.sqrt(2.0) if (nxt[0] != cell[0] and nxt[1] != cell[1]) else 1.0
         cell, steps, i = nxt, steps + 1, i + 1
     return dict(reached=cell == goal, cost=cost, steps=steps, plans=plans,
-                expanded=expanded, seconds=planning)
+                expanded=expanded, seconds=clock.wall, cpu=clock.cpu)
 
 
 def one_change(true_grid, start, goal, cells_to_try, repeat):
@@ -161,9 +178,11 @@ def main() -> None:
     ap.add_argument("--density", type=float, default=0.2)
     ap.add_argument("--radius", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=5, help="timings of one change")
+    ap.add_argument("--best-of", type=int, default=3,
+                    help="runs of each planner per map, the fastest kept")
     args = ap.parse_args()
     if args.fast:
-        args.runs, args.size, args.repeat = 3, 64, 2
+        args.runs, args.size, args.repeat, args.best_of = 3, 64, 2, 1
     n = args.size
     g0 = np.zeros((4, 4), bool)  # compile (or load) outside the timings
     p = ast.DStarLite(g0, (0, 0), (3, 3), CONV)
@@ -180,14 +199,19 @@ def main() -> None:
             rg = ast.random_grid((n, n), args.density, seed, solvable=True,
                                  conventions=CONV)
             grid, start, goal = rg.grid, (0, 0), (n - 1, n - 1)
-            order = names if seed % 2 == 0 else names[::-1]  # interleaved
-            for name in order:
-                if name == "dstar_lite":
-                    r = navigate_dstar(grid, start, goal, args.radius, 20 * n * n)
-                else:
-                    r = navigate_astar(grid, start, goal, args.radius, 20 * n * n,
-                                       name == "astar_path_blocked")
-                runs[name].append(r)
+            best = {}
+            for rep in range(args.best_of):  # the planners interleaved, best time kept
+                order = names if (seed + rep) % 2 == 0 else names[::-1]
+                for name in order:
+                    if name == "dstar_lite":
+                        r = navigate_dstar(grid, start, goal, args.radius, 20 * n * n)
+                    else:
+                        r = navigate_astar(grid, start, goal, args.radius, 20 * n * n,
+                                           name == "astar_path_blocked")
+                    if name not in best or r["cpu"] < best[name]["cpu"]:
+                        best[name] = r
+            for name in names:
+                runs[name].append(best[name])
         change_rows, a_per_exp = [], []
         for seed in range(min(args.runs, 3)):
             rg = ast.random_grid((n, n), args.density, 100 + seed, solvable=True,
@@ -199,30 +223,33 @@ def main() -> None:
           f"{args.density:.0%} obstacles, sensor radius {args.radius} (Chebyshev), "
           f"freespace assumption, {CONV.connectivity}-connected octile, corner rule "
           f"{CONV.corner_cutting!r}")
-    print("(the machine is shared with other jobs: times are of one run, the planners "
-          "interleaved map by map)\n")
+    print(f"(the machine is shared with other jobs: times are of one run, the planners "
+          f"interleaved map by map, the fastest of {args.best_of} runs each)\n")
     print(f"{'planner':<20} {'reached':>7} {'steps':>6} {'plans':>6} {'cost':>9} "
-          f"{'expanded':>10} {'seconds':>8}   (medians over maps)")
-    med = {}
+          f"{'expanded':>10} {'cpu s':>8} {'wall s':>8}   (medians over maps)")
     for name in names:
         rs = runs[name]
-        med[name] = {k: float(np.median([r[k] for r in rs]))
-                     for k in ("steps", "plans", "cost", "expanded", "seconds")}
-        m = med[name]
+        m = {k: float(np.median([r[k] for r in rs]))
+             for k in ("steps", "plans", "cost", "expanded", "cpu", "seconds")}
         print(f"{name:<20} {sum(r['reached'] for r in rs):>4}/{len(rs):<2} "
               f"{m['steps']:>6.0f} {m['plans']:>6.0f} {m['cost']:>9.2f} "
-              f"{m['expanded']:>10.0f} {m['seconds']:>8.3f}")
+              f"{m['expanded']:>10.0f} {m['cpu']:>8.4f} {m['seconds']:>8.4f}")
     d = runs["dstar_lite"]
+    per_step = np.median([x["cpu"] / x["steps"] for x in d])
+    print(f"\nD* Lite, CPU time per step (update + plan + move_to): {per_step * 1e6:.1f} us")
     for base in names[1:]:
         b = runs[base]
-        e_ratio = np.median([x["expanded"] / y["expanded"] for x, y in zip(d, b)])
-        t_ratio = np.median([x["seconds"] / y["seconds"] for x, y in zip(d, b)])
-        print(f"\nD* Lite / {base}: expansions {e_ratio:.3f} (median of per-map ratios; "
-              f"target <= 0.2 against astar_every_change), time {t_ratio:.3f} "
-              "(target <= 0.333)")
+        ratios = {k: np.median([x[k] / y[k] for x, y in zip(d, b)])
+                  for k in ("expanded", "cpu", "seconds")}
+        per_plan = np.median([y["cpu"] / y["plans"] for y in b])
+        print(f"\nD* Lite / {base} (medians of the per-map ratios):")
+        print(f"  expansions {ratios['expanded']:.3f}   CPU time {ratios['cpu']:.3f}   "
+              f"wall time {ratios['seconds']:.3f}   (targets against astar_every_change: "
+              "expansions <= 0.2, time <= 0.333)")
         same = np.median([abs(x["cost"] - y["cost"]) for x, y in zip(d, b)])
-        print(f"  travelled cost, median |D* Lite - {base}|: {same:.3f} "
-              "(equal-cost paths broken differently)")
+        print(f"  {base}: CPU time per A* search {per_plan * 1e6:.1f} us; travelled cost, "
+              f"median |D* Lite - A*| {same:.2f} (equal-cost plans broken differently "
+              "lead the robot past different cells)")
     secs = np.array([t for t, _ in change_rows])
     exps = np.array([e for _, e in change_rows])
     per = float(np.median(a_per_exp))

@@ -470,10 +470,12 @@ UPDATED, OUTSIDE, ROBOT_BLOCKED = 0, 1, 2
 @njit(**JIT)
 def update(field, rule, ends, heap, cells, blocked, robot, force):
     """Check, then apply, an update of the known map: ``cells`` (k, 2) (row, col), their
-    new ``blocked`` values (k of them, or 1 for all). Returns (status, index of the first
-    bad cell): ``OUTSIDE`` for a cell outside the map, ``ROBOT_BLOCKED`` for the cell
-    ``robot`` (flat) made an obstacle; then nothing is applied. Otherwise the cells that
-    change (all of them where ``force``: their costs did, written by the caller) are
+    new ``blocked`` values (k of them, or 1 for all).
+
+    Returns (status, index): ``OUTSIDE`` and the first cell outside the map, or
+    ``ROBOT_BLOCKED`` and the first that makes the cell ``robot`` (flat) an obstacle,
+    and then nothing is applied; else ``UPDATED`` and the number of cells that changed.
+    Those (all of them where ``force``: their costs did, written by the caller) are
     set, and the rhs of their 3 x 3 blocks recomputed and requeued (every move whose
     cost a cell changes, into it, out of it or past its corner, starts and ends in its
     block). The caller has updated k_m first (Fig. 4, before the edge updates)."""
@@ -492,10 +494,12 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
         if r * cols + c == robot and blocked[0 if one else i]:
             return ROBOT_BLOCKED, i
     changed = np.empty(k, dtype=np.bool_)
+    count = 0
     for i in range(k):
         x = cells[i, 0] * cols + cells[i, 1]
         v = np.uint8(blocked[0 if one else i])
         changed[i] = force or f.blocked[x] != v
+        count += changed[i]
         f.blocked[x] = v
     for i in range(k):
         if not changed[i]:
@@ -509,4 +513,4 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
                     v, vc = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
                 _update_vertex(f, rule, ends, kh, s)
-    return UPDATED, np.int64(-1)
+    return UPDATED, np.int64(count)
