@@ -112,8 +112,10 @@ class LPAStar:
     -----
     State: per cell g and rhs (float64), the known map (1 byte), the keyed heap's
     (k1, k2, cell) slot and the cell's heap position (8 + 8 + 4 + 4 bytes), and without
-    a costmap g and rhs again as exact move counts (8 + 8 bytes): 57 bytes per cell; on
-    a costmap 41 plus the costs' 8, 49 (:meth:`state_bytes`).
+    a costmap g and rhs again as exact move counts and the cell's index on the last
+    path (8 + 8 + 4 bytes): 61 bytes per cell; on a costmap 41 plus the costs' 8, 49
+    (:meth:`state_bytes`). Plus the last path's cells and their costs to go (16 bytes
+    per cell of the path).
     """
 
     _toward = False  # LPA*: rhs looks back at the start
@@ -152,6 +154,8 @@ class LPAStar:
         self._rhs = np.empty(n, dtype=np.float64)
         self._gc = np.empty(n if exact else 1, dtype=np.int64)  # move counts (exact keys)
         self._rc = np.empty(n if exact else 1, dtype=np.int64)
+        self._onpath = np.empty(n if exact else 1, dtype=np.int32)  # the last walk's cells
+        self._walk = self._togo = np.empty(0, dtype=np.int64)  # the last walk (its rest)
         self._heap = queues.keyed_heap(n)
         self._start = s
         self._goal = t
@@ -159,12 +163,7 @@ class LPAStar:
         self._kmc = 0
         self.expanded_total = 0
         self._field = (self._blocked, self._costs, rows, cols, self._g, self._rhs, self._gc,
-                       self._rc)  # the kernels' Field: the same arrays for life
-        # The last plan's path while nothing has changed since (the suffix trick of
-        # DStarLite.plan): (path, straight and diagonal moves up to each cell), the
-        # robot's index on it.
-        self._cached = None
-        self._at = 0
+                       self._rc, self._onpath)  # the kernels' Field: its arrays for life
         dstar.initialize(self._field, self._rule, self._ends(), self._heap)
 
     # -- the kernels' arguments
@@ -205,7 +204,8 @@ class LPAStar:
 
     def state_bytes(self) -> int:
         """Bytes of the per-cell state (Notes)."""
-        arrays = (self._g, self._rhs, self._gc, self._rc, self._blocked, *self._heap[:4])
+        arrays = (self._g, self._rhs, self._gc, self._rc, self._onpath, self._blocked,
+                  *self._heap[:4])
         extra = self._costs.nbytes if self._costs is not None else 0
         return sum(a.nbytes for a in arrays) + extra
 
@@ -222,19 +222,15 @@ class LPAStar:
             ``reopened`` the underconsistent expansions (cells whose settled g was
             raised). ``algorithm`` is ``"dstar_lite"`` or ``"lpa_star"``.
         """
-        if self._cached is not None:
-            return self._suffix()
         self._before_plan()
-        counts, status, path, cost, length = dstar.plan(self._field, self._rule,
-                                                        self._ends(), self._heap)
+        counts, status, path, cost, length, self._walk, self._togo = dstar.plan(
+            self._field, self._rule, self._ends(), self._heap, self._walk, self._togo)
         self.expanded_total += counts[0]
         if status == dstar.BROKEN:
             raise SearchError(f"{self._name}: the g values do not lead from "
                               f"{self._start} to {self._goal}; this is a bug, please "
                               "report it with the map and the updates")
         if status == dstar.FOUND:
-            if self._reuse:
-                self._keep(path)
             return SearchResult._of(True, path, cost, length, counts, None, self._name,
                                     self._conv)
         return SearchResult._of(False, path, math.nan, math.nan, counts, None, self._name,
@@ -242,28 +238,6 @@ class LPAStar:
 
     def _before_plan(self):
         pass
-
-    #: Whether plan() may answer from the last path while nothing changed (DStarLite).
-    _reuse = False
-
-    def _keep(self, path):
-        """Keep ``path`` for :meth:`_suffix`: its cumulative straight and diagonal moves."""
-        steps = np.abs(np.diff(path, axis=0)).sum(axis=1)
-        straight = np.concatenate(([0], np.cumsum(steps == 1)))
-        diagonal = np.concatenate(([0], np.cumsum(steps == 2)))
-        self._cached = (path.copy(), straight, diagonal)
-        self._at = 0
-
-    def _suffix(self) -> SearchResult:
-        """The kept path from the robot's index on, as a fresh plan would cost it
-        (:func:`~astar_study.kernels.paths.path_metrics`' sums, from the move counts)."""
-        path, straight, diagonal = self._cached
-        i = self._at
-        s = float(straight[-1] - straight[i])
-        d = float(diagonal[-1] - diagonal[i])
-        step = SQRT2 if self._conv.step_cost == "octile" else 1.0
-        return SearchResult._of(True, path[i:].copy(), s + step * d, s + SQRT2 * d,
-                                (0, 0, 0, 0), None, self._name, self._conv)
 
     def update(self, cells, blocked=None, *, costs=None) -> None:
         """Change cells of the known map.
@@ -314,8 +288,7 @@ class LPAStar:
                                  values, self._flat(self._start), force)
         if status != dstar.UPDATED:
             self._raise_bad_cell(status, arr[i], name)
-        if i > 0:  # cells changed: the next plan searches
-            self._cached = None
+
 
     def _check_cells(self, arr, values, name):
         """The kernel's checks (:func:`~astar_study.kernels.dstar.update`), in Python."""
@@ -445,16 +418,10 @@ class DStarLite(LPAStar):
 
     _toward = True  # D* Lite: rhs looks toward the goal
     _name = "dstar_lite"
-    # Fig. 4 searches only after changes: between them the robot follows its g values.
-    # plan() then answers from the last path (the robot moved along it, the map did not
-    # change, so its rest is still a shortest path), without a search: ``expanded`` 0.
-    # Not on a costmap, where a fresh plan adds the costs in path order.
-    _reuse = True
 
     def __init__(self, grid, start, goal, conventions="movingai", costs=None):
         super().__init__(grid, start, goal, conventions, costs)
         self._last = self._start  # s_last of Fig. 4
-        self._reuse = self._costs is None
 
     def _ends(self):
         """(source, target, k_m): D* Lite searches from the goal toward the robot."""
@@ -523,10 +490,3 @@ class DStarLite(LPAStar):
                 f"{name}: the diagonal move {self._start} -> {(r, c)} cuts a corner, which "
                 f"corner_cutting={conv.corner_cutting!r} forbids; go round it")
         self._start = (r, c)
-        if self._cached is not None:  # along the kept path, or off it (then forget it)
-            path = self._cached[0]
-            i = self._at + 1
-            if i < len(path) and path[i, 0] == r and path[i, 1] == c:
-                self._at = i
-            else:
-                self._cached = None

@@ -392,7 +392,7 @@ def test_attributes_and_copies():
     planner.move_to((1, 1))
     assert planner.start == (1, 1)
     planner.update(np.empty((0, 2), int), True)  # nothing to do
-    assert planner.state_bytes() == 57 * 20
+    assert planner.state_bytes() == 61 * 20
     lpa = ast.LPAStar(np.zeros((4, 5)), (0, 0), (3, 4))
     assert not hasattr(lpa, "move_to") and lpa.plan().algorithm == "lpa_star"
 
@@ -461,3 +461,47 @@ def test_bad_input():
         ast.DStarLite(grid, (0, 0), (3, 3), costs=np.zeros((4, 4)))
     assert issubclass(err, ast.AstarStudyError)
 
+
+
+_PLAIN_PYTHON_RUN = """
+import json, numpy as np, astar_study as ast
+rng = np.random.default_rng(4)
+out = []
+for cls, costed in ((ast.DStarLite, False), (ast.DStarLite, True), (ast.LPAStar, False),
+                    (ast.LPAStar, True)):
+    grid = rng.random((6, 7)) < 0.25
+    grid[0, 0] = grid[5, 6] = False
+    costs = rng.integers(1, 4, (6, 7)).astype(float) if costed else None
+    if costed:
+        costs[0, 0] = 1.0
+    p = cls(grid, (0, 0), (5, 6), ast.MOVINGAI, costs=costs)
+    for step in range(8):
+        r = p.plan()
+        out.append([r.found, r.cost if r.found else -1, r.expanded, r.path.tolist()])
+        if cls is ast.DStarLite and r.found and len(r.path) > 1:
+            p.move_to(tuple(map(int, r.path[1])))
+        cells = [tuple(map(int, c)) for c in rng.integers(0, [6, 7], (3, 2))
+                 if tuple(map(int, c)) != p.start]
+        if cells:
+            p.update(cells, rng.random(len(cells)) < 0.6)
+print(json.dumps(out))
+"""
+
+
+def test_kernels_run_as_plain_python():
+    """Under NUMBA_DISABLE_JIT=1 the kernels run as Python with numpy's bounds checks
+    (the pointers are the arrays themselves), on costmaps and without, with the jitted
+    results: an index outside an array raises there instead of writing past it."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    runs = []
+    for disable in ("1", "0"):
+        env = dict(os.environ, NUMBA_DISABLE_JIT=disable)
+        proc = subprocess.run([sys.executable, "-c", _PLAIN_PYTHON_RUN], env=env,
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    assert runs[0] == runs[1]

@@ -101,6 +101,8 @@ class Field(NamedTuple):
     rhs: np.ndarray  # float64 (n,)
     gc: np.ndarray  # int64 (n,): g as packed move counts (Rule.exact; else 1 cell, unused)
     rc: np.ndarray  # int64 (n,): rhs as packed move counts (the same)
+    onpath: np.ndarray  # int32 (n,): index of the cell in the last plan's walk, or -1
+    #                     (Rule.exact; else 1 cell, unused: _read_plan)
 
 
 class Rule(NamedTuple):
@@ -130,9 +132,9 @@ def _field_pointers(field):
     """The :class:`Field` of the data pointers of the plain tuple ``field`` (jit.pointer
     says why: the helpers below get many arrays per call, each a reference count
     otherwise), the map's bools read as bytes. The caller keeps the arrays alive."""
-    blocked, costs, rows, cols, g, rhs, gc, rc = field
+    blocked, costs, rows, cols, g, rhs, gc, rc, onpath = field
     return Field(pointer_as(blocked, np.uint8), costs_pointer(costs), rows, cols, pointer(g),
-                 pointer(rhs), pointer(gc), pointer(rc))
+                 pointer(rhs), pointer(gc), pointer(rc), pointer(onpath))
 
 
 @njit(inline="always")
@@ -301,6 +303,7 @@ def initialize(field, rule, ends, heap):
     for i in range(field[6].shape[0]):
         f.gc[i] = NO_COUNTS
         f.rc[i] = NO_COUNTS
+        f.onpath[i] = -1
     keyed_clear(kh)
     _set_rhs(f, rule, ends.source, 0.0, np.int64(0))
     _update_vertex(f, rule, ends, kh, np.int64(ends.source))
@@ -401,29 +404,87 @@ def _next_cell(f, rule, cur):
 
 
 @njit(**INNER)
-def _read_plan(f, rule, ends, costed):
-    """The path from the target to the source along the g values, after the search:
-    from each cell :func:`_next_cell`. Returns (status, path as (row, col) rows from the
-    robot's cell, its cost, its Euclidean length): D* Lite's walk is the robot's way,
-    LPA*'s is reversed.
+def _forget(f, prev):
+    """Clear ``f.onpath`` of the last walk ``prev`` (empty unless the values are exact:
+    ``onpath`` then holds one cell)."""
+    for i in range(prev.shape[0]):
+        f.onpath[prev[i]] = -1
 
-    The cost is added in the robot's direction (start to goal) as
+
+@njit(**INNER)
+def _tail_legal(f, rule, walk, j, m):
+    """Whether every move of ``walk[j:m]`` (flat ids) is still legal on the known map."""
+    cols = f.cols
+    for i in range(j, m - 1):
+        a = walk[i]
+        b = walk[i + 1]
+        if f.blocked[b]:
+            return False
+        dr = b // cols - a // cols
+        dc = b % cols - a % cols
+        if not (_legal(f, rule, a) >> _move_index(dr, dc)) & 1:
+            return False
+    return True
+
+
+@njit(inline="always")
+def _move_index(dr, dc):
+    """k of the move (dr, dc) in DR8 / DC8 order (row-major over the 3 x 3 block)."""
+    k = (dr + 1) * 3 + (dc + 1)
+    return k if k < 4 else k - 1
+
+
+@njit(**INNER)
+def _step_counts(rule, a, b, cols):
+    """Packed move counts of the move a -> b (flat ids of neighbours)."""
+    diagonal = (rule.step_cost == StepCost.OCTILE and a // cols != b // cols
+                and a % cols != b % cols)
+    return np.int64(1) if diagonal else np.int64(1) << 32
+
+
+@njit(**INNER)
+def _read_plan(f, rule, ends, costed, prev, togo):
+    """The path from the target to the source along the g values, after the search:
+    from each cell :func:`_next_cell`.
+
+    Where the values are exact, the last plan's walk (``prev``, flat ids in walk order,
+    and ``togo``, the packed move counts from each of its cells to its end) is joined
+    where the new walk meets it: at a cell ``prev[j]`` whose g still equals
+    ``togo[j]``, if every move of ``prev[j:]`` is still legal. That rest then costs what
+    it did, which is the cell's distance now: it is a shortest path from there (one of
+    possibly several; ``f.onpath`` maps a cell to its index in ``prev``, -1 elsewhere).
+
+    Returns (status, path as (row, col) rows from the robot's cell, its cost, its
+    Euclidean length, the walk and its togo): D* Lite's walk is the robot's way, LPA*'s
+    is reversed. The cost is added in the robot's direction (start to goal) as
     :func:`~astar_study.kernels.paths.read_path` adds it: move counts under the step
     cost, or on a costmap (``costed``) the moves' costs in path order."""
     cols = f.cols
     n = f.rows * cols
     target = np.int64(ends.target)
     source = np.int64(ends.source)
+    empty = np.empty(0, dtype=np.int64)
     if f.rhs[target] == INF:
-        return NOT_FOUND, np.empty((0, 2), dtype=np.int64), INF, INF
+        _forget(f, prev)
+        return NOT_FOUND, np.empty((0, 2), dtype=np.int64), INF, INF, empty, empty
     buf = np.empty(min(n, 2 * (f.rows + cols)), dtype=np.int64)  # doubled when full
     buf[0] = target
     count = 1
     cur = target
+    joined = -1
     while cur != source:
+        if rule.exact and prev.shape[0] > 0:
+            j = f.onpath[cur]
+            # the cell's distance: rhs at the target (which may stop overconsistent),
+            # g on the walk's other cells (the walk is a shortest path: their g is exact)
+            here = f.rc[cur] if cur == target else f.gc[cur]
+            if j >= 0 and togo[j] == here and _tail_legal(f, rule, prev, j, prev.shape[0]):
+                joined = j
+                break
         cur = _next_cell(f, rule, cur)
         if cur < 0 or count >= n:
-            return BROKEN, np.empty((0, 2), dtype=np.int64), INF, INF
+            _forget(f, prev)
+            return BROKEN, np.empty((0, 2), dtype=np.int64), INF, INF, empty, empty
         if count == buf.shape[0]:
             grown = np.empty(min(n, 2 * count), dtype=np.int64)
             for i in range(count):
@@ -431,12 +492,28 @@ def _read_plan(f, rule, ends, costed):
             buf = grown
         buf[count] = cur
         count += 1
-    if rule.toward:
-        flat = buf[:count]
-    else:  # LPA*: the walk went goal -> start
-        flat = np.empty(count, dtype=np.int64)
+    if joined >= 0:  # the walk so far (its last cell is prev[joined]), then prev's rest
+        rest = prev.shape[0] - joined - 1
+        walk = np.empty(count + rest, dtype=np.int64)
         for i in range(count):
-            flat[i] = buf[count - 1 - i]
+            walk[i] = buf[i]
+        for i in range(rest):
+            walk[count + i] = prev[joined + 1 + i]
+        count += rest
+    else:
+        walk = buf[:count].copy()
+    _forget(f, prev)
+    togo_new = np.empty(count if rule.exact else 0, dtype=np.int64)
+    if rule.exact:
+        togo_new[count - 1] = 0
+        for i in range(count - 2, -1, -1):
+            togo_new[i] = togo_new[i + 1] + _step_counts(rule, walk[i], walk[i + 1], cols)
+        for i in range(count):
+            f.onpath[walk[i]] = i
+    if rule.toward:
+        flat = walk
+    else:  # LPA*: the walk went goal -> start
+        flat = walk[::-1].copy()
     path = np.empty((count, 2), dtype=np.int64)
     for i in range(count):
         path[i, 0] = flat[i] // cols
@@ -450,17 +527,20 @@ def _read_plan(f, rule, ends, costed):
             dc = path[i, 1] - path[i - 1, 1]
             cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, flat[i - 1]),
                               cell_cost(cp, flat[i]), rule.mean)
-    return FOUND, path, cost, length
+    if not rule.exact:  # (no join on a costmap: onpath holds one cell)
+        walk = empty
+    return FOUND, path, cost, length, walk, togo_new
 
 
 @njit(**JIT)
-def plan(field, rule, ends, heap):
-    """:func:`compute`, then the path (:func:`_read_plan`), in one call: (the four
-    counts of :func:`compute`, status, path, cost, length)."""
+def plan(field, rule, ends, heap, prev, togo):
+    """:func:`compute`, then the path (:func:`_read_plan`, from the last plan's walk
+    ``prev`` and its ``togo``), in one call: (the four counts of :func:`compute`,
+    status, path, cost, length, the walk, its togo)."""
     counts = compute(field, rule, ends, heap)
-    status, path, cost, length = _read_plan(_field_pointers(field), Rule(*rule), Ends(*ends),
-                                            has_costs(field[1]))
-    return counts, status, path, cost, length
+    status, path, cost, length, walk, togo_new = _read_plan(
+        _field_pointers(field), Rule(*rule), Ends(*ends), has_costs(field[1]), prev, togo)
+    return counts, status, path, cost, length, walk, togo_new
 
 
 #: :func:`update`'s statuses.
