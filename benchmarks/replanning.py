@@ -265,10 +265,19 @@ def main() -> None:
     print(f"  time / (re-expanded x one A* expansion): median {np.median(ratio):.2f}, "
           f"max {ratio.max():.2f}; within the target of 10: {int((ratio <= 10).sum())}"
           f"/{len(ratio)}")
+    small, big = exps <= 10, exps >= 100
+    if small.any():
+        print(f"  changes re-expanding at most 10 cells ({int(small.sum())}): median "
+              f"{np.median(secs[small]) * 1e6:.1f} us, the calls' fixed cost (Python, "
+              "dispatch, the path read back)")
+    if big.any():
+        print(f"  changes re-expanding 100 cells or more ({int(big.sum())}): median "
+              f"{np.median(secs[big] / exps[big]) * 1e9:.0f} ns per re-expanded cell, "
+              f"ratio {np.median(secs[big] / (exps[big] * per)):.2f}")
     sb = d[0]["state_bytes"]
     print(f"\nD* Lite's state: {sb} bytes for {n * n} cells = {sb / (n * n):.0f} bytes "
           "per cell (g, rhs as floats and as exact move counts, the known map, the keyed "
-          "heap's key pair, cell and position)")
+          "heap's key pair, cell and position, the cell's index on the last path)")
     print(f"\nCPU time stolen by the hypervisor: {steal_text(steal.share)}")
     print(f"The machine at the start: {reference_text(reference)}; at the end: "
           f"{reference_text(machine_reference())}")

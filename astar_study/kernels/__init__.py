@@ -7,7 +7,8 @@ Modules, from the bottom up: :mod:`.jit` (options, intrinsics, codes), :mod:`.mo
 (neighbours, corner rules, costs, heuristics, exact octile arithmetic), :mod:`.paths`
 (trace rows, path read-back), :mod:`.queues` (the open lists), :mod:`.state` (the
 workspace arrays), :mod:`.core` (the best-first search), :mod:`.batch` (many queries per
-call); :mod:`.jps` and :mod:`.theta` (kernels of their own) and :mod:`.plain` (the
+call); :mod:`.jps` and :mod:`.theta` (kernels of their own), :mod:`.dstar` (D* Lite and
+LPA*, incremental, on the keyed heap of :mod:`.queues`) and :mod:`.plain` (the
 straightforward yardstick) build on them.
 """
 
