@@ -505,3 +505,44 @@ def test_kernels_run_as_plain_python():
         assert proc.returncode == 0, proc.stderr[-2000:]
         runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
     assert runs[0] == runs[1]
+
+
+# --- the benchmark's robot loop (benchmarks/replanning.py) --------------------------------
+
+
+def test_the_benchmarks_robot_loop():
+    """The benchmark's sensing and path check against the references, and its three
+    planners reach the goal on maps that connect it, travelling no less than the
+    optimum of the true map (each move is checked by DStarLite.move_to, or comes from
+    A*'s path on the known map)."""
+    import replanning as bench
+
+    rng = np.random.default_rng(8)
+    for _ in range(30):
+        true = rng.random((12, 12)) < 0.3
+        known = np.where(rng.random((12, 12)) < 0.5, true, False)
+        cell = tuple(map(int, rng.integers(0, 12, 2)))
+        cells, values = bench.sense(true, known, cell, 2)
+        want = {(r, c) for r in range(12) for c in range(12)
+                if max(abs(r - cell[0]), abs(c - cell[1])) <= 2 and true[r, c] != known[r, c]}
+        assert {tuple(map(int, x)) for x in cells} == want
+        assert np.array_equal(values, true[cells[:, 0], cells[:, 1]])
+        walk = [cell]
+        for _ in range(6):  # a random walk of neighbour moves
+            d = rng.integers(-1, 2, 2)
+            walk.append((int(np.clip(walk[-1][0] + d[0], 0, 11)),
+                         int(np.clip(walk[-1][1] + d[1], 0, 11))))
+        path = np.array(walk)
+        for corner in CORNERS:
+            ok = not true[path[:, 0], path[:, 1]].any() and all(
+                legal_move(true.tolist(), a[0], a[1], b[0] - a[0], b[1] - a[1], corner)
+                for a, b in zip(walk, walk[1:]) if a != b)
+            assert bench.legal_path(true, path, corner) == ok
+    for seed in range(3):
+        true = ast.random_grid((24, 24), 0.2, seed, solvable=True, conventions=bench.CONV).grid
+        runs = [bench.navigate_dstar(true, (0, 0), (23, 23), 2, 10_000),
+                bench.navigate_astar(true, (0, 0), (23, 23), 2, 10_000, False),
+                bench.navigate_astar(true, (0, 0), (23, 23), 2, 10_000, True)]
+        assert all(r["reached"] for r in runs)
+        best = distances(true, (0, 0), bench.CONV)[23, 23]
+        assert all(r["cost"] >= best - 1e-9 for r in runs)
