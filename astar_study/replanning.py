@@ -97,7 +97,7 @@ class LPAStar:
         ``inf`` blocks a cell). Every h is scaled by the smallest cost of a free cell at
         construction, so an update may not give a free cell a smaller cost. A grid
         obstacle later freed by ``update(cells, False)`` costs its value in ``costs``,
-        or that smallest cost where the value is not a finite positive number.
+        or that smallest cost where the value is not finite or below it.
 
     Attributes
     ----------
@@ -132,8 +132,8 @@ class LPAStar:
             blocked = np.array(cm.blocked, dtype=bool, order="C")
             flat = np.array(costs, dtype=np.float64).reshape(-1)
             smallest = cm.smallest
-            fix = ~(np.isfinite(flat) & (flat > 0))
-            flat[fix] = smallest
+            # (only obstacles can hold these: a free cell costs at least the smallest)
+            flat[~(np.isfinite(flat) & (flat >= smallest))] = smallest
             self._floor = smallest
         else:
             blocked = arr.copy()

@@ -295,6 +295,23 @@ def test_costmaps_match_dijkstra_on_the_costmap(kind):
                         planner.update(cells[:1], False)
 
 
+def test_a_freed_obstacle_costs_at_least_the_floor():
+    """Costs on the grid's obstacles are not read until an update frees the cell; one
+    below the smallest free cost would make the scaled heuristic overestimate, so the
+    cell then costs that smallest cost."""
+    grid = np.zeros((5, 5), bool)
+    grid[2, :] = True
+    costs = np.full((5, 5), 4.0)
+    costs[2, 2] = 0.01  # on an obstacle: allowed (not read)
+    costs[2, 0] = np.inf
+    for cls in (ast.DStarLite, ast.LPAStar):
+        planner = cls(grid, (0, 2), (4, 2), costs=costs)
+        assert not planner.plan().found
+        planner.update([(2, 2), (2, 0)], False)
+        assert planner.costs[2, 2] == 4.0 and planner.costs[2, 0] == 4.0
+        check_plan(planner, planner.plan(), ast.MOVINGAI, planner.costs)
+
+
 # --- expansion properties -------------------------------------------------------------------
 
 
