@@ -89,27 +89,31 @@ def legal_path(known, path, corner):
 def navigate_dstar(true_grid, start, goal, radius, max_steps):
     """The robot's loop with D* Lite; returns the run's figures."""
     known = np.zeros_like(true_grid)
-    clock = Clock()
-    with clock:
+    clocks = {k: Clock() for k in ("build", "update", "plan", "move_to")}
+    with clocks["build"]:
         planner = ast.DStarLite(known, start, goal, CONV)
     cell, cost, steps, plans = start, 0.0, 0, 0
     while cell != goal and steps < max_steps:
         cells, values = sense(true_grid, known, cell, radius)
         known[cells[:, 0], cells[:, 1]] = values
-        with clock:
-            if len(cells):
+        if len(cells):
+            with clocks["update"]:
                 planner.update(cells, values)
+        with clocks["plan"]:
             res = planner.plan()
         plans += 1
         if not res.found:
             break
         nxt = (int(res.path[1, 0]), int(res.path[1, 1]))
-        with clock:
+        with clocks["move_to"]:
             planner.move_to(nxt)
         cost += np.sqrt(2.0) if (nxt[0] != cell[0] and nxt[1] != cell[1]) else 1.0
         cell, steps = nxt, steps + 1
     return dict(reached=cell == goal, cost=cost, steps=steps, plans=plans,
-                expanded=planner.expanded_total, seconds=clock.wall, cpu=clock.cpu,
+                expanded=planner.expanded_total,
+                seconds=sum(c.wall for c in clocks.values()),
+                cpu=sum(c.cpu for c in clocks.values()),
+                cpu_parts={k: c.cpu for k, c in clocks.items()},
                 state_bytes=planner.state_bytes())
 
 
@@ -236,7 +240,9 @@ def main() -> None:
               f"{m['expanded']:>10.0f} {m['cpu']:>8.4f} {m['seconds']:>8.4f}")
     d = runs["dstar_lite"]
     per_step = np.median([x["cpu"] / x["steps"] for x in d])
-    print(f"\nD* Lite, CPU time per step (update + plan + move_to): {per_step * 1e6:.1f} us")
+    parts = ", ".join(f"{k} {np.median([x['cpu_parts'][k] / x['steps'] for x in d]) * 1e6:.1f}"
+                      for k in ("update", "plan", "move_to", "build"))
+    print(f"\nD* Lite, CPU time per step: {per_step * 1e6:.1f} us ({parts} us)")
     for base in names[1:]:
         b = runs[base]
         ratios = {k: np.median([x[k] / y[k] for x, y in zip(d, b)])
