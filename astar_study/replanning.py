@@ -114,8 +114,9 @@ class LPAStar:
     (k1, k2, cell) slot and the cell's heap position (8 + 8 + 4 + 4 bytes), and without
     a costmap g and rhs again as exact move counts and the cell's index on the last
     path (8 + 8 + 4 bytes): 61 bytes per cell; on a costmap 41 plus the costs' 8, 49
-    (:meth:`state_bytes`). Plus the last path's cells and their costs to go (16 bytes
-    per cell of the path).
+    (:meth:`state_bytes`). Plus the last path's cells and their costs to go, which the
+    next plan joins (16 bytes per place of a buffer of 64 + 2 (rows + cols) places,
+    doubled when a path needs more).
     """
 
     _toward = False  # LPA*: rhs looks back at the start
@@ -154,8 +155,12 @@ class LPAStar:
         self._rhs = np.empty(n, dtype=np.float64)
         self._gc = np.empty(n if exact else 1, dtype=np.int64)  # move counts (exact keys)
         self._rc = np.empty(n if exact else 1, dtype=np.int64)
-        self._onpath = np.empty(n if exact else 1, dtype=np.int32)  # the last walk's cells
-        self._walk = self._togo = np.empty(0, dtype=np.int64)  # the last walk (its rest)
+        self._onpath = np.empty(n if exact else 1, dtype=np.int32)  # the trail's cells
+        self._meta = np.empty(1, dtype=np.int64)
+        # the trail: the last path from the source, its costs to the source, its length
+        self._trail = np.empty(64 + 2 * (rows + cols), dtype=np.int64)
+        self._togo = np.empty_like(self._trail)
+        self._m = 0
         self._heap = queues.keyed_heap(n)
         self._start = s
         self._goal = t
@@ -163,7 +168,7 @@ class LPAStar:
         self._kmc = 0
         self.expanded_total = 0
         self._field = (self._blocked, self._costs, rows, cols, self._g, self._rhs, self._gc,
-                       self._rc, self._onpath)  # the kernels' Field: its arrays for life
+                       self._rc, self._onpath, self._meta)  # the kernels' Field, for life
         dstar.initialize(self._field, self._rule, self._ends(), self._heap)
 
     # -- the kernels' arguments
@@ -205,7 +210,7 @@ class LPAStar:
     def state_bytes(self) -> int:
         """Bytes of the per-cell state (Notes)."""
         arrays = (self._g, self._rhs, self._gc, self._rc, self._onpath, self._blocked,
-                  *self._heap[:4])
+                  self._trail, self._togo, *self._heap[:4])
         extra = self._costs.nbytes if self._costs is not None else 0
         return sum(a.nbytes for a in arrays) + extra
 
@@ -223,8 +228,9 @@ class LPAStar:
             raised). ``algorithm`` is ``"dstar_lite"`` or ``"lpa_star"``.
         """
         self._before_plan()
-        counts, status, path, cost, length, self._walk, self._togo = dstar.plan(
-            self._field, self._rule, self._ends(), self._heap, self._walk, self._togo)
+        counts, status, path, cost, length, self._trail, self._togo, self._m = dstar.plan(
+            self._field, self._rule, self._ends(), self._heap, self._trail, self._togo,
+            self._m)
         self.expanded_total += counts[0]
         if status == dstar.BROKEN:
             raise SearchError(f"{self._name}: the g values do not lead from "

@@ -409,7 +409,8 @@ def test_attributes_and_copies():
     planner.move_to((1, 1))
     assert planner.start == (1, 1)
     planner.update(np.empty((0, 2), int), True)  # nothing to do
-    assert planner.state_bytes() == 61 * 20
+    # 61 bytes per cell, and the last path's cells and costs: 16 per place of its buffer
+    assert 61 * 20 < planner.state_bytes() <= 61 * 20 + 16 * (64 + 2 * (4 + 5))
     lpa = ast.LPAStar(np.zeros((4, 5)), (0, 0), (3, 4))
     assert not hasattr(lpa, "move_to") and lpa.plan().algorithm == "lpa_star"
 

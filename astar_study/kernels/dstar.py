@@ -70,6 +70,7 @@ from .moves import (
     DC8,
     DR8,
     MOVES,
+    SQRT2,
     heuristic,
     heuristic_counts,
     move_cost,
@@ -77,7 +78,6 @@ from .moves import (
     step_cost,
     unpack_counts,
 )
-from .paths import path_metrics
 from .queues import KeyedHeap, keyed_clear, keyed_push, keyed_remove, keyed_update
 
 INF = math.inf
@@ -101,8 +101,10 @@ class Field(NamedTuple):
     rhs: np.ndarray  # float64 (n,)
     gc: np.ndarray  # int64 (n,): g as packed move counts (Rule.exact; else 1 cell, unused)
     rc: np.ndarray  # int64 (n,): rhs as packed move counts (the same)
-    onpath: np.ndarray  # int32 (n,): index of the cell in the last plan's walk, or -1
-    #                     (Rule.exact; else 1 cell, unused: _read_plan)
+    onpath: np.ndarray  # int32 (n,): the cell's index on the trail (the last path, from
+    #                     the source), or -1 (Rule.exact; else 1 cell, unused: _walk)
+    meta: np.ndarray  # int64 (1,): the smallest trail index near a cell changed since
+    #                   the last plan, or CLEAN (update, plan)
 
 
 class Rule(NamedTuple):
@@ -132,9 +134,9 @@ def _field_pointers(field):
     """The :class:`Field` of the data pointers of the plain tuple ``field`` (jit.pointer
     says why: the helpers below get many arrays per call, each a reference count
     otherwise), the map's bools read as bytes. The caller keeps the arrays alive."""
-    blocked, costs, rows, cols, g, rhs, gc, rc, onpath = field
+    blocked, costs, rows, cols, g, rhs, gc, rc, onpath, meta = field
     return Field(pointer_as(blocked, np.uint8), costs_pointer(costs), rows, cols, pointer(g),
-                 pointer(rhs), pointer(gc), pointer(rc), pointer(onpath))
+                 pointer(rhs), pointer(gc), pointer(rc), pointer(onpath), pointer(meta))
 
 
 @njit(inline="always")
@@ -304,6 +306,7 @@ def initialize(field, rule, ends, heap):
         f.gc[i] = NO_COUNTS
         f.rc[i] = NO_COUNTS
         f.onpath[i] = -1
+    f.meta[0] = CLEAN
     keyed_clear(kh)
     _set_rhs(f, rule, ends.source, 0.0, np.int64(0))
     _update_vertex(f, rule, ends, kh, np.int64(ends.source))
@@ -404,37 +407,6 @@ def _next_cell(f, rule, cur):
 
 
 @njit(**INNER)
-def _forget(f, prev):
-    """Clear ``f.onpath`` of the last walk ``prev`` (empty unless the values are exact:
-    ``onpath`` then holds one cell)."""
-    for i in range(prev.shape[0]):
-        f.onpath[prev[i]] = -1
-
-
-@njit(**INNER)
-def _tail_legal(f, rule, walk, j, m):
-    """Whether every move of ``walk[j:m]`` (flat ids) is still legal on the known map."""
-    cols = f.cols
-    for i in range(j, m - 1):
-        a = walk[i]
-        b = walk[i + 1]
-        if f.blocked[b]:
-            return False
-        dr = b // cols - a // cols
-        dc = b % cols - a % cols
-        if not (_legal(f, rule, a) >> _move_index(dr, dc)) & 1:
-            return False
-    return True
-
-
-@njit(inline="always")
-def _move_index(dr, dc):
-    """k of the move (dr, dc) in DR8 / DC8 order (row-major over the 3 x 3 block)."""
-    k = (dr + 1) * 3 + (dc + 1)
-    return k if k < 4 else k - 1
-
-
-@njit(**INNER)
 def _step_counts(rule, a, b, cols):
     """Packed move counts of the move a -> b (flat ids of neighbours)."""
     diagonal = (rule.step_cost == StepCost.OCTILE and a // cols != b // cols
@@ -442,49 +414,38 @@ def _step_counts(rule, a, b, cols):
     return np.int64(1) if diagonal else np.int64(1) << 32
 
 
+#: Trail.meta[0] where no cell of the trail is near a change.
+CLEAN = np.int64(1) << 62
+
+
 @njit(**INNER)
-def _read_plan(f, rule, ends, costed, prev, togo):
-    """The path from the target to the source along the g values, after the search:
-    from each cell :func:`_next_cell`.
+def _walk(f, rule, ends, trail, togo, m, clean_below):
+    """Walk from the target along :func:`_next_cell` until the source, or, where the
+    values are exact, until a cell ``trail[j]`` of the last path (``f.onpath`` maps a
+    cell to j, -1 elsewhere) whose g still equals ``togo[j]``, its cost to the source
+    along the trail, with ``j < clean_below`` (no move of ``trail[:j + 1]`` is near a
+    cell changed since: those moves are all still legal). The trail's rest then costs
+    what it did, which is the cell's distance now: it is a shortest path from there.
 
-    Where the values are exact, the last plan's walk (``prev``, flat ids in walk order,
-    and ``togo``, the packed move counts from each of its cells to its end) is joined
-    where the new walk meets it: at a cell ``prev[j]`` whose g still equals
-    ``togo[j]``, if every move of ``prev[j:]`` is still legal. That rest then costs what
-    it did, which is the cell's distance now: it is a shortest path from there (one of
-    possibly several; ``f.onpath`` maps a cell to its index in ``prev``, -1 elsewhere).
-
-    Returns (status, path as (row, col) rows from the robot's cell, its cost, its
-    Euclidean length, the walk and its togo): D* Lite's walk is the robot's way, LPA*'s
-    is reversed. The cost is added in the robot's direction (start to goal) as
-    :func:`~astar_study.kernels.paths.read_path` adds it: move counts under the step
-    cost, or on a costmap (``costed``) the moves' costs in path order."""
-    cols = f.cols
-    n = f.rows * cols
+    Returns (status, the walk's cells from the target, their count, j or -1)."""
+    n = f.rows * f.cols
     target = np.int64(ends.target)
     source = np.int64(ends.source)
-    empty = np.empty(0, dtype=np.int64)
-    if f.rhs[target] == INF:
-        _forget(f, prev)
-        return NOT_FOUND, np.empty((0, 2), dtype=np.int64), INF, INF, empty, empty
-    buf = np.empty(min(n, 2 * (f.rows + cols)), dtype=np.int64)  # doubled when full
+    buf = np.empty(min(n, 64 + 2 * (f.rows + f.cols)), dtype=np.int64)  # doubled when full
     buf[0] = target
     count = 1
     cur = target
-    joined = -1
     while cur != source:
-        if rule.exact and prev.shape[0] > 0:
-            j = f.onpath[cur]
+        if rule.exact and m > 0:
+            j = np.int64(f.onpath[cur])
             # the cell's distance: rhs at the target (which may stop overconsistent),
             # g on the walk's other cells (the walk is a shortest path: their g is exact)
             here = f.rc[cur] if cur == target else f.gc[cur]
-            if j >= 0 and togo[j] == here and _tail_legal(f, rule, prev, j, prev.shape[0]):
-                joined = j
-                break
+            if j >= 0 and j < clean_below and togo[j] == here:
+                return FOUND, buf, count, j
         cur = _next_cell(f, rule, cur)
         if cur < 0 or count >= n:
-            _forget(f, prev)
-            return BROKEN, np.empty((0, 2), dtype=np.int64), INF, INF, empty, empty
+            return BROKEN, buf, count, np.int64(-1)
         if count == buf.shape[0]:
             grown = np.empty(min(n, 2 * count), dtype=np.int64)
             for i in range(count):
@@ -492,55 +453,110 @@ def _read_plan(f, rule, ends, costed, prev, togo):
             buf = grown
         buf[count] = cur
         count += 1
-    if joined >= 0:  # the walk so far (its last cell is prev[joined]), then prev's rest
-        rest = prev.shape[0] - joined - 1
-        walk = np.empty(count + rest, dtype=np.int64)
-        for i in range(count):
-            walk[i] = buf[i]
-        for i in range(rest):
-            walk[count + i] = prev[joined + 1 + i]
-        count += rest
+    return FOUND, buf, count, np.int64(-1)
+
+
+@njit(**INNER)
+def _retrail(f, rule, trail, togo, m, buf, count, j):
+    """The new trail (source first): ``trail[:j + 1]`` kept (j = -1: none), then the
+    walk ``buf[:count]`` from its end back to the target (``buf[count - 1]`` is
+    ``trail[j]`` where j >= 0, the source otherwise), with the costs to the source
+    (``togo``) and ``f.onpath`` updated; the old trail's cells past j leave it. Returns
+    (trail, togo, length), the arrays grown where they lacked room."""
+    cols = f.cols
+    for i in range(j + 1, m):
+        f.onpath[trail[i]] = -1
+    first = 1 if j >= 0 else 0  # buf[count - 1] is trail[j], kept
+    size = j + 1 + count - first
+    if size > trail.shape[0]:
+        cap = max(size, 2 * trail.shape[0])
+        grown = np.empty(cap, dtype=np.int64)
+        grown_togo = np.empty(cap, dtype=np.int64)
+        for i in range(j + 1):
+            grown[i] = trail[i]
+            grown_togo[i] = togo[i]
+        trail = grown
+        togo = grown_togo
+    at = j + 1
+    for i in range(count - 1 - first, -1, -1):
+        cell = buf[i]
+        trail[at] = cell
+        togo[at] = 0 if at == 0 else togo[at - 1] + _step_counts(rule, trail[at - 1], cell,
+                                                                  cols)
+        f.onpath[cell] = at
+        at += 1
+    return trail, togo, size
+
+
+@njit(**INNER)
+def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
+    """The path after the search, from the robot's cell: the walk of :func:`_walk`
+    (joined with the last path where it can), kept as the trail (exact values; on a
+    costmap none is kept). Returns (status, path as (row, col) rows, its cost, its
+    Euclidean length, trail, togo, trail length).
+
+    The cost is added in the robot's direction (start to goal) as
+    :func:`~astar_study.kernels.paths.read_path` adds it: move counts under the step
+    cost (:func:`~astar_study.kernels.paths.path_metrics`' sums), or on a costmap
+    (``costed``) the moves' costs in path order."""
+    cols = f.cols
+    if f.rhs[ends.target] == INF:
+        status, buf, count, j = NOT_FOUND, trail, np.int64(0), np.int64(-1)
     else:
-        walk = buf[:count].copy()
-    _forget(f, prev)
-    togo_new = np.empty(count if rule.exact else 0, dtype=np.int64)
+        status, buf, count, j = _walk(f, rule, ends, trail, togo, m, clean_below)
+    if status != FOUND or not rule.exact:
+        for i in range(m):  # the trail is dropped
+            f.onpath[trail[i]] = -1
+        m = 0
+    if status != FOUND:
+        return status, np.empty((0, 2), dtype=np.int64), INF, INF, trail, togo, m
     if rule.exact:
-        togo_new[count - 1] = 0
-        for i in range(count - 2, -1, -1):
-            togo_new[i] = togo_new[i + 1] + _step_counts(rule, walk[i], walk[i + 1], cols)
-        for i in range(count):
-            f.onpath[walk[i]] = i
-    if rule.toward:
-        flat = walk
-    else:  # LPA*: the walk went goal -> start
-        flat = walk[::-1].copy()
-    path = np.empty((count, 2), dtype=np.int64)
-    for i in range(count):
-        path[i, 0] = flat[i] // cols
-        path[i, 1] = flat[i] % cols
-    cost, length = path_metrics(flat, cols, rule.step_cost)
-    if costed:
-        cp = f.costs
-        cost = 0.0
-        for i in range(1, count):
-            dr = path[i, 0] - path[i - 1, 0]
-            dc = path[i, 1] - path[i - 1, 1]
-            cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, flat[i - 1]),
-                              cell_cost(cp, flat[i]), rule.mean)
-    if not rule.exact:  # (no join on a costmap: onpath holds one cell)
-        walk = empty
-    return FOUND, path, cost, length, walk, togo_new
+        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j)
+        size = m
+    else:
+        size = count
+    path = np.empty((size, 2), dtype=np.int64)
+    straight = 0.0
+    diagonal = 0.0
+    cost = 0.0
+    cp = f.costs
+    for i in range(size):
+        if rule.exact:  # the trail from the source: D* Lite reads it backwards
+            cell = trail[size - 1 - i] if rule.toward else trail[i]
+        else:  # the walk from the target: LPA* reads it backwards
+            cell = buf[i] if rule.toward else buf[size - 1 - i]
+        r = cell // cols
+        c = cell % cols
+        path[i, 0] = r
+        path[i, 1] = c
+        if i > 0:
+            dr = r - path[i - 1, 0]
+            dc = c - path[i - 1, 1]
+            if dr != 0 and dc != 0:
+                diagonal += 1.0
+            else:
+                straight += 1.0
+            if costed:
+                cost += move_cost(step_cost(rule.step_cost, dr, dc),
+                                  cell_cost(cp, path[i - 1, 0] * cols + path[i - 1, 1]),
+                                  cell_cost(cp, cell), rule.mean)
+    if not costed:  # as path_metrics sums them
+        cost = straight + (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0) * diagonal
+    return FOUND, path, cost, straight + SQRT2 * diagonal, trail, togo, m
 
 
 @njit(**JIT)
-def plan(field, rule, ends, heap, prev, togo):
-    """:func:`compute`, then the path (:func:`_read_plan`, from the last plan's walk
-    ``prev`` and its ``togo``), in one call: (the four counts of :func:`compute`,
-    status, path, cost, length, the walk, its togo)."""
+def plan(field, rule, ends, heap, trail, togo, m):
+    """:func:`compute`, then the path (:func:`_read_plan`, from the trail of the last
+    plan, ``trail[:m]`` and its costs to the source ``togo``), in one call: (the four
+    counts of :func:`compute`, status, path, cost, length, trail, togo, m). The trail
+    is then clean (``Field.meta[0] = CLEAN``) until an update changes cells near it."""
     counts = compute(field, rule, ends, heap)
-    status, path, cost, length, walk, togo_new = _read_plan(
-        _field_pointers(field), Rule(*rule), Ends(*ends), has_costs(field[1]), prev, togo)
-    return counts, status, path, cost, length, walk, togo_new
+    f = _field_pointers(field)
+    status, path, cost, length, trail, togo, m = _read_plan(
+        f, Rule(*rule), Ends(*ends), has_costs(field[1]), trail, togo, m, f.meta[0])
+    f.meta[0] = CLEAN
+    return counts, status, path, cost, length, trail, togo, m
 
 
 #: :func:`update`'s statuses.
@@ -589,6 +605,8 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
         for r in range(max(xr - 1, 0), min(xr + 2, rows)):
             for c in range(max(xc - 1, 0), min(xc + 2, cols)):
                 s = np.int64(r * cols + c)
+                if rule.exact and 0 <= f.onpath[s] < f.meta[0]:  # a move of the trail
+                    f.meta[0] = f.onpath[s]  # near the change may have lost legality
                 if s != ends.source:
                     v, vc = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
