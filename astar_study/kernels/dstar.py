@@ -21,9 +21,9 @@ the search checks lazily on pop (``k_old < k_new``: re-key, do not expand).
 ``c(s, s')`` is the cost of the robot's move s -> s' under D* Lite (``toward``: rhs
 looks toward the goal) and of s' -> s under LPA* (rhs looks back at the start); the two
 differ only on a costmap priced by the cell entered. A move is infinite when either cell
-is blocked or the corner rule forbids it (:func:`~astar_study.kernels.moves.corner_ok`,
-symmetric in the move's direction); so a blocked source (D* Lite's goal) keeps rhs = 0,
-but no neighbour can use it.
+is blocked or the corner rule forbids it (the A* kernel's table of legal moves,
+:data:`~astar_study.kernels.moves.MOVES`, symmetric in the move's direction); so a
+blocked source (D* Lite's goal) keeps rhs = 0, but no neighbour can use it.
 
 Exact keys. The search's correctness argument compares keys exactly: a tie of k1
 broken by k2 decides whether a cell is expanded before the search stops, and the heap's
@@ -42,6 +42,15 @@ inconsistent cell is never wrong, only work), which the tests check on costmaps 
 many exact ties (uniform costs).
 
 The queue is the keyed heap of :mod:`.queues` (:class:`~astar_study.kernels.queues.KeyedHeap`).
+
+Reading the path. After a search the path is the walk from the target that moves to the
+neighbour of least c + g. A robot replans every step, and most of its path stays: the
+last path is kept as the *trail* (its cells from the source, their costs to the source,
+``Field.onpath`` their indices), and a new walk stops at the first trail cell whose g
+still equals its cost along the trail and near which no cell changed since (``update``
+records the smallest such index in ``Field.meta``): the trail's rest is then still legal
+and costs that cell's distance, so it is a shortest path (:func:`_walk`). On a costmap
+no trail is kept.
 """
 
 from __future__ import annotations
