@@ -125,3 +125,19 @@ __all__ += [
     "inflation_layer",
     "mask_layer",
 ]
+
+# --- the robot's loop: navigation in unknown terrain, path smoothing (issue 23) ---
+from .errors import NavigationError, PathError  # noqa: E402
+from .navigation import GRID_PLANNERS, PLANNERS, NavigationResult, navigate  # noqa: E402
+from .smoothing import path_length, smooth  # noqa: E402
+
+__all__ += [
+    "GRID_PLANNERS",
+    "NavigationError",
+    "NavigationResult",
+    "PLANNERS",
+    "PathError",
+    "navigate",
+    "path_length",
+    "smooth",
+]

@@ -87,3 +87,14 @@ class OutsideMapError(AstarStudyError):
 class CostError(AstarStudyError):
     """A ``costs`` array is not a valid costmap for its grid (shape, NaN, a cost <= 0 on
     a free cell, not numeric), or an algorithm cannot run on the costs given."""
+
+
+class PathError(AstarStudyError):
+    """A path given as input is not a path of the grid: not a (k, 2) array of integer
+    cells, a cell on an obstacle, or a step that is not a legal move."""
+
+
+class NavigationError(AstarStudyError):
+    """An argument of :func:`astar_study.navigate` is invalid: a negative or non-integer
+    sensor radius or ``max_steps``, a ``known`` map of the wrong shape, or a planner that
+    cannot be followed move by move."""

@@ -1,0 +1,60 @@
+"""Path smoothing by line-of-sight shortcuts, with Theta*'s line of sight.
+
+:func:`shortcut` reads a grid path (every step a legal move) and keeps only the cells
+where the straight segment from the last kept cell stops being visible: the classic
+"string pulling" post-processing of a grid path. Visibility is
+:func:`astar_study.kernels.theta.line_of_sight`, the function Theta* and Lazy Theta*
+use, under the same corner rule, so a smoothed path and a Theta* path obey one rule.
+:func:`astar_study.smoothing.smooth` validates the path and calls it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .jit import JIT
+from .theta import line_of_sight
+
+
+@njit(**JIT)
+def shortcut(blocked, cols, rows_, cols_, corner):
+    """Indices of the waypoints of a grid path after line-of-sight shortcuts.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape (rows * cols,)
+        The C-order map.
+    cols : int
+    rows_, cols_ : ndarray of int64, shape (k,)
+        The path's cells (row and column), k >= 1; every cell free and every step a
+        move whose segment is visible (a legal grid move is: Theta*'s module docstring).
+    corner : int
+        A CornerRule code.
+
+    Returns
+    -------
+    ndarray of int64
+        Increasing indices into the path, ``0`` first and ``k - 1`` last (one index when
+        k == 1). From the last kept cell ``a`` the walk goes on while the cell after the
+        current one is visible from ``a``; the first that is not makes the current cell
+        a waypoint. Every kept segment is visible, and since each replaces a sub-path
+        joining the same two cells, the Euclidean length never grows (the triangle
+        inequality).
+    """
+    k = rows_.shape[0]
+    keep = np.empty(k, dtype=np.int64)
+    keep[0] = 0
+    n = 1
+    a = 0
+    for i in range(1, k - 1):
+        # i is visible from a (i == a + 1 is a legal move; else it was tested last round)
+        if not line_of_sight(blocked, cols, rows_[a], cols_[a], rows_[i + 1], cols_[i + 1],
+                             corner):
+            keep[n] = i
+            n += 1
+            a = i
+    if k > 1:
+        keep[n] = k - 1
+        n += 1
+    return keep[:n].copy()

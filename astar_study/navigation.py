@@ -1,0 +1,409 @@
+"""A robot in unknown terrain: sense, replan, move (:func:`navigate`).
+
+The robot knows a map (``known``; by default every cell free, the *freespace
+assumption*), senses the true map around it, and follows a plan on what it knows,
+replanning when what it senses invalidates the plan. The planner is D* Lite
+(:class:`astar_study.replanning.DStarLite`, incremental: it repairs its previous search)
+or any grid algorithm of :func:`astar_study.search`, which plans from scratch each time
+(:class:`FromScratch`). Both sit behind one interface (``plan``, ``update``, ``move_to``),
+so that the loop, its replanning rule and its counts are the same for every planner.
+
+References
+----------
+S. Koenig and M. Likhachev, "Fast Replanning for Navigation in Unknown Terrain", IEEE
+Transactions on Robotics 21(3), 2005 (the loop, the freespace assumption, D* Lite
+against repeated A*).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .algorithms import BEST_FIRST
+from .conventions import Conventions, as_conventions
+from .drivers import THETAS
+from .errors import AlgorithmError, NavigationError
+from .results import SearchResult
+from .search import as_cell, as_grid, search
+
+#: The from-scratch planners :func:`navigate` takes: the algorithms whose paths are
+#: sequences of single grid moves (the best-first family, and JPS, whose path has the
+#: runs between its jump points filled in).
+GRID_PLANNERS = BEST_FIRST + ("jps",)
+#: Every planner name :func:`navigate` takes.
+PLANNERS = ("dstar_lite",) + GRID_PLANNERS
+
+SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class NavigationResult:
+    """The outcome of one :func:`navigate` run.
+
+    Attributes
+    ----------
+    reached : bool
+        The robot stands on the goal.
+    reason : str
+        ``""`` when reached; else ``"unreachable"`` (no path on the known map from the
+        robot's cell: with the freespace assumption the known obstacles are true ones,
+        so none on the true map either) or ``"max_steps"`` (the move budget ran out).
+    trajectory : ndarray of int64, shape (k, 2)
+        The cells the robot stood on, start first; every step a legal move of the true
+        map.
+    cost : float
+        Cost travelled, under the conventions' step costs (1, or sqrt 2 for a diagonal
+        under octile steps).
+    moves : int
+        ``len(trajectory) - 1``.
+    replans : int
+        Plans made after the first one.
+    expanded : int
+        Cells expanded by all plans.
+    expanded_per_plan : ndarray of int64
+        ``expanded`` of each plan, the first plan first (``replans + 1`` entries).
+    time_s : float
+        Wall time of the whole call (sensing, planning, moving).
+    plan_time_s : float
+        Of it, the time spent in the planner (``update`` and ``plan``).
+    planner : str
+    conventions : Conventions
+    sensor_radius : int
+    plans : list of (int, ndarray) or None
+        With ``record=True``: (moves made so far, the plan's path) for every plan.
+    sensed_at : ndarray of int64 or None
+        With ``record=True``: per cell, the number of moves made when it was first
+        sensed (-1: never), so that the known map after ``m`` moves is the true map where
+        ``0 <= sensed_at <= m`` and the initial ``known`` elsewhere.
+    """
+
+    reached: bool
+    reason: str
+    trajectory: np.ndarray = field(repr=False)
+    cost: float
+    moves: int
+    replans: int
+    expanded: int
+    expanded_per_plan: np.ndarray = field(repr=False)
+    time_s: float
+    plan_time_s: float
+    planner: str
+    conventions: Conventions = field(repr=False)
+    sensor_radius: int = 1
+    plans: list | None = field(default=None, repr=False)
+    sensed_at: np.ndarray | None = field(default=None, repr=False)
+
+
+class FromScratch:
+    """A planner with D* Lite's interface that searches from scratch on every ``plan``
+    (:func:`astar_study.search` from the robot's cell on its known map).
+
+    Parameters
+    ----------
+    grid : ndarray of bool
+        The known map (copied).
+    start, goal : tuple of int
+        Validated cells.
+    algorithm : str
+        One of :data:`GRID_PLANNERS`.
+    conventions : Conventions
+    options : dict
+        Further keyword arguments of :func:`astar_study.search` (``weight``, ...).
+    """
+
+    def __init__(self, grid, start, goal, algorithm, conventions, options):
+        self.grid = np.array(grid, dtype=bool, order="C")
+        self.start, self.goal = tuple(start), tuple(goal)
+        self.algorithm, self.conventions, self.options = algorithm, conventions, options
+        self.expanded_total = 0
+
+    def update(self, cells, blocked) -> None:
+        """Set the known state of ``cells`` (k x 2) to ``blocked`` (a bool or k bools)."""
+        cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        self.grid[cells[:, 0], cells[:, 1]] = blocked
+
+    def move_to(self, cell) -> None:
+        """The robot now stands on ``cell``."""
+        self.start = tuple(cell)
+
+    def plan(self) -> SearchResult:
+        """A path from the robot's cell to the goal on the known map."""
+        if self.grid[self.goal]:  # a known map may block the goal: no path, not an error
+            return SearchResult._of(False, np.empty((0, 2), np.int64), math.nan, math.nan,
+                                    (0, 0, 0, 0), None, self.algorithm, self.conventions)
+        res = search(self.grid, self.start, self.goal, self.algorithm, self.conventions,
+                     **self.options)
+        self.expanded_total += res.expanded
+        return res
+
+
+def _count(value, name: str, lowest: int = 0) -> int:
+    """A whole number >= ``lowest`` as an int, or raise :class:`NavigationError`."""
+    if isinstance(value, (bool, np.bool_)):
+        raise NavigationError(f"{name} must be a whole number >= {lowest}, got {value!r}")
+    try:
+        number = int(value)
+        whole = number == value
+    except (TypeError, ValueError, OverflowError):
+        whole = False
+    if not whole:
+        raise NavigationError(f"{name} must be a whole number >= {lowest}, got {value!r}")
+    if number < lowest:
+        raise NavigationError(f"{name} must be >= {lowest}, got {number}")
+    return number
+
+
+def _known_map(known, shape) -> np.ndarray:
+    """The robot's initial map: all free by default, else a checked copy of ``known``."""
+    if known is None:
+        return np.zeros(shape, dtype=bool)
+    arr = as_grid(known)
+    if arr.shape != shape:
+        raise NavigationError(f"known has shape {arr.shape} but the true map has shape "
+                              f"{shape}; pass one known state per cell (True = obstacle)")
+    return np.array(arr, dtype=bool, order="C")  # a copy: the robot writes into it
+
+
+def _make_planner(planner, known, start, goal, conv, options):
+    """The planner object of name ``planner`` on the known map (checked names)."""
+    if planner == "dstar_lite":
+        if options:
+            raise NavigationError(f"dstar_lite takes no search options, got {sorted(options)}")
+        try:
+            from .replanning import DStarLite
+        except ImportError:  # pragma: no cover - the module ships with the package
+            raise AlgorithmError("dstar_lite: astar_study.replanning is not available in "
+                                 "this installation; use a from-scratch planner "
+                                 f"({list(GRID_PLANNERS)})") from None
+        return DStarLite(known, start, goal, conventions=conv)
+    return FromScratch(known, start, goal, planner, conv, options)
+
+
+def _check_planner(planner) -> None:
+    if isinstance(planner, str) and planner in THETAS:
+        raise AlgorithmError(
+            f"planner {planner!r} plans any-angle segments, which a robot moving cell by "
+            "cell cannot follow move by move (the cells it would cross cost more than the "
+            "segment); plan with a grid planner and shorten the path with ast.smooth, or "
+            f"choose one of {list(PLANNERS)}")
+    if not isinstance(planner, str) or planner not in PLANNERS:
+        raise AlgorithmError(f"unknown planner {planner!r}; choose one of {list(PLANNERS)}")
+
+
+def _sense(known, true, cells, sensed_at, moves):
+    """Copy the true state of ``cells`` (k x 2, in the grid) into ``known``; return the
+    cells whose known state changed and their new state (blocked)."""
+    r, c = cells[:, 0], cells[:, 1]
+    diff = known[r, c] != true[r, c]
+    if sensed_at is not None:
+        new = sensed_at[r, c] < 0
+        sensed_at[r[new], c[new]] = moves
+    if not diff.any():
+        return None
+    changed = cells[diff]
+    blocked = true[changed[:, 0], changed[:, 1]]
+    known[changed[:, 0], changed[:, 1]] = blocked
+    return changed, blocked
+
+
+def _disk(cell, radius, shape) -> np.ndarray:
+    """The cells within Chebyshev distance ``radius`` of ``cell``, inside the grid."""
+    r, c = cell
+    rr = np.arange(max(r - radius, 0), min(r + radius, shape[0] - 1) + 1)
+    cc = np.arange(max(c - radius, 0), min(c + radius, shape[1] - 1) + 1)
+    out = np.empty((len(rr) * len(cc), 2), np.int64)
+    out[:, 0] = np.repeat(rr, len(cc))
+    out[:, 1] = np.tile(cc, len(rr))
+    return out
+
+
+def _move_cells(a, b) -> np.ndarray:
+    """The cells a move from ``a`` to ``b`` reads: ``b``, and for a diagonal the two
+    orthogonal cells its corner rule reads."""
+    (r, c), (nr, nc) = a, b
+    if r != nr and c != nc:
+        return np.array([[nr, nc], [nr, c], [r, nc]], np.int64)
+    return np.array([[nr, nc]], np.int64)
+
+
+def plan_valid(known, path, corner: str) -> bool:
+    """Whether every cell of ``path`` (k x 2) is free on ``known`` and every diagonal
+    step passes its corner under the rule ``corner``."""
+    if known[path[:, 0], path[:, 1]].any():
+        return False
+    if corner == "allowed" or len(path) < 2:
+        return True
+    step = np.diff(path, axis=0)
+    diag = (step[:, 0] != 0) & (step[:, 1] != 0)
+    if not diag.any():
+        return True
+    p, s = path[:-1][diag], step[diag]
+    a = known[p[:, 0] + s[:, 0], p[:, 1]]
+    b = known[p[:, 0], p[:, 1] + s[:, 1]]
+    return not ((a | b) if corner == "never" else (a & b)).any()
+
+
+def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, known=None,
+             conventions="movingai", max_steps=None, *, options=None,
+             record=False) -> NavigationResult:
+    """Drive a robot from ``start`` to ``goal`` through terrain it discovers as it goes.
+
+    The loop (Koenig and Likhachev 2005): the robot senses every cell within
+    ``sensor_radius`` (Chebyshev) of its cell, at the start and after each move, and
+    writes the true state of those cells into its known map; the planner gets every
+    cell whose known state changed (``update``). Before a move it also senses the cells
+    the move reads (the cell entered and, for a diagonal, the two cells beside it that
+    the corner rule reads; with a radius of 1 or more they are sensed already), so that
+    every move it makes is legal on the true map. It then takes the first move of its
+    current plan.
+
+    When it replans: after sensing, the robot plans again (``plan``) exactly when a cell
+    of the known map turned free (a ``known`` obstacle that is not one), or when the
+    remaining plan, from the robot's cell to the goal, is no longer legal on the known
+    map: one of its cells turned blocked, or a cell beside one of its diagonal moves
+    did so that the corner rule now forbids the move. Otherwise it keeps its plan: new
+    obstacles off the plan cannot make a shorter path, so with an optimal planner the
+    plan it follows is always optimal on its known map. The rule is the same for every
+    planner; D* Lite gets the same updates and repairs its search where A* starts over.
+
+    Parameters
+    ----------
+    true_grid : array_like of bool or numbers, shape (rows, cols)
+        The true obstacle map (nonzero / True = obstacle).
+    start, goal : tuple of int
+        (row, col), free cells of the true map.
+    planner : str
+        ``"dstar_lite"`` (incremental, :class:`astar_study.replanning.DStarLite`) or a
+        from-scratch planner of :data:`GRID_PLANNERS` (``"astar"``, ``"improved_astar"``,
+        ``"modified_astar"``, ``"weighted_astar"``, ``"jps"``, ...). Theta* and Lazy
+        Theta* are refused: their any-angle segments are not moves a cell-by-cell robot
+        can follow (plan on the grid and shorten with :func:`astar_study.smooth`).
+    sensor_radius : int
+        >= 0; 0 senses the robot's cell and the cells of its next move only.
+    known : array_like of bool, shape (rows, cols), optional
+        The robot's map at the start (True = obstacle); default all free. Cells it
+        marks blocked that are free are treated as obstacles until sensed, so
+        ``"unreachable"`` then means unreachable on the known map only.
+    conventions : str or Conventions
+        Moves, costs, corner rule and the planner's search rules; default
+        ``"movingai"``.
+    max_steps : int, optional
+        At most this many moves (>= 0); then the result has ``reached=False`` and
+        ``reason="max_steps"``. Default: no limit (the loop ends: each cell's known state
+        changes at most once, and between changes the robot follows one finite plan).
+    options : dict, optional
+        Keyword options of :func:`astar_study.search` for a from-scratch planner
+        (``weight`` of weighted A*, ...).
+    record : bool
+        Keep every plan and the move at which each cell was first sensed
+        (``plans``, ``sensed_at``), for drawing a run.
+
+    Returns
+    -------
+    NavigationResult
+
+    Raises
+    ------
+    GridError, EndpointError, ConventionError
+        A bad true map; start or goal outside it or on a true obstacle; bad conventions.
+    AlgorithmError
+        An unknown planner (the message lists them), an any-angle one, bad ``options``,
+        or conventions the planner does not support.
+    NavigationError
+        ``sensor_radius`` or ``max_steps`` negative or not whole, ``known`` of another
+        shape than the true map, options given to dstar_lite.
+
+    Notes
+    -----
+    D* Lite and repeated A* both follow an optimal plan of the known map at every move,
+    but the two travel the same cost only when their plans agree: where several paths
+    are optimal, D* Lite (searching from the goal) and A* (from the robot) break the tie
+    differently, the robot senses different cells and the runs part. With the true map
+    known from the start (``known=true_grid``) both travel its optimal cost.
+
+    Examples
+    --------
+    >>> import numpy as np, astar_study as ast
+    >>> grid = np.zeros((6, 6), bool); grid[1:5, 3] = True
+    >>> res = ast.navigate(grid, (3, 0), (3, 5), planner="astar")
+    >>> res.reached, res.moves, res.replans, res.expanded_per_plan.tolist()
+    (True, 10, 2, [6, 13, 15])
+    """
+    t0 = time.perf_counter()
+    _check_planner(planner)
+    true = as_grid(true_grid)
+    conv = as_conventions(conventions)
+    s = as_cell(start, true, "start")
+    t = as_cell(goal, true, "goal")
+    radius = _count(sensor_radius, "sensor_radius")
+    limit = None if max_steps is None else _count(max_steps, "max_steps")
+    if options is not None and not isinstance(options, dict):
+        raise NavigationError(f"options must be a dict of search options, got "
+                              f"{type(options).__name__}")
+    options = dict(options or {})
+    known_map = _known_map(known, true.shape)
+    sensed_at = np.full(true.shape, -1, np.int64) if record else None
+    _sense(known_map, true, _disk(s, radius, true.shape), sensed_at, 0)
+
+    tp = time.perf_counter()
+    agent = _make_planner(planner, known_map, s, t, conv, options)
+    res = agent.plan()
+    plan_time = time.perf_counter() - tp
+    expanded = [res.expanded]
+    plans = [(0, res.path)] if record else None
+    path, i = res.path, 0  # the plan, and the robot's index on it
+    cur = s
+    trajectory = [s]
+    straight = diagonal = 0
+    reason = ""
+    while cur != t:
+        if not res.found:
+            reason = "unreachable"
+            break
+        if limit is not None and len(trajectory) - 1 >= limit:
+            reason = "max_steps"
+            break
+        nxt = (int(path[i + 1, 0]), int(path[i + 1, 1]))
+        moves = len(trajectory) - 1
+        changes = _sense(known_map, true, _move_cells(cur, nxt), sensed_at, moves)
+        if changes is None:  # the move is legal on the true map: make it
+            tp = time.perf_counter()
+            agent.move_to(nxt)
+            plan_time += time.perf_counter() - tp
+            if cur[0] != nxt[0] and cur[1] != nxt[1]:
+                diagonal += 1
+            else:
+                straight += 1
+            cur = nxt
+            i += 1
+            trajectory.append(cur)
+            changes = _sense(known_map, true, _disk(cur, radius, true.shape), sensed_at,
+                             moves + 1)
+            if changes is None:
+                continue
+        cells, blocked = changes
+        tp = time.perf_counter()
+        agent.update(cells, blocked)
+        if not blocked.all() or not plan_valid(known_map, path[i:], conv.corner_cutting):
+            res = agent.plan()
+            expanded.append(res.expanded)
+            path, i = res.path, 0
+            if record:
+                plans.append((len(trajectory) - 1, res.path))
+        plan_time += time.perf_counter() - tp
+
+    if conv.step_cost == "octile":
+        cost = float(straight) + SQRT2 * float(diagonal)
+    else:
+        cost = float(straight + diagonal)
+    per_plan = np.asarray(expanded, dtype=np.int64)
+    return NavigationResult(
+        reached=cur == t, reason=reason, trajectory=np.asarray(trajectory, dtype=np.int64),
+        cost=cost, moves=len(trajectory) - 1, replans=len(expanded) - 1,
+        expanded=int(per_plan.sum()), expanded_per_plan=per_plan,
+        time_s=time.perf_counter() - t0, plan_time_s=plan_time, planner=planner,
+        conventions=conv, sensor_radius=radius, plans=plans, sensed_at=sensed_at)
