@@ -26,7 +26,7 @@ import numpy as np
 from .algorithms import BEST_FIRST
 from .conventions import Conventions, as_conventions
 from .drivers import THETAS
-from .errors import AlgorithmError, NavigationError
+from .errors import AlgorithmError, GridError, NavigationError
 from .results import SearchResult
 from .search import as_cell, as_grid, search
 
@@ -161,7 +161,10 @@ def _known_map(known, shape) -> np.ndarray:
     """The robot's initial map: all free by default, else a checked copy of ``known``."""
     if known is None:
         return np.zeros(shape, dtype=bool)
-    arr = as_grid(known)
+    try:
+        arr = as_grid(known)
+    except GridError as exc:
+        raise GridError(f"known: {exc}") from None
     if arr.shape != shape:
         raise NavigationError(f"known has shape {arr.shape} but the true map has shape "
                               f"{shape}; pass one known state per cell (True = obstacle)")

@@ -239,7 +239,7 @@ def test_weight_option_and_planner_names():
     (dict(sensor_radius="2"), ast.NavigationError, "whole number"),
     (dict(max_steps=-3), ast.NavigationError, "max_steps must be >= 0"),
     (dict(known=np.zeros((3, 4), bool)), ast.NavigationError, "shape"),
-    (dict(known="abc"), ast.GridError, "dtype"),
+    (dict(known="abc"), ast.GridError, "known: grid must be 2-D"),
     (dict(planner="a_star"), ast.AlgorithmError, "dstar_lite.*astar"),
     (dict(planner="theta_star"), ast.AlgorithmError, "any-angle.*smooth"),
     (dict(planner="lazy_theta_star"), ast.AlgorithmError, "any-angle"),
