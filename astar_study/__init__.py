@@ -130,6 +130,7 @@ __all__ += [
 from .errors import NavigationError, PathError  # noqa: E402
 from .navigation import GRID_PLANNERS, PLANNERS, NavigationResult, navigate  # noqa: E402
 from .smoothing import path_length, smooth  # noqa: E402
+from .study.outputs import save_animation  # noqa: E402
 
 __all__ += [
     "GRID_PLANNERS",
@@ -139,5 +140,6 @@ __all__ += [
     "PathError",
     "navigate",
     "path_length",
+    "save_animation",
     "smooth",
 ]

@@ -85,3 +85,30 @@ def test_smoothing_comparison():
         assert visible(grids["8room_000"], tuple(a), tuple(b), "never")
     summary = rp.smoothing_summary(table)
     assert (summary.xs("astar", level="method").time_vs_astar == 1).all()
+
+
+def test_animation_and_radius_figure(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from astar_study.viz import replanning as rv
+
+    m = ast.random_grid((24, 24), 0.25, 4, solvable=True, conventions="movingai")
+    res = ast.navigate(m.grid, m.start, m.goal, "astar", 2, record=True)
+    # known_at after the last move: the true map wherever the robot ever sensed
+    known = rv.known_at(res, m.grid, res.moves)
+    assert (known == (m.grid & (res.sensed_at >= 0))).all()
+    assert not rv.known_at(res, m.grid, -1).any()
+    anim = rv.animate_navigation(m.grid, res, max_frames=10)
+    assert anim.n_frames == min(10, res.moves + 1)
+    out = ast.save_animation(anim, tmp_path / "run.gif", fps=5)
+    assert out.read_bytes()[:6] in (b"GIF89a", b"GIF87a") and out.stat().st_size < 2e6
+    with pytest.raises(ast.AstarStudyError, match=".gif"):
+        ast.save_animation(anim, tmp_path / "run.png")
+    with pytest.raises(ast.AstarStudyError, match="record=True"):
+        rv.animate_navigation(m.grid, ast.navigate(m.grid, m.start, m.goal, "astar"))
+    cases = rp.random_cases([12], [0.1, 0.2], [0])
+    summary = rp.summarize_navigation(rp.run_navigation(cases, FROM_SCRATCH, radii=(1, 2)))
+    fig = rv.plot_radius(summary)
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(axes) == 2 and all(len(ax.lines) == len(FROM_SCRATCH) for ax in axes)
+    plt.close(fig)

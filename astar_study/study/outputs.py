@@ -35,7 +35,7 @@ from ..errors import AstarStudyError
 from ..lazy import pd
 
 __all__ = ["FAST_ENV", "OutputDirs", "fast_mode", "output_dirs", "write_results",
-           "save_figure", "atomic_file"]
+           "save_figure", "save_animation", "atomic_file"]
 
 #: The environment variable of fast mode.
 FAST_ENV = "ASTAR_STUDY_FAST"
@@ -204,4 +204,33 @@ def save_figure(fig, path, dpi: int = 200) -> Path:
     path = _target(path, formats, "save_figure")
     with atomic_file(path, suffix=".tmp" + path.suffix) as tmp:
         fig.savefig(tmp, format=path.suffix[1:].lower(), dpi=dpi, bbox_inches="tight")
+    return path
+
+
+def save_animation(anim, path, fps: int = 8) -> Path:
+    """Save a matplotlib animation as a GIF (Pillow's writer) to ``path``, atomically.
+
+    Parameters
+    ----------
+    anim : matplotlib.animation.Animation
+    path : str or path
+        The file to write, ending in ``.gif``; a path inside the package is refused.
+    fps : int
+        Frames per second.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    AstarStudyError
+        If ``path`` does not end in ``.gif`` or lies inside the package.
+    """
+    from matplotlib.animation import PillowWriter
+
+    path = _target(path, (".gif",), "save_animation")
+    with atomic_file(path, suffix=".tmp.gif") as tmp:
+        anim.save(tmp, writer=PillowWriter(fps=int(fps)))
     return path

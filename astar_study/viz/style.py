@@ -84,6 +84,7 @@ ALGORITHM_COLORS = {
     "dijkstra": _OKABE_ITO["black"],
     "bfs": "#555555",
     "greedy": _OKABE_ITO["grey"],
+    "dstar_lite": _OKABE_ITO["vermillion"],
     "(all draws)": _OKABE_ITO["black"],
 }
 
@@ -99,6 +100,7 @@ ALGORITHM_MARKERS = {
     "dijkstra": "x",
     "bfs": "+",
     "greedy": "*",
+    "dstar_lite": "h",
     "(all draws)": "o",
 }
 
@@ -114,13 +116,14 @@ ALGORITHM_NAMES = {
     "dijkstra": "Dijkstra",
     "bfs": "breadth-first search",
     "greedy": "greedy best-first",
+    "dstar_lite": "D* Lite",
     "(all draws)": "all draws",
 }
 
 #: The order legends list algorithms in (and grouped bars stand in); others follow.
 ALGORITHM_ORDER = ("astar", "improved_astar", "modified_astar", "weighted_astar", "jps",
                    "theta_star", "lazy_theta_star", "dijkstra", "bfs", "greedy",
-                   "(all draws)")
+                   "dstar_lite", "(all draws)")
 
 #: How a figure names the conventions presets.
 CONVENTIONS_NAMES = {"thesis": "THESIS", "movingai": "Moving AI"}
