@@ -126,6 +126,12 @@ __all__ += [
     "mask_layer",
 ]
 
+# --- replanning: D* Lite and LPA* (issue 23, item 1) ---
+from .errors import ReplanningError  # noqa: E402
+from .replanning import DStarLite, LPAStar  # noqa: E402
+
+__all__ += ["DStarLite", "LPAStar", "ReplanningError"]
+
 # --- the robot's loop: navigation in unknown terrain, path smoothing (issue 23) ---
 from .errors import NavigationError, PathError  # noqa: E402
 from .navigation import GRID_PLANNERS, PLANNERS, NavigationResult, navigate  # noqa: E402

@@ -89,6 +89,13 @@ class CostError(AstarStudyError):
     a free cell, not numeric), or an algorithm cannot run on the costs given."""
 
 
+class ReplanningError(AstarStudyError):
+    """A replanner (:class:`~astar_study.DStarLite`, :class:`~astar_study.LPAStar`) got
+    input it cannot take: an inconsistent heuristic, an update of cells outside the map
+    or of the robot's own cell to an obstacle, a cost below its floor, or an illegal
+    move."""
+
+
 class PathError(AstarStudyError):
     """A path given as input is not a path of the grid: not a (k, 2) array of integer
     cells, a cell on an obstacle, or a step that is not a legal move."""
