@@ -182,7 +182,14 @@ def _make_planner(planner, known, start, goal, conv, options):
             raise AlgorithmError("dstar_lite: astar_study.replanning is not available in "
                                  "this installation; use a from-scratch planner "
                                  f"({list(GRID_PLANNERS)})") from None
-        return DStarLite(known, start, goal, conventions=conv)
+        if not known[goal]:
+            return DStarLite(known, start, goal, conventions=conv)
+        # D* Lite starts with a free goal; a known map that blocks it is an update
+        free_goal = known.copy()
+        free_goal[goal] = False
+        planner = DStarLite(free_goal, start, goal, conventions=conv)
+        planner.update(np.array([goal], np.int64), True)
+        return planner
     return FromScratch(known, start, goal, planner, conv, options)
 
 

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 import astar_study as ast
 import astar_study.navigation as nav
 import reference as ref
+from astar_study.replanning import CONSISTENT
 
 SETTINGS = {
     "movingai": ast.MOVINGAI,
@@ -25,14 +26,16 @@ SETTINGS = {
     "allowed_unit": ast.Conventions(heuristic="chebyshev", goal_test="expand"),
 }
 #: Planners and the settings they support (JPS: 8-connected octile, goal on expansion).
-PLANNERS = ("astar", "improved_astar", "modified_astar", "weighted_astar", "greedy", "bfs",
-            "dijkstra", "jps")
+#: D* Lite: a consistent heuristic (astar_study.replanning.CONSISTENT).
+PLANNERS = ("dstar_lite", "astar", "improved_astar", "modified_astar", "weighted_astar",
+            "greedy", "bfs", "dijkstra", "jps")
 
 
 def planners_for(conv):
-    ok = conv.connectivity == 8 and conv.step_cost == "octile" and conv.goal_test == "expand" \
+    jps = conv.connectivity == 8 and conv.step_cost == "octile" and conv.goal_test == "expand" \
         and conv.heuristic != "manhattan"
-    return [p for p in PLANNERS if p != "jps" or ok]
+    dstar = conv.heuristic in CONSISTENT[(conv.connectivity, conv.step_cost)]
+    return [p for p in PLANNERS if (p != "jps" or jps) and (p != "dstar_lite" or dstar)]
 
 
 def check_run(true, s, t, res, conv):
@@ -112,14 +115,15 @@ def known_after(res, true, initial, moves):
     return np.where(seen, true, initial)
 
 
+@pytest.mark.parametrize("planner", ["astar", "dstar_lite"])
 @pytest.mark.parametrize("setting", ["movingai", "four_unit", "allowed_unit"])
-def test_every_plan_is_optimal_on_its_known_map(setting):
+def test_every_plan_is_optimal_on_its_known_map(setting, planner):
     conv = SETTINGS[setting]
     rng = np.random.default_rng(99)
     checked = 0
     for _ in range(25):
         true, s, t = random_case(rng, max_side=18)
-        res = ast.navigate(true, s, t, "astar", int(rng.integers(1, 4)), conventions=conv,
+        res = ast.navigate(true, s, t, planner, int(rng.integers(1, 4)), conventions=conv,
                            record=True)
         check_run(true, s, t, res, conv)
         assert len(res.plans) == res.replans + 1
@@ -143,7 +147,7 @@ def test_known_true_map_travels_the_optimum():
     for _ in range(30):
         true, s, t = random_case(rng)
         best = ref.shortest_cost(true, s, t, ast.MOVINGAI)
-        for planner in ("astar", "jps", "dijkstra"):
+        for planner in ("astar", "jps", "dijkstra", "dstar_lite"):
             res = ast.navigate(true, s, t, planner, 1, known=true)
             check_run(true, s, t, res, ast.MOVINGAI)
             assert res.replans == 0
@@ -153,39 +157,42 @@ def test_known_true_map_travels_the_optimum():
                 assert res.reason == "unreachable" and res.moves == 0
 
 
-def test_known_subset_of_true_obstacles_still_reaches():
+@pytest.mark.parametrize("planner", ["astar", "dstar_lite"])
+def test_known_subset_of_true_obstacles_still_reaches(planner):
     rng = np.random.default_rng(11)
     for _ in range(30):
         true, s, t = random_case(rng)
         known = true & (rng.random(true.shape) < 0.5)
-        res = ast.navigate(true, s, t, "astar", 1, known=known)
+        res = ast.navigate(true, s, t, planner, 1, known=known)
         assert check_run(true, s, t, res, ast.MOVINGAI) == res.reached
 
 
-def test_false_obstacles_are_freed_and_replanned():
+@pytest.mark.parametrize("planner", ["astar", "dstar_lite"])
+def test_false_obstacles_are_freed_and_replanned(planner):
     true = np.zeros((5, 9), bool)
     known = np.zeros_like(true)
     known[1:, 4] = True  # the robot believes in a wall, open at row 0, that is not there
-    res = ast.navigate(true, (4, 0), (4, 8), "astar", 1, known=known, record=True)
+    res = ast.navigate(true, (4, 0), (4, 8), planner, 1, known=known, record=True)
     check_run(true, (4, 0), (4, 8), res, ast.MOVINGAI)
     assert res.reached and res.replans >= 1  # freed cells make it replan
     assert res.cost < ref.shortest_cost(known, (4, 0), (4, 8), ast.MOVINGAI)
     assert known[1:, 4].all()  # the caller's array is not written into
     # a known map that disconnects them: unreachable on the known map, as documented
     known[0, 4] = True
-    res = ast.navigate(true, (4, 0), (4, 8), "astar", 1, known=known)
+    res = ast.navigate(true, (4, 0), (4, 8), planner, 1, known=known)
     assert not res.reached and res.reason == "unreachable" and res.moves == 0
     # the goal itself believed blocked: unreachable on the known map, a stated result
     blocked_goal = np.zeros_like(true)
     blocked_goal[2, 8] = True
-    res = ast.navigate(true, (2, 0), (2, 8), "astar", 1, known=blocked_goal)
+    res = ast.navigate(true, (2, 0), (2, 8), planner, 1, known=blocked_goal)
     assert not res.reached and res.reason == "unreachable" and res.moves == 0
 
 
-def test_unreachable_goal_is_a_result():
+@pytest.mark.parametrize("planner", ["astar", "dstar_lite"])
+def test_unreachable_goal_is_a_result(planner):
     true = np.zeros((7, 7), bool)
     true[2:5, 2] = true[2:5, 4] = true[2, 2:5] = true[4, 2:5] = True  # a box round (3, 3)
-    res = ast.navigate(true, (0, 0), (3, 3), "astar", 1)
+    res = ast.navigate(true, (0, 0), (3, 3), planner, 1)
     assert check_run(true, (0, 0), (3, 3), res, ast.MOVINGAI) is False
     assert not res.reached and res.reason == "unreachable" and res.moves > 0
 
@@ -249,6 +256,7 @@ def test_weight_option_and_planner_names():
     (dict(planner="weighted_astar", options={"weight": -1}), ast.AlgorithmError, ">= 0"),
     (dict(planner="dstar_lite", options={"weight": 2.0}), ast.NavigationError, "no search"),
     (dict(planner="jps", conventions="thesis"), ast.AlgorithmError, "jps"),
+    (dict(planner="dstar_lite", conventions="thesis"), ast.ReplanningError, "consistent"),
     (dict(conventions="nope"), ast.ConventionError, "preset"),
 ])
 def test_bad_input(kwargs, error, words):
