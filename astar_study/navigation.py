@@ -220,15 +220,24 @@ def _sense(known, true, cells, sensed_at, moves):
     return changed, blocked
 
 
-def _disk(cell, radius, shape) -> np.ndarray:
-    """The cells within Chebyshev distance ``radius`` of ``cell``, inside the grid."""
+def _sense_disk(known, true, cell, radius, sensed_at, moves):
+    """:func:`_sense` of every cell within Chebyshev distance ``radius`` of ``cell``
+    (inside the grid), compared as one window of the two maps."""
     r, c = cell
-    rr = np.arange(max(r - radius, 0), min(r + radius, shape[0] - 1) + 1)
-    cc = np.arange(max(c - radius, 0), min(c + radius, shape[1] - 1) + 1)
-    out = np.empty((len(rr) * len(cc), 2), np.int64)
-    out[:, 0] = np.repeat(rr, len(cc))
-    out[:, 1] = np.tile(cc, len(rr))
-    return out
+    r0, c0 = max(r - radius, 0), max(c - radius, 0)
+    r1, c1 = min(r + radius + 1, true.shape[0]), min(c + radius + 1, true.shape[1])
+    if sensed_at is not None:
+        window = sensed_at[r0:r1, c0:c1]
+        window[window < 0] = moves
+    diff = known[r0:r1, c0:c1] != true[r0:r1, c0:c1]
+    if not diff.any():
+        return None
+    changed = np.argwhere(diff)
+    changed[:, 0] += r0
+    changed[:, 1] += c0
+    blocked = true[changed[:, 0], changed[:, 1]]
+    known[changed[:, 0], changed[:, 1]] = blocked
+    return changed, blocked
 
 
 def _move_cells(a, b) -> np.ndarray:
@@ -357,7 +366,7 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     options = dict(options or {})
     known_map = _known_map(known, true.shape)
     sensed_at = np.full(true.shape, -1, np.int64) if record else None
-    _sense(known_map, true, _disk(s, radius, true.shape), sensed_at, 0)
+    _sense_disk(known_map, true, s, radius, sensed_at, 0)
 
     tp = time.perf_counter()
     agent = _make_planner(planner, known_map, s, t, conv, options)
@@ -379,7 +388,9 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
             break
         nxt = (int(path[i + 1, 0]), int(path[i + 1, 1]))
         moves = len(trajectory) - 1
-        changes = _sense(known_map, true, _move_cells(cur, nxt), sensed_at, moves)
+        # with a radius of 1 or more the move's cells were sensed with the robot's own
+        changes = None if radius else _sense(known_map, true, _move_cells(cur, nxt),
+                                             sensed_at, moves)
         if changes is None:  # the move is legal on the true map: make it
             tp = time.perf_counter()
             agent.move_to(nxt)
@@ -391,8 +402,7 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
             cur = nxt
             i += 1
             trajectory.append(cur)
-            changes = _sense(known_map, true, _disk(cur, radius, true.shape), sensed_at,
-                             moves + 1)
+            changes = _sense_disk(known_map, true, cur, radius, sensed_at, moves + 1)
             if changes is None:
                 continue
         cells, blocked = changes
