@@ -55,6 +55,12 @@ def test_movingai_cases_and_bad_planners():
     assert len(cases) == 5
     for c in cases:
         assert not c.grid[c.start] and not c.grid[c.goal]
+    scen = ast.read_scen(ast.data_path("movingai/arena.map.scen"))
+    top = int(scen.bucket.max())
+    longer = rp.movingai_cases(ast.data_path("movingai"), ["arena"], 1000, upper=0.5)
+    assert len(longer) == int((scen.bucket >= (top + 1) / 2).sum()) < len(scen)
+    with pytest.raises(ast.AstarStudyError, match="upper"):
+        rp.movingai_cases(ast.data_path("movingai"), ["arena"], 5, upper=0)
     with pytest.raises(ast.AstarStudyError, match="planners"):
         rp.run_navigation(cases, ["theta_star"])
     if not rp.dstar_available():

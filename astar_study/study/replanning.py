@@ -74,16 +74,20 @@ def random_cases(sizes, densities, seeds, conventions="movingai") -> list[Case]:
     return cases
 
 
-def movingai_cases(map_dir, maps, limit) -> list[Case]:
+def movingai_cases(map_dir, maps, limit, upper: float = 1.0) -> list[Case]:
     """Scenarios of Moving AI maps (``<map_dir>/<name>.map`` and ``.map.scen``), at most
-    ``limit`` per map spread over the buckets (:func:`astar_study.study.scenarios.select`).
-    Every scenario of the benchmark is solvable."""
+    ``limit`` per map spread over the buckets (:func:`astar_study.study.scenarios.select`)
+    of the ``upper`` share of the map's buckets (1: all; 0.5: the longer half of the
+    routes). Every scenario of the benchmark is solvable."""
+    if not 0.0 < float(upper) <= 1.0:
+        raise AstarStudyError(f"upper must be in (0, 1], got {upper!r}")
     map_dir = Path(map_dir)
     cases = []
     for name in maps:
         grid = read_map(map_dir / f"{name}.map")
-        scen = select(read_scen(map_dir / f"{name}.map.scen", grid=grid,
-                                map_name=f"{name}.map"), limit=limit)
+        scen = read_scen(map_dir / f"{name}.map.scen", grid=grid, map_name=f"{name}.map")
+        top = int(scen["bucket"].max())
+        scen = select(scen[scen["bucket"] >= (1.0 - float(upper)) * (top + 1)], limit=limit)
         for k, r in scen.iterrows():
             cases.append(Case(f"{name}#{k}", grid, (int(r.start_row), int(r.start_col)),
                               (int(r.goal_row), int(r.goal_col)),
@@ -185,7 +189,8 @@ def summarize_navigation(runs: pd.DataFrame, reference: str = "astar",
     """Per group of ``by`` and planner: runs, share reached, median total expansions,
     median expansions per move, median ratio of expansions and of planner time to the
     ``reference``'s on the same case (:func:`versus`), mean travelled cost above the
-    reference's and above the true map's optimum (%), median replans and planner time."""
+    reference's and above the true map's optimum (%), median replans, planner time per
+    run (ms) and per move (us)."""
     table = versus(runs, reference)
     g = table.groupby([*by, "planner"], sort=False)
     return g.agg(runs=("cost", "size"), reached=("reached", "mean"),
@@ -196,7 +201,9 @@ def summarize_navigation(runs: pd.DataFrame, reference: str = "astar",
                  cost_vs_ref_pct=("cost_vs_ref_pct", "mean"),
                  cost_vs_optimal_pct=("cost_vs_optimal_pct", "mean"),
                  median_replans=("replans", "median"),
-                 median_plan_time_ms=("plan_time_s", lambda t: 1e3 * t.median()))
+                 median_plan_time_ms=("plan_time_s", lambda t: 1e3 * t.median()),
+                 median_plan_us_per_move=("plan_time_per_move_s",
+                                          lambda t: 1e6 * t.median()))
 
 
 def _timed(fn, repeats: int):
