@@ -69,7 +69,7 @@ class NavigationResult:
     time_s : float
         Wall time of the whole call (sensing, planning, moving).
     plan_time_s : float
-        Of it, the time spent in the planner (``update`` and ``plan``).
+        Of it, the time spent in the planner's calls (``plan``, ``update``, ``move_to``).
     planner : str
     conventions : Conventions
     sensor_radius : int
@@ -335,6 +335,9 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     NavigationError
         ``sensor_radius`` or ``max_steps`` negative or not whole, ``known`` of another
         shape than the true map, options given to dstar_lite.
+    ReplanningError
+        dstar_lite under conventions whose heuristic is not consistent for their moves
+        (the ``thesis`` preset's Manhattan h on 8 neighbours, for one).
 
     Notes
     -----
