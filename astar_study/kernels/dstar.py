@@ -53,18 +53,27 @@ import numpy as np
 from numba import njit
 
 from ..conventions import StepCost
-from .jit import FOUND, INNER, JIT, NOT_FOUND, cell_cost, costs_pointer, has_costs
+from .jit import (
+    FOUND,
+    INNER,
+    JIT,
+    NOT_FOUND,
+    cell_cost,
+    costs_pointer,
+    has_costs,
+    pointer,
+    pointer_as,
+    trailing_zeros,
+)
 from .moves import (
-    DC4,
+    CONN4_BITS,
     DC8,
-    DR4,
     DR8,
-    corner_ok,
+    MOVES,
     heuristic,
     heuristic_counts,
     move_cost,
     octile_value,
-    pack_counts,
     step_cost,
     unpack_counts,
 )
@@ -116,7 +125,24 @@ class Ends(NamedTuple):
     kmc: int  # the same as packed move counts (Rule.exact)
 
 
-@njit(**INNER)
+@njit(inline="always")
+def _field_pointers(field):
+    """The :class:`Field` of the data pointers of the plain tuple ``field`` (jit.pointer
+    says why: the helpers below get many arrays per call, each a reference count
+    otherwise), the map's bools read as bytes. The caller keeps the arrays alive."""
+    blocked, costs, rows, cols, g, rhs, gc, rc = field
+    return Field(pointer_as(blocked, np.uint8), costs_pointer(costs), rows, cols, pointer(g),
+                 pointer(rhs), pointer(gc), pointer(rc))
+
+
+@njit(inline="always")
+def _heap_pointers(heap):
+    """The :class:`~astar_study.kernels.queues.KeyedHeap` of the pointers of ``heap``."""
+    k1, k2, hc, pos, size = heap
+    return KeyedHeap(pointer(k1), pointer(k2), pointer(hc), pointer(pos), pointer(size))
+
+
+@njit(inline="always")
 def _value(counts):
     """The float of packed move counts (infinite for NO_COUNTS)."""
     if counts < 0:
@@ -125,43 +151,63 @@ def _value(counts):
     return octile_value(straight, diagonal)
 
 
-@njit(**INNER)
-def _edge(f, rule, s, sr, sc, dr, dc):
-    """c(s, s') of rhs(s) through its neighbour s' = (sr + dr, sc + dc), in the grid."""
-    cols = f.cols
-    t = s + dr * cols + dc
-    if f.blocked[s] or f.blocked[t]:
-        return INF
-    if not corner_ok(f.blocked, cols, sr, sc, dr, dc, rule.corner):
-        return INF
-    step = step_cost(rule.step_cost, dr, dc)
-    if has_costs(f.costs):
-        cp = costs_pointer(f.costs)
-        if rule.toward:  # the robot moves s -> t
-            return move_cost(step, cell_cost(cp, s), cell_cost(cp, t), rule.mean)
-        return move_cost(step, cell_cost(cp, t), cell_cost(cp, s), rule.mean)
-    return step
+@njit(inline="always")
+def _legal(f, rule, s):
+    """The moves out of cell ``s`` that are legal on the known map, as bits k of DR8 /
+    DC8 order (with 4 neighbours only the orthogonal ones, CONN4_BITS): into a free cell
+    of the grid, past its corner as the corner rule allows, from a free ``s`` (none from
+    a blocked one). The same table as the A* kernel's (moves.MOVES). A move is legal
+    exactly when its reverse is, so these are also the moves into ``s``."""
+    if f.blocked[s]:
+        return np.int64(0)
+    rows, cols = f.rows, f.cols
+    r = s // cols
+    c = s % cols
+    bu = f.blocked
+    if r > 0 and r < rows - 1 and c > 0 and c < cols - 1:
+        up = s - cols
+        dn = s + cols
+        ob = (np.int64(bu[up - 1]) | (np.int64(bu[up]) << 1) | (np.int64(bu[up + 1]) << 2)
+              | (np.int64(bu[s - 1]) << 3) | (np.int64(bu[s + 1]) << 4)
+              | (np.int64(bu[dn - 1]) << 5) | (np.int64(bu[dn]) << 6)
+              | (np.int64(bu[dn + 1]) << 7))
+    else:
+        ob = np.int64(0)
+        for k in range(8):
+            yr = r + DR8[k]
+            yc = c + DC8[k]
+            if yr < 0 or yr >= rows or yc < 0 or yc >= cols or bu[yr * cols + yc]:
+                ob |= np.int64(1) << k
+    bits = np.int64(MOVES[rule.corner, ob])
+    return bits if rule.connectivity == 8 else bits & CONN4_BITS
 
 
-@njit(**INNER)
-def _through(f, rule, s, sr, sc, dr, dc, gt, gtc):
-    """c(s, s') + g(s') for the neighbour s' = (sr + dr, sc + dc) whose g is ``gt``
-    (counts ``gtc``): (value, packed counts; NO_COUNTS unless exact)."""
-    e = _edge(f, rule, s, sr, sc, dr, dc)
-    if e == INF or gt == INF:
+@njit(inline="always")
+def _through(f, rule, s, k, gt, gtc):
+    """c(s, s') + g(s') for the legal move k (DR8 / DC8) from s to s' whose g is ``gt``
+    (counts ``gtc``): (value, packed counts; NO_COUNTS unless exact). c is the step cost,
+    on a costmap times the cells' costs in the robot's direction (module docstring)."""
+    if gt == INF:
         return INF, NO_COUNTS
+    dr = DR8[k]
+    dc = DC8[k]
     if rule.exact:
         diagonal = rule.step_cost == StepCost.OCTILE and dr != 0 and dc != 0
         c = gtc + (np.int64(1) if diagonal else np.int64(1) << 32)
         return _value(c), c
-    return e + gt, NO_COUNTS
+    step = step_cost(rule.step_cost, dr, dc)
+    cp = f.costs  # a costmap (without one it is None, and cell_cost's constant 1.0
+    t = s + dr * f.cols + dc  # keeps this branch, never taken, typed)
+    if rule.toward:  # the robot moves s -> t
+        return move_cost(step, cell_cost(cp, s), cell_cost(cp, t), rule.mean) + gt, NO_COUNTS
+    return move_cost(step, cell_cost(cp, t), cell_cost(cp, s), rule.mean) + gt, NO_COUNTS
 
 
-@njit(**INNER)
-def _via(f, rule, s, sr, sc, dr, dc):
-    """c(s, s') + g(s') for the neighbour s' = (sr + dr, sc + dc) (:func:`_through`)."""
-    t = s + dr * f.cols + dc
-    return _through(f, rule, s, sr, sc, dr, dc, f.g[t], f.gc[t] if rule.exact else NO_COUNTS)
+@njit(inline="always")
+def _via(f, rule, s, k):
+    """c(s, s') + g(s') for the legal move k from s (:func:`_through`)."""
+    t = s + DR8[k] * f.cols + DC8[k]
+    return _through(f, rule, s, k, f.g[t], f.gc[t] if rule.exact else NO_COUNTS)
 
 
 @njit(**INNER)
@@ -189,21 +235,14 @@ def _key(f, rule, ends, s):
 @njit(**INNER)
 def _best_rhs(f, rule, s):
     """min over neighbours s' of c(s, s') + g(s'), and its counts (the rhs of a cell
-    that is not the source)."""
-    rows, cols = f.rows, f.cols
-    sr = s // cols
-    sc = s % cols
-    eight = rule.connectivity == 8
+    that is not the source); the first in neighbour order among equals."""
     best = INF
     bestc = NO_COUNTS
-    for k in range(8 if eight else 4):
-        dr = DR8[k] if eight else DR4[k]
-        dc = DC8[k] if eight else DC4[k]
-        r = sr + dr
-        c = sc + dc
-        if r < 0 or r >= rows or c < 0 or c >= cols:
-            continue
-        v, vc = _via(f, rule, s, sr, sc, dr, dc)
+    moves = _legal(f, rule, s)
+    while moves != 0:
+        k = trailing_zeros(moves)
+        moves &= moves - 1
+        v, vc = _via(f, rule, s, k)
         if v < best:
             best = v
             bestc = vc
@@ -252,14 +291,14 @@ def _before_target(exact, a1, a2, b1, b2):
 def initialize(field, rule, ends, heap):
     """Initialize() of Fig. 4: every g and rhs infinite, rhs(source) = 0, the source
     alone in the (emptied) queue."""
-    f = Field(*field)
-    kh = KeyedHeap(*heap)
+    f = _field_pointers(field)
+    kh = _heap_pointers(heap)
     ends = Ends(*ends)
     rule = Rule(*rule)
-    for i in range(f.g.shape[0]):
+    for i in range(field[4].shape[0]):
         f.g[i] = INF
         f.rhs[i] = INF
-    for i in range(f.gc.shape[0]):
+    for i in range(field[6].shape[0]):
         f.gc[i] = NO_COUNTS
         f.rc[i] = NO_COUNTS
     keyed_clear(kh)
@@ -274,14 +313,12 @@ def compute(field, rule, ends, heap):
     Returns (expanded, generated, pushes, reopened): cells expanded (over- and
     underconsistent), queue insertions, insertions and key changes, underconsistent
     expansions (a cell whose g had settled put back into the queue)."""
-    f = Field(*field)
+    f = _field_pointers(field)
     rule = Rule(*rule)
     ends = Ends(*ends)
-    kh = KeyedHeap(*heap)
+    kh = _heap_pointers(heap)
     g, rhs = f.g, f.rhs
-    rows, cols = f.rows, f.cols
-    eight = rule.connectivity == 8
-    nnb = 8 if eight else 4
+    cols = f.cols
     target = np.int64(ends.target)
     source = np.int64(ends.source)
     expanded = 0
@@ -301,24 +338,19 @@ def compute(field, rule, ends, heap):
             pushes += 1
             continue
         expanded += 1
-        ur = u // cols
-        uc = u % cols
         if g[u] > rhs[u]:  # overconsistent: g settles
             g[u] = rhs[u]
             if rule.exact:
                 f.gc[u] = f.rc[u]
             keyed_remove(kh, u)
-            for k in range(nnb):
-                dr = DR8[k] if eight else DR4[k]
-                dc = DC8[k] if eight else DC4[k]
-                r = ur + dr
-                c = uc + dc
-                if r < 0 or r >= rows or c < 0 or c >= cols:
-                    continue
-                s = r * cols + c
+            moves = _legal(f, rule, u)  # (the moves into u: the reverses of these)
+            while moves != 0:
+                k = trailing_zeros(moves)
+                moves &= moves - 1
+                s = u + DR8[k] * cols + DC8[k]
                 if s == source:
                     continue
-                v, vc = _via(f, rule, s, r, c, -dr, -dc)
+                v, vc = _via(f, rule, s, 7 - k)  # 7 - k: the reverse move (DR8 order)
                 if v < rhs[s]:
                     _set_rhs(f, rule, s, v, vc)
                     kind = _update_vertex(f, rule, ends, kh, s)
@@ -331,17 +363,14 @@ def compute(field, rule, ends, heap):
             if rule.exact:
                 f.gc[u] = NO_COUNTS
             reopened += 1
-            for k in range(nnb):
-                dr = DR8[k] if eight else DR4[k]
-                dc = DC8[k] if eight else DC4[k]
-                r = ur + dr
-                c = uc + dc
-                if r < 0 or r >= rows or c < 0 or c >= cols:
-                    continue
-                s = r * cols + c
+            moves = _legal(f, rule, u)
+            while moves != 0:
+                k = trailing_zeros(moves)
+                moves &= moves - 1
+                s = u + DR8[k] * cols + DC8[k]
                 if s == source or rhs[s] == INF:
                     continue
-                v, _ = _through(f, rule, s, r, c, -dr, -dc, g_old, g_oldc)
+                v, _ = _through(f, rule, s, 7 - k, g_old, g_oldc)
                 if rhs[s] == v:  # s relied on u (the same sum, computed again: exact)
                     v, vc = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
@@ -354,23 +383,125 @@ def compute(field, rule, ends, heap):
     return expanded, generated, pushes, reopened
 
 
+@njit(**INNER)
+def _next_cell(f, rule, cur):
+    """The neighbour s' of ``cur`` of least c(cur, s') + g(s') (the first in neighbour
+    order among equals), or -1 if every one is infinite."""
+    best = INF
+    nxt = np.int64(-1)
+    moves = _legal(f, rule, cur)
+    while moves != 0:
+        k = trailing_zeros(moves)
+        moves &= moves - 1
+        v, _ = _via(f, rule, cur, k)
+        if v < best:
+            best = v
+            nxt = cur + DR8[k] * f.cols + DC8[k]
+    return nxt
+
+
+@njit(**INNER)
+def _read_plan(f, rule, ends, costed):
+    """The path from the target to the source along the g values, after the search:
+    from each cell :func:`_next_cell`. Returns (status, path as (row, col) rows from the
+    robot's cell, its cost, its Euclidean length): D* Lite's walk is the robot's way,
+    LPA*'s is reversed.
+
+    The cost is added in the robot's direction (start to goal) as
+    :func:`~astar_study.kernels.paths.read_path` adds it: move counts under the step
+    cost, or on a costmap (``costed``) the moves' costs in path order."""
+    cols = f.cols
+    n = f.rows * cols
+    target = np.int64(ends.target)
+    source = np.int64(ends.source)
+    if f.rhs[target] == INF:
+        return NOT_FOUND, np.empty((0, 2), dtype=np.int64), INF, INF
+    buf = np.empty(min(n, 2 * (f.rows + cols)), dtype=np.int64)  # doubled when full
+    buf[0] = target
+    count = 1
+    cur = target
+    while cur != source:
+        cur = _next_cell(f, rule, cur)
+        if cur < 0 or count >= n:
+            return BROKEN, np.empty((0, 2), dtype=np.int64), INF, INF
+        if count == buf.shape[0]:
+            grown = np.empty(min(n, 2 * count), dtype=np.int64)
+            for i in range(count):
+                grown[i] = buf[i]
+            buf = grown
+        buf[count] = cur
+        count += 1
+    if rule.toward:
+        flat = buf[:count]
+    else:  # LPA*: the walk went goal -> start
+        flat = np.empty(count, dtype=np.int64)
+        for i in range(count):
+            flat[i] = buf[count - 1 - i]
+    path = np.empty((count, 2), dtype=np.int64)
+    for i in range(count):
+        path[i, 0] = flat[i] // cols
+        path[i, 1] = flat[i] % cols
+    cost, length = path_metrics(flat, cols, rule.step_cost)
+    if costed:
+        cp = f.costs
+        cost = 0.0
+        for i in range(1, count):
+            dr = path[i, 0] - path[i - 1, 0]
+            dc = path[i, 1] - path[i - 1, 1]
+            cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, flat[i - 1]),
+                              cell_cost(cp, flat[i]), rule.mean)
+    return FOUND, path, cost, length
+
+
 @njit(**JIT)
-def change(field, rule, ends, heap, cells, blocked):
-    """Set the known map's ``cells`` (flat ids) to ``blocked`` (bools; on a costmap the
-    caller has written their new costs), then recompute rhs and requeue every cell of
-    their 3 x 3 blocks: every move whose cost a cell changes (into it, out of it, or past
-    its corner) starts and ends in its block. The caller has updated k_m first (Fig. 4,
-    before the edge updates)."""
-    f = Field(*field)
+def plan(field, rule, ends, heap):
+    """:func:`compute`, then the path (:func:`_read_plan`), in one call: (the four
+    counts of :func:`compute`, status, path, cost, length)."""
+    counts = compute(field, rule, ends, heap)
+    status, path, cost, length = _read_plan(_field_pointers(field), Rule(*rule), Ends(*ends),
+                                            has_costs(field[1]))
+    return counts, status, path, cost, length
+
+
+#: :func:`update`'s statuses.
+UPDATED, OUTSIDE, ROBOT_BLOCKED = 0, 1, 2
+
+
+@njit(**JIT)
+def update(field, rule, ends, heap, cells, blocked, robot, force):
+    """Check, then apply, an update of the known map: ``cells`` (k, 2) (row, col), their
+    new ``blocked`` values (k of them, or 1 for all). Returns (status, index of the first
+    bad cell): ``OUTSIDE`` for a cell outside the map, ``ROBOT_BLOCKED`` for the cell
+    ``robot`` (flat) made an obstacle; then nothing is applied. Otherwise the cells that
+    change (all of them where ``force``: their costs did, written by the caller) are
+    set, and the rhs of their 3 x 3 blocks recomputed and requeued (every move whose
+    cost a cell changes, into it, out of it or past its corner, starts and ends in its
+    block). The caller has updated k_m first (Fig. 4, before the edge updates)."""
+    f = _field_pointers(field)
     rule = Rule(*rule)
     ends = Ends(*ends)
-    kh = KeyedHeap(*heap)
+    kh = _heap_pointers(heap)
     rows, cols = f.rows, f.cols
-    for i in range(cells.shape[0]):
-        f.blocked[cells[i]] = blocked[i]
-    for i in range(cells.shape[0]):
-        xr = cells[i] // cols
-        xc = cells[i] % cols
+    k = cells.shape[0]
+    one = blocked.shape[0] == 1
+    for i in range(k):
+        r = cells[i, 0]
+        c = cells[i, 1]
+        if r < 0 or r >= rows or c < 0 or c >= cols:
+            return OUTSIDE, i
+        if r * cols + c == robot and blocked[0 if one else i]:
+            return ROBOT_BLOCKED, i
+    changed = np.empty(k, dtype=np.bool_)
+    for i in range(k):
+        x = cells[i, 0] * cols + cells[i, 1]
+        v = np.uint8(blocked[0 if one else i])
+        changed[i] = force or f.blocked[x] != v
+        f.blocked[x] = v
+    for i in range(k):
+        if not changed[i]:
+            continue
+        xr = cells[i, 0]
+        xc = cells[i, 1]
         for r in range(max(xr - 1, 0), min(xr + 2, rows)):
             for c in range(max(xc - 1, 0), min(xc + 2, cols)):
                 s = np.int64(r * cols + c)
@@ -378,75 +509,4 @@ def change(field, rule, ends, heap, cells, blocked):
                     v, vc = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
                 _update_vertex(f, rule, ends, kh, s)
-
-
-@njit(**JIT)
-def read_plan(field, rule, ends):
-    """The path from the target to the source along the g values, after :func:`compute`:
-    from each cell the neighbour s' of least c(s, s') + g(s') (the first in neighbour
-    order among equals). Returns (status, path as flat ids from the robot's cell, its
-    cost, its Euclidean length): D* Lite's walk is the robot's way, LPA*'s is reversed.
-
-    The cost is added in the robot's direction (start to goal) as
-    :func:`~astar_study.kernels.paths.read_path` adds it."""
-    f = Field(*field)
-    rule = Rule(*rule)
-    ends = Ends(*ends)
-    rows, cols = f.rows, f.cols
-    n = rows * cols
-    eight = rule.connectivity == 8
-    target = np.int64(ends.target)
-    if f.rhs[target] == INF:
-        return NOT_FOUND, np.empty(0, dtype=np.int64), INF, INF
-    buf = np.empty(n, dtype=np.int64)
-    buf[0] = target
-    count = 1
-    cur = target
-    while cur != ends.source:
-        if count >= n:
-            return BROKEN, np.empty(0, dtype=np.int64), INF, INF
-        sr = cur // cols
-        sc = cur % cols
-        best = INF
-        nxt = np.int64(-1)
-        for k in range(8 if eight else 4):
-            dr = DR8[k] if eight else DR4[k]
-            dc = DC8[k] if eight else DC4[k]
-            r = sr + dr
-            c = sc + dc
-            if r < 0 or r >= rows or c < 0 or c >= cols:
-                continue
-            v, _ = _via(f, rule, cur, sr, sc, dr, dc)
-            if v < best:
-                best = v
-                nxt = r * cols + c
-        if nxt < 0:
-            return BROKEN, np.empty(0, dtype=np.int64), INF, INF
-        buf[count] = nxt
-        count += 1
-        cur = nxt
-    path = buf[:count].copy()
-    if not rule.toward:  # LPA*: the walk went goal -> start
-        path = path[::-1].copy()
-    cost, length = path_metrics(path, cols, rule.step_cost)
-    if has_costs(f.costs):
-        cp = costs_pointer(f.costs)
-        cost = 0.0
-        for i in range(1, count):
-            dr = path[i] // cols - path[i - 1] // cols
-            dc = path[i] % cols - path[i - 1] % cols
-            cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, path[i - 1]),
-                              cell_cost(cp, path[i]), rule.mean)
-    return FOUND, path, cost, length
-
-
-@njit(**JIT)
-def heuristic_between(rule, cols, a, b):
-    """h between flat cells ``a`` and ``b`` under ``rule`` (scaled as the keys' h), and
-    its packed counts (0 unless exact): D* Lite's k_m increment h(s_last, s_start)."""
-    rule = Rule(*rule)
-    ar, ac, br, bc = a // cols, a % cols, b // cols, b % cols
-    if rule.exact:
-        straight, diagonal = heuristic_counts(rule.heuristic, ar, ac, br, bc)
-        return octile_value(straight, diagonal), pack_counts(straight, diagonal)
-    return heuristic(rule.heuristic, ar, ac, br, bc) * rule.h_scale, np.int64(0)
+    return UPDATED, np.int64(-1)
