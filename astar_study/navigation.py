@@ -37,6 +37,10 @@ GRID_PLANNERS = BEST_FIRST + ("jps",)
 #: Every planner name :func:`navigate` takes.
 PLANNERS = ("dstar_lite",) + GRID_PLANNERS
 
+#: When :func:`navigate` plans again: "path" (the remaining plan turned illegal, or a cell
+#: turned free), "change" (after every change of the known map).
+REPLAN_RULES = ("path", "change")
+
 SQRT2 = math.sqrt(2.0)
 
 
@@ -267,7 +271,7 @@ def plan_valid(known, path, corner: str) -> bool:
 
 
 def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, known=None,
-             conventions="movingai", max_steps=None, *, options=None,
+             conventions="movingai", max_steps=None, *, options=None, replan="path",
              record=False) -> NavigationResult:
     """Drive a robot from ``start`` to ``goal`` through terrain it discovers as it goes.
 
@@ -280,14 +284,17 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     every move it makes is legal on the true map. It then takes the first move of its
     current plan.
 
-    When it replans: after sensing, the robot plans again (``plan``) exactly when a cell
-    of the known map turned free (a ``known`` obstacle that is not one), or when the
-    remaining plan, from the robot's cell to the goal, is no longer legal on the known
-    map: one of its cells turned blocked, or a cell beside one of its diagonal moves
-    did so that the corner rule now forbids the move. Otherwise it keeps its plan: new
-    obstacles off the plan cannot make a shorter path, so with an optimal planner the
-    plan it follows is always optimal on its known map. The rule is the same for every
-    planner; D* Lite gets the same updates and repairs its search where A* starts over.
+    When it replans (``replan="path"``, the default): after sensing, the robot plans
+    again (``plan``) exactly when a cell of the known map turned free (a ``known``
+    obstacle that is not one), or when the remaining plan, from the robot's cell to the
+    goal, is no longer legal on the known map: one of its cells turned blocked, or a
+    cell beside one of its diagonal moves did so that the corner rule now forbids the
+    move. Otherwise it keeps its plan: new obstacles off the plan cannot make a shorter
+    path, so with an optimal planner the plan it follows is always optimal on its known
+    map. With ``replan="change"`` it plans again after every sensing that changed its
+    known map (D* Lite's loop in Koenig and Likhachev's paper). The rule is the same for
+    every planner; D* Lite gets the same updates and repairs its search where the others
+    start over.
 
     Parameters
     ----------
@@ -317,6 +324,9 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     options : dict, optional
         Keyword options of :func:`astar_study.search` for a from-scratch planner
         (``weight`` of weighted A*, ...).
+    replan : {"path", "change"}
+        When to plan again: when the known map's changes make the remaining plan illegal
+        or free a cell (default), or after every change.
     record : bool
         Keep every plan and the move at which each cell was first sensed
         (``plans``, ``sensed_at``), for drawing a run.
@@ -334,7 +344,7 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
         or conventions the planner does not support.
     NavigationError
         ``sensor_radius`` or ``max_steps`` negative or not whole, ``known`` of another
-        shape than the true map, options given to dstar_lite.
+        shape than the true map, options given to dstar_lite, an unknown ``replan``.
     ReplanningError
         dstar_lite under conventions whose heuristic is not consistent for their moves
         (the ``thesis`` preset's Manhattan h on 8 neighbours, for one).
@@ -367,6 +377,9 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
         raise NavigationError(f"options must be a dict of search options, got "
                               f"{type(options).__name__}")
     options = dict(options or {})
+    if replan not in REPLAN_RULES:
+        raise NavigationError(f"unknown replan {replan!r}; choose one of {list(REPLAN_RULES)}")
+    every_change = replan == "change"
     known_map = _known_map(known, true.shape)
     sensed_at = np.full(true.shape, -1, np.int64) if record else None
     _sense_disk(known_map, true, s, radius, sensed_at, 0)
@@ -411,7 +424,8 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
         cells, blocked = changes
         tp = time.perf_counter()
         agent.update(cells, blocked)
-        if not blocked.all() or not plan_valid(known_map, path[i:], conv.corner_cutting):
+        if every_change or not blocked.all() or not plan_valid(known_map, path[i:],
+                                                                conv.corner_cutting):
             res = agent.plan()
             expanded.append(res.expanded)
             path, i = res.path, 0

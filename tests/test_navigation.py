@@ -115,16 +115,17 @@ def known_after(res, true, initial, moves):
     return np.where(seen, true, initial)
 
 
+@pytest.mark.parametrize("replan", ["path", "change"])
 @pytest.mark.parametrize("planner", ["astar", "dstar_lite"])
 @pytest.mark.parametrize("setting", ["movingai", "four_unit", "allowed_unit"])
-def test_every_plan_is_optimal_on_its_known_map(setting, planner):
+def test_every_plan_is_optimal_on_its_known_map(setting, planner, replan):
     conv = SETTINGS[setting]
     rng = np.random.default_rng(99)
     checked = 0
     for _ in range(25):
         true, s, t = random_case(rng, max_side=18)
         res = ast.navigate(true, s, t, planner, int(rng.integers(1, 4)), conventions=conv,
-                           record=True)
+                           replan=replan, record=True)
         check_run(true, s, t, res, conv)
         assert len(res.plans) == res.replans + 1
         initial = np.zeros_like(true)
@@ -197,6 +198,21 @@ def test_unreachable_goal_is_a_result(planner):
     assert not res.reached and res.reason == "unreachable" and res.moves > 0
 
 
+def test_replan_after_every_change():
+    rng = np.random.default_rng(17)
+    for _ in range(20):
+        true, s, t = random_case(rng)
+        for planner in ("astar", "dstar_lite"):
+            lazy = ast.navigate(true, s, t, planner, 2, record=True)
+            eager = ast.navigate(true, s, t, planner, 2, replan="change", record=True)
+            check_run(true, s, t, eager, ast.MOVINGAI)
+            assert eager.reached == lazy.reached
+            # one plan per move after which the known map changed, and the first
+            changed = {int(m) for m in np.unique(eager.sensed_at[true]) if m > 0}
+            assert [m for m, _ in eager.plans[1:]] == sorted(changed)
+            assert lazy.replans <= eager.replans
+
+
 def test_max_steps_and_start_on_goal():
     true = np.zeros((6, 6), bool)
     res = ast.navigate(true, (0, 0), (5, 5), "astar", 1, max_steps=2)
@@ -255,6 +271,7 @@ def test_weight_option_and_planner_names():
     (dict(planner="astar", options={"weight": 2.0}), ast.AlgorithmError, "weight"),
     (dict(planner="weighted_astar", options={"weight": -1}), ast.AlgorithmError, ">= 0"),
     (dict(planner="dstar_lite", options={"weight": 2.0}), ast.NavigationError, "no search"),
+    (dict(replan="always"), ast.NavigationError, "replan"),
     (dict(planner="jps", conventions="thesis"), ast.AlgorithmError, "jps"),
     (dict(planner="dstar_lite", conventions="thesis"), ast.ReplanningError, "consistent"),
     (dict(conventions="nope"), ast.ConventionError, "preset"),

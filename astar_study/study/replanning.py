@@ -109,7 +109,7 @@ def _check_planners(planners) -> list:
 
 
 def run_navigation(cases, planners=REPLANNERS, radii=(1, 2, 4), conventions="movingai",
-                   progress: bool = False, max_steps=None) -> pd.DataFrame:
+                   progress: bool = False, max_steps=None, replan="path") -> pd.DataFrame:
     """:func:`astar_study.navigate` on every case, sensor radius and planner, with the
     freespace assumption (the robot knows no obstacle at the start).
 
@@ -126,13 +126,14 @@ def run_navigation(cases, planners=REPLANNERS, radii=(1, 2, 4), conventions="mov
     progress : bool
         A progress bar over the (case, radius) pairs (tqdm, if installed).
     max_steps : int, optional
+    replan : {"path", "change"}
         As :func:`astar_study.navigate`'s.
 
     Returns
     -------
     DataFrame
         One row per (case, radius, planner): the case's ``meta`` columns, ``case``,
-        ``radius``, ``planner``, ``reached``, ``reason``, ``cost`` (travelled),
+        ``radius``, ``planner``, ``replan``, ``reached``, ``reason``, ``cost`` (travelled),
         ``moves``, ``replans``, ``expanded`` (all plans), ``first_plan_expanded``,
         ``replan_expanded`` (the plans after the first), ``expanded_per_move``,
         ``plan_time_s`` (time in the planner), ``time_s`` (the whole run),
@@ -147,12 +148,13 @@ def run_navigation(cases, planners=REPLANNERS, radii=(1, 2, 4), conventions="mov
         for radius in radii:
             for planner in planners:
                 res = navigate(case.grid, case.start, case.goal, planner, int(radius),
-                               conventions=conventions, max_steps=max_steps)
+                               conventions=conventions, max_steps=max_steps, replan=replan)
                 per_plan = res.expanded_per_plan
                 moves = max(res.moves, 1)
                 rows.append({
                     **case.meta, "case": case.label, "radius": int(radius),
-                    "planner": planner, "reached": res.reached, "reason": res.reason,
+                    "planner": planner, "replan": replan, "reached": res.reached,
+                    "reason": res.reason,
                     "cost": res.cost, "moves": res.moves, "replans": res.replans,
                     "expanded": res.expanded, "first_plan_expanded": int(per_plan[0]),
                     "replan_expanded": int(per_plan[1:].sum()),
@@ -174,7 +176,7 @@ def versus(runs: pd.DataFrame, reference: str = "astar") -> pd.DataFrame:
     if reference not in set(runs["planner"]):
         raise AstarStudyError(f"versus: no runs of the reference {reference!r}; the table "
                               f"has {sorted(set(runs['planner']))}")
-    keys = ["case", "radius"]
+    keys = ["case", "radius"] + (["replan"] if "replan" in runs.columns else [])
     ref = runs[runs.planner == reference][keys + ["expanded", "plan_time_s", "cost"]].rename(
         columns={"expanded": "_e", "plan_time_s": "_t", "cost": "_c"})
     out = runs.merge(ref, on=keys, how="left")
