@@ -127,11 +127,11 @@ def animate_navigation(true_grid, result, max_frames: int = 60, interval: int = 
 
 @styled
 def plot_radius(summary, metric: str = "median_expanded", panels=("map", "density"),
-                ylabel: str | None = None, log: bool = True):
+                ylabel: str | None = None, log: bool = True, ncol: int | None = None):
     """``metric`` of :func:`~astar_study.study.replanning.summarize_navigation` against
     the sensor radius, one line per planner, one panel per value of the ``panels``
     columns (a density is named in per cent; the median where a panel has several rows
-    per planner and radius).
+    per planner and radius), ``ncol`` panels a row (default up to 4).
 
     Returns
     -------
@@ -150,7 +150,7 @@ def plot_radius(summary, metric: str = "median_expanded", panels=("map", "densit
     panels = "_panel"
     keys = list(dict.fromkeys(table[panels]))
     n = len(keys)
-    ncol = min(n, 4)
+    ncol = min(n, 4) if ncol is None else max(1, min(n, int(ncol)))
     nrow = -(-n // ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(PAGE_WIDTH, 1.9 * nrow + 0.5),
                              squeeze=False)
