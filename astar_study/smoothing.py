@@ -6,7 +6,14 @@ import numpy as np
 
 from .conventions import as_conventions
 from .errors import OutsideMapError, PathError
-from .kernels.smooth import shortcut
+from .kernels.smooth import (
+    PATH_NOT_A_MOVE,
+    PATH_OBSTACLE,
+    PATH_OK,
+    PATH_OUTSIDE,
+    check_path,
+    shortcut,
+)
 from .search import as_grid
 
 
@@ -38,43 +45,31 @@ def as_path(path, grid: np.ndarray, conventions, caller: str = "smooth") -> np.n
         raise PathError(f"{caller}: path cells must be integers (row, col), got dtype "
                         f"{arr.dtype}")
     cells = arr.astype(np.int64)
-    rows, cols = grid.shape
-    out = (cells[:, 0] < 0) | (cells[:, 0] >= rows) | (cells[:, 1] < 0) | (cells[:, 1] >= cols)
-    if out.any():
-        i = int(np.argmax(out))
-        raise OutsideMapError(
-            f"{caller}: path cell {i} {tuple(cells[i].tolist())} is outside the grid of "
-            f"shape {grid.shape} (rows 0..{rows - 1}, cols 0..{cols - 1})")
-    on = grid[cells[:, 0], cells[:, 1]]
-    if on.any():
-        i = int(np.argmax(on))
-        raise PathError(f"{caller}: path cell {i} {tuple(cells[i].tolist())} is an obstacle; "
-                        "a path must run through free cells")
     conv = as_conventions(conventions)
-    step = np.diff(cells, axis=0)
-    reach = np.abs(step).max(axis=1) if len(step) else np.zeros(0, np.int64)
-    bad = reach != 1
-    if conv.connectivity == 4:
-        bad |= (step[:, 0] != 0) & (step[:, 1] != 0)
-    if bad.any():
-        i = int(np.argmax(bad))
+    rows, cols = grid.shape
+    rows_ = np.ascontiguousarray(cells[:, 0])
+    cols_ = np.ascontiguousarray(cells[:, 1])
+    verdict, i = check_path(grid.reshape(-1), rows, cols, rows_, cols_, conv.connectivity,
+                            conv.codes()[3])
+    if verdict == PATH_OK:
+        return cells
+    here = tuple(cells[i].tolist())
+    if verdict == PATH_OUTSIDE:
+        raise OutsideMapError(
+            f"{caller}: path cell {i} {here} is outside the grid of shape {grid.shape} "
+            f"(rows 0..{rows - 1}, cols 0..{cols - 1})")
+    if verdict == PATH_OBSTACLE:
+        raise PathError(f"{caller}: path cell {i} {here} is an obstacle; a path must run "
+                        "through free cells")
+    there = tuple(cells[i + 1].tolist())
+    if verdict == PATH_NOT_A_MOVE:
         raise PathError(
-            f"{caller}: path cells {i} {tuple(cells[i].tolist())} and {i + 1} "
-            f"{tuple(cells[i + 1].tolist())} are not {conv.connectivity}-neighbours; every "
-            "step of a grid path must be one move (an any-angle path such as Theta*'s is "
-            "already smooth)")
-    diag = np.flatnonzero((step[:, 0] != 0) & (step[:, 1] != 0))
-    if len(diag) and conv.corner_cutting != "allowed":
-        r, c = cells[diag, 0], cells[diag, 1]
-        a = grid[r + step[diag, 0], c]
-        b = grid[r, c + step[diag, 1]]
-        cut = (a | b) if conv.corner_cutting == "never" else (a & b)
-        if cut.any():
-            i = int(diag[np.argmax(cut)])
-            raise PathError(
-                f"{caller}: the diagonal step from path cell {i} {tuple(cells[i].tolist())} "
-                f"to {tuple(cells[i + 1].tolist())} cuts a corner, which corner_cutting="
-                f"{conv.corner_cutting!r} forbids")
+            f"{caller}: path cells {i} {here} and {i + 1} {there} are not "
+            f"{conv.connectivity}-neighbours; every step of a grid path must be one move "
+            "(an any-angle path such as Theta*'s is already smooth)")
+    raise PathError(
+        f"{caller}: the diagonal step from path cell {i} {here} to {there} cuts a corner, "
+        f"which corner_cutting={conv.corner_cutting!r} forbids")
     return cells
 
 
@@ -127,8 +122,7 @@ def smooth(grid, path, conventions="movingai") -> np.ndarray:
     cells = as_path(path, arr, conv)
     rows_ = np.ascontiguousarray(cells[:, 0])
     cols_ = np.ascontiguousarray(cells[:, 1])
-    _, _, _, corner, _, _ = conv.codes()
-    keep = shortcut(arr.reshape(-1), arr.shape[1], rows_, cols_, corner)
+    keep = shortcut(arr.reshape(-1), arr.shape[1], rows_, cols_, conv.codes()[3])
     return cells[keep]
 
 

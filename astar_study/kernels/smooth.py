@@ -14,7 +14,39 @@ import numpy as np
 from numba import njit
 
 from .jit import JIT
+from .moves import corner_ok
 from .theta import line_of_sight
+
+#: :func:`check_path`'s verdicts.
+PATH_OK = 0
+PATH_OUTSIDE = 1  # a cell outside the grid
+PATH_OBSTACLE = 2  # a cell on an obstacle
+PATH_NOT_A_MOVE = 3  # two consecutive cells are not neighbours under the connectivity
+PATH_CORNER = 4  # a diagonal step the corner rule forbids
+
+
+@njit(**JIT)
+def check_path(blocked, rows, cols, rows_, cols_, connectivity, corner):
+    """Whether the cells ``rows_``, ``cols_`` (int64, k >= 1) form a grid path of the
+    map: every cell inside and free, every step one move of the connectivity whose
+    corner the rule ``corner`` (a CornerRule code) lets it pass. Returns (verdict, i):
+    a ``PATH_*`` code and the first offending cell (for a step: the cell it leaves)."""
+    k = rows_.shape[0]
+    for i in range(k):
+        r = rows_[i]
+        c = cols_[i]
+        if r < 0 or r >= rows or c < 0 or c >= cols:
+            return PATH_OUTSIDE, i
+        if blocked[r * cols + c]:
+            return PATH_OBSTACLE, i
+    for i in range(k - 1):
+        dr = rows_[i + 1] - rows_[i]
+        dc = cols_[i + 1] - cols_[i]
+        if max(abs(dr), abs(dc)) != 1 or (connectivity == 4 and dr != 0 and dc != 0):
+            return PATH_NOT_A_MOVE, i
+        if not corner_ok(blocked, cols, rows_[i], cols_[i], dr, dc, corner):
+            return PATH_CORNER, i
+    return PATH_OK, -1
 
 
 @njit(**JIT)
