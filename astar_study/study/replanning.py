@@ -119,7 +119,8 @@ def run_navigation(cases, planners=REPLANNERS, radii=(1, 2, 4), conventions="mov
         :func:`random_cases`, :func:`movingai_cases`.
     planners : sequence of str
         Names of :data:`astar_study.PLANNERS`; on each case and radius they run one after
-        the other (the machine's load falls on all of them alike).
+        the other (the machine's load falls on all of them alike), after one untimed run
+        each on a small map (which loads their kernels).
     radii : sequence of int
         Sensor radii (Chebyshev).
     conventions : str or Conventions
@@ -141,6 +142,10 @@ def run_navigation(cases, planners=REPLANNERS, radii=(1, 2, 4), conventions="mov
         that knew the map would travel) and ``cost_vs_optimal_pct``.
     """
     planners = _check_planners(planners)
+    for planner in planners:  # load (or compile) every planner's kernels before timing
+        warm = np.zeros((4, 4), bool)
+        warm[1:3, 1] = True
+        navigate(warm, (2, 0), (2, 3), planner, 1, conventions=conventions, replan=replan)
     rows = []
     bar = progress_bar(len(cases) * len(radii), progress, unit="run")
     for case in cases:
