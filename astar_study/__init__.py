@@ -131,3 +131,21 @@ from .errors import ReplanningError  # noqa: E402
 from .replanning import DStarLite, LPAStar  # noqa: E402
 
 __all__ += ["DStarLite", "LPAStar", "ReplanningError"]
+
+# --- the robot's loop: navigation in unknown terrain, path smoothing (issue 23) ---
+from .errors import NavigationError, PathError  # noqa: E402
+from .navigation import GRID_PLANNERS, PLANNERS, NavigationResult, navigate  # noqa: E402
+from .smoothing import path_length, smooth  # noqa: E402
+from .study.outputs import save_animation  # noqa: E402
+
+__all__ += [
+    "GRID_PLANNERS",
+    "NavigationError",
+    "NavigationResult",
+    "PLANNERS",
+    "PathError",
+    "navigate",
+    "path_length",
+    "save_animation",
+    "smooth",
+]

@@ -94,3 +94,14 @@ class ReplanningError(AstarStudyError):
     input it cannot take: an inconsistent heuristic, an update of cells outside the map
     or of the robot's own cell to an obstacle, a cost below its floor, or an illegal
     move."""
+
+
+class PathError(AstarStudyError):
+    """A path given as input is not a path of the grid: not a (k, 2) array of integer
+    cells, a cell on an obstacle, or a step that is not a legal move."""
+
+
+class NavigationError(AstarStudyError):
+    """An argument of :func:`astar_study.navigate` is invalid: a negative or non-integer
+    sensor radius or ``max_steps``, a ``known`` map of the wrong shape, or a planner that
+    cannot be followed move by move."""
