@@ -467,6 +467,12 @@ def test_random_grid_bad_seed_type(seed):
         ast.random_grid((5, 5), 0.1, seed)
 
 
+@pytest.mark.parametrize("block", [0, -2, 1.5, True, "3"])
+def test_random_grid_bad_block(block):
+    with pytest.raises(ast.AstarStudyError, match="block must be a positive integer"):
+        ast.random_grid((5, 5), 0.1, 0, block=block)
+
+
 @pytest.mark.parametrize("seed", [-1, -(2**40), np.int64(-3)])
 def test_random_grid_negative_seed(seed):
     """numpy's default_rng rejects negative seeds with its own ValueError ('expected

@@ -167,3 +167,51 @@ def test_data_path():
     assert p.is_file() and p.name == "arena.map"
     with pytest.raises(FileNotFoundError, match="not found"):
         ast.data_path("movingai", "no_such_map.map")
+
+
+# --- obstacles in blocks -------------------------------------------------------------------
+
+
+@given(
+    rows=st.integers(2, 30),
+    cols=st.integers(2, 30),
+    density=st.floats(0.0, 0.9),
+    block=st.integers(2, 9),
+    seed=st.integers(0, 2**32),
+)
+def test_random_grid_blocks_exact_count_and_free_endpoints(rows, cols, density, block, seed):
+    k = int(round(density * rows * cols))
+    if k > rows * cols - 2:
+        return
+    m = ast.random_grid((rows, cols), density, seed, block=block)
+    assert m.obstacles == k == int(m.grid.sum())
+    assert not m.grid[m.start] and not m.grid[m.goal]
+    again = ast.random_grid((rows, cols), density, seed, block=block)
+    assert np.array_equal(again.grid, m.grid)
+
+
+def _same_neighbours(grid: np.ndarray) -> float:
+    """Share of the 4-neighbour pairs of obstacle cells that are both obstacles."""
+    pairs = np.concatenate([(grid[1:, :] & grid[:-1, :]).ravel(),
+                            (grid[:, 1:] & grid[:, :-1]).ravel()]).sum()
+    return float(pairs) / max(int(grid.sum()), 1)
+
+
+def test_random_grid_blocks_clump_and_block_1_is_the_uniform_map():
+    """b > 1 puts obstacles next to obstacles far more often than the uniform draw (for a
+    uniform map an obstacle's right and lower neighbours are obstacles with probability
+    about 2 x density); block=1 is the uniform map itself, seed for seed."""
+    for seed in range(5):
+        uni = ast.random_grid((50, 55), 0.2, seed)
+        assert np.array_equal(ast.random_grid((50, 55), 0.2, seed, block=1).grid, uni.grid)
+        blocks = ast.random_grid((50, 55), 0.2, seed, block=4)
+        assert _same_neighbours(uni.grid) < 0.6
+        assert _same_neighbours(blocks.grid) > 1.2
+        assert blocks.grid.sum() == uni.grid.sum()
+
+
+def test_random_grid_blocks_solvable():
+    for seed in range(5):
+        m = ast.random_grid((50, 55), 0.56, seed, (3, 23), (27, 9), solvable=True, block=3)
+        assert ast.reachable(m.grid, m.start, m.goal)
+        assert m.grid.sum() == round(0.56 * 50 * 55)

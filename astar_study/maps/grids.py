@@ -128,6 +128,7 @@ def random_grid(
     solvable: bool = False,
     conventions="thesis",
     max_draws: int = 1000,
+    block: int = 1,
 ) -> RandomGrid:
     """Draw a random obstacle map.
 
@@ -148,6 +149,13 @@ def random_grid(
         Used for the solvability test only.
     max_draws : int
         Give up after this many draws with :class:`UnsolvableError`.
+    block : int
+        Side of the square blocks the obstacles come in. 1 (default): each obstacle cell
+        is drawn alone, uniformly (the map the thesis describes). ``b > 1``: b x b squares
+        at uniformly drawn top-left cells (clipped at the border, overlaps allowed, start
+        and goal left out) until the count is reached, the last square only in part (its
+        cells in a random order), so the count is still exact; the same density in larger
+        clumps, with wider free corridors between them.
 
     Returns
     -------
@@ -183,6 +191,9 @@ def random_grid(
     if isinstance(max_draws, bool) or not isinstance(max_draws, (int, np.integer)) \
             or max_draws < 1:
         raise AstarStudyError(f"max_draws must be a positive integer, got {max_draws!r}")
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise AstarStudyError(f"block must be a positive integer (the side of the obstacle "
+                              f"squares; 1 = cells drawn alone), got {block!r}")
     conv = as_conventions(conventions)
     empty = np.zeros((rows, cols), dtype=bool)
     s = as_cell((0, 0) if start is None else start, empty, "start")
@@ -198,15 +209,38 @@ def random_grid(
         )
     rng = np.random.default_rng(int(seed))
     for draw in range(1, max_draws + 1):
-        flat = np.zeros(n, dtype=bool)
-        flat[rng.choice(candidates, size=k, replace=False)] = True
-        grid = flat.reshape(rows, cols)
+        if block == 1:
+            flat = np.zeros(n, dtype=bool)
+            flat[rng.choice(candidates, size=k, replace=False)] = True
+            grid = flat.reshape(rows, cols)
+        else:
+            grid = _blocks(rows, cols, k, int(block), s, t, rng)
         if not solvable or reachable(grid, s, t, conv):
             return RandomGrid(grid, s, t, density, k, int(seed), draw)
     raise UnsolvableError(
         f"no solvable {rows} x {cols} map at density {density} from {s} to {t} in "
         f"{max_draws} draws (seed {seed}); lower the density or raise max_draws"
     )
+
+
+def _blocks(rows: int, cols: int, k: int, b: int, s, t, rng) -> np.ndarray:
+    """Exactly ``k`` obstacles in b x b squares (:func:`random_grid`'s ``block``), never on
+    the cells ``s`` and ``t``."""
+    grid = np.zeros((rows, cols), dtype=bool)
+    keep = np.zeros((rows, cols), dtype=bool)
+    keep[s] = keep[t] = True
+    placed = 0
+    while placed < k:
+        r = int(rng.integers(-(b - 1), rows))
+        c = int(rng.integers(-(b - 1), cols))
+        square = np.zeros((rows, cols), dtype=bool)
+        square[max(r, 0):r + b, max(c, 0):c + b] = True
+        new = np.flatnonzero((square & ~grid & ~keep).reshape(-1))
+        if len(new) > k - placed:  # the last square: as many of its cells as are missing
+            new = rng.permutation(new)[:k - placed]
+        grid.reshape(-1)[new] = True
+        placed += len(new)
+    return grid
 
 
 def random_free_cell(grid, rng: np.random.Generator) -> tuple[int, int]:

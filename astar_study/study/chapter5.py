@@ -33,9 +33,14 @@ METRIC_ROWS = (
 )
 
 
-def instances(n_maps: int, seed0: int = 0, conventions="thesis") -> list[Instance]:
+def instances(n_maps: int, seed0: int = 0, conventions="thesis",
+              block: int = 1) -> list[Instance]:
     """``n_maps`` seeded random maps per Chapter 5 test (size, start, goal, density as
-    printed, 0-based), solvable under ``conventions``; metadata ``test``, ``seed``."""
+    printed, 0-based), solvable under ``conventions``; metadata ``test``, ``seed``.
+
+    Map ``k`` of test ``t`` has seed ``seed0 + 1000 t + k``. ``block`` > 1 draws the
+    obstacles in b x b squares (:func:`astar_study.random_grid`), the same density in
+    clumps: a model of maps that are not uniformly random (``astar_study.study.fit``)."""
     tests = paper.chapter5_wide().drop_duplicates("test")
     out = []
     for t in tests.itertuples():
@@ -43,7 +48,7 @@ def instances(n_maps: int, seed0: int = 0, conventions="thesis") -> list[Instanc
         out += random_instances(
             (int(t.rows), int(t.cols)), float(t.density), seeds,
             start=(int(t.start_row), int(t.start_col)), goal=(int(t.goal_row), int(t.goal_col)),
-            conventions=conventions, name=f"test{t.test}", test=int(t.test),
+            conventions=conventions, name=f"test{t.test}", block=block, test=int(t.test),
         )
     return out
 

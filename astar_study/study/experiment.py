@@ -103,6 +103,7 @@ def random_instances(
     solvable: bool = True,
     random_endpoints: bool = False,
     name: str = "random",
+    block: int = 1,
     **meta,
 ) -> list[Instance]:
     """Seeded random maps of one size and density as instances.
@@ -111,20 +112,26 @@ def random_instances(
     free cells of each map; ``solvable`` then redraws the endpoints, not the map, until
     they are connected (at most 100 times, then the map is redrawn with the next seed
     offset). Otherwise ``start``/``goal`` (default: the corners) are kept free and the map
-    is redrawn until solvable (:func:`astar_study.random_grid`).
+    is redrawn until solvable (:func:`astar_study.random_grid`). ``block`` is
+    :func:`astar_study.random_grid`'s (obstacles in b x b squares; 1, the default, draws
+    each cell alone); a value other than 1 is also put in each instance's meta.
     """
+    if block != 1:
+        meta = dict(meta, block=block)
     conv = as_conventions(conventions)
     out = []
     for seed in seeds:
         if not random_endpoints:
-            m = random_grid(shape, density, int(seed), start, goal, solvable, conv)
+            m = random_grid(shape, density, int(seed), start, goal, solvable, conv,
+                            block=block)
             out.append(Instance(f"{name}-{seed}", m.grid, m.start, m.goal,
                                 dict(meta, seed=int(seed), density=density, rows=shape[0],
                                      cols=shape[1], draws=m.draws)))
             continue
         rng = np.random.default_rng([int(seed), 7])
         for attempt in range(1000):
-            m = random_grid(shape, density, int(seed) * 1000 + attempt, (0, 0), (0, 0))
+            m = random_grid(shape, density, int(seed) * 1000 + attempt, (0, 0), (0, 0),
+                            block=block)
             grid = m.grid.copy()
             grid[0, 0] = rng.random() < density  # (0, 0) was kept free by random_grid
             if grid.all():
