@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..errors import AstarStudyError
 from ..lazy import pd
 from ..study.audit import READING_KEYS, select_reading, thesis_traversed
 from .style import (
@@ -27,7 +28,9 @@ from .sweeps import METRIC_LABELS, figure_legend, log_axis, plot_sweep
 
 __all__ = [
     "READING_WORDS",
+    "FAMILY_WORDS",
     "admissible_figure",
+    "fit_figure",
     "readings_figure",
     "reading_words",
     "sensitivity_figure",
@@ -304,3 +307,73 @@ def admissible_figure(summary: pd.DataFrame, metrics=("expanded_vs_astar", "subo
                  f"(mean{n}, 95 % CI)", y=0.995)
     figure_legend(fig, axes, y=0.93)
     return fig
+
+
+#: The families of the fit (:mod:`astar_study.study.fit`) in words, and their colours.
+FAMILY_WORDS = {
+    "defaults": "package defaults",
+    "full_weight": "full-weight heuristics",
+    "one_weight": "one weight for the three",
+    "per_algorithm": "a weight per algorithm",
+    "overall": "best overall (+ block maps)",
+}
+_FAMILY_COLORS = ("#999999", "#E69F00", "#56B4E9", "#009E73", "#D55E00")
+
+
+@styled
+def fit_figure(table: pd.DataFrame, families: Sequence[str] | None = None):
+    """The thesis's traversed counts beside each family's best reading, test by test.
+
+    One panel per algorithm; x = the seven tests; y (log) = the count; the thesis's value
+    as a black bar, each family's mean over fresh maps with its 95 % interval, side by
+    side. From :func:`astar_study.study.fit.evaluate` tables concatenated with a
+    ``family`` column (``data/results/audit_fit_families.csv``).
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    import matplotlib.pyplot as plt
+
+    need = {"family", "test", "algorithm", "thesis", "mean", "ci_low", "ci_high"}
+    missing = sorted(need - set(table.columns))
+    if missing:
+        raise AstarStudyError(f"fit_figure needs the columns {missing}; pass "
+                              "study.fit.evaluate tables with a 'family' column")
+    fams = list(dict.fromkeys(table["family"])) if families is None else list(families)
+    algs = sorted(dict.fromkeys(table["algorithm"]), key=algorithm_rank)
+    fig, axes = plt.subplots(1, len(algs), figsize=(PAGE_WIDTH, 3.0), squeeze=False,
+                             sharey=True)
+    width = 0.8 / (len(fams) + 1)
+    for j, alg in enumerate(algs):
+        ax = axes[0, j]
+        part = table[table["algorithm"] == alg]
+        tests = sorted(part["test"].unique())
+        xs = np.arange(len(tests))
+        th = part.drop_duplicates("test").set_index("test").reindex(tests)["thesis"]
+        ax.scatter(xs - 0.4 + width / 2, th, marker="_", s=60, color="black", lw=2,
+                   label="thesis", zorder=3)
+        for k, fam in enumerate(fams):
+            f = part[part["family"] == fam].set_index("test").reindex(tests)
+            x = xs - 0.4 + (k + 1.5) * width
+            mean = f["mean"].to_numpy(float)
+            err = np.vstack([mean - np.clip(f["ci_low"].to_numpy(float), 1e-9, None),
+                             f["ci_high"].to_numpy(float) - mean])
+            order = list(FAMILY_WORDS).index(fam) if fam in FAMILY_WORDS else k
+            ax.errorbar(x, mean, yerr=np.nan_to_num(err), fmt="o", ms=2.6, lw=0.8,
+                        capsize=1.2, color=_FAMILY_COLORS[order % len(_FAMILY_COLORS)],
+                        label=FAMILY_WORDS.get(fam, fam))
+        ax.set_yscale("log")
+        ax.set_xticks(xs, [str(t) for t in tests])
+        ax.set_xlabel("Chapter 5 test")
+        ax.set_title(algorithm_label(alg), loc="left")
+        ax.grid(alpha=0.4, axis="y", which="both")
+    axes[0, 0].set_ylabel("cells traversed (log scale)")
+    n = int(table["n"].min()) if "n" in table else None
+    fig.tight_layout(rect=(0, 0, 1, 0.8))
+    fig.suptitle("The thesis's traversed counts beside the best reading of each family"
+                 + (f"\n(mean over {n} fresh maps per test, 95 % CI)" if n else ""),
+                 y=0.995)
+    figure_legend(fig, axes, y=0.87)
+    return fig
+
