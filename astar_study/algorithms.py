@@ -52,6 +52,9 @@ FAMILIES = ("best_first", "jps", "theta")
 COMMON_OPTIONS = ("compare", "reopen")
 #: Options of the algorithms that take a weight.
 WEIGHT_OPTIONS = ("weight",)
+#: Options of the algorithms whose priority holds the parent's h (hp_coef > 0): the factor
+#: on their hp_coef, so f = g + w (h(Y) + parent_weight * hp_coef * h(X)).
+PARENT_OPTIONS = ("parent_weight",)
 #: Options of the algorithms with the penalty V.
 PENALTY_OPTIONS = ("optimal_child", "penalty_on_update", "penalty_scale")
 
@@ -103,6 +106,7 @@ class Algorithm:
         """The options of :func:`astar_study.search` that change this algorithm's search,
         in the order search() lists them."""
         own = WEIGHT_OPTIONS if self.weighted else ()
+        own += PARENT_OPTIONS if self.hp_coef else ()
         own += PENALTY_OPTIONS if self.penalty else ()
         return own + (COMMON_OPTIONS if self.family == "best_first" else ())
 
@@ -143,5 +147,5 @@ BEST_FIRST = tuple(a.name for a in TABLE.values() if a.family == "best_first")
 
 def option_scope() -> dict:
     """Option of :func:`astar_study.search` -> the algorithms whose search it changes."""
-    names = WEIGHT_OPTIONS + PENALTY_OPTIONS + COMMON_OPTIONS
+    names = WEIGHT_OPTIONS + PARENT_OPTIONS + PENALTY_OPTIONS + COMMON_OPTIONS
     return {opt: tuple(a.name for a in TABLE.values() if opt in a.options) for opt in names}

@@ -203,6 +203,7 @@ def algorithm_codes(
     reopen: bool = True,
     penalty_on_update: bool = False,
     penalty_scale: float = 1.0,
+    parent_weight: float = 1.0,
 ) -> dict:
     """Validate an algorithm and its options against its row of
     :data:`astar_study.algorithms.TABLE`; return the kernel's priority arguments (the
@@ -235,6 +236,19 @@ def algorithm_codes(
         raise AlgorithmError(f"penalty_scale must be a number, got {penalty_scale!r}") from None
     if not math.isfinite(penalty_scale) or penalty_scale < 0:
         raise AlgorithmError(f"penalty_scale must be finite and >= 0, got {penalty_scale}")
+    try:
+        if isinstance(parent_weight, (bool, np.bool_, str, bytes)):
+            raise TypeError
+        parent_weight = float(parent_weight)
+    except (TypeError, ValueError):
+        raise AlgorithmError(f"parent_weight must be a number, got {parent_weight!r}") from None
+    if not math.isfinite(parent_weight) or parent_weight < 0:
+        raise AlgorithmError(f"parent_weight must be finite and >= 0, got {parent_weight}")
+    if parent_weight != 1.0 and not row.hp_coef:
+        raise AlgorithmError(
+            f"parent_weight={parent_weight} does not apply to {algorithm!r}: its priority "
+            "has no h(parent) term; it is an option of "
+            f"{[a.name for a in TABLE.values() if a.hp_coef]}")
     if not row.penalty and (
         optimal_child != "min_h" or penalty_on_update or penalty_scale != 1.0
     ):
@@ -248,7 +262,7 @@ def algorithm_codes(
         priority_unit=row.unit_priority,
         g_coef=float(row.g_coef),
         weight=weight,
-        hp_coef=float(row.hp_coef),
+        hp_coef=float(row.hp_coef) * parent_weight,
         child_rule=int(OPTIMAL_CHILD[optimal_child] if row.penalty else K.ChildRule.NONE),
         v_scale=penalty_scale,
         v_on_update=bool(penalty_on_update),
@@ -287,7 +301,7 @@ PLAN_LIMIT = 4096
 
 def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
                 compare="g", reopen=True, penalty_on_update=False,
-                penalty_scale=1.0) -> tuple:
+                penalty_scale=1.0, parent_weight=1.0) -> tuple:
     """Validate the algorithm and its options (:func:`algorithm_codes`) and return
     ``(args, live)``: :func:`kernel_args` as a plain tuple (the kernels take plain tuples:
     see :func:`astar_study.kernels.best_first`) and whether the search needs per-cell
@@ -299,14 +313,15 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
     """
     key = (type(algorithm), algorithm, conv.codes(), conv.cost_code(), type(weight), weight,
            type(optimal_child), optimal_child, type(compare), compare, type(reopen), reopen,
-           type(penalty_on_update), penalty_on_update, type(penalty_scale), penalty_scale)
+           type(penalty_on_update), penalty_on_update, type(penalty_scale), penalty_scale,
+           type(parent_weight), parent_weight)
     try:
         plan = _PLANS.get(key)
     except TypeError:  # an unhashable option: the checks say what is wrong with it
         key = plan = None
     if plan is None:
         codes = algorithm_codes(algorithm, weight, optimal_child, compare, reopen,
-                                penalty_on_update, penalty_scale)
+                                penalty_on_update, penalty_scale, parent_weight)
         rule = kernel_args(algorithm, conv, codes)
         plan = (tuple(rule), needs_live(rule))
         if key is not None:
@@ -330,6 +345,7 @@ def search(
     reopen: bool = True,
     penalty_on_update: bool = False,
     penalty_scale: float = 1.0,
+    parent_weight: float = 1.0,
     costs=None,
 ) -> SearchResult:
     """Find a path on a grid with one of the best-first algorithms.
@@ -370,6 +386,10 @@ def search(
         pseudo-code adds V only to children newly put in the open list).
     penalty_scale : float
         Modified A* only: factor on V = h(x) / h(start) * rows * cols (default 1).
+    parent_weight : float
+        Improved and modified A* only: the weight of h(parent) beside h(n) inside the
+        weighted term, f = g + w (h(n) + parent_weight * h(parent)) (+ V); default 1, as
+        the thesis; 0 makes the improved A* a weighted A*.
     costs : array_like of float, shape (rows, cols), optional
         A costmap: the cost of each cell, > 0 and finite on free cells; ``inf`` blocks a
         cell as the grid does (values on the grid's obstacles are not read, but NaN is an
@@ -424,7 +444,7 @@ def search(
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
     args, live = kernel_plan(algorithm, conv, weight, optimal_child, compare, reopen,
-                             penalty_on_update, penalty_scale)
+                             penalty_on_update, penalty_scale, parent_weight)
     if cm is not None:
         return _costed(arr, cm, s, t, algorithm, conv, args, live, trace)
     if algorithm in SPECIAL:

@@ -125,6 +125,8 @@ def algorithm_options(draw, algorithm):
         kw["weight"] = draw(st.sampled_from([0.0, 0.5, 1.0, 1.5, 3.0]))
     kw["compare"] = draw(st.sampled_from(["g", "f"]))
     kw["reopen"] = draw(st.booleans())
+    if algorithm in ("improved_astar", "modified_astar"):
+        kw["parent_weight"] = draw(st.sampled_from([1.0, 0.0, 0.5, 2.0]))
     if algorithm == "modified_astar":
         kw["optimal_child"] = draw(st.sampled_from(["min_h", "min_f", "min_h_any"]))
         kw["penalty_on_update"] = draw(st.booleans())

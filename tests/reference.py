@@ -357,13 +357,17 @@ def best_first_reference(
     reopen=True,
     penalty_on_update=False,
     penalty_scale=1.0,
+    parent_weight=1.0,
 ):
     """Run one search of the family; return a dict of status, path, counts and events.
+
+    ``parent_weight`` multiplies the algorithm's coefficient of h(parent).
 
     ``status`` is "found", "not_found" or "cycle" (parent pointers loop, compare='f').
     ``events`` lists (event, (row, col), parent (row, col) or None, g, h, h_parent, V, f).
     """
     g_coef, weighted, hp_coef, penalty, zero_h, unit_priority = ALGORITHM_TABLE[algorithm]
+    hp_coef = hp_coef * float(parent_weight)
     w = float(weight) if weighted else 1.0
     hname = "zero" if zero_h else conventions.heuristic
     tie_rule = "fifo" if algorithm == "bfs" else conventions.tie_break

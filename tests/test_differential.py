@@ -274,10 +274,13 @@ def test_zero_weight_thesis_variants_are_dijkstra(case, conv):
 @given(case=grid_cases(max_side=32), conv=conventions())
 def test_special_cases_coincide_exactly(case, conv):
     """weighted_astar(w=1) is astar; modified_astar with penalty_scale=0 is improved_astar;
-    dijkstra is astar with the zero heuristic: same path and counts, bit for bit."""
+    improved_astar with parent_weight=0 is weighted_astar; dijkstra is astar with the zero
+    heuristic: same path and counts, bit for bit."""
     grid, start, goal = case
     pairs = [
         (("astar", {}), ("weighted_astar", {"weight": 1.0}), conv),
+        (("weighted_astar", {"weight": 1.5}),
+         ("improved_astar", {"weight": 1.5, "parent_weight": 0.0}), conv),
         (("improved_astar", {}), ("modified_astar", {"penalty_scale": 0.0}), conv),
         (("dijkstra", {}), ("astar", {}), conv.replace(heuristic="zero")),
     ]

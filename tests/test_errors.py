@@ -207,6 +207,25 @@ def test_bad_penalty_scale(value, message):
         search(algorithm="modified_astar", penalty_scale=value)
 
 
+@pytest.mark.parametrize("value, message", [
+    (-0.5, "parent_weight must be finite and >= 0"),
+    (math.nan, "parent_weight must be finite and >= 0"),
+    (math.inf, "parent_weight must be finite and >= 0"),
+    ("half", "parent_weight must be a number"),
+    (True, "parent_weight must be a number"),
+])
+def test_bad_parent_weight(value, message):
+    with pytest.raises(ast.AlgorithmError, match=message):
+        search(algorithm="improved_astar", parent_weight=value)
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra", "weighted_astar", "greedy"])
+def test_parent_weight_only_where_there_is_an_h_parent(algorithm):
+    with pytest.raises(ast.AlgorithmError, match="has no h\\(parent\\) term"):
+        search(algorithm=algorithm, parent_weight=0.5)
+    assert search(algorithm=algorithm, parent_weight=1.0).found  # the default: accepted
+
+
 # --- conventions ------------------------------------------------------------------------
 
 
