@@ -177,7 +177,7 @@ def test_families_nest_on_the_grid(small_grid):
     d = {f: v[0] for f, v in best.items()}
     assert d["defaults"] >= d["full_weight"] - 1e-12
     assert d["defaults"] >= d["one_weight"] - 1e-12 >= d["per_algorithm"] - 2e-12
-    for f, (dist, r) in best.items():  # the grid's sums are the evaluator's scores
+    for dist, r in best.values():  # the grid's sums are the evaluator's scores
         assert ev.score(r) == pytest.approx(dist)
     r = best["defaults"][1]
     assert r._replace(count="expanded") == F.Reading()
