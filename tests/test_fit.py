@@ -115,7 +115,8 @@ def test_reading_spec_defaults_are_the_package_defaults():
     name, conv, w, opts = runs["modified_astar"]
     assert (name, conv, w) == ("modified_astar", ast.THESIS, 1.0)
     assert opts == dict(compare="g", reopen=True, penalty_scale=1.0, optimal_child="min_h",
-                        penalty_on_update=False)
+                        penalty_on_update=False, parent_weight=1.0)
+    assert runs["improved_astar"][3] == dict(compare="g", reopen=True, parent_weight=1.0)
     spec = F.reading_spec(F.Reading(astar_weight=0.25, block=3, heuristic="octile"))
     assert spec["algorithms"]["astar"]["algorithm"] == "weighted_astar"
     assert spec["algorithms"]["astar"]["weight"] == 0.25

@@ -7,8 +7,8 @@ its range (:data:`PARAMETERS`): the options the three algorithms share (step cos
 heuristic, goal test, tie rule, how a seen cell is compared and whether closed cells
 reopen), what "traversed" counts, the maps (uniform random as printed, or obstacles in
 b x b blocks), and per algorithm the weight of its heuristic term (A* included, as
-``weighted_astar``: f = g + w h) and, for the modified A*, the scale of V and its two
-options. The fit:
+``weighted_astar``: f = g + w h), for the improved and modified A* the weight of h(parent)
+beside h(n), and for the modified A* the scale of V and its two options. The fit:
 
 1. **Coarse grid** (:func:`coarse_grid`): every combination of the shared options on
    uniform maps, each algorithm on a grid of weights (and V scales), all on the same
@@ -18,8 +18,8 @@ options. The fit:
    package's defaults, full-weight heuristics, one weight for all three, a weight per
    algorithm) is read off the grid (:func:`family_best`).
 2. **Refinement** (:func:`refine`): Nelder-Mead (scipy, bounded) on the continuous
-   parameters from the best grid points, then the block size of the maps and the
-   modified A*'s options (:func:`fit`).
+   parameters from the best grid points, then the block size of the maps, the modified
+   A*'s options and the weights of h(parent) (:func:`fit`).
 3. **Validation**: leave one test out (:func:`leave_one_out`: choose and refit on six
    tests, predict the seventh), and every family's best reading recomputed on fresh
    seeds (:func:`evaluate`), which is what is reported.
@@ -108,6 +108,10 @@ PARAMETERS = {
     "modified_weight": Parameter("continuous", (0.0, 2.0), 1.0,
                                  "modified A*: f = g + w (h + h(parent)) + V"),
     "penalty_scale": Parameter("log", (1e-4, 10.0), 1.0, "factor on V"),
+    "improved_parent_weight": Parameter("continuous", (0.0, 2.0), 1.0,
+                                        "improved A*: weight of h(parent) beside h(n)"),
+    "modified_parent_weight": Parameter("continuous", (0.0, 2.0), 1.0,
+                                        "modified A*: weight of h(parent) beside h(n)"),
     "optimal_child": Parameter("discrete", ("min_h", "min_f", "min_h_any"), "min_h",
                                "the modified A*'s optimal child P"),
     "penalty_on_update": Parameter("discrete", (False, True), False,
@@ -117,9 +121,10 @@ PARAMETERS = {
 #: The options the three algorithms share (the program's conventions, and its maps).
 SHARED = ("step_cost", "heuristic", "goal_test", "tie_break", "compare", "reopen", "block")
 #: Each algorithm's own parameters.
-OWN = {"astar": ("astar_weight",), "improved_astar": ("improved_weight",),
+OWN = {"astar": ("astar_weight",),
+       "improved_astar": ("improved_weight", "improved_parent_weight"),
        "modified_astar": ("modified_weight", "penalty_scale", "optimal_child",
-                          "penalty_on_update")}
+                          "penalty_on_update", "modified_parent_weight")}
 
 
 class Reading(NamedTuple):
@@ -141,6 +146,8 @@ class Reading(NamedTuple):
     penalty_scale: float = 1.0
     optimal_child: str = "min_h"
     penalty_on_update: bool = False
+    improved_parent_weight: float = 1.0
+    modified_parent_weight: float = 1.0
 
     def label(self) -> str:
         """A compact description, e.g. ``"generated | unit | manhattan | ... | w 0.1/0.3/
@@ -151,7 +158,8 @@ class Reading(NamedTuple):
                 f" | block {r.block} | w A* {r.astar_weight:.3g}, improved "
                 f"{r.improved_weight:.3g}, modified {r.modified_weight:.3g} | V x "
                 f"{r.penalty_scale:.3g}, {r.optimal_child}, "
-                f"{'V upd' if r.penalty_on_update else 'V new'}")
+                f"{'V upd' if r.penalty_on_update else 'V new'} | h(parent) x "
+                f"{r.improved_parent_weight:.3g}/{r.modified_parent_weight:.3g}")
 
 
 #: The families compared, from the fewest freedoms to the most: the package's defaults
@@ -195,9 +203,11 @@ def algorithm_kwargs(r: Reading, algorithm: str) -> dict:
             ("weighted_astar", float(r.astar_weight))
     elif algorithm == "improved_astar":
         name, weight = algorithm, float(r.improved_weight)
+        options.update(parent_weight=float(r.improved_parent_weight))
     elif algorithm == "modified_astar":
         name, weight = algorithm, float(r.modified_weight)
-        options.update(penalty_scale=float(r.penalty_scale), optimal_child=r.optimal_child,
+        options.update(parent_weight=float(r.modified_parent_weight),
+                       penalty_scale=float(r.penalty_scale), optimal_child=r.optimal_child,
                        penalty_on_update=bool(r.penalty_on_update))
     else:
         raise AstarStudyError(f"unknown Chapter 5 algorithm {algorithm!r}; choose one of "
@@ -526,6 +536,8 @@ def rounded(r: Reading) -> Reading:
     return r._replace(astar_weight=round(float(r.astar_weight), 3),
                       improved_weight=round(float(r.improved_weight), 3),
                       modified_weight=round(float(r.modified_weight), 3),
+                      improved_parent_weight=round(float(r.improved_parent_weight), 3),
+                      modified_parent_weight=round(float(r.modified_parent_weight), 3),
                       penalty_scale=float(f"{float(r.penalty_scale):.3g}"))
 
 
@@ -537,7 +549,9 @@ def _plain(r: Reading) -> Reading:
 #: The continuous parameters each refined family frees (``weight`` = the three at once).
 FREE = {"one_weight": ("weight", "penalty_scale"),
         "per_algorithm": ("astar_weight", "improved_weight", "modified_weight",
-                          "penalty_scale")}
+                          "penalty_scale"),
+        "overall": ("astar_weight", "improved_weight", "modified_weight", "penalty_scale",
+                    "improved_parent_weight", "modified_parent_weight")}
 
 
 def _set(r: Reading, names, x) -> Reading:
@@ -605,7 +619,7 @@ def fit(ev: Evaluator, grid: pd.DataFrame, tests=TESTS, top: int = 3,
     ``per_algorithm`` are refined (:func:`refine`) from their ``top`` grid readings;
     ``overall`` starts from the ``top`` refined per-algorithm readings and refits the
     continuous parameters on maps of each block size in ``blocks``, then the modified
-    A*'s two options.
+    A*'s two options, then every continuous parameter with the weights of h(parent).
 
     Returns
     -------
@@ -634,6 +648,9 @@ def fit(ev: Evaluator, grid: pd.DataFrame, tests=TESTS, top: int = 3,
         if r != best:
             cands.append(refine(ev, r, ("modified_weight", "penalty_scale"), tests,
                                 max_evals // 2, "refine options"))
+    d, best = min(cands, key=lambda c: c[0])
+    cands.append(refine(ev, best, FREE["overall"], tests, 2 * max_evals,
+                        "refine h(parent)"))
     out["overall"] = min(cands, key=lambda c: c[0])
     out["candidates"] = sorted(cands, key=lambda c: c[0])
     if progress:
@@ -667,7 +684,7 @@ def leave_one_out(ev: Evaluator, grid: pd.DataFrame, candidates: Sequence,
             chosen[family] = refine(ev, r, FREE[family], six, max_evals, "loo")
         _, r = min(((ev.score(c, six, "loo"), c) for _, c in candidates),
                    key=lambda c: c[0])
-        chosen["overall"] = refine(ev, r, FREE["per_algorithm"], six, max_evals, "loo")
+        chosen["overall"] = refine(ev, r, FREE["overall"], six, max_evals, "loo")
         for family, (d, r) in chosen.items():
             ci = COUNTS.index(r.count)
             held = np.abs([ev.log_ratios(r, a, "loo")[ci, TESTS.index(t)]
