@@ -22,9 +22,10 @@ from figure_checks import check_figure  # noqa: E402
 RERUN_SEED0 = 900_000
 RERUN_MAPS = 8
 #: How far the distance on RERUN_MAPS fresh maps per test may lie from the reported one
-#: (on 40 maps per test). Its spread over seed sets of 8 maps is about 0.03 (standard
-#: deviation; measured with study.fit.evaluate over ten seed sets when the JSON was
-#: made); 0.12 is four of them.
+#: (on 40 maps per test). Over ten seed sets of 8 maps per test, measured with
+#: study.fit.evaluate when the JSON was made, its standard deviation was 0.02-0.04 per
+#: family and its largest deviation from the reported value 0.084; 0.12 is three standard
+#: deviations.
 TOLERANCE = 0.12
 
 

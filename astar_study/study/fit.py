@@ -68,6 +68,7 @@ __all__ = [
     "load_spec",
     "reading_spec",
     "refine",
+    "space_summary",
     "spec_runs",
 ]
 
@@ -541,6 +542,28 @@ def rounded(r: Reading) -> Reading:
                       penalty_scale=float(f"{float(r.penalty_scale):.3g}"))
 
 
+def space_summary(grid: pd.DataFrame) -> pd.DataFrame:
+    """The evidence that the space was searched: for every shared combination x count of
+    the coarse ``grid``, the best distance of each grid family there.
+
+    Returns
+    -------
+    DataFrame
+        One row per shared combination x count x family: :data:`SHARED`, ``count``,
+        ``family``, ``distance`` (mean |ln| over the 21 counts), ``rank`` within the family.
+    """
+    frames = []
+    for family in ("full_weight", "one_weight", "per_algorithm"):
+        best = family_best(grid, family, top=len(grid) * len(COUNTS))
+        t = pd.DataFrame([dict(r._asdict(), distance=d) for d, r in best])
+        keys = list(SHARED) + ["count"]
+        t = t.loc[t.groupby(keys, sort=False)["distance"].idxmin(), keys + ["distance"]]
+        t = t.sort_values("distance").assign(family=family)
+        t["rank"] = np.arange(1, len(t) + 1)
+        frames.append(t)
+    return pd.concat(frames, ignore_index=True)
+
+
 def _plain(r: Reading) -> Reading:
     """``r`` with plain Python values (numpy scalars come out of DataFrames)."""
     return Reading(*(v.item() if isinstance(v, np.generic) else v for v in r))
@@ -714,11 +737,12 @@ def write_json(obj, path) -> None:
 
 
 def run(root=".", n_maps: int = 20, fresh_maps: int = 40, combos=None,
-        progress: bool = True) -> dict:
+        progress: bool = True, runs_csv: bool = False) -> dict:
     """The whole fit: grid, refinement, leave-one-out, fresh-seed evaluation; writes
     ``audit_best_fit.json``, ``audit_fit_families.csv`` (each family's best on fresh
-    seeds, per test and algorithm), ``audit_fit_loo.csv`` and ``audit_fit_runs.csv`` (every
-    run of the search) to ``output_dirs(root).results``.
+    seeds, per test and algorithm), ``audit_fit_loo.csv``, ``audit_fit_space.csv``
+    (:func:`space_summary`) and, with ``runs_csv``, ``audit_fit_runs.csv`` (every run of
+    the search, about 5 MB) to ``output_dirs(root).results``.
 
     Parameters
     ----------
@@ -730,6 +754,10 @@ def run(root=".", n_maps: int = 20, fresh_maps: int = 40, combos=None,
         Maps per test for the reported figures (seeds from :data:`FRESH_SEED0`).
     combos : iterable of dict, optional
         The shared combinations of the grid (default all, :func:`shared_combos`).
+    progress : bool
+        Print each stage's progress.
+    runs_csv : bool
+        Also write every run.
 
     Returns
     -------
@@ -765,7 +793,9 @@ def run(root=".", n_maps: int = 20, fresh_maps: int = 40, combos=None,
     fam = pd.concat(frames, ignore_index=True)
     write_results(fam, dirs.results / "audit_fit_families.csv")
     write_results(loo, dirs.results / "audit_fit_loo.csv")
-    write_results(ev.runs().round(4), dirs.results / "audit_fit_runs.csv")
+    write_results(space_summary(grid), dirs.results / "audit_fit_space.csv")
+    if runs_csv:
+        write_results(ev.runs().round(4), dirs.results / "audit_fit_runs.csv")
     out = dict(families["overall"]["spec"])
     out["fit"] = dict(
         distance="mean over the 21 traversed counts of |ln(our mean / thesis)|",
@@ -788,8 +818,10 @@ def main(argv=None) -> None:
     p.add_argument("--maps", type=int, default=20, help="maps per test in the fit")
     p.add_argument("--fresh-maps", type=int, default=40,
                    help="maps per test for the reported figures")
+    p.add_argument("--runs", action="store_true",
+                   help="also write every run of the search (audit_fit_runs.csv, ~5 MB)")
     a = p.parse_args(argv)
-    out = run(a.root, a.maps, a.fresh_maps)
+    out = run(a.root, a.maps, a.fresh_maps, runs_csv=a.runs)
     for family, f in out["families"].items():
         print(f"{family:14s} fit {f['fit_distance']:.3f}  fresh "
               f"{f['fresh']['mean_abs_log']:.3f} (max {f['fresh']['max_abs_log']:.2f}, "

@@ -325,8 +325,8 @@ def fit_figure(table: pd.DataFrame, families: Sequence[str] | None = None):
     """The thesis's traversed counts beside each family's best reading, test by test.
 
     One panel per algorithm; x = the seven tests; y (log) = the count; the thesis's value
-    as a black bar, each family's mean over fresh maps with its 95 % interval, side by
-    side. From :func:`astar_study.study.fit.evaluate` tables concatenated with a
+    as a black line across each test, each family's mean over fresh maps with its 95 %
+    interval, side by side. From :func:`astar_study.study.fit.evaluate` tables concatenated with a
     ``family`` column (``data/results/audit_fit_families.csv``).
 
     Returns
@@ -344,18 +344,18 @@ def fit_figure(table: pd.DataFrame, families: Sequence[str] | None = None):
     algs = sorted(dict.fromkeys(table["algorithm"]), key=algorithm_rank)
     fig, axes = plt.subplots(1, len(algs), figsize=(PAGE_WIDTH, 3.0), squeeze=False,
                              sharey=True)
-    width = 0.8 / (len(fams) + 1)
+    width = 0.8 / len(fams)
     for j, alg in enumerate(algs):
         ax = axes[0, j]
         part = table[table["algorithm"] == alg]
         tests = sorted(part["test"].unique())
         xs = np.arange(len(tests))
         th = part.drop_duplicates("test").set_index("test").reindex(tests)["thesis"]
-        ax.scatter(xs - 0.4 + width / 2, th, marker="_", s=60, color="black", lw=2,
-                   label="thesis", zorder=3)
+        ax.hlines(th, xs - 0.45, xs + 0.45, color="black", lw=1.4, label="thesis",
+                  zorder=1)
         for k, fam in enumerate(fams):
             f = part[part["family"] == fam].set_index("test").reindex(tests)
-            x = xs - 0.4 + (k + 1.5) * width
+            x = xs - 0.4 + (k + 0.5) * width
             mean = f["mean"].to_numpy(float)
             err = np.vstack([mean - np.clip(f["ci_low"].to_numpy(float), 1e-9, None),
                              f["ci_high"].to_numpy(float) - mean])
