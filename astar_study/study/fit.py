@@ -343,7 +343,7 @@ def evaluate(spec: dict, n_maps: int, seed0: int, ci: float = 0.95) -> pd.DataFr
 
 def distance(table: pd.DataFrame) -> dict:
     """The distance of an :func:`evaluate` table to the thesis: ``mean_abs_log`` (the
-    mean |ln(ours / thesis)| over its cells), ``max_abs_log`` and where (``worst``),
+    mean ``|ln(ours / thesis)|`` over its cells), ``max_abs_log`` and where (``worst``),
     ``mean_abs_log_without_6`` (Test 6 left out), ``factor`` = exp(mean_abs_log)."""
     a = table["log_ratio"].abs()
     worst = table.loc[a.idxmax()]
@@ -407,7 +407,8 @@ class Evaluator:
         return self._cache[key]
 
     def score(self, r: Reading, tests=TESTS, stage: str = "") -> float:
-        """The mean |ln(ours / thesis)| of reading ``r`` over ``tests`` x 3 algorithms."""
+        """The mean ``|ln(ours / thesis)|`` of reading ``r`` over ``tests`` x 3
+        algorithms."""
         cols = [TESTS.index(t) for t in tests]
         ci = COUNTS.index(r.count)
         total = sum(np.abs(self.log_ratios(r, a, stage)[ci, cols]).sum() for a in ALGORITHMS)
@@ -480,7 +481,7 @@ def family_best(grid: pd.DataFrame, family: str, tests=TESTS, top: int = 1) -> l
     Returns
     -------
     list of (float, Reading)
-        (mean |ln| over ``tests`` x 3 algorithms, reading), best first.
+        (mean ``|ln|`` over ``tests`` x 3 algorithms, reading), best first.
     """
     if family not in ("defaults", "full_weight", "one_weight", "per_algorithm"):
         raise AstarStudyError(f"family_best reads the grid families, not {family!r}")
@@ -550,7 +551,8 @@ def space_summary(grid: pd.DataFrame) -> pd.DataFrame:
     -------
     DataFrame
         One row per shared combination x count x family: :data:`SHARED`, ``count``,
-        ``family``, ``distance`` (mean |ln| over the 21 counts), ``rank`` within the family.
+        ``family``, ``distance`` (mean ``|ln|`` over the 21 counts), ``rank`` within the
+        family.
     """
     frames = []
     for family in ("full_weight", "one_weight", "per_algorithm"):
@@ -695,7 +697,7 @@ def leave_one_out(ev: Evaluator, grid: pd.DataFrame, candidates: Sequence,
     -------
     DataFrame
         One row per held-out test x family: ``held_out``, ``family``, ``fit_distance``
-        (on the six), ``held_out_distance`` (mean |ln| of the held-out test's three
+        (on the six), ``held_out_distance`` (mean ``|ln|`` of the held-out test's three
         counts), ``held_out_max`` and the chosen ``reading`` (label).
     """
     rows = []
