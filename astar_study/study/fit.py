@@ -698,7 +698,8 @@ def leave_one_out(ev: Evaluator, grid: pd.DataFrame, candidates: Sequence,
     DataFrame
         One row per held-out test x family: ``held_out``, ``family``, ``fit_distance``
         (on the six), ``held_out_distance`` (mean ``|ln|`` of the held-out test's three
-        counts), ``held_out_max`` and the chosen ``reading`` (label).
+        counts), ``held_out_max``, ``log_ratio_<algorithm>`` (the held-out test's
+        ln(ours / thesis) per algorithm) and the chosen ``reading`` (label).
     """
     rows = []
     for t in TESTS:
@@ -712,11 +713,14 @@ def leave_one_out(ev: Evaluator, grid: pd.DataFrame, candidates: Sequence,
         chosen["overall"] = refine(ev, r, FREE["overall"], six, max_evals, "loo")
         for family, (d, r) in chosen.items():
             ci = COUNTS.index(r.count)
-            held = np.abs([ev.log_ratios(r, a, "loo")[ci, TESTS.index(t)]
-                           for a in ALGORITHMS])
+            signed = [float(ev.log_ratios(r, a, "loo")[ci, TESTS.index(t)])
+                      for a in ALGORITHMS]
+            held = np.abs(signed)
             rows.append(dict(held_out=t, family=family, fit_distance=d,
                              held_out_distance=float(held.mean()),
-                             held_out_max=float(held.max()), reading=r.label()))
+                             held_out_max=float(held.max()),
+                             **{f"log_ratio_{a}": v for a, v in zip(ALGORITHMS, signed)},
+                             reading=r.label()))
         if progress:
             print(f"  held out Test {t}: done", flush=True)
     return pd.DataFrame(rows)
