@@ -19,7 +19,7 @@ import numpy as np
 from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, CostError, EndpointError, GridError, SearchError
-from .search import NO_COSTS, SPECIAL, as_costs, as_grid, kernel_plan
+from .search import NO_COSTS, SPECIAL, as_costs, as_grid, kernel_costs, kernel_plan
 from .workspace import Workspace, for_best_first
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
@@ -80,9 +80,9 @@ def search_function(rule, costed: bool = False):
     fn = _SEARCH_FNS.get(key)
     if fn is None:
         cells, base, open_list = Workspace(1, 2, False, False).search_args(0)
-        query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0),
-                 np.zeros(0, np.float64) if costed else NO_COSTS, 1.0)
-        sample = (query, tuple(rule), cells, base, open_list, K.NO_TRACE)
+        query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0))
+        costs = K.Costs(np.zeros(0, np.float64), 1.0, False, False) if costed else NO_COSTS
+        sample = (query, tuple(rule), cells, base, open_list, K.NO_TRACE, costs)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
             from numba.core.types import FunctionType, WrapperAddressProtocol
@@ -144,12 +144,13 @@ def _join(grids) -> np.ndarray:
     return np.frombuffer(bytearray().join([g.data for g in grids]), dtype=np.bool_)
 
 
-def _costmaps(costs, grids, many: bool):
+def _costmaps(costs, grids, many: bool, mean: bool):
     """Validate ``costs`` for the packed ``grids`` (``many``: a list of grids was given,
-    so ``costs`` is a list too, one entry per grid, None for none). Returns (the grids
-    with the costmaps' blocked cells, :func:`astar_study.kernels.batch_search`'s
-    ``costs``: (cells, cost_offsets, h_scale), None where no costmap is left, and per
-    grid the factor on its costs: a uniform costmap's one cost, else 1)."""
+    so ``costs`` is a list too, one entry per grid, None for none; ``mean``: the cost
+    rule). Returns (the grids with the costmaps' blocked cells,
+    :func:`astar_study.kernels.batch_search`'s ``costs``: (cells, cost_offsets, h_scale,
+    mean), None where no costmap is left, and per grid the factor on its costs: a
+    uniform costmap's one cost, else 1)."""
     if many:
         if not isinstance(costs, (list, tuple)) or len(costs) != len(grids):
             raise CostError(
@@ -177,7 +178,7 @@ def _costmaps(costs, grids, many: bool):
     blocked = [g if cm is None else cm.blocked for g, cm in zip(grids, maps)]
     if not parts:  # none, or uniform ones only
         return blocked, None, factor
-    return blocked, (np.concatenate(parts), cost_offsets, h_scale), factor
+    return blocked, (np.concatenate(parts), cost_offsets, h_scale, mean), factor
 
 
 def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):
@@ -283,15 +284,17 @@ def search_many(
     cost_maps = factor = None
     if costs is not None:
         grids, cost_maps, factor = _costmaps(costs, grids,
-                                             isinstance(grids_or_grid, (list, tuple)))
+                                             isinstance(grids_or_grid, (list, tuple)),
+                                             conv.cost_rule == "mean")
         flat = _join(grids)
     s = _cells(starts, "starts", grids, grid_of, flat, offsets, rows, cols)
     t = _cells(goals, "goals", grids, grid_of, flat, offsets, rows, cols)
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        K.batch_search(search_function(args, cost_maps is not None), (flat, offsets, rows, cols),
-                       cost_maps, grid_of, s, t, args, worker_count(len(s)), out_i, out_f)
+        K.batch_search(search_function(args, cost_maps is not None),
+                       (flat, offsets, rows, cols), cost_maps, grid_of, s, t, args,
+                       worker_count(len(s)), out_i, out_f)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():
             # the first is the query that failed (a query taken later was not run: a
@@ -358,12 +361,12 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     """
     arr = as_grid(grid)
     conv, args = _kernel_args(algorithm, conventions, weight, options)
-    query_costs, smallest, live = NO_COSTS, 1.0, None
+    kernel_cm, live = NO_COSTS, None
     if costs is not None:
         cm = as_costs(costs, arr)
         arr = cm.blocked
         if cm.flat is not None:
-            query_costs, smallest, live = cm.flat, cm.smallest, True
+            kernel_cm, live = kernel_costs(cm, conv), True
     cols = arr.shape[1]
     s = int(start[0]) * cols + int(start[1])
     t = int(goal[0]) * cols + int(goal[1])
@@ -372,11 +375,12 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     # The thread's workspace, as search uses it (a fresh one would add page faults).
     ws = for_best_first(rows, cols, args, live=live)
 
-    query = (flat, rows, cols, s, t, query_costs, smallest)
+    query = (flat, rows, cols, s, t)
 
     def run(times):
         t0 = time.perf_counter()
-        _, nxt, heap = K.repeat_search(query, args, times, *ws.search_args(ws.take()))
+        _, nxt, heap = K.repeat_search(query, args, times, *ws.search_args(ws.take()),
+                                       kernel_cm)
         sec = time.perf_counter() - t0
         ws.next_base = int(nxt)  # the call stamped `times` queries
         ws.keep_heap(*heap)

@@ -100,7 +100,7 @@ class Conventions:
         step cost: the cell entered (default, as pyastar2d and tcod), or the mean of the
         cell left and the cell entered (as scikit-image's ``MCP_Geometric``). Without
         costs it has no effect. Not part of :meth:`codes` (the kernels get it with the
-        algorithm's options).
+        costmap).
 
     Examples
     --------
@@ -140,7 +140,6 @@ class Conventions:
             int(GoalTest[self.goal_test.upper()]),
             int(TieBreak[self.tie_break.upper()]),
         ))
-        object.__setattr__(self, "_cost_code", int(CostRule[self.cost_rule.upper()]))
 
     def replace(self, **changes) -> Conventions:
         """Return a copy with some fields changed (validated like the constructor)."""
@@ -152,12 +151,8 @@ class Conventions:
 
     def codes(self) -> tuple[int, int, int, int, int, int]:
         """The integer codes the kernels take, in the kernels' argument order (every
-        field but ``cost_rule``: :meth:`cost_code`)."""
+        field but ``cost_rule``, which they get with a costmap)."""
         return self._codes
-
-    def cost_code(self) -> int:
-        """The :class:`CostRule` code of ``cost_rule``."""
-        return self._cost_code
 
 
 #: The thesis: 8 neighbours, unit steps, Manhattan h, corners cut, goal on generation.

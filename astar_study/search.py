@@ -59,8 +59,8 @@ def as_grid(grid) -> np.ndarray:
     return np.ascontiguousarray(arr != 0)
 
 
-#: The kernels' costs where there are none (Query.costs): None, a type of its own, whose
-#: specialisation of the kernels has no costmap code (kernels.jit.has_costs).
+#: The kernels' ``costs`` where there are none: None, a type of its own, whose
+#: specialisation of the kernels has no costmap code (astar_study.kernels.core).
 NO_COSTS = None
 
 
@@ -273,9 +273,9 @@ def kernel_conventions(algorithm: str, conv: Conventions) -> tuple:
 def kernel_args(algorithm: str, conv: Conventions, codes: dict) -> K.Rule:
     """The kernel's :class:`~astar_study.kernels.Rule`: the conventions' codes as the
     algorithm runs them (:func:`kernel_conventions`) and its priority arguments
-    (:func:`algorithm_codes`), and the cost rule. Pass it to the kernels as a plain tuple
+    (:func:`algorithm_codes`). Pass it to the kernels as a plain tuple
     (:func:`kernel_plan` does)."""
-    return K.Rule(*kernel_conventions(algorithm, conv), **codes, cost_rule=conv.cost_code())
+    return K.Rule(*kernel_conventions(algorithm, conv), **codes)
 
 
 #: kernel_plan's answers, keyed by the algorithm, the conventions' codes and every option
@@ -297,7 +297,7 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
     the building. Only valid options are kept, so bad ones always reach the checks and
     raise there.
     """
-    key = (type(algorithm), algorithm, conv.codes(), conv.cost_code(), type(weight), weight,
+    key = (type(algorithm), algorithm, conv.codes(), type(weight), weight,
            type(optimal_child), optimal_child, type(compare), compare, type(reopen), reopen,
            type(penalty_on_update), penalty_on_update, type(penalty_scale), penalty_scale)
     try:
@@ -432,9 +432,9 @@ def search(
     rows, cols = arr.shape
     ws = for_best_first(rows, cols, args, trace, live)
     cells, base, open_list = ws.search_args(ws.take())
-    query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1], NO_COSTS,
-             1.0)
-    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace)))
+    query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
+    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace),
+                                      NO_COSTS))
     ws.keep_heap(*out.heap)
     return _result(out, cols, algorithm, conv, trace)
 
@@ -450,27 +450,29 @@ def _costed(arr, cm: Costmap, s, t, algorithm, conv, args, live, trace) -> Searc
         if algorithm in SPECIAL:
             res = SPECIAL[algorithm](algorithm, cm.blocked, s, t, conv, bool(trace))
         else:
-            res = _best_first(cm.blocked, s, t, NO_COSTS, 1.0, algorithm, conv, args, live,
-                              trace)
+            res = _best_first(cm.blocked, s, t, NO_COSTS, algorithm, conv, args, live, trace)
         return _scaled(res, cm.uniform)
     if algorithm in SPECIAL:
         _uniform_only(algorithm, cm)
     # live keys on every costmap (kernels.core's docstring)
-    return _best_first(cm.blocked, s, t, cm.flat, cm.smallest, algorithm, conv, args, True,
-                       trace)
+    return _best_first(cm.blocked, s, t, kernel_costs(cm, conv), algorithm, conv, args,
+                       True, trace)
 
 
-def _best_first(blocked, s, t, costs, smallest, algorithm, conv, args, live,
-                trace) -> SearchResult:
+def kernel_costs(cm: Costmap, conv: Conventions) -> K.Costs:
+    """The kernels' :class:`~astar_study.kernels.Costs` of a non-uniform costmap."""
+    return K.Costs(cm.flat, cm.smallest, conv.cost_rule == "mean", True)
+
+
+def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> SearchResult:
     """One best-first search (what :func:`search` runs inline without costs): obstacles
-    ``blocked``, the kernels' ``costs`` (flat, or :data:`NO_COSTS`) whose smallest is
-    ``smallest``."""
+    ``blocked``, the kernels' ``costs`` (:func:`kernel_costs`, or :data:`NO_COSTS`)."""
     rows, cols = blocked.shape
     ws = for_best_first(rows, cols, args, trace, live)
     cells, base, open_list = ws.search_args(ws.take())
-    query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1], costs,
-             smallest)
-    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace)))
+    query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
+    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace),
+                                      costs))
     ws.keep_heap(*out.heap)
     return _result(out, cols, algorithm, conv, trace)
 

@@ -378,7 +378,7 @@ def test_costs_none_and_the_cost_rule_change_nothing_without_costs():
         assert (a.cost, a.expanded, a.generated, a.pushes) == (b.cost, b.expanded,
                                                                b.generated, b.pushes)
     assert ast.THESIS.codes() == ast.THESIS.replace(cost_rule="mean").codes()
-    assert ast.THESIS.cost_rule == "entered" and ast.MOVINGAI.cost_code() == 0
+    assert ast.THESIS.cost_rule == "entered" == ast.MOVINGAI.cost_rule
 
 
 def test_costs_of_other_layouts_and_dtypes_give_the_same_search():
@@ -599,7 +599,7 @@ g = np.zeros((6, 6), bool)
 for a, c in (("astar", "movingai"), ("modified_astar", "thesis"), ("bfs", "thesis")):
     ast.search(g, (0, 0), (5, 5), a, c)
 ast.search_many(g, [(0, 0)], [(5, 5)], "astar", "movingai")
-print(sorted({str(sig[0][5]) for sig in K.best_first.signatures}))
+print(sorted({str(sig[6]) for sig in K.best_first.signatures}))
 """
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          timeout=600)

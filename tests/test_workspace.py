@@ -157,7 +157,7 @@ def test_batch_and_timer_workspaces_agree_with_search(algorithm):
         g, (sr, sc), (tr, tc) = grids[q], starts[q], goals[q]
         cols = g.shape[1]
         ws = W.Workspace(g.size, sum(g.shape), algorithm == "modified_astar", False)
-        query = (g.reshape(-1), g.shape[0], cols, sr * cols + sc, tr * cols + tc,
-                 NO_COSTS, 1.0)
-        repeated, nxt, _ = K.repeat_search(query, rule, 3, *ws.search_args(ws.take()))
+        query = (g.reshape(-1), g.shape[0], cols, sr * cols + sc, tr * cols + tc)
+        repeated, nxt, _ = K.repeat_search(query, rule, 3, *ws.search_args(ws.take()),
+                                           NO_COSTS)
         assert repeated == res.expanded and nxt == 6  # bases 0, 2 and 4 used; 6 is next

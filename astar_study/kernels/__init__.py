@@ -21,6 +21,7 @@ from .core import (  # noqa: F401
     CHILD_MIN_H,
     CHILD_MIN_H_ANY,
     CHILD_NONE,
+    Costs,
     Query,
     Result,
     Rule,

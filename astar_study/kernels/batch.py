@@ -7,29 +7,30 @@ import numpy as np
 from numba import njit, prange, types
 from numba.extending import overload
 
-from .core import Result, Rule, best_first
+from .core import Costs, Result, Rule, best_first
 from .jit import FOUND, INNER, JIT, NO_TRACE, OUT_OF_MEMORY, fetch_add
 from .queues import stale_by_f
 from .state import Cells, restamp, workspace_arrays
 
 
 def costs_of_grid(costs, i, n):
-    """The costmap of a batch's grid ``i`` of ``n`` cells and its smallest cost, as
-    :class:`~astar_study.kernels.core.Query` takes them (:func:`batch_search`'s
-    ``costs``): (None, 1.0) where ``costs`` is None, an empty slice where grid ``i`` has
-    none."""
+    """The :class:`~astar_study.kernels.core.Costs` of a batch's grid ``i`` of ``n``
+    cells (:func:`batch_search`'s ``costs``): None where ``costs`` is None, not ``on``
+    where grid ``i`` has no costmap."""
     if costs is None:
-        return None, 1.0
-    cells, offsets, h_scale = costs
+        return None
+    cells, offsets, h_scale, mean = costs
     at = offsets[i]
-    return (cells[at: at + n] if at >= 0 else cells[0:0]), h_scale[i]
+    if at < 0:
+        return Costs(cells[0:0], 1.0, mean, False)
+    return Costs(cells[at: at + n], h_scale[i], mean, True)
 
 
 if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
     @overload(costs_of_grid, jit_options=INNER)
     def _costs_of_grid(costs, i, n):
         if isinstance(costs, types.NoneType):
-            return lambda costs, i, n: (None, 1.0)
+            return lambda costs, i, n: None
         return costs_of_grid
 
 
@@ -40,10 +41,11 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
 
     ``maps`` is (flat, offsets, rows, cols): grid ``i`` is ``flat[offsets[i]:]``,
     ``rows[i]`` x ``cols[i]`` cells. ``costs`` is None where no grid has a costmap (the
-    specialisation without costmap code, :func:`~astar_study.kernels.jit.has_costs`),
-    else (cells, cost_offsets, h_scale): grid ``i``'s costmap is
+    search's specialisation without costmap code, :mod:`astar_study.kernels.core`), else
+    (cells, cost_offsets, h_scale, mean): grid ``i``'s costmap is
     ``cells[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
-    and its smallest cost ``h_scale[i]`` (:class:`~astar_study.kernels.core.Query`).
+    its smallest cost ``h_scale[i]``, and ``mean`` the cost rule
+    (:class:`~astar_study.kernels.core.Costs`).
 
     ``workers`` ``prange`` iterations (one per thread) each take the next query not yet
     taken, from a counter shared by all and advanced atomically (:func:`fetch_add`), until
@@ -98,10 +100,9 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
             gi = grid_of[q]
             nr = rows[gi]
             nc = cols[gi]
-            cost_cells, h_scale = costs_of_grid(costs, gi, nr * nc)
-            query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q],
-                     cost_cells, h_scale)
-            res = Result(*search_fn(query, rule, cells, stamp, open_list, NO_TRACE))
+            query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q])
+            res = Result(*search_fn(query, rule, cells, stamp, open_list, NO_TRACE,
+                                    costs_of_grid(costs, gi, nr * nc)))
             if res.heap[0].shape[0] == 0:  # the call raised (see above): no heap is empty
                 fetch_add(taken, nq)  # no worker takes another query
                 break
@@ -119,7 +120,7 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
 
 
 @njit(**JIT)
-def repeat_search(query, rule, times, cells, base, open_list):
+def repeat_search(query, rule, times, cells, base, open_list, costs):
     """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
     :func:`astar_study.search` runs it: a workspace already touched, so no timed query
     pays the page faults of fresh memory. Arguments as :func:`best_first`'s. Returns
@@ -128,7 +129,7 @@ def repeat_search(query, rule, times, cells, base, open_list):
     last = 0
     stamp = base
     for _ in range(times):
-        res = Result(*best_first(query, rule, cells, stamp, open_list, NO_TRACE))
+        res = Result(*best_first(query, rule, cells, stamp, open_list, NO_TRACE, costs))
         open_list = res.heap + open_list[4:]  # the heap, grown if it needed room
         stamp = restamp(mark, stamp)
         last = res.expanded

@@ -34,15 +34,16 @@ Octile costs are kept as move counts (unit and diagonal moves), and every g, h a
 denominator), f is the one float :func:`octile_value` of its counts, so that rounding
 never decides a comparison of equal costs.
 
-On a costmap (``Query.costs`` neither None nor empty) a move costs its step cost times a cell cost
+On a costmap (:class:`Costs`) a move costs its step cost times a cell cost
 (:func:`~astar_study.kernels.moves.move_cost`), g is a float sum of those, and every h is
-scaled by ``Query.h_scale``, the smallest cell cost of the map, so that a heuristic
-admissible (consistent) for unit cell costs stays so. Sums of arbitrary floats are not
-counts: a costed search runs on the heap, and tells stale entries by their ``live`` keys
-(an improvement smaller than an ulp of f would leave f unchanged). BFS's priority counts
-moves whatever the costs; only its reported cost is the costmap's. A query without a
-costmap passes None, which compiles a specialisation of its own where the costmap's
-branches are constants and compile away (:func:`~astar_study.kernels.jit.has_costs`).
+scaled by the smallest cell cost of the map, so that a heuristic admissible (consistent)
+for unit cell costs stays so. Sums of arbitrary floats are not counts: a costed search
+runs on the heap, and tells stale entries by their ``live`` keys (an improvement smaller
+than an ulp of f would leave f unchanged). BFS's priority counts moves whatever the
+costs; only its reported cost is the costmap's. A search without a costmap passes None,
+a type of its own: its specialisation holds no costmap code, as every piece of it sits
+under a test of ``costs is not None``, which Numba decides on the argument's type before
+it types the code (dead-branch pruning), so that it neither compiles nor runs.
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..conventions import CostRule, GoalTest, StepCost, TieBreak
+from ..conventions import GoalTest, StepCost, TieBreak
 from .jit import (
     EV_GOAL_T,
     EV_POP_T,
@@ -69,9 +70,6 @@ from .jit import (
     TRACE_COLUMNS,
     U1,
     ChildRule,
-    cell_cost,
-    costs_pointer,
-    has_costs,
     pointer,
     pointer_as,
     trailing_zeros,
@@ -123,16 +121,23 @@ CHILD_NONE, CHILD_MIN_H, CHILD_MIN_F, CHILD_MIN_H_ANY = (int(c) for c in ChildRu
 
 
 class Query(NamedTuple):
-    """One query: the grid, its endpoints and its costmap."""
+    """One query: the grid and its endpoints."""
 
     blocked: np.ndarray  # bool, shape (rows * cols,): C-order obstacle map, True = blocked
     rows: int
     cols: int
     start: int  # flat cell ids, row * cols + col, free and in the grid
     goal: int
-    costs: np.ndarray  # float64, shape (rows * cols,): cell costs, > 0 and finite on free
-    #                    cells; None, or shape (0,), for none (moves cost their steps)
-    h_scale: float  # the smallest cost of a free cell (1.0 without costs): h's factor
+
+
+class Costs(NamedTuple):
+    """A query's costmap (:func:`best_first`'s ``costs``; None for none)."""
+
+    cells: np.ndarray  # float64, shape (rows * cols,): cell costs, > 0 and finite on the
+    #                    free cells (empty where not ``on``)
+    h_scale: float  # the smallest cost of a free cell, h's factor (1.0 where not on)
+    mean: bool  # a move pays the mean of its two cells (CostRule.MEAN), else the entered
+    on: bool  # the grid has a costmap (a batch's grid without one: False)
 
 
 class Rule(NamedTuple):
@@ -155,7 +160,6 @@ class Rule(NamedTuple):
     v_on_update: bool  # V also on improved entries
     compare_f: bool  # improve an entry on a smaller f, not a smaller g
     reopen: bool  # move an improved closed cell back to the open list
-    cost_rule: int  # a CostRule code: which cell cost a move pays (costs only)
 
 
 class Result(NamedTuple):
@@ -190,14 +194,11 @@ class Priority(NamedTuple):
     heuristic: int
     gr: int  # the goal's row and column
     gc: int
-    costed: bool  # moves cost their cells' costs in g (a costmap, and not unit)
-    mean: bool  # the mean of the cells left and entered (CostRule.MEAN), else the entered
-    h_scale: float  # factor on every h: the smallest cell cost where costed, else 1.0
 
 
 class Node(NamedTuple):
-    """The cell being expanded, X: its row and column, g and h, their move counts where
-    the priority is built from counts (else 0), and its cell cost (costed, else 0)."""
+    """The cell being expanded, X: its row and column, g and h, and their move counts
+    where the priority is built from counts (else 0)."""
 
     r: int
     c: int
@@ -207,26 +208,21 @@ class Node(NamedTuple):
     dg: int
     sh: int  # unit and diagonal moves of h (exact_f only)
     dh: int
-    cost: float
 
 
 @njit(inline="always")
-def _priority(rule, q):
-    """The search's :class:`Priority` for query ``q``."""
-    goal = q.goal
-    cols = q.cols
-    costed = has_costs(q.costs) and not rule.priority_unit
+def _priority(rule, goal, cols, costed):
+    """The search's :class:`Priority` (``costed``: moves cost their cells' costs)."""
     exact = rule.step_cost == StepCost.OCTILE and not rule.priority_unit and not costed
     exact_f = counts_priority(rule.step_cost, rule.priority_unit, rule.heuristic,
                               rule.g_coef, rule.weight, rule.hp_coef) and not costed
-    scale = count_scale(rule.g_coef, rule.weight, rule.hp_coef) if exact_f else np.int64(1)
-    gi = np.int64(rule.g_coef * scale) if exact_f else np.int64(0)  # whole when exact_f
-    wi = np.int64(rule.weight * scale) if exact_f else np.int64(0)
+    q = count_scale(rule.g_coef, rule.weight, rule.hp_coef) if exact_f else np.int64(1)
+    gi = np.int64(rule.g_coef * q) if exact_f else np.int64(0)  # whole when exact_f
+    wi = np.int64(rule.weight * q) if exact_f else np.int64(0)
     pi = np.int64(rule.hp_coef) if exact_f else np.int64(0)
-    return Priority(exact, exact_f, gi, wi, pi, 1.0 / scale, rule.g_coef, rule.weight,
+    return Priority(exact, exact_f, gi, wi, pi, 1.0 / q, rule.g_coef, rule.weight,
                     rule.hp_coef, rule.priority_unit, rule.step_cost, rule.heuristic,
-                    goal // cols, goal % cols, costed, rule.cost_rule == CostRule.MEAN,
-                    q.h_scale if costed else 1.0)
+                    goal // cols, goal % cols)
 
 
 @njit(inline="always")
@@ -256,9 +252,9 @@ def _g_of(pri, g, gbits, u):
 
 
 @njit(inline="always")
-def _node(pri, g, gbits, ux, cols, cp):
-    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded (``cp``: the
-    costs' pointer)."""
+def _node(pri, g, gbits, ux, cols, h_scale):
+    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded; ``h_scale``:
+    the factor on h (1.0 but on a costmap, where h is a float formula)."""
     r = np.int64(ux // np.uint64(cols))
     c = np.int64(ux % np.uint64(cols))
     sg = np.int64(0)
@@ -275,36 +271,38 @@ def _node(pri, g, gbits, ux, cols, cp):
     if pri.exact_f:  # h from its counts, as heuristic() builds it
         sh, dh = heuristic_counts(pri.heuristic, r, c, pri.gr, pri.gc)
         hx = octile_value(sh, dh)
-    else:  # (h_scale is 1.0 unless costed: the product is h itself)
-        hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc) * pri.h_scale
-    return Node(r, c, gx, hx, sg, dg, sh, dh, cell_cost(cp, ux) if pri.costed else 0.0)
+    else:
+        hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc) * h_scale
+    return Node(r, c, gx, hx, sg, dg, sh, dh)
 
 
 @njit(inline="always")
-def _child_g(pri, x, dr, dc, costs, y):
-    """g of X's neighbour Y = (x.r + dr, x.c + dc), cell ``y``, through X, and the
-    diagonal moves that step adds to the counts (exact only, else 0); where costed, the
-    move costs its cells' costs (``costs``, a :func:`costs_pointer`) too."""
+def _child_g(pri, x, dr, dc, costs, ux, uy):
+    """g of X's neighbour Y = (x.r + dr, x.c + dc) through X, and the diagonal moves
+    that step adds to the counts (exact only, else 0); on a costmap (``costs``, or None)
+    the move costs its cells' costs too (``ux``, ``uy``: X's and Y's cells, unsigned)."""
     if pri.exact:
         dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
     step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
-    if pri.costed:
-        step = move_cost(step, x.cost, cell_cost(costs, y), pri.mean)
+    if costs is not None:  # (decided when it compiles: the module docstring)
+        if costs.on and not pri.unit:
+            cp = pointer(costs.cells)
+            step = move_cost(step, cp[ux], cp[uy], costs.mean)
     return x.g + step, np.int64(0)
 
 
 @njit(inline="always")
-def _child_f(pri, x, yr, yc, gy, dd):
+def _child_f(pri, x, yr, yc, gy, dd, h_scale):
     """(h, f before V) of X's neighbour (yr, yc) reached with g ``gy`` (``dd``: from
     :func:`_child_g`): from the counts of g, h and h(X) where ``pri.exact_f``, else the
-    formula of the module docstring in floats."""
+    formula of the module docstring in floats, with h times ``h_scale``."""
     if pri.exact_f:
         sh, dh = heuristic_counts(pri.heuristic, yr, yc, pri.gr, pri.gc)
         f = priority_from_counts(pri.gi, pri.wi, pri.pi, x.sg + 1 - dd, x.dg + dd, sh, dh,
                                  x.sh, x.dh, pri.inv_q)
         return octile_value(sh, dh), f
-    hy = heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc) * pri.h_scale  # (see _node)
+    hy = heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc) * h_scale
     return hy, pri.g_coef * gy + pri.weight * (hy + pri.hp_coef * x.h)
 
 
@@ -342,11 +340,12 @@ def _moves(bu, mark, closed_s, rows, cols, ux, x, corner, conn_bits, skip_closed
 
 
 @njit(**INNER)
-def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit):
+def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, costs, h_scale):
     """The modified A*'s optimal child P of X and the expansion's penalty V (thesis
     §4.5): (V, P's cell, -1 if none). A min_f child's f is the loop's
-    (:func:`_child_g`, :func:`_child_f`). A call, not part of the search loop: it runs
-    only for modified_astar, and out of the loop it compiles faster."""
+    (:func:`_child_g`, :func:`_child_f`, with the search's ``costs`` and ``h_scale``).
+    A call, not part of the search loop: it runs only for modified_astar, and out of the
+    loop it compiles faster."""
     v = v_unit * x.h
     p_child = -1
     best = np.inf
@@ -368,9 +367,10 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit):
         if rule.child_rule != ChildRule.MIN_H_ANY and not ok:
             continue
         if rule.child_rule == ChildRule.MIN_F:
-            gy, dd = _child_g(pri, x, dr, dc, costs_pointer(q.costs), y)
-            _, val = _child_f(pri, x, yr, yc, gy, dd)
-        else:  # (unscaled: h_scale > 0 keeps the order)
+            gy, dd = _child_g(pri, x, dr, dc, costs, np.uint64(x.r * q.cols + x.c),
+                              np.uint64(y))
+            _, val = _child_f(pri, x, yr, yc, gy, dd, h_scale)
+        else:  # (unscaled: a factor h_scale > 0 keeps the order)
             val = heuristic(rule.heuristic, yr, yc, pri.gr, pri.gc)
         if val < best:  # strict: the first in neighbour order wins ties
             best = val
@@ -384,26 +384,28 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit):
 
 
 @njit(**INNER)
-def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f):
-    """Trace row ``ntr``: event ``kind`` (pop, or goal on expansion) of ``cell``, X. A
-    call, not inlined: it runs only when tracing."""
+def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f, h_scale):
+    """Trace row ``ntr``: event ``kind`` (pop, or goal on expansion) of ``cell``, X, its
+    parent's h times ``h_scale``. A call, not inlined: it runs only when tracing."""
     px = parent_of(pmove, cell, cols)
     hp = 0.0
     if px >= 0:
-        hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc) * pri.h_scale
+        hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc) * h_scale
     _record(tr, ntr, kind, cell, px, x.g, x.h, hp, v, f)
 
 
 @njit(inline="always")
-def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on):
+def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on, costed,
+                h_scale):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
     ``ol`` the open list's pointers (queues.pointers), and trace its push (and its goal
-    event if it is the goal) in ``tr``. Returns (h(start), f(start), the queue's first
-    level or ring position, trace rows written)."""
+    event if it is the goal) in ``tr``; h is times ``h_scale``, and ``costed`` searches
+    keep ``live`` keys. Returns (h(start), f(start), the queue's first level or ring
+    position, trace rows written)."""
     start = q.start
     sr = start // q.cols
     sc = start % q.cols
-    h0 = heuristic(rule.heuristic, sr, sc, pri.gr, pri.gc) * pri.h_scale  # (see _node)
+    h0 = heuristic(rule.heuristic, sr, sc, pri.gr, pri.gc) * h_scale
     f0 = rule.weight * h0
     if pri.exact_f:
         sh, dh = heuristic_counts(rule.heuristic, sr, sc, pri.gr, pri.gc)
@@ -416,7 +418,7 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on):
     cells.mark[start] = open_s
     if trace_on:
         cells.vcell[start] = 0.0
-    if pri.costed or not stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule):
+    if costed or not stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule):
         cells.live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
     tie = rule.tie_break
     level = np.int64(0)
@@ -444,7 +446,7 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on):
 
 
 @njit(**JIT)
-def best_first(query, rule, cells, base, open_list, trace_on):
+def best_first(query, rule, cells, base, open_list, trace_on, costs):
     """Best-first search on a flat grid: every algorithm of the module docstring.
 
     One query in a caller-owned workspace. The open list is the bucket queue where
@@ -460,14 +462,13 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     Parameters
     ----------
     query : tuple
-        The fields of :class:`Query`: the grid, flat, the endpoints' flat ids, and the
-        costmap (flat, or None) with its smallest cost.
+        The fields of :class:`Query`: the grid, flat, and the endpoints' flat ids.
     rule : tuple
         The fields of :class:`Rule` (:func:`astar_study.search.kernel_plan`).
     cells : tuple
         The fields of :class:`~astar_study.kernels.state.Cells`: a workspace
         (:func:`workspace_arrays`) for at least this grid, with ``live`` and ``vcell``
-        as this search needs them (``live`` for every search on a costmap).
+        as this search needs them.
     base : int
         The stamp base (:func:`restamp`): the search stamps ``base + 1`` and ``base + 2``,
         which no value left in ``mark`` may equal.
@@ -476,6 +477,10 @@ def best_first(query, rule, cells, base, open_list, trace_on):
         workspace.
     trace_on : bool
         Record every push, update, pop, reopen and goal event.
+    costs : Costs or None
+        The query's costmap (:class:`Costs`, a named tuple: costed searches pay its
+        typing), or None for none: the specialisation without costmap code (module
+        docstring). With costs, ``cells`` must hold ``live``.
 
     Returns
     -------
@@ -517,9 +522,9 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     :func:`octile_value` of integer counts. One word per cell, not g and an array of
     counts: at 1024 x 1024 the loop waits on the cell state's cache misses.
     """
-    blocked, rows, cols, start, goal, costs, h_scale = query
+    blocked, rows, cols, start, goal = query
     rule = Rule(*rule)
-    q = Query(blocked, rows, cols, start, goal, costs, h_scale)
+    q = Query(blocked, rows, cols, start, goal)
     cells = Cells(*cells)
     heap = OpenList(*open_list)  # the heap's arrays are replaced where they need room
     # The hot loop indexes arrays, and its inlined helpers get pointers (jit.pointer).
@@ -527,16 +532,21 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                                          cells.live, cells.vcell)
     gbits = pointer_as(g, np.int64)  # packed octile counts (see Notes)
     bu = pointer_as(blocked, np.uint8)
-    cp = costs_pointer(costs)  # (read only where pri.costed: costs may be None or empty)
     open_s = base + 1
     closed_s = base + 2
-    pri = _priority(rule, q)
+    costed = False  # moves cost their cells' costs in g (a costmap, and not BFS's moves)
+    h_scale = 1.0  # the factor on h: the smallest cell cost where costed
+    if costs is not None:  # (decided when it compiles: the module docstring)
+        costed = costs.on and not rule.priority_unit
+        if costed:
+            h_scale = costs.h_scale
+    pri = _priority(rule, goal, cols, costed)
     # Float sums of cell costs are neither counts nor integers: the heap (module docstring).
-    queue = Queue.HEAP if pri.costed else queue_of(rule)
+    queue = Queue.HEAP if costed else queue_of(rule)
     bucket = queue == Queue.BUCKET
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
-    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and not pri.costed
+    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and not costed
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
     cmp_g = monotone or not rule.compare_f
     by_h = rule.tie_break == TieBreak.LARGER_G or rule.tie_break == TieBreak.SMALLER_H
@@ -550,12 +560,12 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     lid = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.int64)
 
     h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, levels,
-                                     open_s, tr, trace_on)
+                                     open_s, tr, trace_on, costed, h_scale)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
     # costmap V is in cost units, times the smallest cost as h is, so that scaling every
     # cost scales f and changes no choice (h_scale is 1.0 otherwise: V as the thesis's).
-    v_unit = rule.v_scale * rows * cols * pri.h_scale / h0 if h0 > 0.0 else 0.0
+    v_unit = rule.v_scale * rows * cols * h_scale / h0 if h0 > 0.0 else 0.0
     size = 1  # heap entries, or entries ever made (bucket and layered queues)
     seq = np.int64(1)  # typed, not a literal (see jit.NO_TRACE)
     in_queue = 1  # live entries of the bucket or layered queue
@@ -613,16 +623,16 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                 continue
             mark[ux] = closed_s
             expanded += 1
-            xn = _node(pri, pointer(g), gbits, ux, cols, cp)
+            xn = _node(pri, pointer(g), gbits, ux, cols, h_scale)
             if trace_on:
                 _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
-                                 vcell[x], f)
+                                 vcell[x], f, h_scale)
                 ntr += 1
             if rule.goal_test == GoalTest.EXPAND and x == goal:
                 status = FOUND
                 if trace_on:
                     _record_expanded(tr, ntr, EV_GOAL_T, np.int64(x), xn, pmove, pri, cols,
-                                     vcell[x], f)
+                                     vcell[x], f, h_scale)
                     ntr += 1
                 break
 
@@ -630,7 +640,8 @@ def best_first(query, rule, cells, base, open_list, trace_on):
             v = 0.0
             p_child = -1
             if rule.child_rule != ChildRule.NONE:
-                v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit)
+                v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit, costs,
+                                            h_scale)
 
             moves = _moves(bu, pointer(mark), closed_s, rows, cols, ux, xn,
                            rule.corner_cutting, conn_bits, monotone)
@@ -648,14 +659,14 @@ def best_first(query, rule, cells, base, open_list, trace_on):
                 # already the least: skip it before computing its g.
                 if monotone and my == closed_s:
                     continue
-                gy, dd = _child_g(pri, xn, dr, dc, cp, uy)
+                gy, dd = _child_g(pri, xn, dr, dc, costs, ux, uy)
                 seen = 1 if my == open_s else (2 if my == closed_s else 0)
                 # the common rejection, decided before computing h
                 if seen != 0 and cmp_g and not gy < _g_of(pri, pointer(g), gbits, uy):
                     continue
                 if monotone:  # past the rejection every monotone neighbour is written
                     pmove[uy] = k  # (none is closed, and g decides): k dies here
-                hy, fbase = _child_f(pri, xn, yr, yc, gy, dd)
+                hy, fbase = _child_f(pri, xn, yr, yc, gy, dd, h_scale)
                 if seen == 0:
                     vy = v if y != p_child else 0.0
                     fy = fbase + vy
@@ -718,7 +729,6 @@ def best_first(query, rule, cells, base, open_list, trace_on):
     # With compare on g the parents form a tree (g strictly drops along every pointer);
     # with compare on f a cycle is possible and reported (read_path).
     status, path, cost, length = read_path(status, pmove, start, goal, rows * cols, cols,
-                                           rule.step_cost, costs,
-                                           rule.cost_rule == CostRule.MEAN)
+                                           rule.step_cost, costs)
     return (status, path, cost, length, expanded, generated, pushes, reopened,
             tr[:ntr].copy(), (heap.hf, heap.ht, heap.hs, heap.hc))

@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from ..conventions import StepCost
-from .jit import FOUND, INNER, PARENT_CYCLE, cell_cost, costs_pointer, has_costs
+from .jit import FOUND, INNER, PARENT_CYCLE, pointer
 from .moves import DC8, DR8, SQRT2, move_cost, step_cost
 
 
@@ -126,17 +126,17 @@ def walk_back(pmove, start, goal, n, cols, cost_kind):
 
 
 @njit(inline="always")
-def read_path(status, pmove, start, goal, n, cols, cost_kind, costs, mean):
+def read_path(status, pmove, start, goal, n, cols, cost_kind, costs):
     """The path of a search that ended with ``status``: (status, path, cost, length).
     Where ``FOUND``, the path from ``start`` to ``goal`` along the parent moves, as (row,
     col) cells, start first, and its cost and length; the status turns ``PARENT_CYCLE``,
     with cost and length 0, where the pointers form a cycle (:func:`walk_back`).
     Otherwise, and then, an empty (0, 2) path.
 
-    With a costmap (``costs``, flat, neither None nor empty: see
-    :func:`~astar_study.kernels.jit.has_costs`; ``mean``: its cost rule) the cost is
-    the sum of the moves' :func:`~astar_study.kernels.moves.move_cost`, added from the
-    start as the search adds g; otherwise the step costs under ``cost_kind``.
+    On a costmap (``costs``, a :class:`~astar_study.kernels.core.Costs`, or None) the
+    cost is the sum of the moves' :func:`~astar_study.kernels.moves.move_cost`, added
+    from the start as the search adds g (so that it equals the goal's g bit for bit);
+    otherwise the step costs under ``cost_kind``.
 
     Built here, in (row, col) form, because search() returns it so: converting flat ids
     in Python would cost more than a small search. One allocation for every outcome: each
@@ -157,13 +157,14 @@ def read_path(status, pmove, start, goal, n, cols, cost_kind, costs, mean):
             cur = parent_of(pmove, cur, cols)
         path[0, 0] = start // cols  # (the start's move is NO_MOVE: no step from it)
         path[0, 1] = start % cols
-        if has_costs(costs):
-            cp = costs_pointer(costs)
-            cost = 0.0
-            for i in range(1, count):
-                dr = path[i, 0] - path[i - 1, 0]
-                dc = path[i, 1] - path[i - 1, 1]
-                cost += move_cost(step_cost(cost_kind, dr, dc),
-                                  cell_cost(cp, path[i - 1, 0] * cols + path[i - 1, 1]),
-                                  cell_cost(cp, path[i, 0] * cols + path[i, 1]), mean)
+        if costs is not None:  # (decided when it compiles: kernels.core's docstring)
+            if costs.on:
+                cp = pointer(costs.cells)
+                cost = 0.0
+                for i in range(1, count):
+                    a = path[i - 1, 0] * cols + path[i - 1, 1]
+                    b = path[i, 0] * cols + path[i, 1]
+                    step = step_cost(cost_kind, path[i, 0] - path[i - 1, 0],
+                                     path[i, 1] - path[i - 1, 1])
+                    cost += move_cost(step, cp[a], cp[b], costs.mean)
     return status, path, cost, length
