@@ -173,9 +173,10 @@ def step_cost(kind, dr, dc):
     return 1.0
 
 
-# Inlined, not a call: it is typed in the specialisation without costs too (where it
-# compiles away), and a call would compile a function of its own on every cold start.
-@njit(inline="always")
+# A call, not inlined in Numba's IR: its callers' costmap branches are pruned in the
+# specialisation without costs, and an IR inline would be made there first, at every
+# call site, before the pruning (LLVM inlines it in the specialisation with costs).
+@njit(**INNER)
 def move_cost(step, left, entered, mean):
     """Cost of one move on a costmap: its ``step`` cost (:func:`step_cost`) times the
     cell cost of the :class:`~astar_study.conventions.CostRule`: the cell ``entered``'s
