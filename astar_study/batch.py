@@ -19,7 +19,16 @@ import numpy as np
 from . import kernels as K
 from .conventions import as_conventions
 from .errors import AlgorithmError, CostError, EndpointError, GridError, SearchError
-from .search import NO_COSTS, SPECIAL, as_costs, as_grid, kernel_costs, kernel_plan
+from .search import (
+    NO_COSTS,
+    ON_HEAP,
+    SPECIAL,
+    as_costs,
+    as_grid,
+    kernel_costs,
+    kernel_plan,
+    queue_args,
+)
 from .workspace import Workspace, for_best_first
 
 COUNTS = ("expanded", "generated", "pushes", "reopened")
@@ -62,10 +71,12 @@ def _kernel_args(algorithm, conventions, weight, options):
 _SEARCH_FNS: dict = {}
 
 
-def search_function(rule, costed: bool = False):
+def search_function(rule, costed: bool = False, queues: tuple = ON_HEAP):
     """:func:`astar_study.kernels.best_first` as a first-class function, for
     :func:`astar_study.kernels.batch_search` with the kernel's ``rule`` (a plain tuple),
-    on costmaps where ``costed`` (the specialisation with costs arrays, not None).
+    on costmaps where ``costed`` (the specialisation with costs arrays, not None), on the
+    open list ``queues`` says (best_first's ``heap`` and ``lists``:
+    :func:`astar_study.search.queue_args`).
 
     An object of Numba's wrapper address protocol: the address of best_first's compiled
     C wrapper, for the argument types the batch passes (a search's, as
@@ -76,13 +87,13 @@ def search_function(rule, costed: bool = False):
     best_first itself is returned, and the batch links it as before (slower to compile
     only).
     """
-    key = (tuple(map(type, rule)), bool(costed))  # the rest of the signature is fixed
+    key = (tuple(map(type, rule)), bool(costed), queues)  # the rest of the signature is fixed
     fn = _SEARCH_FNS.get(key)
     if fn is None:
         cells, base, open_list = Workspace(1, 2, False, False).search_args(0)
         query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0))
         costs = K.Costs(np.zeros(0, np.float64), 1.0, False, False) if costed else NO_COSTS
-        sample = (query, tuple(rule), cells, base, open_list, K.NO_TRACE, costs)
+        sample = (query, tuple(rule), cells, base, open_list, None, costs, *queues)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
             from numba.core.types import FunctionType, WrapperAddressProtocol
@@ -292,9 +303,10 @@ def search_many(
     out_i = np.zeros((len(s), 6), dtype=np.int64)
     out_f = np.zeros((len(s), 2), dtype=np.float64)
     if len(s):
-        K.batch_search(search_function(args, cost_maps is not None),
+        queues = queue_args(args, cost_maps is not None)
+        K.batch_search(search_function(args, cost_maps is not None, queues),
                        (flat, offsets, rows, cols), cost_maps, grid_of, s, t, args,
-                       worker_count(len(s)), out_i, out_f)
+                       worker_count(len(s)), out_i, out_f, queues)
         failed = out_i[:, 0] == K.OUT_OF_MEMORY
         if failed.any():
             # the first is the query that failed (a query taken later was not run: a
@@ -376,11 +388,12 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     ws = for_best_first(rows, cols, args, live=live)
 
     query = (flat, rows, cols, s, t)
+    queues = queue_args(args, kernel_cm is not NO_COSTS)
 
     def run(times):
         t0 = time.perf_counter()
         _, nxt, heap = K.repeat_search(query, args, times, *ws.search_args(ws.take()),
-                                       kernel_cm)
+                                       kernel_cm, *queues)
         sec = time.perf_counter() - t0
         ws.next_base = int(nxt)  # the call stamped `times` queries
         ws.keep_heap(*heap)

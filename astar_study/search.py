@@ -31,6 +31,11 @@ COMPARE = ("g", "f")
 
 _BOOL = np.dtype(np.bool_)
 
+#: The defaults of :func:`search`'s options, as objects: an option left out is that very
+#: object, which search's quick path tests by identity (an equal value passed in takes
+#: the checks instead).
+_MIN_H, _BY_G, _ONE = "min_h", "g", 1.0
+
 
 def as_grid(grid) -> np.ndarray:
     """Convert to a C-contiguous 2-D bool obstacle array, or raise :class:`GridError`."""
@@ -316,6 +321,34 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
     return plan
 
 
+#: queue_args's answers, by the kernel's args.
+_QUEUES: dict = {}
+#: best_first's ``heap`` and ``lists`` for its two open lists.
+ON_HEAP = (True, None)
+ON_LISTS = (None, True)
+
+
+def queue_args(args: tuple, costed: bool = False) -> tuple:
+    """:func:`astar_study.kernels.best_first`'s ``(heap, lists)`` for a search with the
+    kernel's ``args`` (:func:`kernel_plan`), on a costmap where ``costed``:
+    :data:`ON_LISTS` where it runs on the bucket or the layered queue
+    (:func:`astar_study.kernels.queue_of`, never on a costmap), else :data:`ON_HEAP`.
+    Kept per distinct ``args`` (at most PLAN_LIMIT)."""
+    if costed:
+        return ON_HEAP
+    queues = _QUEUES.get(args)
+    if queues is None:
+        r = K.Rule(*args)
+        common = (r.connectivity, r.step_cost, r.heuristic, r.priority_unit, r.g_coef,
+                  r.weight, r.hp_coef, r.child_rule)
+        on = K.bucket_ok(*common) or K.layered_ok(*common, r.tie_break)
+        queues = ON_LISTS if on else ON_HEAP
+        if len(_QUEUES) >= PLAN_LIMIT:
+            _QUEUES.clear()
+        _QUEUES[args] = queues
+    return queues
+
+
 def search(
     grid,
     start,
@@ -325,11 +358,11 @@ def search(
     weight: float = 1.0,
     trace: bool = False,
     *,
-    optimal_child: str = "min_h",
-    compare: str = "g",
+    optimal_child: str = _MIN_H,
+    compare: str = _BY_G,
     reopen: bool = True,
     penalty_on_update: bool = False,
-    penalty_scale: float = 1.0,
+    penalty_scale: float = _ONE,
     costs=None,
 ) -> SearchResult:
     """Find a path on a grid with one of the best-first algorithms.
@@ -416,6 +449,18 @@ def search(
     >>> res.moves, round(res.cost, 3)
     (6, 6.828)
     """
+    quick = None
+    plain = (costs is None and trace is False and optimal_child is _MIN_H
+             and compare is _BY_G and reopen is True and penalty_on_update is False
+             and penalty_scale is _ONE)
+    if plain:  # every option but the weight left out: the checks passed before?
+        key = (algorithm, conventions, weight, type(weight))
+        try:
+            quick = _QUICK.get(key)
+        except TypeError:  # an unhashable argument: the checks say what is wrong with it
+            plain = False
+        if quick is not None:
+            return _quick(grid, start, goal, quick)
     arr = as_grid(grid)
     conv = as_conventions(conventions)
     cm = None
@@ -427,16 +472,92 @@ def search(
                              penalty_on_update, penalty_scale)
     if cm is not None:
         return _costed(arr, cm, s, t, algorithm, conv, args, live, trace)
+    if plain:  # valid: the next such call goes straight to _quick
+        if len(_QUICK) >= PLAN_LIMIT:
+            _QUICK.clear()
+        queues = queue_args(args)
+        _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues,
+                                    SPECIAL.get(algorithm), (queues, *map(type, args)))
+        return _quick(arr, s, t, quick)
     if algorithm in SPECIAL:
         return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
+    return _best_first(arr, s, t, NO_COSTS, algorithm, conv, args, live, trace)
+
+
+class Quick(NamedTuple):
+    """What :func:`search` needs of a call whose options it checked before
+    (:data:`_QUICK`)."""
+
+    algorithm: str
+    conventions: Conventions
+    args: tuple  # kernel_plan's
+    live: bool
+    queues: tuple  # queue_args's
+    runner: object  # SPECIAL's runner, or None for best_first
+    entry_key: tuple  # the types _quick's call to best_first varies in (_ENTRY)
+
+
+#: :func:`search`'s checked calls without costs, trace or any option but the weight:
+#: (algorithm, conventions as given, weight, its type) -> :class:`Quick`. The weight's type
+#: is in the key as in kernel_plan's (weight=True is an error, weight=1 is not). At most
+#: PLAN_LIMIT are kept.
+_QUICK: dict = {}
+
+
+#: best_first's compiled entry points for _quick's calls, by Quick.entry_key: the rest of
+#: their argument types never varies (a 1-D C-order bool grid, Python ints, the
+#: workspace's arrays, None). See entry_point.
+_ENTRY: dict = {}
+
+
+def entry_point(dispatcher, call: tuple):
+    """The compiled function Numba's ``dispatcher`` runs for the arguments ``call`` (its
+    CPython wrapper), or ``dispatcher`` itself where there is none (``NUMBA_DISABLE_JIT``,
+    or a Numba without ``overloads``).
+
+    Calling the wrapper skips the dispatcher's matching of the argument types to a
+    compiled signature, about a microsecond for best_first's 36 arguments (a third of
+    the call on a small map). The wrapper converts its arguments as that signature
+    says without checking their types, so a caller may call it only with arguments of
+    exactly the types of ``call``."""
+    try:
+        import numba
+
+        sig = tuple(numba.typeof(v) for v in call)
+        return dispatcher.overloads[sig].entry_point
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return dispatcher
+
+
+def _quick(grid, start, goal, quick: Quick) -> SearchResult:
+    """:func:`search` on options checked before (``quick``): only the grid and the
+    endpoints are checked, and the kernel's result goes straight into the SearchResult."""
+    arr = as_grid(grid)
+    s = as_cell(start, arr, "start")
+    t = as_cell(goal, arr, "goal")
+    algorithm, conv, args, live, (heap, lists), runner, _ = quick
+    if runner is not None:
+        return runner(algorithm, arr, s, t, conv, False)
     rows, cols = arr.shape
-    ws = for_best_first(rows, cols, args, trace, live)
+    ws = for_best_first(rows, cols, args, False, live)
     cells, base, open_list = ws.search_args(ws.take())
     query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
-    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace),
-                                      NO_COSTS))
-    ws.keep_heap(*out.heap)
-    return _result(out, cols, algorithm, conv, trace)
+    call = (query, args, cells, base, open_list, None, NO_COSTS, heap, lists)
+    run = _ENTRY.get(quick.entry_key)
+    if run is None:  # the first such call: through the dispatcher, which compiles
+        out = K.best_first(*call)
+        _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
+    else:
+        out = run(*call)
+    status, path, cost, length, expanded, generated, pushes, reopened, _, grown = out
+    if grown is not None:
+        ws.keep_heap(*grown)
+    counts = (expanded, generated, pushes, reopened)
+    if status == K.FOUND:
+        return SearchResult._of(True, path, cost, length, counts, None, algorithm, conv)
+    if status == K.PARENT_CYCLE:
+        raise _cycle(algorithm, None)
+    return SearchResult._of(False, path, math.nan, math.nan, counts, None, algorithm, conv)
 
 
 def _costed(arr, cm: Costmap, s, t, algorithm, conv, args, live, trace) -> SearchResult:
@@ -471,21 +592,28 @@ def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> Sea
     ws = for_best_first(rows, cols, args, trace, live)
     cells, base, open_list = ws.search_args(ws.take())
     query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
-    out = K.Result._make(K.best_first(query, args, cells, base, open_list, bool(trace),
-                                      costs))
-    ws.keep_heap(*out.heap)
+    out = K.Result._make(K.best_first(query, args, cells, base, open_list,
+                                      True if trace else None, costs,
+                                      *queue_args(args, costs is not None)))
+    if out.heap is not None:
+        ws.keep_heap(*out.heap)
     return _result(out, cols, algorithm, conv, trace)
+
+
+def _cycle(algorithm: str, frame) -> SearchError:
+    """The error of a search whose parent pointers form a cycle (trace ``frame``)."""
+    return SearchError(
+        f"{algorithm}: the parent pointers form a cycle, so no path can be read back. "
+        "This happens only with compare='f' (the literal reading), where an entry can "
+        "be 'improved' by a longer route; use compare='g'.",
+        trace=frame,
+    )
 
 
 def _result(out: K.Result, cols, algorithm, conv, trace) -> SearchResult:
     frame = trace_frame(out.trace, cols) if trace else None
     if out.status == K.PARENT_CYCLE:
-        raise SearchError(
-            f"{algorithm}: the parent pointers form a cycle, so no path can be read back. "
-            "This happens only with compare='f' (the literal reading), where an entry can "
-            "be 'improved' by a longer route; use compare='g'.",
-            trace=frame,
-        )
+        raise _cycle(algorithm, frame)
     # Numba returns its int64 and float64 results as Python int and float already; the
     # path is (row, col) cells from the kernel, (0, 2) if not found.
     counts = (out.expanded, out.generated, out.pushes, out.reopened)

@@ -102,11 +102,11 @@ def test_search_many_links_the_search_where_no_address_is_had(monkeypatch):
 
 
 @numba.njit
-def _search_or_fail(query, rule, cells, base, open_list, trace_on, costs):
+def _search_or_fail(query, rule, cells, base, open_list, trace, costs, heap, lists):
     """best_first, but a MemoryError for queries from cell 5 (as a heap that cannot grow)."""
     if query[3] == 5:
         raise MemoryError("no room")
-    return K.best_first(query, rule, cells, base, open_list, trace_on, costs)
+    return K.best_first(query, rule, cells, base, open_list, trace, costs, heap, lists)
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
@@ -124,7 +124,8 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
     starts = [(0, 1), (0, 5), (1, 0), (2, 2)]  # cells 1, 5 (fails), 6, 14
     goals = [(5, 5)] * 4
     _, args = batch._kernel_args("astar", "movingai", 1.0, {})
-    real = batch.search_function(args)
+    queues = batch.queue_args(args)  # as search_many passes them
+    real = batch.search_function(args, False, queues)
     sig = real.signature()
     _search_or_fail.compile(sig.args)
     addr = _get_wrapper_address(_search_or_fail, sig)
@@ -144,7 +145,7 @@ def test_search_many_raises_when_a_search_runs_out_of_memory(monkeypatch):
         out_f = np.zeros((4, 2))
         K.batch_search(Failing(), (flat, np.zeros(1, np.int64), np.array([6]), np.array([6])),
                        None, np.zeros(4, np.int64), np.array([1, 5, 6, 14]), np.full(4, 35),
-                       args, workers, out_i, out_f)
+                       args, workers, out_i, out_f, queues)
         return out_i, out_f
 
     # One worker takes the queries in order: 0 runs, 1 fails, 2 and 3 are never taken.

@@ -36,7 +36,7 @@ if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
 
 @njit(parallel=True, **JIT)
 def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, out_i,
-                 out_f):
+                 out_f, queues):
     """Run queries ``q`` on grid ``grid_of[q]`` in parallel.
 
     ``maps`` is (flat, offsets, rows, cols): grid ``i`` is ``flat[offsets[i]:]``,
@@ -54,17 +54,19 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
     make the threads wait on the allocator's shared state). Writes (status, moves,
     expanded, generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``,
     by query, so the result does not depend on which worker ran what. ``rule`` is the
-    plain tuple of a :class:`~astar_study.kernels.core.Rule`.
+    plain tuple of a :class:`~astar_study.kernels.core.Rule`, and ``queues`` best_first's
+    ``(heap, lists)`` (the heap where ``costs`` is not None).
 
     ``search_fn`` is :func:`best_first` itself or, as :func:`astar_study.batch.search_many`
     passes it, its first-class function (:func:`astar_study.batch.search_function`),
     called through its address. On a cold start every jitted level re-optimises the
     search loop it links; called through an address, the loop is not linked, and this
     function compiles without it. Through an address an exception inside the call is
-    printed, ignored and returned as zeros, so a call that returns an empty heap (a
-    MemoryError while growing it or the path: the only exception the search can raise)
-    marks its query ``OUT_OF_MEMORY`` and stops every worker; queries not run keep
-    ``OUT_OF_MEMORY`` too, and the caller raises.
+    printed, ignored and returned as zeros, so a call that returns a path of no
+    columns (every path has two, read_path's; a MemoryError while growing the heap or
+    the path: the only exception the search can raise) marks its query
+    ``OUT_OF_MEMORY`` and stops every worker; queries not run keep ``OUT_OF_MEMORY``
+    too, and the caller raises.
 
     Queries are taken one at a time, not in fixed shares, because Numba schedules
     ``prange`` statically (thread k of t runs the k-th contiguous t-th of the iterations)
@@ -101,12 +103,15 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
             nr = rows[gi]
             nc = cols[gi]
             query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q])
-            res = Result(*search_fn(query, rule, cells, stamp, open_list, NO_TRACE,
-                                    costs_of_grid(costs, gi, nr * nc)))
-            if res.heap[0].shape[0] == 0:  # the call raised (see above): no heap is empty
+            res = Result(*search_fn(query, rule, cells, stamp, open_list, None,
+                                    costs_of_grid(costs, gi, nr * nc), queues[0],
+                                    queues[1]))
+            if res.path.shape[1] == 0:  # the call raised (see above): a path has 2 columns
                 fetch_add(taken, nq)  # no worker takes another query
                 break
-            open_list = res.heap + open_list[4:]  # the heap, grown if it needed room
+            grown = res.heap
+            if grown is not None:  # the heap, grown where it needed room
+                open_list = grown + open_list[4:]
             stamp = restamp(mark, stamp)
             out_i[q, 1] = res.path.shape[0] - 1 if res.status == FOUND else -1
             out_i[q, 2] = res.expanded
@@ -120,7 +125,7 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
 
 
 @njit(**JIT)
-def repeat_search(query, rule, times, cells, base, open_list, costs):
+def repeat_search(query, rule, times, cells, base, open_list, costs, heap=True, lists=None):
     """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
     :func:`astar_study.search` runs it: a workspace already touched, so no timed query
     pays the page faults of fresh memory. Arguments as :func:`best_first`'s. Returns
@@ -129,8 +134,11 @@ def repeat_search(query, rule, times, cells, base, open_list, costs):
     last = 0
     stamp = base
     for _ in range(times):
-        res = Result(*best_first(query, rule, cells, stamp, open_list, NO_TRACE, costs))
-        open_list = res.heap + open_list[4:]  # the heap, grown if it needed room
+        res = Result(*best_first(query, rule, cells, stamp, open_list, None, costs, heap,
+                                 lists))
+        grown = res.heap
+        if grown is not None:  # the heap, grown where it needed room
+            open_list = grown + open_list[4:]
         stamp = restamp(mark, stamp)
         last = res.expanded
     return last, stamp, open_list[:4]

@@ -173,8 +173,9 @@ class Result(NamedTuple):
     generated: int  # distinct cells ever put in the open list
     pushes: int  # all insertions
     reopened: int  # closed cells moved back to the open list
-    trace: np.ndarray  # float64, shape (events, 8): only filled when tracing
-    heap: tuple  # (hf, ht, hs, hc): the heap arrays, grown if the search needed room
+    trace: np.ndarray | None  # float64, shape (events, 8), when tracing; else None
+    heap: tuple | None  # (hf, ht, hs, hc): the heap's new arrays where the search grew
+    #                     them, else None (the workspace's are still the heap)
 
 
 class Priority(NamedTuple):
@@ -395,10 +396,11 @@ def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f, h_scale):
 
 
 @njit(inline="always")
-def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on, costed,
-                h_scale):
+def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr, trace,
+                costed, h_scale):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
-    ``ol`` the open list's pointers (queues.pointers), and trace its push (and its goal
+    ``ol`` the open list's pointers (queues.pointers) of the ``queue`` best_first's
+    ``heap`` and ``lists`` allow, and trace its push (and its goal
     event if it is the goal) in ``tr``; h is times ``h_scale``, and ``costed`` searches
     keep ``live`` keys. Returns (h(start), f(start), the queue's first level or ring
     position, trace rows written)."""
@@ -416,26 +418,27 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on, co
     cells.pmove[start] = NO_MOVE
     cells.fval[start] = f0
     cells.mark[start] = open_s
-    if trace_on:
+    if trace is not None and trace:
         cells.vcell[start] = 0.0
     if costed or not stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule):
         cells.live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
     tie = rule.tie_break
     level = np.int64(0)
-    if queue == Queue.LAYERED:
-        level = layer_start(ol, start, f0)
-    elif queue == Queue.BUCKET:
-        level = np.int64(f0)
-        by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
-        bucket_start(ol, levels, start, level, np.int64(h0) if by_h else np.int64(0),
-                     tie == TieBreak.LIFO)
-    else:  # the heap's one entry (what _heap_push writes into an empty heap)
+    if heap is not None:  # the heap's one entry (what _heap_push writes into an empty heap)
         ol.hf[0] = f0
         ol.ht[0] = h0 if tie == TieBreak.SMALLER_H else 0.0
         ol.hs[0] = 0
         ol.hc[0] = start
+    if lists is not None:
+        if queue == Queue.LAYERED:
+            level = layer_start(ol, start, f0)
+        else:  # the bucket queue
+            level = np.int64(f0)
+            by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
+            bucket_start(ol, levels, start, level, np.int64(h0) if by_h else np.int64(0),
+                         tie == TieBreak.LIFO)
     ntr = 0
-    if trace_on:
+    if trace is not None and trace:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, f0)
         ntr = 1
         if start == q.goal:
@@ -446,7 +449,7 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on, co
 
 
 @njit(**JIT)
-def best_first(query, rule, cells, base, open_list, trace_on, costs):
+def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lists=None):
     """Best-first search on a flat grid: every algorithm of the module docstring.
 
     One query in a caller-owned workspace. The open list is the bucket queue where
@@ -475,12 +478,25 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     open_list : tuple
         The fields of :class:`~astar_study.kernels.queues.OpenList`, of the same
         workspace.
-    trace_on : bool
-        Record every push, update, pop, reopen and goal event.
+    trace : bool or None
+        Record every push, update, pop, reopen and goal event (True), or not: None, a
+        type of its own, whose specialisation holds no trace code (every piece of it sits
+        under a test of ``trace is not None``, decided when it compiles, as ``costs``'s).
+        False records nothing too, but compiles the trace code.
     costs : Costs or None
         The query's costmap (:class:`Costs`, a named tuple: costed searches pay its
         typing), or None for none: the specialisation without costmap code (module
         docstring). With costs, ``cells`` must hold ``live``.
+    heap, lists : True or None
+        The open list: ``heap`` True and ``lists`` None (the defaults) for the binary
+        heap, ``heap`` None and ``lists`` True for the bucket or the layered queue, where
+        :func:`queue_of` allows one of them and there is no costmap on
+        (:func:`astar_study.search.queue_args` says). The heap gives the same pops in
+        the same order, only slower where a list queue applies. Typed apart as
+        ``trace``: Numba decides a test of ``x is None`` when it compiles only where
+        ``x`` is None, so each queue's code sits under a test of its own argument, and
+        the specialisation of each holds none of the other's: the first search of a
+        rule compiles only the queue it runs.
 
     Returns
     -------
@@ -526,7 +542,7 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     rule = Rule(*rule)
     q = Query(blocked, rows, cols, start, goal)
     cells = Cells(*cells)
-    heap = OpenList(*open_list)  # the heap's arrays are replaced where they need room
+    olist = OpenList(*open_list)  # the heap's arrays are replaced where they need room
     # The hot loop indexes arrays, and its inlined helpers get pointers (jit.pointer).
     g, fval, mark, pmove, live, vcell = (cells.g, cells.fval, cells.mark, cells.pmove,
                                          cells.live, cells.vcell)
@@ -541,8 +557,13 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
         if costed:
             h_scale = costs.h_scale
     pri = _priority(rule, goal, cols, costed)
-    # Float sums of cell costs are neither counts nor integers: the heap (module docstring).
-    queue = Queue.HEAP if costed else queue_of(rule)
+    # The caller passes lists only where queue_of(rule) is the bucket or the layered queue,
+    # and never with a costmap on (float sums of cell costs are neither counts nor
+    # integers: the heap, module docstring).
+    if lists is not None:  # (decided when it compiles: see lists)
+        queue = queue_of(rule)
+    else:
+        queue = Queue.HEAP
     bucket = queue == Queue.BUCKET
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
@@ -554,13 +575,13 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     nnb = 8 if rule.connectivity == 8 else 4
     conn_bits = np.int64(0xFF) if rule.connectivity == 8 else np.int64(CONN4_BITS)
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
-    tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
+    tr = np.empty((256 if trace is not None and trace else 1, TRACE_COLUMNS), dtype=np.float64)
     # the layered queue's sort scratch (a 1-entry stand-in for the other queues)
     lkey = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.float64)
     lid = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.int64)
 
-    h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, levels,
-                                     open_s, tr, trace_on, costed, h_scale)
+    h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(olist), queue, heap,
+                                     lists, levels, open_s, tr, trace, costed, h_scale)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
     # costmap V is in cost units, times the smallest cost as h is, so that scaling every
@@ -578,38 +599,42 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     reopened = 0
     status = FOUND if start == goal else NOT_FOUND
 
+    grown = False  # the heap replaced by larger arrays
     more = True
     while more:  # the hot loop, then room for it outside (never grown inside, see Notes)
-        ol = pointers(heap)  # (again after the heap was replaced)
-        cap = heap.hf.shape[0]
+        ol = pointers(olist)  # (again after the heap was replaced)
+        cap = olist.hf.shape[0]
         more = False
         while (in_queue > 0 if monotone else size > 0) and status == NOT_FOUND:
-            if size + nnb > cap or (trace_on and ntr + nnb + 2 > tr.shape[0]):
+            if size + nnb > cap or (trace is not None and trace and ntr + nnb + 2 > tr.shape[0]):
                 more = True
                 break
             key = 0  # the popped entry's sequence key (heap: for the live test)
-            if bucket:
-                e, level = bucket_pop(ol, level, levels)
-                in_queue -= 1
-                x = ol.hc[np.uint64(e)]
-                f = float(level)
-            elif layered:  # the layer's front, or the next layer
-                if lhead < 0:
-                    lhead, _, level, stale, free = _next_layer(
-                        heap.hf, heap.ht, heap.hs, heap.hc, heap.bhead, heap.btail, level,
-                        lkey, lid, mark, closed_s, free)
-                    in_queue -= stale
-                    if lhead < 0:
-                        continue  # every entry at that f was stale: the next f
-                e, lhead, free = layer_pop(ol, lhead, free)
-                in_queue -= 1
-                x = ol.hc[np.uint64(e)]
-                f = ol.hf[np.uint64(e)]
-                ng = 0
-            else:
+            x = np.int32(0)  # the popped cell and its f (set by one queue's code below)
+            f = 0.0
+            if heap is not None:  # (decided when it compiles, as the lists test: see heap)
                 key = ol.hs[0]
                 f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
                 size -= 1
+            if lists is not None:
+                if bucket:
+                    e, level = bucket_pop(ol, level, levels)
+                    in_queue -= 1
+                    x = ol.hc[np.uint64(e)]
+                    f = float(level)
+                else:  # layered: the layer's front, or the next layer
+                    if lhead < 0:
+                        lhead, _, level, stale, free = _next_layer(
+                            olist.hf, olist.ht, olist.hs, olist.hc, olist.bhead, olist.btail,
+                            level, lkey, lid, mark, closed_s, free)
+                        in_queue -= stale
+                        if lhead < 0:
+                            continue  # every entry at that f was stale: the next f
+                    e, lhead, free = layer_pop(ol, lhead, free)
+                    in_queue -= 1
+                    x = ol.hc[np.uint64(e)]
+                    f = ol.hf[np.uint64(e)]
+                    ng = 0
             ux = np.uint64(x)
             if mark[ux] == closed_s:
                 continue  # stale entry: the cell was closed since
@@ -624,22 +649,23 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
             mark[ux] = closed_s
             expanded += 1
             xn = _node(pri, pointer(g), gbits, ux, cols, h_scale)
-            if trace_on:
+            if trace is not None and trace:
                 _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
                                  vcell[x], f, h_scale)
                 ntr += 1
             if rule.goal_test == GoalTest.EXPAND and x == goal:
                 status = FOUND
-                if trace_on:
+                if trace is not None and trace:
                     _record_expanded(tr, ntr, EV_GOAL_T, np.int64(x), xn, pmove, pri, cols,
                                      vcell[x], f, h_scale)
                     ntr += 1
                 break
 
-            # Modified A*: the optimal child P and this expansion's penalty V (§4.5).
+            # Modified A*: the optimal child P and this expansion's penalty V (§4.5);
+            # never on the list queues (bucket_ok, layered_ok: no child rule).
             v = 0.0
             p_child = -1
-            if rule.child_rule != ChildRule.NONE:
+            if heap is not None and rule.child_rule != ChildRule.NONE:
                 v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit, costs,
                                             h_scale)
 
@@ -692,43 +718,51 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                     pmove[uy] = k
                     fval[uy] = fy
                 mark[uy] = open_s
-                if trace_on:
+                if trace is not None and trace:
                     vcell[uy] = vy
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, xn.h, vy, fy)
                     ntr += 1
-                if bucket:  # f and h are integers here (bucket_ok)
-                    bucket_push(ol, size, y, np.int64(fy),
-                                np.int64(hy) if by_h else np.int64(0), lifo, levels)
-                    size += 1
-                    in_queue += 1
-                elif layered:
-                    lhead, ng, free, size = layer_push(
-                        ol, y, fy, tie_key(rule.tie_break, gy, hy), (lhead, ng, free, size), f)
-                    in_queue += 1
-                else:
+                if heap is not None:  # (decided when it compiles: see heap)
                     key = -seq if lifo else seq  # (push_entry's steps)
                     _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
                                tie_key(rule.tie_break, gy, hy), key, y)
                     if not by_f:
                         live[uy] = key
                     size += 1
+                if lists is not None:
+                    if bucket:  # f and h are integers here (bucket_ok)
+                        bucket_push(ol, size, y, np.int64(fy),
+                                    np.int64(hy) if by_h else np.int64(0), lifo, levels)
+                        size += 1
+                        in_queue += 1
+                    else:  # layered
+                        lhead, ng, free, size = layer_push(
+                            ol, y, fy, tie_key(rule.tie_break, gy, hy),
+                            (lhead, ng, free, size), f)
+                        in_queue += 1
                 seq += 1
                 pushes += 1
                 if rule.goal_test == GoalTest.GENERATE and y == goal:
                     status = FOUND
-                    if trace_on:
+                    if trace is not None and trace:
                         _record(tr, ntr, EV_GOAL_T, np.int64(y), np.int64(x),
                                 gy, hy, xn.h, vy, fy)
                         ntr += 1
                     break
 
         if more:  # the heap replaced where it needed room (and its views, above)
-            hf, ht, hs, hc, tr = make_room(heap.hf, heap.ht, heap.hs, heap.hc, tr, size, ntr,
-                                           nnb, trace_on)
-            heap = OpenList(hf, ht, hs, hc, heap.bhead, heap.btail, heap.bcount, heap.bmin)
+            hf, ht, hs, hc, tr = make_room(olist.hf, olist.ht, olist.hs, olist.hc, tr, size, ntr,
+                                           nnb, trace is not None and trace)
+            grown = grown or hf.shape[0] != olist.hf.shape[0]
+            olist = OpenList(hf, ht, hs, hc, olist.bhead, olist.btail, olist.bcount,
+                             olist.bmin)
     # With compare on g the parents form a tree (g strictly drops along every pointer);
     # with compare on f a cycle is possible and reported (read_path).
     status, path, cost, length = read_path(status, pmove, start, goal, rows * cols, cols,
                                            rule.step_cost, costs)
-    return (status, path, cost, length, expanded, generated, pushes, reopened,
-            tr[:ntr].copy(), (heap.hf, heap.ht, heap.hs, heap.hc))
+    # None where not traced and where the heap kept its arrays: every array returned is
+    # boxed, a few hundred nanoseconds each, a sizeable share of a small search's call.
+    trace_out = tr[:ntr].copy() if trace is not None and trace else None
+    heap_out = (olist.hf, olist.ht, olist.hs, olist.hc) if grown else None
+    return (status, path, cost, length, expanded, generated, pushes, reopened, trace_out,
+            heap_out)

@@ -1,0 +1,143 @@
+"""search()'s quick path (options checked before), best_first's typed-apart trace and open
+list, and its results without the arrays it did not change."""
+
+from __future__ import annotations
+
+import importlib
+import re
+
+import numpy as np
+import pytest
+
+import astar_study as ast
+from astar_study import kernels as K
+from astar_study.workspace import Workspace
+from invariants import digest
+
+S = importlib.import_module("astar_study.search")  # (ast.search is the function)
+PYASTAR2D = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
+
+
+def _grid(seed, size=24, density=0.25):
+    g = np.random.default_rng(seed).random((size, size)) < density
+    g[0, 0] = g[-1, -1] = False
+    return g
+
+
+@pytest.mark.parametrize("conv", ["thesis", "movingai"])
+def test_quick_path_equals_the_checked_path(conv):
+    """Every algorithm: the first call (checked, then kept) and the next (quick) equal a
+    call whose options are equal but not the defaults' own objects (checked every time)."""
+    grid = _grid(1)
+    end = (23, 23)
+    for algorithm in ast.ALGORITHMS:
+        try:
+            first = ast.search(grid, (0, 0), end, algorithm, conv)
+        except ast.AlgorithmError as exc:  # (JPS and Theta* refuse THESIS): every time
+            for options in ({}, {"penalty_scale": float("1.0")}):
+                with pytest.raises(ast.AlgorithmError, match=re.escape(str(exc))):
+                    ast.search(grid, (0, 0), end, algorithm, conv, **options)
+            continue
+        second = ast.search(grid, (0, 0), end, algorithm, conv)
+        slow = ast.search(grid, (0, 0), end, algorithm, conv, penalty_scale=float("1.0"))
+        assert digest(first) == digest(second) == digest(slow), algorithm
+        assert first.algorithm == second.algorithm == algorithm
+        assert second.conventions == first.conventions == slow.conventions
+
+
+def test_quick_path_still_checks_the_grid_and_the_endpoints():
+    grid = np.zeros((5, 5), bool)
+    grid[2, 2] = True
+    ast.search(grid, (0, 0), (4, 4), "astar", "movingai")  # kept
+    with pytest.raises(ast.EndpointError, match="is an obstacle"):
+        ast.search(grid, (2, 2), (4, 4), "astar", "movingai")
+    with pytest.raises(ast.EndpointError, match="outside the grid"):
+        ast.search(grid, (0, 0), (5, 4), "astar", "movingai")
+    with pytest.raises(ast.EndpointError, match="pair of integers"):
+        ast.search(grid, (0, 0), "a4", "astar", "movingai")
+    with pytest.raises(ast.GridError, match="2-D"):
+        ast.search(np.zeros((2, 2, 2), bool), (0, 0), (1, 1), "astar", "movingai")
+    # another grid type is converted as before: a read-only view, ints, a list
+    ro = grid.copy()
+    ro.setflags(write=False)
+    want = digest(ast.search(grid, (0, 0), (4, 4), "astar", "movingai"))
+    assert digest(ast.search(ro, (0, 0), (4, 4), "astar", "movingai")) == want
+    assert digest(ast.search(grid.astype(int), (0, 0), (4, 4), "astar", "movingai")) == want
+    assert digest(ast.search(grid.tolist(), (0, 0), (4, 4), "astar", "movingai")) == want
+
+
+def test_quick_path_keeps_a_heap_the_search_grew():
+    """A search whose heap outgrows the workspace's returns the grown arrays; the
+    workspace keeps them, and the next searches agree with the checked path."""
+    from astar_study import workspace as W
+
+    W.release()
+    grid = np.zeros((120, 120), bool)  # Dijkstra on the heap pushes about every cell
+    runs = [ast.search(grid, (0, 0), (119, 119), "dijkstra", "thesis") for _ in range(3)]
+    ws = W.workspace(grid.size, sum(grid.shape))
+    assert ws.open_list.hf.shape[0] > max(1024, grid.size // 8)  # grown and kept
+    slow = ast.search(grid, (0, 0), (119, 119), "dijkstra", "thesis",
+                      penalty_scale=float("1.0"))
+    assert len({digest(r) for r in runs + [slow]}) == 1
+    assert runs[0].found and runs[0].pushes > 1024
+
+
+def test_best_first_returns_none_for_what_it_did_not_make():
+    """No trace array unless traced, no heap unless it grew."""
+    grid = np.zeros((6, 6), bool)
+    args, live = S.kernel_plan("astar", ast.THESIS)
+    ws = Workspace(36, 12, live, True)
+    query = (grid.reshape(-1), 6, 6, 0, 35)
+    out = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None, None))
+    assert out.status == K.FOUND and out.trace is None and out.heap is None
+    traced = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), True,
+                                         None))
+    assert traced.trace.shape[1] == K.TRACE_COLUMNS and len(traced.trace) > 0
+    assert traced.expanded == out.expanded and traced.heap is None
+
+
+def test_queue_args_pick_the_list_queues_only_where_queue_of_does():
+    plan = {name: S.kernel_plan("astar", conv)[0]
+            for name, conv in (("thesis", ast.THESIS), ("movingai", ast.MOVINGAI),
+                               ("pyastar2d", PYASTAR2D))}
+    assert S.queue_args(plan["thesis"]) == S.ON_HEAP
+    assert S.queue_args(plan["movingai"]) == S.ON_LISTS
+    assert S.queue_args(plan["pyastar2d"]) == S.ON_LISTS
+    assert S.queue_args(plan["movingai"], costed=True) == S.ON_HEAP
+    assert S.queue_args(S.kernel_plan("modified_astar", ast.MOVINGAI)[0]) == S.ON_HEAP
+
+
+@pytest.mark.parametrize("conv", [ast.MOVINGAI, PYASTAR2D, ast.MOVINGAI.replace(
+    corner_cutting="allowed")], ids=["movingai", "pyastar2d", "octile-corner-cut"])
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra", "bfs"])
+def test_the_heap_pops_as_the_list_queues_do(conv, algorithm):
+    """The same query on the heap and on the list queue (best_first's heap / lists):
+    the same status, path, cost and counts (the kernels' docstring: the same pops in
+    the same order)."""
+    args, live = S.kernel_plan(algorithm, conv)
+    if S.queue_args(args) != S.ON_LISTS:
+        pytest.skip("no list queue for this rule")
+    for seed in range(6):
+        grid = _grid(seed, 30, 0.3)
+        query = (grid.reshape(-1), 30, 30, 0, 899)
+        outs = []
+        for queues in (S.ON_HEAP, S.ON_LISTS):
+            ws = Workspace(900, 60, live, False)
+            out = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None,
+                                              None, *queues))
+            outs.append((out.status, out.path.tolist(), out.cost, out.expanded,
+                         out.generated, out.pushes, out.reopened))
+        assert outs[0] == outs[1], seed
+
+
+def test_the_quick_path_calls_the_compiled_entry_point():
+    grid = np.zeros((4, 4), bool)
+    for _ in range(2):
+        ast.search(grid, (0, 0), (3, 3), "astar", "movingai")
+    quick = S._QUICK[("astar", "movingai", 1.0, float)]
+    run = S._ENTRY[quick.entry_key]
+    import numba
+
+    if not numba.config.DISABLE_JIT:
+        assert run is not K.best_first  # the compiled wrapper, not the dispatcher
+
