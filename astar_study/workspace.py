@@ -32,8 +32,8 @@ _local = threading.local()
 
 
 class Workspace:
-    """The arrays of :func:`astar_study.kernels.workspace_arrays` and the stamp base of
-    the next query on them.
+    """The arrays of :func:`astar_study.kernels.workspace_arrays` (allocated by
+    :func:`arrays`) and the stamp base of the next query on them.
 
     Parameters
     ----------
@@ -58,7 +58,7 @@ class Workspace:
 
     def __init__(self, n: int, span: int, live: bool, vcell: bool):
         self.n, self.span, self.live, self.vcell = int(n), int(span), bool(live), bool(vcell)
-        cells, open_list = K.workspace_arrays(self.n, self.span, self.live, self.vcell)
+        cells, open_list = arrays(self.n, self.span, self.live, self.vcell)
         self.cells = K.Cells(*cells)
         self.open_list = K.OpenList(*open_list)
         self._plain = (cells, open_list)  # as best_first takes them (search_args)
@@ -110,6 +110,24 @@ class Workspace:
         if hf is not self.open_list.hf:
             self.open_list = self.open_list._replace(hf=hf, ht=ht, hs=hs, hc=hc)
             self._plain = (self._plain[0], tuple(self.open_list))
+
+
+def arrays(n: int, span: int, live: bool, vcell: bool) -> tuple:
+    """:func:`astar_study.kernels.workspace_arrays`'s arrays, the same dtypes and sizes,
+    allocated by NumPy (``tests/test_quick.py`` compares the two): a first search then
+    does not compile that function (about a tenth of the first A*'s compile), which only
+    the batch's workers, inside jitted code, need. As there, only ``mark`` and ``vcell``
+    are zeroed (np.zeros: pages of zeros, not written until a search writes them)."""
+    m = max(K.RING * (span + 1), K.LAYER_RING)
+    cap = max(1024, n // 8)
+    cells = (np.empty(n, np.float64), np.empty(n, np.float64), np.empty(n, np.int32),
+             np.zeros(n, np.uint8), np.zeros(n if vcell else 1, np.float64),
+             np.empty(n if live else 1, np.int32), np.empty(n, np.uint8))
+    open_list = (np.empty(cap, np.float64), np.empty(cap, np.float64),
+                 np.empty(cap, np.int64), np.empty(cap, np.int32), np.empty(m, np.int32),
+                 np.empty(m, np.int32), np.empty(K.RING, np.int64),
+                 np.empty(K.RING, np.int64))
+    return cells, open_list
 
 
 def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Workspace:

@@ -141,3 +141,18 @@ def test_the_quick_path_calls_the_compiled_entry_point():
     if not numba.config.DISABLE_JIT:
         assert run is not K.best_first  # the compiled wrapper, not the dispatcher
 
+
+@pytest.mark.parametrize("live,vcell", [(False, False), (True, True)])
+def test_python_workspace_arrays_are_the_kernels(live, vcell):
+    """workspace.arrays (NumPy) allocates what kernels.workspace_arrays does (the batch's
+    workers): the same dtypes and sizes, mark and vcell zeroed."""
+    from astar_study import workspace as W
+
+    for n, span in ((1, 2), (100, 20), (50_000, 500)):
+        ours = W.arrays(n, span, live, vcell)
+        theirs = K.workspace_arrays(n, span, live, vcell)
+        for mine, jitted in zip(ours[0] + ours[1], theirs[0] + theirs[1], strict=True):
+            assert mine.dtype == jitted.dtype and mine.shape == jitted.shape
+            assert mine.flags.c_contiguous and mine.flags.writeable
+        cells = K.Cells(*ours[0])
+        assert not cells.mark.any() and not cells.vcell.any()
