@@ -43,15 +43,18 @@ $(VENV)/.installed-docs: pyproject.toml | $(BIN)/python
 # (--lf) before the step fails.
 NBMAKE = ASTAR_STUDY_FAST=1 $(BIN)/python -m pytest -q --nbmake --nbmake-timeout=300 notebooks/
 
-# The linter, the unit tests, then the notebooks.
+# The linter, the kernels compiled into the cache (in parallel processes: `astar-study
+# warmup`), the unit tests, then the notebooks.
 test: $(VENV)/.installed-test numba-cache
 	$(BIN)/python -m ruff check .
+	$(BIN)/astar-study warmup
 	$(BIN)/python -m pytest -q
 	$(NBMAKE) || { echo "== running the failed notebooks once more (see the Makefile) =="; \
 		$(NBMAKE) --lf; }
 
 # The package's main job: every notebook with full parameters (see README).
 reproduce: $(VENV)/.installed-reproduce numba-cache
+	$(BIN)/astar-study warmup
 	$(BIN)/astar-study reproduce
 
 # The documentation site, into docs/_build/html (open its index.html): the pages of docs/,

@@ -38,6 +38,7 @@ from .study.experiment import (
     summarize,
 )
 from .study.scenarios import run_scenarios
+from .warmup import warmup
 
 __version__ = "0.1.0"
 
@@ -92,6 +93,7 @@ __all__ = [
     "search",
     "search_many",
     "time_query",
+    "warmup",
     "write_ros_map",
 ]
 

@@ -20,6 +20,7 @@ from .study.outputs import write_results
 from .study.reproduce import main as reproduce
 from .study.scenarios import missed_optima, run_scenarios, summary
 from .viz.grid import render_text
+from .warmup import warmup
 
 USAGE_ERROR = 2
 
@@ -101,6 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("reproduce", help="execute every notebook of the clone of the repository "
                    "around the current folder (what `make reproduce` runs)")
+    w = sub.add_parser("warmup", help="compile every kernel into Numba's cache, in parallel "
+                       "processes (what `make test` and `make reproduce` run first)")
+    w.add_argument("--processes", type=int, help="processes at a time (default: the CPUs)")
     return p
 
 
@@ -197,6 +201,11 @@ def main(argv=None) -> int:
             return _scen(args)
         if args.command == "search":
             return _search(args)
+        if args.command == "warmup":
+            if args.processes is not None and args.processes < 1:
+                raise _UsageError("astar-study warmup: --processes must be >= 1")
+            warmup(processes=args.processes)
+            return 0
         return reproduce([])
     except _UsageError as exc:
         print(str(exc), file=sys.stderr)
