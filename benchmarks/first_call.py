@@ -1,23 +1,25 @@
 """The first call of each kernel, cold (empty Numba cache) and warm, beside ``plain``'s.
 
     python benchmarks/first_call.py [CHECKOUT] [--rounds 3] [--kernels astar plain ...]
+        [--old OLD_CHECKOUT --old-kernels astar] [--warmup]
 
 Each run is a fresh ``python -c`` with ``PYTHONPATH`` set to the checkout (default: the
-one this script belongs to) that imports the package and makes one call of one kernel on
-an 8 x 8 map, timing the import and the call from inside. A cold run gets a new, empty
+one this script belongs to) that imports the package, compiles a trivial function
+(Numba's own start-up, which the first compile of a process pays whatever it compiles)
+and makes one call of one kernel on an 8 x 8 map, timing each step from inside, in wall
+and in the process's CPU time (on a shared machine less noisy than wall time: time the
+CPU spends on other work does not count). A cold run gets a new, empty
 ``NUMBA_CACHE_DIR``; the warm run after it reuses that cache, so it loads what the cold
 run compiled. The kernels alternate within each round (their order reversed on odd
-rounds), so that a slow spell of a shared machine falls on several of them.
+rounds), so that a slow spell of a shared machine falls on several of them; ``--old``
+adds runs of another checkout (rows ``old:KERNEL``) to the alternation.
 
 ``plain`` is the straightforward Numba A* (:mod:`astar_study.kernels.plain`), the
 yardstick of the first-call target: the first A* ``search`` on an empty cache at most 4
-times ``plain``'s first call, the import excluded on both sides (both import the package;
-Numba's own start-up, paid by whichever kernel compiles first in a process, is in both
-calls). With ``--warmup`` every cold run first runs ``astar_study.warmup()`` (timed
-apart): the call is then a load from the cache the warm-up filled.
-
-Prints every run, then per kernel the median (and range) of the import, the cold call and
-the warm call, and the ratio of each kernel's median cold call to ``plain``'s.
+times ``plain``'s first call in the same run. The ratio is printed on the calls alone
+(``cold CPU/plain``) and with Numba's start-up added to both (``with start/plain``).
+With ``--warmup`` every cold run first runs ``astar_study.warmup()`` (timed apart): the
+call is then a load from the cache the warm-up filled.
 """
 
 from __future__ import annotations
@@ -85,17 +87,25 @@ def main(argv=None) -> int:
     p.add_argument("--kernels", nargs="+", choices=sorted(CALLS), default=list(DEFAULT))
     p.add_argument("--warmup", action="store_true",
                    help="run astar_study.warmup() before each cold call")
+    p.add_argument("--old", metavar="CHECKOUT",
+                   help="also run --old-kernels on this checkout, alternated with the first "
+                   "(its rows are labelled old:KERNEL)")
+    p.add_argument("--old-kernels", nargs="+", choices=sorted(CALLS), default=["astar"])
     a = p.parse_args(argv)
-    cold = {k: [] for k in a.kernels}
-    warm = {k: [] for k in a.kernels}
+    runs = [(k, a.checkout, k) for k in a.kernels]
+    if a.old:
+        runs += [(f"old:{k}", a.old, k) for k in a.old_kernels]
+    labels = [label for label, _, _ in runs]
+    cold = {k: [] for k in labels}
+    warm = {k: [] for k in labels}
     for i in range(a.rounds):
-        order = a.kernels if i % 2 == 0 else a.kernels[::-1]
-        for kernel in order:
+        for label, checkout, kernel in (runs if i % 2 == 0 else runs[::-1]):
             with tempfile.TemporaryDirectory(prefix="first_call_cache_") as cache:
-                c = run(a.checkout, kernel, cache, a.warmup)
-                w = run(a.checkout, kernel, cache)
-            cold[kernel].append(c)
-            warm[kernel].append(w)
+                c = run(checkout, kernel, cache, a.warmup)
+                w = run(checkout, kernel, cache)
+            cold[label].append(c)
+            warm[label].append(w)
+            kernel = label
             extra = f" (after warmup {c['warmup']:.2f})" if a.warmup else ""
             print(f"round {i} {kernel:14s} import {c['import']:.2f}  numba start "
                   f"{c['numba']:.2f}  cold call {c['call']:.2f} s (CPU {c['call_cpu']:.2f})"
@@ -114,7 +124,7 @@ def main(argv=None) -> int:
     if "plain" in cold:
         base = med(cold["plain"], "call_cpu")
         base_all = base + med(cold["plain"], "numba_cpu")
-    for kernel in a.kernels:
+    for kernel in labels:
         cc = med(cold[kernel], "call_cpu")
         ca = cc + med(cold[kernel], "numba_cpu")
         vals = [med(cold[kernel], "numba_cpu"), med(cold[kernel], "call"), cc,
