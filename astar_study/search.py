@@ -475,9 +475,10 @@ def search(
     if plain:  # valid: the next such call goes straight to _quick
         if len(_QUICK) >= PLAN_LIMIT:
             _QUICK.clear()
-        queues = queue_args(args)
-        _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues,
-                                    SPECIAL.get(algorithm), (queues, *map(type, args)))
+        runner = SPECIAL.get(algorithm)  # (queue_args compiles what JPS and Theta* skip)
+        queues = queue_args(args) if runner is None else ON_HEAP
+        _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues, runner,
+                                    (queues, *map(type, args)))
         return _quick(arr, s, t, quick)
     if algorithm in SPECIAL:
         return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
