@@ -193,12 +193,14 @@ def _jitted_batch(grids, starts, goals) -> Callable:
     s_cells = B._cells(starts, "starts", *where)
     t_cells = B._cells(goals, "goals", *where)
 
+    queues = B.queue_args(args)  # the open list, as search_many picks it
+
     def run(threads):
         out_i = np.zeros((len(s_cells), 6), dtype=np.int64)
         out_f = np.zeros((len(s_cells), 2), dtype=np.float64)
-        K.batch_search(B.search_function(args), (flat, offsets, rows, cols), None, grid_of,
-                       s_cells, t_cells, args, B.worker_count(len(s_cells), threads), out_i,
-                       out_f)
+        K.batch_search(B.search_function(args, False, queues), (flat, offsets, rows, cols),
+                       None, grid_of, s_cells, t_cells, args,
+                       B.worker_count(len(s_cells), threads), out_i, out_f, queues)
     return run
 
 
