@@ -30,6 +30,14 @@ CACHE_CELLS = 1 << 22
 
 _local = threading.local()
 
+#: Workspaces of up to this many cells are allocated by NumPy (:func:`arrays`), larger
+#: ones by :func:`astar_study.kernels.workspace_arrays`. NumPy asks the kernel for huge
+#: pages (2 MiB) for every array of 4 MiB or more, and a huge page is resident as soon as
+#: one byte of it is written: a search touching a fraction of a large grid's cells would
+#: hold most of its workspace (9.9 instead of 5.8 bytes per cell on a 4096 x 4096 A*).
+#: Up to this size no array reaches 4 MiB (``g``: 8 bytes a cell).
+NUMPY_CELLS = 1 << 18
+
 
 class Workspace:
     """The arrays of :func:`astar_study.kernels.workspace_arrays` (allocated by
@@ -58,7 +66,8 @@ class Workspace:
 
     def __init__(self, n: int, span: int, live: bool, vcell: bool):
         self.n, self.span, self.live, self.vcell = int(n), int(span), bool(live), bool(vcell)
-        cells, open_list = arrays(self.n, self.span, self.live, self.vcell)
+        allocate = arrays if self.n <= NUMPY_CELLS else K.workspace_arrays
+        cells, open_list = allocate(self.n, self.span, self.live, self.vcell)
         self.cells = K.Cells(*cells)
         self.open_list = K.OpenList(*open_list)
         self._plain = (cells, open_list)  # as best_first takes them (search_args)
@@ -114,10 +123,10 @@ class Workspace:
 
 def arrays(n: int, span: int, live: bool, vcell: bool) -> tuple:
     """:func:`astar_study.kernels.workspace_arrays`'s arrays, the same dtypes and sizes,
-    allocated by NumPy (``tests/test_quick.py`` compares the two): a first search then
-    does not compile that function (about a tenth of the first A*'s compile), which only
-    the batch's workers, inside jitted code, need. As there, only ``mark`` and ``vcell``
-    are zeroed (np.zeros: pages of zeros, not written until a search writes them)."""
+    allocated by NumPy (``tests/test_quick.py`` compares the two): a first search on a
+    grid of up to :data:`NUMPY_CELLS` cells then does not compile that function (about a
+    tenth of the first A*'s compile). As there, only ``mark`` and ``vcell`` are zeroed
+    (np.zeros: pages of zeros, not written until a search writes them)."""
     m = max(K.RING * (span + 1), K.LAYER_RING)
     cap = max(1024, n // 8)
     cells = (np.empty(n, np.float64), np.empty(n, np.float64), np.empty(n, np.int32),
