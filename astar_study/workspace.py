@@ -30,10 +30,18 @@ CACHE_CELLS = 1 << 22
 
 _local = threading.local()
 
+#: Workspaces of up to this many cells are allocated by NumPy (:func:`arrays`), larger
+#: ones by :func:`astar_study.kernels.workspace_arrays`. NumPy asks the kernel for huge
+#: pages (2 MiB) for every array of 4 MiB or more, and a huge page is resident as soon as
+#: one byte of it is written: a search touching a fraction of a large grid's cells would
+#: hold most of its workspace (9.9 instead of 5.8 bytes per cell on a 4096 x 4096 A*).
+#: Up to this size no array reaches 4 MiB (``g``: 8 bytes a cell).
+NUMPY_CELLS = 1 << 18
+
 
 class Workspace:
-    """The arrays of :func:`astar_study.kernels.workspace_arrays` and the stamp base of
-    the next query on them.
+    """The arrays of :func:`astar_study.kernels.workspace_arrays` (allocated by
+    :func:`arrays`) and the stamp base of the next query on them.
 
     Parameters
     ----------
@@ -58,7 +66,8 @@ class Workspace:
 
     def __init__(self, n: int, span: int, live: bool, vcell: bool):
         self.n, self.span, self.live, self.vcell = int(n), int(span), bool(live), bool(vcell)
-        cells, open_list = K.workspace_arrays(self.n, self.span, self.live, self.vcell)
+        allocate = arrays if self.n <= NUMPY_CELLS else K.workspace_arrays
+        cells, open_list = allocate(self.n, self.span, self.live, self.vcell)
         self.cells = K.Cells(*cells)
         self.open_list = K.OpenList(*open_list)
         self._plain = (cells, open_list)  # as best_first takes them (search_args)
@@ -110,6 +119,24 @@ class Workspace:
         if hf is not self.open_list.hf:
             self.open_list = self.open_list._replace(hf=hf, ht=ht, hs=hs, hc=hc)
             self._plain = (self._plain[0], tuple(self.open_list))
+
+
+def arrays(n: int, span: int, live: bool, vcell: bool) -> tuple:
+    """:func:`astar_study.kernels.workspace_arrays`'s arrays, the same dtypes and sizes,
+    allocated by NumPy (``tests/test_quick.py`` compares the two): a first search on a
+    grid of up to :data:`NUMPY_CELLS` cells then does not compile that function (about a
+    tenth of the first A*'s compile). As there, only ``mark`` and ``vcell`` are zeroed
+    (np.zeros: pages of zeros, not written until a search writes them)."""
+    m = max(K.RING * (span + 1), K.LAYER_RING)
+    cap = max(1024, n // 8)
+    cells = (np.empty(n, np.float64), np.empty(n, np.float64), np.empty(n, np.int32),
+             np.zeros(n, np.uint8), np.zeros(n if vcell else 1, np.float64),
+             np.empty(n if live else 1, np.int32), np.empty(n, np.uint8))
+    open_list = (np.empty(cap, np.float64), np.empty(cap, np.float64),
+                 np.empty(cap, np.int64), np.empty(cap, np.int32), np.empty(m, np.int32),
+                 np.empty(m, np.int32), np.empty(K.RING, np.int64),
+                 np.empty(K.RING, np.int64))
+    return cells, open_list
 
 
 def workspace(n: int, span: int, live: bool = False, vcell: bool = False) -> Workspace:
