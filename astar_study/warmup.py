@@ -27,7 +27,8 @@ from concurrent.futures import ThreadPoolExecutor
 #: The kernels, by name: (what it is, the code that makes its first calls). The code runs
 #: with ``np`` (NumPy), ``ast`` (the package) and ``g`` (an 8 x 8 grid, free but for one
 #: cell) defined. Each call is a specialisation of its own: A* on the layered queue and
-#: on the heap, traced, on a costmap, the batch, the timer, JPS, Theta*, the yardstick.
+#: on the heap, traced, on a costmap, the batch, the timer, JPS, Theta*, D* Lite,
+#: smoothing, the yardstick.
 KERNELS = {
     "astar": ("A* (bucket and layered queues)",
               'ast.search(g, (0, 0), (7, 7), "astar", "movingai")'),
@@ -52,6 +53,13 @@ KERNELS = {
     "theta": ("Theta* and Lazy Theta*",
               'ast.search(g, (0, 0), (7, 7), "theta_star", "movingai")\n'
               'ast.search(g, (0, 0), (7, 7), "lazy_theta_star", "movingai")'),
+    "replanning": ("D* Lite and LPA* (plan, update, move)",
+                   'p = ast.DStarLite(g, (0, 0), (7, 7), "movingai")\np.plan()\n'
+                   'p.update([(5, 5)], True)\np.move_to(tuple(p.plan().path[1]))\np.plan()\n'
+                   'ast.LPAStar(g, (0, 0), (7, 7), "movingai").plan()'),
+    "smooth": ("line-of-sight path smoothing",
+               'ast.smooth(g, ast.search(g, (0, 0), (7, 7), "astar", "movingai").path, '
+               '"movingai")'),
     "plain": ("the straightforward Numba A* (the bench's yardstick)",
               "from astar_study.kernels.plain import plain_astar, workspace\n"
               "plain_astar(g.reshape(-1), 8, 8, 0, 63, 1, False, workspace(64))"),
