@@ -96,15 +96,18 @@ from .moves import (
 from .paths import NO_MOVE, _record, parent_of, read_path
 from .queues import (
     LAYER_SCRATCH,
+    RING,
     OpenList,
     Queue,
     _heap_pop,
     _heap_push,
     _next_layer,
+    bucket_arrays,
     bucket_ok,
     bucket_pop,
     bucket_push,
     bucket_start,
+    costed_ring,
     layer_pop,
     layer_push,
     layer_start,
@@ -395,12 +398,13 @@ def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f, h_scale):
 
 
 @njit(inline="always")
-def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on, costed,
+def _open_start(q, rule, pri, cells, ol, queue, lists, open_s, tr, trace_on, costed,
                 h_scale):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
     ``ol`` the open list's pointers (queues.pointers), and trace its push (and its goal
-    event if it is the goal) in ``tr``; h is times ``h_scale``, and ``costed`` searches
-    keep ``live`` keys. Returns (h(start), f(start), the queue's first level or ring
+    event if it is the goal) in ``tr``; h is times ``h_scale``, ``costed`` searches
+    keep ``live`` keys, and ``lists`` is the bucket queue's (lists per level, levels
+    less one). Returns (h(start), f(start), the queue's first level or ring
     position, trace rows written)."""
     start = q.start
     sr = start // q.cols
@@ -427,8 +431,9 @@ def _open_start(q, rule, pri, cells, ol, queue, levels, open_s, tr, trace_on, co
     elif queue == Queue.BUCKET:
         level = np.int64(f0)
         by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
-        bucket_start(ol, levels, start, level, np.int64(h0) if by_h else np.int64(0),
-                     tie == TieBreak.LIFO)
+        levels, rmask = lists  # (a bucket's list: its unscaled h, exact: costed_ring)
+        bucket_start(ol, levels, start, level, np.int64(h0 / h_scale) if by_h else np.int64(0),
+                     tie == TieBreak.LIFO, rmask)
     else:  # the heap's one entry (what _heap_push writes into an empty heap)
         ol.hf[0] = f0
         ol.ht[0] = h0 if tie == TieBreak.SMALLER_H else 0.0
@@ -541,25 +546,35 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
         if costed:
             h_scale = costs.h_scale
     pri = _priority(rule, goal, cols, costed)
-    # Float sums of cell costs are neither counts nor integers: the heap (module docstring).
+    # Float sums of cell costs are neither counts nor integers: the heap (module
+    # docstring), but where the costs are whole numbers and bucket_ok's rule holds.
     queue = Queue.HEAP if costed else queue_of(rule)
+    levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
+    rmask = np.int64(RING - 1)  # its levels less one
+    if costs is not None:  # (decided when it compiles: the module docstring)
+        if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
+            ring = costed_ring(costs.cells, blocked, h_scale, levels)
+            if ring > 0:
+                queue = Queue.BUCKET
+                rmask = ring - 1
+                bh, bt, bc, bm = bucket_arrays(ring, levels)
+                heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)
     bucket = queue == Queue.BUCKET
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
-    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and not costed
+    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and (bucket or not costed)
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
     cmp_g = monotone or not rule.compare_f
     by_h = rule.tie_break == TieBreak.LARGER_G or rule.tie_break == TieBreak.SMALLER_H
     lifo = rule.tie_break == TieBreak.LIFO
     nnb = 8 if rule.connectivity == 8 else 4
     conn_bits = np.int64(0xFF) if rule.connectivity == 8 else np.int64(CONN4_BITS)
-    levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     tr = np.empty((256 if trace_on else 1, TRACE_COLUMNS), dtype=np.float64)
     # the layered queue's sort scratch (a 1-entry stand-in for the other queues)
     lkey = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.float64)
     lid = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.int64)
 
-    h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, levels,
+    h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, (levels, rmask),
                                      open_s, tr, trace_on, costed, h_scale)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
@@ -589,7 +604,7 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                 break
             key = 0  # the popped entry's sequence key (heap: for the live test)
             if bucket:
-                e, level = bucket_pop(ol, level, levels)
+                e, level = bucket_pop(ol, level, levels, rmask)
                 in_queue -= 1
                 x = ol.hc[np.uint64(e)]
                 f = float(level)
@@ -696,9 +711,10 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                     vcell[uy] = vy
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, xn.h, vy, fy)
                     ntr += 1
-                if bucket:  # f and h are integers here (bucket_ok)
+                if bucket:  # f and h / h_scale are integers here (bucket_ok, costed_ring)
                     bucket_push(ol, size, y, np.int64(fy),
-                                np.int64(hy) if by_h else np.int64(0), lifo, levels)
+                                np.int64(hy / h_scale) if by_h else np.int64(0), lifo,
+                                levels, rmask)
                     size += 1
                     in_queue += 1
                 elif layered:

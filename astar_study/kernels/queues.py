@@ -356,17 +356,19 @@ def pointers(ol):
 
 
 @njit(inline="always")
-def bucket_start(ol, levels, cell, f, b, lifo):
-    """Empty the bucket queue of ``levels`` lists per level (rows + cols + 1: one per h)
-    and make entry 0 for ``cell`` at integer priority ``f``, alone in list ``b`` of its
-    level (as :func:`bucket_push` would: a stack's tail is not kept)."""
-    for i in range(RING * levels):  # loops, not slice fills (see _grow_rows)
+def bucket_start(ol, levels, cell, f, b, lifo, rmask):
+    """Empty the bucket queue of ``rmask + 1`` levels (a power of two: RING, or
+    :func:`costed_ring`'s) of ``levels`` lists each (rows + cols + 1: one per h) and make
+    entry 0 for ``cell`` at integer priority ``f``, alone in list ``b`` of its level (as
+    :func:`bucket_push` would: a stack's tail is not kept)."""
+    ring = rmask + 1
+    for i in range(ring * levels):  # loops, not slice fills (see _grow_rows)
         ol.bhead[i] = -1
         ol.btail[i] = -1
-    for i in range(RING):
+    for i in range(ring):
         ol.bcount[i] = 0
         ol.bmin[i] = levels
-    lv = np.uint64(f % RING)
+    lv = np.uint64(f & rmask)  # (f >= 0)
     i = lv * np.uint64(levels) + np.uint64(b)
     ol.hc[0] = cell
     ol.hs[0] = -1
@@ -378,12 +380,13 @@ def bucket_start(ol, levels, cell, f, b, lifo):
 
 
 @njit(inline="always")
-def bucket_push(ol, e, cell, f, b, lifo, levels):
+def bucket_push(ol, e, cell, f, b, lifo, levels, rmask):
     """Make entry ``e`` (>= 0) for ``cell`` at integer priority ``f`` (>= 0), in list ``b``
     of its level (its h under larger_g / smaller_h ties, else 0): at the end (FIFO) or at
-    the front (``lifo``: the list is a stack, and its tail is not kept)."""
+    the front (``lifo``: the list is a stack, and its tail is not kept). ``rmask``: the
+    levels less one (:func:`bucket_start`)."""
     hs, bhead, btail = ol.hs, ol.bhead, ol.btail
-    lv = np.uint64(f % RING)
+    lv = np.uint64(f & rmask)
     ue = np.uint64(e)
     ol.hc[ue] = cell
     hs[ue] = -1
@@ -402,14 +405,14 @@ def bucket_push(ol, e, cell, f, b, lifo, levels):
 
 
 @njit(inline="always")
-def bucket_pop(ol, level, levels):
+def bucket_pop(ol, level, levels, rmask):
     """Take the first entry of the smallest non-empty list from ``level`` on (the queue
     is not empty). Returns (entry, its level: its integer f)."""
     hs, bhead, bcount, bmin = ol.hs, ol.bhead, ol.bcount, ol.bmin
-    lv = np.uint64(level % RING)
-    while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
+    lv = np.uint64(level & rmask)
+    while bcount[lv] == 0:  # fewer than rmask + 1 steps: live f lie in [level, level + rmask)
         level += 1
-        lv = np.uint64(level % RING)
+        lv = np.uint64(level & rmask)
     b = bmin[lv]
     while bhead[lv * np.uint64(levels) + np.uint64(b)] < 0:
         b += 1
@@ -424,6 +427,56 @@ def bucket_pop(ol, level, levels):
     if bcount[lv] == 0:
         bmin[lv] = levels
     return e, level
+
+
+#: The costed bucket queue's largest ring (levels of f), and its most lists in all
+#: (ring x lists per level; two int32 each): beyond, a costed search keeps the heap.
+COSTED_RING_MAX = 1024
+COSTED_LISTS_MAX = 1 << 22
+
+
+@njit(**INNER)
+def costed_ring(cells, blocked, h_scale, levels):
+    """The levels of a bucket queue for a costmap search whose rule :func:`bucket_ok`
+    takes (unit steps, f = g + h with h zero, Chebyshev on 8 neighbours or Manhattan on
+    4, times ``h_scale``), and the cost of the cell entered; 0 where it cannot have one.
+
+    It can when every free cell's cost (``cells`` where not ``blocked``) is a whole
+    number: g, h (h_scale is the smallest cost, whole too) and f are then integers, exact
+    in float64. A move from X to Y changes f by c(Y) + h_scale (h(Y) - h(X)), in [0,
+    c_max + h_scale] (h is consistent: a move costs at least h_scale and changes the
+    unscaled h by at most 1), so while level F is expanded every live entry has f in
+    [F, F + c_max + h_scale], and a ring of more levels than that (a power of two, at
+    most :data:`COSTED_RING_MAX`, and ``levels`` lists each, within
+    :data:`COSTED_LISTS_MAX`) never mixes two values of f. Each level's lists are by the
+    unscaled h, as in the uniform queue (at one f, smaller h is larger g), so the pop
+    order is the heap's (f, tie key, sequence) order: every count is the heap's.
+
+    One pass over the costs, stopping at the first fraction or a cost too large."""
+    if h_scale != np.floor(h_scale):
+        return np.int64(0)
+    top = h_scale
+    for i in range(cells.shape[0]):
+        if not blocked[i]:
+            c = cells[i]
+            if c != np.floor(c) or c >= COSTED_RING_MAX:
+                return np.int64(0)
+            top = max(top, c)
+    ring = np.int64(RING)
+    while ring <= top + h_scale:  # ring - 1 >= c_max + h_scale
+        ring *= 2
+    if ring > COSTED_RING_MAX or ring * levels > COSTED_LISTS_MAX:
+        return np.int64(0)
+    return ring
+
+
+@njit(**JIT)  # JIT, not INNER: its np.empty calls share workspace_arrays' compiles
+def bucket_arrays(ring, levels):
+    """The list heads and tails of a bucket queue of ``ring`` levels of ``levels`` lists,
+    and its per-level counts and smallest lists (:class:`OpenList`'s ``bhead``,
+    ``btail``, ``bcount``, ``bmin``)."""
+    return (np.empty(ring * levels, dtype=np.int32), np.empty(ring * levels, dtype=np.int32),
+            np.empty(ring, dtype=np.int64), np.empty(ring, dtype=np.int64))
 
 
 # ----------------------------------------------------------------- the layered queue
