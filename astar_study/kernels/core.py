@@ -103,8 +103,10 @@ from .queues import (
     _heap_push,
     _next_layer,
     bucket_arrays,
+    bucket_mark,
     bucket_ok,
     bucket_pop,
+    bucket_pop_bits,
     bucket_push,
     bucket_start,
     costed_ring,
@@ -552,13 +554,14 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
+        ring = np.int64(0)
         if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
             ring = costed_ring(costs.cells, blocked, h_scale, levels)
-            if ring > 0:
-                queue = Queue.BUCKET
-                rmask = ring - 1
-                bh, bt, bc, bm = bucket_arrays(ring, levels)
-                heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)
+        bh, bt, bc, bm, bbits = bucket_arrays(ring, levels)  # (empty where 0)
+        if ring > 0:
+            queue = Queue.BUCKET
+            rmask = ring - 1
+            heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)
     bucket = queue == Queue.BUCKET
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
@@ -576,6 +579,10 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
 
     h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, (levels, rmask),
                                      open_s, tr, trace_on, costed, h_scale)
+    if costs is not None:  # the costed bucket queue's bitmap of non-empty lists
+        if bucket:
+            bucket_mark(pointer(bbits), level, np.int64(h0 / h_scale) if by_h else np.int64(0),
+                        levels, rmask)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
     # costmap V is in cost units, times the smallest cost as h is, so that scaling every
@@ -604,7 +611,10 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                 break
             key = 0  # the popped entry's sequence key (heap: for the live test)
             if bucket:
-                e, level = bucket_pop(ol, level, levels, rmask)
+                if costs is not None:  # (the costed queue, with its bitmap)
+                    e, level = bucket_pop_bits(ol, pointer(bbits), level, levels, rmask)
+                else:
+                    e, level = bucket_pop(ol, level, levels, rmask)
                 in_queue -= 1
                 x = ol.hc[np.uint64(e)]
                 f = float(level)
@@ -712,9 +722,10 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, xn.h, vy, fy)
                     ntr += 1
                 if bucket:  # f and h / h_scale are integers here (bucket_ok, costed_ring)
-                    bucket_push(ol, size, y, np.int64(fy),
-                                np.int64(hy / h_scale) if by_h else np.int64(0), lifo,
-                                levels, rmask)
+                    hb = np.int64(hy / h_scale) if by_h else np.int64(0)
+                    bucket_push(ol, size, y, np.int64(fy), hb, lifo, levels, rmask)
+                    if costs is not None:
+                        bucket_mark(pointer(bbits), np.int64(fy), hb, levels, rmask)
                     size += 1
                     in_queue += 1
                 elif layered:

@@ -17,7 +17,18 @@ import numpy as np
 from numba import njit
 
 from ..conventions import Heuristic, StepCost, TieBreak
-from .jit import EV_PUSH_T, INNER, JIT, NO_CELL, NO_ROW, U0, U1, ChildRule, pointer
+from .jit import (
+    EV_PUSH_T,
+    INNER,
+    JIT,
+    NO_CELL,
+    NO_ROW,
+    U0,
+    U1,
+    ChildRule,
+    pointer,
+    trailing_zeros,
+)
 from .moves import counts_priority
 from .paths import _grow_rows, _record
 
@@ -473,10 +484,64 @@ def costed_ring(cells, blocked, h_scale, levels):
 @njit(**JIT)  # JIT, not INNER: its np.empty calls share workspace_arrays' compiles
 def bucket_arrays(ring, levels):
     """The list heads and tails of a bucket queue of ``ring`` levels of ``levels`` lists,
-    and its per-level counts and smallest lists (:class:`OpenList`'s ``bhead``,
-    ``btail``, ``bcount``, ``bmin``)."""
+    its per-level counts and smallest lists (:class:`OpenList`'s ``bhead``, ``btail``,
+    ``bcount``, ``bmin``), and the bitmap of its non-empty lists, cleared
+    (:func:`bucket_pop_bits`: ``bit_words(levels)`` words per level)."""
+    bits = np.empty(ring * bit_words(levels), dtype=np.uint64)
+    for i in range(bits.shape[0]):  # a loop, not np.zeros (see paths._zeros3)
+        bits[i] = 0
     return (np.empty(ring * levels, dtype=np.int32), np.empty(ring * levels, dtype=np.int32),
-            np.empty(ring, dtype=np.int64), np.empty(ring, dtype=np.int64))
+            np.empty(ring, dtype=np.int64), np.empty(ring, dtype=np.int64), bits)
+
+
+@njit(inline="always")
+def bit_words(levels):
+    """64-bit words of a level's bitmap of ``levels`` lists."""
+    return (levels + 63) >> 6
+
+
+@njit(inline="always")
+def bucket_mark(bits, f, b, levels, rmask):
+    """Mark list ``b`` of the level of ``f`` non-empty in the bitmap ``bits`` (a pointer,
+    :func:`bucket_arrays`); after :func:`bucket_start` and every :func:`bucket_push`."""
+    w = np.uint64(f & rmask) * np.uint64(bit_words(levels)) + np.uint64(b >> 6)
+    bits[w] |= U1 << np.uint64(b & 63)
+
+
+@njit(inline="always")
+def bucket_pop_bits(ol, bits, level, levels, rmask):
+    """:func:`bucket_pop` with the bitmap ``bits`` of the non-empty lists (a pointer,
+    :func:`bucket_mark`): the smallest non-empty list of a level is the lowest set bit
+    from its smallest list that may be non-empty on, a word (64 lists) at a time.
+
+    For the costed queue (:func:`costed_ring`), whose levels hold entries of many values
+    of h (a costmap's wave front) in lists far apart: there, the list-by-list search of
+    bucket_pop reads many empty lists per pop."""
+    hs, bhead, bcount, bmin = ol.hs, ol.bhead, ol.bcount, ol.bmin
+    lv = np.uint64(level & rmask)
+    while bcount[lv] == 0:  # fewer than rmask + 1 steps (costed_ring)
+        level += 1
+        lv = np.uint64(level & rmask)
+    words = np.uint64(bit_words(levels))
+    b = np.uint64(bmin[lv])
+    w = lv * words + (b >> np.uint64(6))
+    word = bits[w] & (~U0 << (b & np.uint64(63)))
+    while word == U0:  # the level is not empty: a set bit follows
+        w += U1
+        word = bits[w]
+    b = (w - lv * words) * np.uint64(64) + np.uint64(trailing_zeros(word))
+    bmin[lv] = b
+    i = lv * np.uint64(levels) + b
+    e = bhead[i]
+    ue = np.uint64(e)
+    bhead[i] = hs[ue]
+    if hs[ue] < 0:
+        ol.btail[i] = -1
+        bits[w] &= ~(U1 << (b & np.uint64(63)))
+    bcount[lv] -= 1
+    if bcount[lv] == 0:
+        bmin[lv] = levels
+    return e, level
 
 
 # ----------------------------------------------------------------- the layered queue
