@@ -10,7 +10,10 @@ checkout this script belongs to); make an old one with ``git worktree add /tmp/o
 Cases: A* under MOVINGAI and under pyastar2d's rule (8 neighbours, unit steps, Chebyshev
 heuristic, corners cut, goal on expansion, larger-g ties) on seeded 20 % random maps of
 256 x 256 and 1024 x 1024; JPS on the longest scenarios of ``8room_000`` and
-``Berlin_0_256``; Theta* on those of ``8room_000``. Each case times ``search()`` whole
+``Berlin_0_256``; Theta* on those of ``8room_000``; A* on costmaps (``costmap-*``: the
+same maps with seeded cell costs, whole numbers 1 to 9 or, ``-frac``, fractions in
+[1, 9)) under pyastar2d's rule and under octile steps with corners cut, the bench's
+two costmap rules (for packages with ``search(..., costs=...)``). Each case times ``search()`` whole
 (the Python driver included) over its queries.
 
 Two modes:
@@ -54,6 +57,9 @@ HERE = Path(__file__).resolve().parents[1]
 #: pyastar2d's rule, as Conventions fields.
 PYASTAR2D_RULE = dict(connectivity=8, step_cost="unit", heuristic="chebyshev",
                       corner_cutting="allowed", goal_test="expand", tie_break="larger_g")
+#: Octile steps, octile h, corners cut (MOVINGAI but the corners).
+OCTILE_CUT_RULE = dict(connectivity=8, step_cost="octile", heuristic="octile",
+                       corner_cutting="allowed", goal_test="expand", tie_break="larger_g")
 
 #: name -> (algorithm, rule, workload): a workload is ("random", size, queries, seed) or
 #: ("scen", map file, last scenarios).
@@ -65,7 +71,14 @@ CASES = {
     "jps-8room": ("jps", "movingai", ("scen", "8room_000.map", 10)),
     "jps-berlin": ("jps", "movingai", ("scen", "Berlin_0_256.map", 10)),
     "theta-8room": ("theta_star", "movingai", ("scen", "8room_000.map", 10)),
+    "costmap-unit-256": ("astar", "pyastar2d", ("costmap", 256, 2, 5, "whole")),
+    "costmap-unit-1024": ("astar", "pyastar2d", ("costmap", 1024, 1, 6, "whole")),
+    "costmap-octile-256": ("astar", "octile-cut", ("costmap", 256, 2, 7, "whole")),
+    "costmap-octile-1024": ("astar", "octile-cut", ("costmap", 1024, 1, 8, "whole")),
+    "costmap-unit-256-frac": ("astar", "pyastar2d", ("costmap", 256, 2, 9, "frac")),
 }
+#: The cases that run by default (the costmap ones on request, with ``--cases``).
+DEFAULT_CASES = [name for name in CASES if not name.startswith("costmap")]
 
 
 def load_package(checkout: Path, name: str):
@@ -82,16 +95,21 @@ def load_package(checkout: Path, name: str):
 
 
 def queries_of(ast, workload) -> list:
-    """(grid, start, goal) of a workload, drawn with numpy only (the same on both sides)."""
+    """(grid, start, goal, costs or None) of a workload, drawn with numpy only (the same
+    on both sides)."""
     if workload[0] == "scen":
         _, map_name, n = workload
         grid = ast.read_map(DATA / map_name)
         rows = ast.read_scen(DATA / f"{map_name}.scen").tail(n)
         return [(grid, (int(r.start_row), int(r.start_col)),
-                 (int(r.goal_row), int(r.goal_col))) for r in rows.itertuples()]
-    _, size, n, seed = workload
+                 (int(r.goal_row), int(r.goal_col)), None) for r in rows.itertuples()]
+    size, n, seed = workload[1:4]
     rng = np.random.default_rng(seed)
     grid = rng.random((size, size)) < 0.2
+    costs = None
+    if workload[0] == "costmap":
+        costs = (rng.integers(1, 10, grid.shape).astype(np.float64) if workload[4] == "whole"
+                 else 1.0 + 8.0 * rng.random(grid.shape))
     out = []
     while len(out) < n:
         s = (int(rng.integers(0, size // 8)), int(rng.integers(0, size // 8)))
@@ -99,8 +117,13 @@ def queries_of(ast, workload) -> list:
              size - 1 - int(rng.integers(0, size // 8)))
         grid[s] = grid[t] = False
         if ast.search(grid, s, t, "bfs", "movingai").found:
-            out.append((grid, s, t))
+            out.append((grid, s, t, costs))
     return out
+
+
+def costs_kw(costs) -> dict:
+    """``costs=`` for a query with a costmap, nothing otherwise (any version's search)."""
+    return {} if costs is None else {"costs": costs}
 
 
 class Case:
@@ -109,14 +132,15 @@ class Case:
     def __init__(self, ast, name: str):
         self.algorithm, rule, workload = CASES[name]
         self.ast = ast
-        self.conv = rule if rule == "movingai" else ast.Conventions(**PYASTAR2D_RULE)
+        self.conv = rule if rule == "movingai" else ast.Conventions(
+            **(PYASTAR2D_RULE if rule == "pyastar2d" else OCTILE_CUT_RULE))
         self.queries = queries_of(ast, workload)
 
     def results(self) -> list:
         """(expanded, generated, moves, cost) of every query; compiles on first use."""
         out = []
-        for g, s, t in self.queries:
-            r = self.ast.search(g, s, t, self.algorithm, self.conv)
+        for g, s, t, c in self.queries:
+            r = self.ast.search(g, s, t, self.algorithm, self.conv, **costs_kw(c))
             out.append((r.expanded, r.generated, r.moves, r.cost))
         return out
 
@@ -125,8 +149,8 @@ class Case:
         best = (float("inf"), float("inf"))
         for _ in range(reps):
             w0, c0 = time.perf_counter(), time.thread_time()
-            for g, s, t in self.queries:
-                self.ast.search(g, s, t, self.algorithm, self.conv)
+            for g, s, t, c in self.queries:
+                self.ast.search(g, s, t, self.algorithm, self.conv, **costs_kw(c))
             best = min(best, (time.perf_counter() - w0, time.thread_time() - c0))
         return best
 
@@ -227,7 +251,8 @@ def main(argv=None) -> int:
                    help="the new checkout (default: this one)")
     p.add_argument("--rounds", type=int, default=7)
     p.add_argument("--reps", type=int, default=3, help="passes per timing (fastest kept)")
-    p.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
+    p.add_argument("--cases", nargs="+", default=DEFAULT_CASES, choices=list(CASES),
+                   help="default: all but the costmap-* ones")
     p.add_argument("--processes", action="store_true",
                    help="each side in processes of its own instead of one process")
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)

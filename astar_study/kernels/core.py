@@ -81,6 +81,7 @@ from .moves import (
     DR4,
     DR8,
     MOVES,
+    SQRT2,
     corner_ok,
     count_scale,
     counts_priority,
@@ -95,6 +96,7 @@ from .moves import (
 )
 from .paths import NO_MOVE, _record, parent_of, read_path
 from .queues import (
+    BANDS,
     LAYER_SCRATCH,
     RING,
     OpenList,
@@ -102,6 +104,10 @@ from .queues import (
     _heap_pop,
     _heap_push,
     _next_layer,
+    band_pop,
+    band_push,
+    band_scale,
+    band_start,
     bucket_arrays,
     bucket_mark,
     bucket_ok,
@@ -554,15 +560,23 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
-        ring = np.int64(0)
+        ring = np.int64(0)  # the costed bucket queue's levels, or 0
+        scale = 0.0  # the band queue's bands per unit of f, or 0
         if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
             ring = costed_ring(costs.cells, blocked, h_scale, levels)
-        bh, bt, bc, bm, bbits = bucket_arrays(ring, levels)  # (empty where 0)
+        if costed and ring == 0 and rule.hp_coef == 0.0 and rule.child_rule == CHILD_NONE:
+            g_step = rule.g_coef * (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0)
+            scale = band_scale(costs.cells, blocked, g_step, 2.0 * rule.weight * h_scale)
+        bh, bt, bc, bm, bbits = (bucket_arrays(ring, levels) if ring > 0 else
+                                 bucket_arrays(BANDS if scale > 0.0 else 0, 1))
         if ring > 0:
             queue = Queue.BUCKET
             rmask = ring - 1
-            heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)
+        elif scale > 0.0:
+            queue = Queue.BANDS
+        heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)
     bucket = queue == Queue.BUCKET
+    bands = queue == Queue.BANDS
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
     by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and (bucket or not costed)
@@ -583,6 +597,9 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
         if bucket:
             bucket_mark(pointer(bbits), level, np.int64(h0 / h_scale) if by_h else np.int64(0),
                         levels, rmask)
+        state = (np.int64(0), np.int64(-1), np.int64(1))  # the band queue's (band_start)
+        if bands:  # (the heap's one entry written: its cell, f and tie key)
+            state = band_start(pointers(heap), f0, scale)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
     # costmap V is in cost units, times the smallest cost as h is, so that scaling every
@@ -632,8 +649,14 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                 f = ol.hf[np.uint64(e)]
                 ng = 0
             else:
-                key = ol.hs[0]
-                f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
+                popped = False
+                if costs is not None:  # (the band queue, where costed: its state)
+                    if bands:
+                        key, f, x, state = band_pop(ol, state, lifo)
+                        popped = True
+                if not popped:
+                    key = ol.hs[0]
+                    f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
                 size -= 1
             ux = np.uint64(x)
             if mark[ux] == closed_s:
@@ -734,8 +757,15 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                     in_queue += 1
                 else:
                     key = -seq if lifo else seq  # (push_entry's steps)
-                    _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
-                               tie_key(rule.tie_break, gy, hy), key, y)
+                    pushed = False
+                    if costs is not None:  # (the band queue: the entry is the key)
+                        if bands:
+                            key, state = band_push(ol, fy, tie_key(rule.tie_break, gy, hy),
+                                                   y, state, scale)
+                            pushed = True
+                    if not pushed:
+                        _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
+                                   tie_key(rule.tie_break, gy, hy), key, y)
                     if not by_f:
                         live[uy] = key
                     size += 1

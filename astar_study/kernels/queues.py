@@ -51,8 +51,9 @@ class Queue(IntEnum):
     """Which open list a search uses (:func:`astar_study.kernels.core.queue_of`)."""
 
     HEAP = 0
-    BUCKET = 1  # bucket_ok
+    BUCKET = 1  # bucket_ok (on a costmap, costed_ring)
     LAYERED = 2  # layered_ok
+    BANDS = 3  # band_scale: costmaps only
 
 
 @njit(inline="always")
@@ -542,6 +543,127 @@ def bucket_pop_bits(ol, bits, level, levels, rmask):
     if bcount[lv] == 0:
         bmin[lv] = levels
     return e, level
+
+
+# ------------------------------------------------------------------- the band queue
+# For costed searches that the bucket queue cannot take (fractional costs, octile steps,
+# the mean rule): entries in a ring of BANDS lists, band k holding the f in
+# [k / S, (k + 1) / S) for a power of two S (band_scale), each list in push order, entry
+# e at position e of the open list's arrays (``hs[e]`` its successor) and popped slots
+# reused through a free list. A pop takes the smallest (f, tie key) of the lowest
+# non-empty band, the first of equals in list order (the last under LIFO), which is the
+# heap's (f, tie key, sequence) order: every entry of a higher band has a larger f, and
+# an entry pushed below the current band (its f dropped, by rounding or an inconsistent
+# h) goes into the current band, where it is compared exactly too. The queue's state is
+# the tuple (current band, free list's head, entries ever made).
+
+#: Bands of the band queue's ring: a power of two.
+BANDS = 16384
+
+
+@njit(**INNER)
+def band_scale(cells, blocked, g_step, h_rise):
+    """Bands per unit of f (a power of two, or 0.0 for none) of a band queue for a
+    costmap search whose f = g_coef g + w h rises by at most ``g_step`` (g_coef times the
+    largest step cost) times the largest cell cost (``cells`` where not ``blocked``) plus
+    ``h_rise`` (w times the scaled h's largest change in one move) in one move, so that
+    while band k is current every live f lies below (k + BANDS - 1) / S: the ring never
+    wraps onto itself."""
+    top = 0.0
+    for i in range(cells.shape[0]):
+        if not blocked[i]:
+            top = max(top, cells[i])
+    rise = (g_step * top + h_rise) * 1.001 + 1e-9  # (with room for the rounding of f)
+    if not (rise < np.inf):
+        return 0.0
+    scale = 1.0
+    while scale * rise > BANDS - 4:
+        scale *= 0.5
+    while 2.0 * scale * rise <= BANDS - 4:
+        scale *= 2.0
+    if scale < 2.0 ** -60 or scale > 2.0 ** 60:
+        return 0.0
+    return scale
+
+
+@njit(inline="always")
+def band_start(ol, f, scale):
+    """Empty the ring and make entry 0 at ``f`` (its cell and tie key already written,
+    as for the heap's one entry) alone in its band. Returns the queue's state."""
+    for i in range(BANDS):
+        ol.bhead[i] = -1
+        ol.btail[i] = -1
+    k = np.int64(f * scale)
+    b = np.uint64(k & (BANDS - 1))
+    ol.hs[0] = -1
+    ol.bhead[b] = 0
+    ol.btail[b] = 0
+    return k, np.int64(-1), np.int64(1)
+
+
+@njit(inline="always")
+def band_push(ol, f, tie, cell, state, scale):
+    """Make an entry for ``cell`` at ``f`` with tie key ``tie``, in a free slot or a new
+    one, at the end of its band's list (the current band's if ``f`` lies below it).
+    Returns (the entry, the queue's state)."""
+    cur, free, top = state
+    hs = ol.hs
+    if free >= 0:
+        e = free
+        free = hs[np.uint64(e)]
+    else:
+        e = top
+        top += 1
+    ue = np.uint64(e)
+    ol.hf[ue] = f
+    ol.ht[ue] = tie
+    ol.hc[ue] = cell
+    hs[ue] = -1
+    b = np.uint64(max(np.int64(f * scale), cur) & (BANDS - 1))
+    if ol.bhead[b] < 0:
+        ol.bhead[b] = e
+    else:
+        hs[np.uint64(ol.btail[b])] = e
+    ol.btail[b] = e
+    return e, (cur, free, top)
+
+
+@njit(inline="always")
+def band_pop(ol, state, lifo):
+    """Take the smallest entry (the queue is not empty) and free its slot. Returns (the
+    entry, its f, its cell, the queue's state)."""
+    cur, free, top = state
+    hf, ht, hs, bhead = ol.hf, ol.ht, ol.hs, ol.bhead
+    while bhead[np.uint64(cur & (BANDS - 1))] < 0:  # fewer than BANDS steps
+        cur += 1
+    b = np.uint64(cur & (BANDS - 1))
+    best = bhead[b]
+    before = np.int64(-1)  # best's predecessor in the list
+    bf = hf[np.uint64(best)]
+    bt = ht[np.uint64(best)]
+    prev = best
+    p = hs[np.uint64(best)]
+    while p >= 0:
+        up = np.uint64(p)
+        fp = hf[up]
+        tp = ht[up]
+        if fp < bf or (fp == bf and (tp < bt or (lifo and tp == bt))):
+            best = p
+            before = prev
+            bf = fp
+            bt = tp
+        prev = p
+        p = hs[up]
+    ub = np.uint64(best)
+    nxt = hs[ub]
+    if before < 0:
+        bhead[b] = nxt
+    else:
+        hs[np.uint64(before)] = nxt
+    if nxt < 0:
+        ol.btail[b] = before
+    hs[ub] = free
+    return np.int64(best), bf, ol.hc[ub], (cur, np.int64(best), top)
 
 
 # ----------------------------------------------------------------- the layered queue
