@@ -288,18 +288,22 @@ def _node(pri, g, gbits, ux, cols, h_scale):
 
 
 @njit(inline="always")
-def _child_g(pri, x, dr, dc, costs, ux, uy):
+def _child_g(pri, x, dr, dc, cost_rule, cp, ux, uy):
     """g of X's neighbour Y = (x.r + dr, x.c + dc) through X, and the diagonal moves
-    that step adds to the counts (exact only, else 0); on a costmap (``costs``, or None)
-    the move costs its cells' costs too (``ux``, ``uy``: X's and Y's cells, unsigned)."""
+    that step adds to the counts (exact only, else 0); on a costmap the move costs its
+    cells' costs too: ``cost_rule`` is None without one, else (whether moves pay cell
+    costs, the mean rule), and ``cp`` the pointer of its cells (``ux``, ``uy``: X's and
+    Y's cells, unsigned). Not the :class:`Costs` itself: an inlined helper given a named
+    tuple that holds an array counts a reference to it, an atomic add and subtract per
+    move."""
     if pri.exact:
         dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
     step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
-    if costs is not None:  # (decided when it compiles: the module docstring)
-        if costs.on and not pri.unit:
-            cp = pointer(costs.cells)
-            step = move_cost(step, cp[ux], cp[uy], costs.mean)
+    if cost_rule is not None:  # (decided when it compiles: the module docstring)
+        on, mean = cost_rule
+        if on and not pri.unit:
+            step = move_cost(step, cp[ux], cp[uy], mean)
     return x.g + step, np.int64(0)
 
 
@@ -351,10 +355,11 @@ def _moves(bu, mark, closed_s, rows, cols, ux, x, corner, conn_bits, skip_closed
 
 
 @njit(**INNER)
-def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, costs, h_scale):
+def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp, h_scale):
     """The modified A*'s optimal child P of X and the expansion's penalty V (thesis
     §4.5): (V, P's cell, -1 if none). A min_f child's f is the loop's
-    (:func:`_child_g`, :func:`_child_f`, with the search's ``costs`` and ``h_scale``).
+    (:func:`_child_g`, :func:`_child_f`, with the search's ``cost_rule``, ``cp`` and
+    ``h_scale``).
     A call, not part of the search loop: it runs only for modified_astar, and out of the
     loop it compiles faster."""
     v = v_unit * x.h
@@ -378,7 +383,7 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, costs, h_scale):
         if rule.child_rule != ChildRule.MIN_H_ANY and not ok:
             continue
         if rule.child_rule == ChildRule.MIN_F:
-            gy, dd = _child_g(pri, x, dr, dc, costs, np.uint64(x.r * q.cols + x.c),
+            gy, dd = _child_g(pri, x, dr, dc, cost_rule, cp, np.uint64(x.r * q.cols + x.c),
                               np.uint64(y))
             _, val = _child_f(pri, x, yr, yc, gy, dd, h_scale)
         else:  # (unscaled: a factor h_scale > 0 keeps the order)
@@ -549,10 +554,15 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     closed_s = base + 2
     costed = False  # moves cost their cells' costs in g (a costmap, and not BFS's moves)
     h_scale = 1.0  # the factor on h: the smallest cell cost where costed
+    cp = pointer(g)  # the costmap's cells (_child_g), where costs (else not read)
     if costs is not None:  # (decided when it compiles: the module docstring)
+        cp = pointer(costs.cells)
+        cost_rule = (costs.on, costs.mean)  # (_child_g: no array in it)
         costed = costs.on and not rule.priority_unit
         if costed:
             h_scale = costs.h_scale
+    else:
+        cost_rule = None
     pri = _priority(rule, goal, cols, costed)
     # Float sums of cell costs are neither counts nor integers: the heap (module
     # docstring), but where the costs are whole numbers and bucket_ok's rule holds.
@@ -688,8 +698,8 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
             v = 0.0
             p_child = -1
             if rule.child_rule != ChildRule.NONE:
-                v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit, costs,
-                                            h_scale)
+                v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit,
+                                            cost_rule, cp, h_scale)
 
             moves = _moves(bu, pointer(mark), closed_s, rows, cols, ux, xn,
                            rule.corner_cutting, conn_bits, monotone)
@@ -707,7 +717,7 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                 # already the least: skip it before computing its g.
                 if monotone and my == closed_s:
                     continue
-                gy, dd = _child_g(pri, xn, dr, dc, costs, ux, uy)
+                gy, dd = _child_g(pri, xn, dr, dc, cost_rule, cp, ux, uy)
                 seen = 1 if my == open_s else (2 if my == closed_s else 0)
                 # the common rejection, decided before computing h
                 if seen != 0 and cmp_g and not gy < _g_of(pri, pointer(g), gbits, uy):
