@@ -37,9 +37,13 @@ never decides a comparison of equal costs.
 On a costmap (:class:`Costs`) a move costs its step cost times a cell cost
 (:func:`~astar_study.kernels.moves.move_cost`), g is a float sum of those, and every h is
 scaled by the smallest cell cost of the map, so that a heuristic admissible (consistent)
-for unit cell costs stays so. Sums of arbitrary floats are not counts: a costed search
-runs on the heap, and tells stale entries by their ``live`` keys (an improvement smaller
-than an ulp of f would leave f unchanged). BFS's priority counts moves whatever the
+for unit cell costs stays so. Sums of arbitrary floats are not counts, so a costed search
+has its own open lists (:mod:`~astar_study.kernels.queues`): the bucket queue where
+every cell cost is a whole number and :func:`bucket_ok`'s rule holds (f, g and h are
+then integers: :func:`~astar_study.kernels.queues.costed_ring`), else the band queue
+where f has no h(parent) term or V (:func:`~astar_study.kernels.queues.band_scale`),
+else the heap; the band queue and the heap tell stale entries by their ``live`` keys
+(an improvement smaller than an ulp of f would leave f unchanged). BFS's priority counts moves whatever the
 costs; only its reported cost is the costmap's. A search without a costmap passes None,
 a type of its own: its specialisation holds no costmap code, as every piece of it sits
 under a test of ``costs is not None``, which Numba decides on the argument's type before

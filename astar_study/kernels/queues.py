@@ -1,11 +1,13 @@
 """The open lists: a binary heap of parallel arrays with lazy deletion, a bucket queue for
-integer priorities, and a layered queue for exact, consistent f; all pop in (f, tie key,
-sequence) order.
+integer priorities, a layered queue for exact, consistent f, and for costmaps a bucket
+queue of more levels (whole cell costs) and a band queue (any costs); all pop in (f, tie
+key, sequence) order.
 
-The three share one set of arrays, :class:`OpenList` (a workspace's, :mod:`.state`): the
-heap keeps its entries in ``hf``, ``ht``, ``hs``, ``hc``; the bucket and layered queues
-keep entry ``e`` at position ``e`` of the same arrays, ``hs[e]`` holding its successor in
-a linked list whose heads and tails are ``bhead`` and ``btail``.
+They share one set of arrays, :class:`OpenList` (a workspace's, :mod:`.state`; a costed
+search's own ring of lists, :func:`bucket_arrays`): the heap keeps its entries in
+``hf``, ``ht``, ``hs``, ``hc``; the other queues keep entry ``e`` at position ``e`` of
+the same arrays, ``hs[e]`` holding its successor in a linked list whose heads and tails
+are ``bhead`` and ``btail``.
 """
 
 from __future__ import annotations
