@@ -43,11 +43,12 @@ every cell cost is a whole number and :func:`bucket_ok`'s rule holds (f, g and h
 then integers: :func:`~astar_study.kernels.queues.costed_ring`), else the band queue
 where f has no h(parent) term or V (:func:`~astar_study.kernels.queues.band_scale`),
 else the heap; the band queue and the heap tell stale entries by their ``live`` keys
-(an improvement smaller than an ulp of f would leave f unchanged). BFS's priority counts moves whatever the
-costs; only its reported cost is the costmap's. A search without a costmap passes None,
-a type of its own: its specialisation holds no costmap code, as every piece of it sits
-under a test of ``costs is not None``, which Numba decides on the argument's type before
-it types the code (dead-branch pruning), so that it neither compiles nor runs.
+(an improvement smaller than an ulp of f would leave f unchanged). BFS's priority
+counts moves whatever the costs; only its reported cost is the costmap's. A search
+without a costmap passes None, a type of its own: its specialisation holds no costmap
+code, as every piece of it sits under a test of ``costs is not None``, which Numba
+decides on the argument's type before it types the code (dead-branch pruning), so that
+it neither compiles nor runs.
 """
 
 from __future__ import annotations
