@@ -38,6 +38,10 @@ RULES: dict[str, Conventions] = {
     ),
     "costmap/octile/corner-cut": MOVINGAI.replace(corner_cutting="allowed",
                                                   cost_rule="entered"),
+    # Octile steps times the mean of the two cells' costs (cost_rule="mean"), as
+    # scikit-image's MCP_Geometric charges.
+    "costmap/octile/corner-cut/mean": MOVINGAI.replace(corner_cutting="allowed",
+                                                       cost_rule="mean"),
 }
 
 #: Cell costs of the costmap rules' instances: integers drawn uniformly from

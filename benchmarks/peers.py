@@ -35,7 +35,13 @@ A peer is compared only under the rule its own movement and costs follow:
     cell costs the map's smallest) and tcod's ``Pathfinder`` 70/99 (within
     :func:`integer_octile_bound`). No JPS (ours refuses non-uniform costs), no cstar
     (an occupancy grid only), no plain kernel (no costs), no pyastar2d (unit diagonals
-    only), no ``MCP_Geometric`` (it charges the mean of the two cells).
+    only), no ``MCP_Geometric`` (it charges the mean of the two cells: the next rule).
+``costmap/octile/corner-cut/mean``
+    octile steps times the mean of the two cells' costs (``cost_rule="mean"``): ours
+    (astar), scipy's ``dijkstra`` on the directed graph of those weights, scikit-image's
+    ``MCP_Geometric`` (``fully_connected=True``: a move between two cells costs their
+    mean times its length, 1 or sqrt 2). pyastar2d and tcod charge the cell entered
+    only: not compared here.
 
 An engine is exact (``Engine.bound`` None: its cost must equal the optimum) or
 approximates the rule within a relative bound it documents (its path is checked move by
@@ -523,16 +529,19 @@ def engines(rule: str) -> list:
             Engine("skimage MCP", rule, _mcp_query(False), _mcp_build(False), "skimage",
                    note="Dijkstra; path by traceback"),
         ]
-    if rule in ("costmap/unit-diagonal/corner-cut", "costmap/octile/corner-cut"):
+    if rule in ("costmap/unit-diagonal/corner-cut", "costmap/octile/corner-cut",
+                "costmap/octile/corner-cut/mean"):
         return _ours(rule) + [_scipy_engine(rule)] + _costmap_peers(rule)
     raise ValueError(f"unknown rule {rule!r}; choose one of {list(RULES)}")
 
 
 def _scipy_engine(rule: str) -> Engine:
+    cell = ("the mean of its two cells' costs" if rule.endswith("/mean")
+            else "the cost of the cell entered")
     return Engine(SCIPY, rule, _scipy_query, _scipy_build, "scipy",
                   note="single-source, all cells, on the directed graph of the rule's moves "
-                       "(each weighs its step times the cost of the cell entered); path read "
-                       "from predecessors; the optimum the others are checked against")
+                       f"(each weighs its step times {cell}); path read from predecessors; "
+                       "the optimum the others are checked against")
 
 
 #: What tcod's ``AStar`` is on a costmap: no fixed bound (``Engine.bound`` inf: its cost
@@ -545,7 +554,15 @@ TCOD_ASTAR_COSTMAP_NOTE = (
 
 
 def _costmap_peers(rule: str) -> list:
-    """The peers of the two costmap rules (:func:`engines`)."""
+    """The peers of the costmap rules (:func:`engines`)."""
+    if rule == "costmap/octile/corner-cut/mean":
+        return [
+            Engine("skimage MCP_Geometric", rule, _mcp_query(True), _mcp_build(True),
+                   "skimage",
+                   note="Dijkstra on the costmap: a move costs the mean of its two cells "
+                        "times its length (1 or sqrt 2), with no corner test; path by "
+                        "traceback"),
+        ]
     if rule == "costmap/unit-diagonal/corner-cut":
         return [
             Engine("pyastar2d", rule, _pyastar2d_query, _pyastar2d_build, "pyastar2d",

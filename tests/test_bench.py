@@ -352,10 +352,10 @@ def _instance(grid, start, goal, costs=None):
                                    0.0, 0, 0, 1, costs)
 
 
-def _dijkstra(grid, start, goal, costs, octile=True):
+def _dijkstra(grid, start, goal, costs, octile=True, mean=False):
     """The optimum by a plain Dijkstra on the grid itself (8 neighbours, corners cut, a
-    move costs its step times the cost of the cell entered): independent of the bench's
-    edge lists."""
+    move costs its step times the cost of the cell entered, or with ``mean`` the mean of
+    its two cells): independent of the bench's edge lists."""
     import heapq
 
     rows, cols = grid.shape
@@ -372,7 +372,8 @@ def _dijkstra(grid, start, goal, costs, octile=True):
                 nr, nc = r + dr, c + dc
                 if (dr or dc) and 0 <= nr < rows and 0 <= nc < cols and not grid[nr, nc]:
                     step = math.sqrt(2) if (dr and dc and octile) else 1.0
-                    nd = d + step * costs[nr, nc]
+                    cell = (costs[r, c] + costs[nr, nc]) / 2 if mean else costs[nr, nc]
+                    nd = d + step * cell
                     if nd < best.get((nr, nc), math.inf):
                         best[(nr, nc)] = nd
                         heapq.heappush(heap, (nd, (nr, nc)))
@@ -616,7 +617,8 @@ def test_costmap_peers_agree_with_an_independent_dijkstra(rule):
     octile = conv.step_cost == "octile"
     ran = set()
     for inst in instances.make_instances(16, 0.2, 4, conv, True):
-        want = _dijkstra(inst.grid, inst.start, inst.goal, inst.costs, octile=octile)
+        want = _dijkstra(inst.grid, inst.start, inst.goal, inst.costs, octile=octile,
+                         mean=conv.cost_rule == "mean")
         for e in peers.engines(rule):
             if not peers.available(e.requires):
                 continue
@@ -640,6 +642,9 @@ def test_costmap_unit_rule_names_its_peers():
     octile = {e.name: e for e in peers.engines("costmap/octile/corner-cut")}
     assert "cstar run_astar_2D" not in octile and "pyastar2d" not in octile
     assert math.isinf(octile["tcod AStar"].bound)
+    mean = {e.name for e in peers.engines("costmap/octile/corner-cut/mean")}
+    assert "skimage MCP_Geometric" in mean  # the one peer that charges the mean
+    assert not mean & {"pyastar2d", "tcod AStar", "skimage MCP"}
     assert octile[f"tcod Pathfinder {peers.TCOD_CARDINAL}/{peers.TCOD_DIAGONAL}"].bound == \
         peers.integer_octile_bound(peers.TCOD_CARDINAL, peers.TCOD_DIAGONAL)
 
