@@ -342,3 +342,27 @@ def test_costed_searches_equal_the_heapq_reference(rule, tie):
             got = (res.expanded, res.generated, res.pushes, res.reopened,
                    [tuple(map(int, p)) for p in res.path])
             assert got == want, (algorithm, conv, i)
+
+
+def test_search_many_mixes_costed_and_plain_queries_under_every_queue():
+    # A batch's grid without a costmap, and BFS (its priority counts moves whatever the
+    # costs), run uncosted in the costed specialisation, on the workspace's own queues;
+    # the others on the costed bucket queue (whole costs) or the band queue (fractions).
+    rng = np.random.default_rng(11)
+    pyastar2d = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
+    grids, cost_list, starts, goals = [], [], [], []
+    for kind in ("whole", None, "real", "whole"):
+        grid, costs, start, goal = _instance(rng, 20, kind or "whole")
+        grids.append(grid)
+        cost_list.append(None if kind is None else costs)
+        starts.append(start)
+        goals.append(goal)
+    for algorithm, conv in (("astar", pyastar2d), ("bfs", pyastar2d), ("astar", ast.MOVINGAI),
+                            ("dijkstra", pyastar2d.replace(cost_rule="mean"))):
+        out = ast.search_many(grids, starts, goals, algorithm, conv, costs=cost_list)
+        for q in range(len(grids)):
+            ref = ast.search(grids[q], starts[q], goals[q], algorithm, conv, costs=cost_list[q])
+            got = (out.found[q], out.expanded[q], out.generated[q], out.pushes[q])
+            assert got == (ref.found, ref.expanded, ref.generated, ref.pushes)
+            if ref.found:
+                assert out.cost[q] == ref.cost

@@ -589,7 +589,8 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
             rmask = ring - 1
         elif scale > 0.0:
             queue = Queue.BANDS
-        heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)
+        if ring > 0 or scale > 0.0:  # (else the workspace's lists: a search not costed
+            heap = OpenList(heap.hf, heap.ht, heap.hs, heap.hc, bh, bt, bc, bm)  # runs them)
     bucket = queue == Queue.BUCKET
     bands = queue == Queue.BANDS
     layered = queue == Queue.LAYERED
