@@ -366,3 +366,42 @@ def test_search_many_mixes_costed_and_plain_queries_under_every_queue():
             assert got == (ref.found, ref.expanded, ref.generated, ref.pushes)
             if ref.found:
                 assert out.cost[q] == ref.cost
+
+
+_PLAIN_PYTHON = """
+import json
+import numpy as np
+import astar_study as ast
+rng = np.random.default_rng(12)
+grid = rng.random((9, 11)) < 0.2
+whole = rng.integers(1, 6, grid.shape).astype(float)
+real = rng.uniform(0.5, 4.0, grid.shape)
+grid[0, 0] = grid[8, 10] = False
+rule = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
+out = [[r.expanded, r.pushes, r.cost] for r in (
+    ast.search(grid, (0, 0), (8, 10), a, c, costs=k)
+    for a in ("astar", "bfs", "weighted_astar") for c in (rule, ast.MOVINGAI)
+    for k in (whole, real))]
+many = ast.search_many([grid, grid, grid], [(0, 0)] * 3, [(8, 10)] * 3, "astar", rule,
+                       costs=[whole, None, real])
+print(json.dumps([out, many.expanded.tolist(), many.cost.tolist()]))
+"""
+
+
+def test_costed_queues_run_as_plain_python():
+    """Under NUMBA_DISABLE_JIT=1 (pointers are the arrays themselves, bounds checked) the
+    costed bucket and band queues, and the plain queues of searches not costed in a
+    costed call, give the jitted results: no access outside their arrays."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    runs = []
+    for disable in ("1", "0"):
+        env = dict(os.environ, NUMBA_DISABLE_JIT=disable)
+        proc = subprocess.run([sys.executable, "-c", _PLAIN_PYTHON], env=env,
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    assert runs[0] == runs[1]

@@ -610,7 +610,7 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
     h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(heap), queue, (levels, rmask),
                                      open_s, tr, trace_on, costed, h_scale)
     if costs is not None:  # the costed bucket queue's bitmap of non-empty lists
-        if bucket:
+        if ring > 0:  # (not the bucket queue of a search not costed: BFS, a plain grid)
             bucket_mark(pointer(bbits), level, np.int64(h0 / h_scale) if by_h else np.int64(0),
                         levels, rmask)
         state = (np.int64(0), np.int64(-1), np.int64(1))  # the band queue's (band_start)
@@ -644,9 +644,12 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                 break
             key = 0  # the popped entry's sequence key (heap: for the live test)
             if bucket:
+                popped = False
                 if costs is not None:  # (the costed queue, with its bitmap)
-                    e, level = bucket_pop_bits(ol, pointer(bbits), level, levels, rmask)
-                else:
+                    if ring > 0:
+                        e, level = bucket_pop_bits(ol, pointer(bbits), level, levels, rmask)
+                        popped = True
+                if not popped:
                     e, level = bucket_pop(ol, level, levels, rmask)
                 in_queue -= 1
                 x = ol.hc[np.uint64(e)]
@@ -763,8 +766,9 @@ def best_first(query, rule, cells, base, open_list, trace_on, costs):
                 if bucket:  # f and h / h_scale are integers here (bucket_ok, costed_ring)
                     hb = np.int64(hy / h_scale) if by_h else np.int64(0)
                     bucket_push(ol, size, y, np.int64(fy), hb, lifo, levels, rmask)
-                    if costs is not None:
-                        bucket_mark(pointer(bbits), np.int64(fy), hb, levels, rmask)
+                    if costs is not None:  # (the costed queue's bitmap)
+                        if ring > 0:
+                            bucket_mark(pointer(bbits), np.int64(fy), hb, levels, rmask)
                     size += 1
                     in_queue += 1
                 elif layered:
