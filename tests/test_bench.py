@@ -669,8 +669,9 @@ def test_pyastar2d_refuses_weights_below_one_so_the_adapter_scales_them():
         pytest.approx(want, rel=1e-12)
 
 
-@pytest.mark.parametrize("rule", COSTMAP_RULES)
-def test_tcod_astar_stops_when_it_generates_a_dear_goal(rule):
+@pytest.mark.parametrize("rule", [r for r in COSTMAP_RULES
+                                  if instances.RULES[r].cost_rule == "entered"])
+def test_tcod_astar_stops_when_it_generates_a_dear_goal(rule):  # (tcod: entered only)
     """S = (1, 0), G = (0, 2) costing 10; (0, 0) and (1, 2) blocked. A = (1, 1) (cost 1)
     is G's diagonal neighbour, B = (0, 1) (cost 2) its straight one. tcod's AStar pops A
     first (f = 1 + its h, the distance to G, below B's) and stops on generating G from
