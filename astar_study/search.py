@@ -347,7 +347,8 @@ def queue_args(args: tuple, costed: bool = False) -> tuple:
     """:func:`astar_study.kernels.best_first`'s ``(heap, lists)`` for a search with the
     kernel's ``args`` (:func:`kernel_plan`), on a costmap where ``costed``:
     :data:`ON_LISTS` where it runs on the bucket or the layered queue
-    (:func:`astar_study.kernels.queue_of`, never on a costmap), else :data:`ON_HEAP`.
+    (:func:`astar_study.kernels.queue_of`, never on a costmap), else :data:`ON_HEAP`
+    (on a costmap, the kernel picks its costed open list under it).
     Kept per distinct ``args`` (at most PLAN_LIMIT)."""
     if costed:
         return ON_HEAP

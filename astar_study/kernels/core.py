@@ -37,13 +37,18 @@ never decides a comparison of equal costs.
 On a costmap (:class:`Costs`) a move costs its step cost times a cell cost
 (:func:`~astar_study.kernels.moves.move_cost`), g is a float sum of those, and every h is
 scaled by the smallest cell cost of the map, so that a heuristic admissible (consistent)
-for unit cell costs stays so. Sums of arbitrary floats are not counts: a costed search
-runs on the heap, and tells stale entries by their ``live`` keys (an improvement smaller
-than an ulp of f would leave f unchanged). BFS's priority counts moves whatever the
-costs; only its reported cost is the costmap's. A search without a costmap passes None,
-a type of its own: its specialisation holds no costmap code, as every piece of it sits
-under a test of ``costs is not None``, which Numba decides on the argument's type before
-it types the code (dead-branch pruning), so that it neither compiles nor runs.
+for unit cell costs stays so. Sums of arbitrary floats are not counts, so a costed search
+has its own open lists (:mod:`~astar_study.kernels.queues`): the bucket queue where
+every cell cost is a whole number and :func:`bucket_ok`'s rule holds (f, g and h are
+then integers: :func:`~astar_study.kernels.queues.costed_ring`), else the band queue
+where f has no h(parent) term or V (:func:`~astar_study.kernels.queues.band_scale`),
+else the heap; the band queue and the heap tell stale entries by their ``live`` keys
+(an improvement smaller than an ulp of f would leave f unchanged). BFS's priority
+counts moves whatever the costs; only its reported cost is the costmap's. A search
+without a costmap passes None, a type of its own: its specialisation holds no costmap
+code, as every piece of it sits under a test of ``costs is not None``, which Numba
+decides on the argument's type before it types the code (dead-branch pruning), so that
+it neither compiles nor runs.
 """
 
 from __future__ import annotations
@@ -81,6 +86,7 @@ from .moves import (
     DR4,
     DR8,
     MOVES,
+    SQRT2,
     corner_ok,
     count_scale,
     counts_priority,
@@ -95,16 +101,26 @@ from .moves import (
 )
 from .paths import NO_MOVE, _record, parent_of, read_path
 from .queues import (
+    BANDS,
     LAYER_SCRATCH,
+    RING,
     OpenList,
     Queue,
     _heap_pop,
     _heap_push,
     _next_layer,
+    band_pop,
+    band_push,
+    band_scale,
+    band_start,
+    bucket_arrays,
+    bucket_mark,
     bucket_ok,
     bucket_pop,
+    bucket_pop_bits,
     bucket_push,
     bucket_start,
+    costed_ring,
     layer_pop,
     layer_push,
     layer_start,
@@ -278,18 +294,22 @@ def _node(pri, g, gbits, ux, cols, h_scale):
 
 
 @njit(inline="always")
-def _child_g(pri, x, dr, dc, costs, ux, uy):
+def _child_g(pri, x, dr, dc, cost_rule, cp, ux, uy):
     """g of X's neighbour Y = (x.r + dr, x.c + dc) through X, and the diagonal moves
-    that step adds to the counts (exact only, else 0); on a costmap (``costs``, or None)
-    the move costs its cells' costs too (``ux``, ``uy``: X's and Y's cells, unsigned)."""
+    that step adds to the counts (exact only, else 0); on a costmap the move costs its
+    cells' costs too: ``cost_rule`` is None without one, else (whether moves pay cell
+    costs, the mean rule), and ``cp`` the pointer of its cells (``ux``, ``uy``: X's and
+    Y's cells, unsigned). Not the :class:`Costs` itself: an inlined helper given a named
+    tuple that holds an array counts a reference to it, an atomic add and subtract per
+    move."""
     if pri.exact:
         dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
     step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
-    if costs is not None:  # (decided when it compiles: the module docstring)
-        if costs.on and not pri.unit:
-            cp = pointer(costs.cells)
-            step = move_cost(step, cp[ux], cp[uy], costs.mean)
+    if cost_rule is not None:  # (decided when it compiles: the module docstring)
+        on, mean = cost_rule
+        if on and not pri.unit:
+            step = move_cost(step, cp[ux], cp[uy], mean)
     return x.g + step, np.int64(0)
 
 
@@ -341,10 +361,11 @@ def _moves(bu, mark, closed_s, rows, cols, ux, x, corner, conn_bits, skip_closed
 
 
 @njit(**INNER)
-def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, costs, h_scale):
+def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp, h_scale):
     """The modified A*'s optimal child P of X and the expansion's penalty V (thesis
     §4.5): (V, P's cell, -1 if none). A min_f child's f is the loop's
-    (:func:`_child_g`, :func:`_child_f`, with the search's ``costs`` and ``h_scale``).
+    (:func:`_child_g`, :func:`_child_f`, with the search's ``cost_rule``, ``cp`` and
+    ``h_scale``).
     A call, not part of the search loop: it runs only for modified_astar, and out of the
     loop it compiles faster."""
     v = v_unit * x.h
@@ -368,7 +389,7 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, costs, h_scale):
         if rule.child_rule != ChildRule.MIN_H_ANY and not ok:
             continue
         if rule.child_rule == ChildRule.MIN_F:
-            gy, dd = _child_g(pri, x, dr, dc, costs, np.uint64(x.r * q.cols + x.c),
+            gy, dd = _child_g(pri, x, dr, dc, cost_rule, cp, np.uint64(x.r * q.cols + x.c),
                               np.uint64(y))
             _, val = _child_f(pri, x, yr, yc, gy, dd, h_scale)
         else:  # (unscaled: a factor h_scale > 0 keeps the order)
@@ -400,7 +421,8 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr,
                 costed, h_scale):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
     ``ol`` the open list's pointers (queues.pointers) of the ``queue`` best_first's
-    ``heap`` and ``lists`` allow, and trace its push (and its goal
+    ``heap`` and ``lists`` allow (under ``heap``, the heap's one entry: a costed search's
+    own open list starts from it, best_first), and trace its push (and its goal
     event if it is the goal) in ``tr``; h is times ``h_scale``, and ``costed`` searches
     keep ``live`` keys. Returns (h(start), f(start), the queue's first level or ring
     position, trace rows written)."""
@@ -436,7 +458,7 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr,
             level = np.int64(f0)
             by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
             bucket_start(ol, levels, start, level, np.int64(h0) if by_h else np.int64(0),
-                         tie == TieBreak.LIFO)
+                         tie == TieBreak.LIFO, np.int64(RING - 1))
     ntr = 0
     if trace is not None and trace:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, f0)
@@ -492,11 +514,13 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
         heap, ``heap`` None and ``lists`` True for the bucket or the layered queue, where
         :func:`queue_of` allows one of them and there is no costmap on
         (:func:`astar_study.search.queue_args` says). The heap gives the same pops in
-        the same order, only slower where a list queue applies. Typed apart as
-        ``trace``: Numba decides a test of ``x is None`` when it compiles only where
-        ``x`` is None, so each queue's code sits under a test of its own argument, and
-        the specialisation of each holds none of the other's: the first search of a
-        rule compiles only the queue it runs.
+        the same order, only slower where a list queue applies. A search with ``costs``
+        runs with ``heap`` True: its own open lists (the costed bucket queue, the band
+        queue: module docstring) sit under it, in the specialisation with costs only.
+        Typed apart as ``trace``: Numba decides a test of ``x is None`` when it compiles
+        only where ``x`` is None, so each queue's code sits under a test of its own
+        argument, and the specialisation of each holds none of the other's: the first
+        search of a rule compiles only the queue it runs.
 
     Returns
     -------
@@ -552,29 +576,55 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     closed_s = base + 2
     costed = False  # moves cost their cells' costs in g (a costmap, and not BFS's moves)
     h_scale = 1.0  # the factor on h: the smallest cell cost where costed
+    cp = pointer(g)  # the costmap's cells (_child_g), where costs (else not read)
     if costs is not None:  # (decided when it compiles: the module docstring)
+        cp = pointer(costs.cells)
+        cost_rule = (costs.on, costs.mean)  # (_child_g: no array in it)
         costed = costs.on and not rule.priority_unit
         if costed:
             h_scale = costs.h_scale
+    else:
+        cost_rule = None
     pri = _priority(rule, goal, cols, costed)
     # The caller passes lists only where queue_of(rule) is the bucket or the layered queue,
     # and never with a costmap on (float sums of cell costs are neither counts nor
-    # integers: the heap, module docstring).
+    # integers: the heap, module docstring). Under heap, a costed search takes its own
+    # open list where it can: the bucket queue where the costs are whole numbers and
+    # bucket_ok's rule holds, else the band queue (module docstring).
     if lists is not None:  # (decided when it compiles: see lists)
         queue = queue_of(rule)
     else:
         queue = Queue.HEAP
+    levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
+    rmask = np.int64(RING - 1)  # its levels less one
+    if costs is not None:  # (decided when it compiles: the module docstring)
+        ring = np.int64(0)  # the costed bucket queue's levels, or 0
+        scale = 0.0  # the band queue's bands per unit of f, or 0
+        if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
+            ring = costed_ring(costs.cells, blocked, h_scale, levels)
+        if costed and ring == 0 and rule.hp_coef == 0.0 and rule.child_rule == CHILD_NONE:
+            g_step = rule.g_coef * (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0)
+            scale = band_scale(costs.cells, blocked, g_step, 2.0 * rule.weight * h_scale)
+        bh, bt, bc, bm, bbits = (bucket_arrays(ring, levels) if ring > 0 else
+                                 bucket_arrays(BANDS if scale > 0.0 else 0, 1))
+        if ring > 0:
+            queue = Queue.BUCKET
+            rmask = ring - 1
+        elif scale > 0.0:
+            queue = Queue.BANDS
+        if ring > 0 or scale > 0.0:  # (the heap's arrays, with lists of its own)
+            olist = OpenList(olist.hf, olist.ht, olist.hs, olist.hc, bh, bt, bc, bm)
     bucket = queue == Queue.BUCKET
+    bands = queue == Queue.BANDS
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
-    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and not costed
+    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and (bucket or not costed)
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
     cmp_g = monotone or not rule.compare_f
     by_h = rule.tie_break == TieBreak.LARGER_G or rule.tie_break == TieBreak.SMALLER_H
     lifo = rule.tie_break == TieBreak.LIFO
     nnb = 8 if rule.connectivity == 8 else 4
     conn_bits = np.int64(0xFF) if rule.connectivity == 8 else np.int64(CONN4_BITS)
-    levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     tr = np.empty((256 if trace is not None and trace else 1, TRACE_COLUMNS), dtype=np.float64)
     # the layered queue's sort scratch (a 1-entry stand-in for the other queues)
     lkey = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.float64)
@@ -582,6 +632,15 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
 
     h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(olist), queue, heap,
                                      lists, levels, open_s, tr, trace, costed, h_scale)
+    if costs is not None:  # a costed open list's start, from the heap's one entry written
+        if ring > 0:  # the costed bucket queue, and its bitmap of non-empty lists
+            level = np.int64(f0)
+            hb = np.int64(h0 / h_scale) if by_h else np.int64(0)  # (exact: costed_ring)
+            bucket_start(pointers(olist), levels, start, level, hb, lifo, rmask)
+            bucket_mark(pointer(bbits), level, hb, levels, rmask)
+        state = (np.int64(0), np.int64(-1), np.int64(1))  # the band queue's (band_start)
+        if bands:  # (its cell, f and tie key written as the heap's)
+            state = band_start(pointers(olist), f0, scale)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
     # costmap V is in cost units, times the smallest cost as h is, so that scaling every
@@ -613,12 +672,25 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
             x = np.int32(0)  # the popped cell and its f (set by one queue's code below)
             f = 0.0
             if heap is not None:  # (decided when it compiles, as the lists test: see heap)
-                key = ol.hs[0]
-                f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
-                size -= 1
+                popped = False
+                if costs is not None:  # a costed search's own open list, if it has one
+                    if ring > 0:  # the costed bucket queue, with its bitmap
+                        e, level = bucket_pop_bits(ol, pointer(bbits), level, levels, rmask)
+                        in_queue -= 1
+                        x = ol.hc[np.uint64(e)]
+                        f = float(level)
+                        popped = True
+                    elif bands:  # the band queue, with its state
+                        key, f, x, state = band_pop(ol, state, lifo)
+                        size -= 1
+                        popped = True
+                if not popped:
+                    key = ol.hs[0]
+                    f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
+                    size -= 1
             if lists is not None:
                 if bucket:
-                    e, level = bucket_pop(ol, level, levels)
+                    e, level = bucket_pop(ol, level, levels, rmask)
                     in_queue -= 1
                     x = ol.hc[np.uint64(e)]
                     f = float(level)
@@ -666,8 +738,8 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
             v = 0.0
             p_child = -1
             if heap is not None and rule.child_rule != ChildRule.NONE:
-                v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit, costs,
-                                            h_scale)
+                v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit,
+                                            cost_rule, cp, h_scale)
 
             moves = _moves(bu, pointer(mark), closed_s, rows, cols, ux, xn,
                            rule.corner_cutting, conn_bits, monotone)
@@ -685,7 +757,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                 # already the least: skip it before computing its g.
                 if monotone and my == closed_s:
                     continue
-                gy, dd = _child_g(pri, xn, dr, dc, costs, ux, uy)
+                gy, dd = _child_g(pri, xn, dr, dc, cost_rule, cp, ux, uy)
                 seen = 1 if my == open_s else (2 if my == closed_s else 0)
                 # the common rejection, decided before computing h
                 if seen != 0 and cmp_g and not gy < _g_of(pri, pointer(g), gbits, uy):
@@ -723,16 +795,32 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, xn.h, vy, fy)
                     ntr += 1
                 if heap is not None:  # (decided when it compiles: see heap)
-                    key = -seq if lifo else seq  # (push_entry's steps)
-                    _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
-                               tie_key(rule.tie_break, gy, hy), key, y)
-                    if not by_f:
-                        live[uy] = key
+                    on_ring = False  # pushed on the costed bucket queue
+                    if costs is not None:  # (its f and h / h_scale are integers: costed_ring)
+                        if ring > 0:
+                            hb = np.int64(hy / h_scale) if by_h else np.int64(0)
+                            bucket_push(ol, size, y, np.int64(fy), hb, lifo, levels, rmask)
+                            bucket_mark(pointer(bbits), np.int64(fy), hb, levels, rmask)
+                            in_queue += 1
+                            on_ring = True
+                    if not on_ring:  # the band queue or the heap: live keys
+                        key = -seq if lifo else seq  # (push_entry's steps)
+                        pushed = False
+                        if costs is not None:  # (the band queue: the entry is the key)
+                            if bands:
+                                key, state = band_push(ol, fy, tie_key(rule.tie_break, gy, hy),
+                                                       y, state, scale)
+                                pushed = True
+                        if not pushed:
+                            _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
+                                       tie_key(rule.tie_break, gy, hy), key, y)
+                        if not by_f:
+                            live[uy] = key
                     size += 1
                 if lists is not None:
                     if bucket:  # f and h are integers here (bucket_ok)
                         bucket_push(ol, size, y, np.int64(fy),
-                                    np.int64(hy) if by_h else np.int64(0), lifo, levels)
+                                    np.int64(hy) if by_h else np.int64(0), lifo, levels, rmask)
                         size += 1
                         in_queue += 1
                     else:  # layered

@@ -1,11 +1,13 @@
 """The open lists: a binary heap of parallel arrays with lazy deletion, a bucket queue for
-integer priorities, and a layered queue for exact, consistent f; all pop in (f, tie key,
-sequence) order.
+integer priorities, a layered queue for exact, consistent f, and for costmaps a bucket
+queue of more levels (whole cell costs) and a band queue (any costs); all pop in (f, tie
+key, sequence) order.
 
-The three share one set of arrays, :class:`OpenList` (a workspace's, :mod:`.state`): the
-heap keeps its entries in ``hf``, ``ht``, ``hs``, ``hc``; the bucket and layered queues
-keep entry ``e`` at position ``e`` of the same arrays, ``hs[e]`` holding its successor in
-a linked list whose heads and tails are ``bhead`` and ``btail``.
+They share one set of arrays, :class:`OpenList` (a workspace's, :mod:`.state`; a costed
+search's own ring of lists, :func:`bucket_arrays`): the heap keeps its entries in
+``hf``, ``ht``, ``hs``, ``hc``; the other queues keep entry ``e`` at position ``e`` of
+the same arrays, ``hs[e]`` holding its successor in a linked list whose heads and tails
+are ``bhead`` and ``btail``.
 """
 
 from __future__ import annotations
@@ -17,7 +19,18 @@ import numpy as np
 from numba import njit
 
 from ..conventions import Heuristic, StepCost, TieBreak
-from .jit import EV_PUSH_T, INNER, JIT, NO_CELL, NO_ROW, U0, U1, ChildRule, pointer
+from .jit import (
+    EV_PUSH_T,
+    INNER,
+    JIT,
+    NO_CELL,
+    NO_ROW,
+    U0,
+    U1,
+    ChildRule,
+    pointer,
+    trailing_zeros,
+)
 from .moves import counts_priority
 from .paths import _grow_rows, _record
 
@@ -40,8 +53,9 @@ class Queue(IntEnum):
     """Which open list a search uses (:func:`astar_study.kernels.core.queue_of`)."""
 
     HEAP = 0
-    BUCKET = 1  # bucket_ok
+    BUCKET = 1  # bucket_ok (on a costmap, costed_ring)
     LAYERED = 2  # layered_ok
+    BANDS = 3  # band_scale: costmaps only
 
 
 @njit(inline="always")
@@ -356,17 +370,19 @@ def pointers(ol):
 
 
 @njit(inline="always")
-def bucket_start(ol, levels, cell, f, b, lifo):
-    """Empty the bucket queue of ``levels`` lists per level (rows + cols + 1: one per h)
-    and make entry 0 for ``cell`` at integer priority ``f``, alone in list ``b`` of its
-    level (as :func:`bucket_push` would: a stack's tail is not kept)."""
-    for i in range(RING * levels):  # loops, not slice fills (see _grow_rows)
+def bucket_start(ol, levels, cell, f, b, lifo, rmask):
+    """Empty the bucket queue of ``rmask + 1`` levels (a power of two: RING, or
+    :func:`costed_ring`'s) of ``levels`` lists each (rows + cols + 1: one per h) and make
+    entry 0 for ``cell`` at integer priority ``f``, alone in list ``b`` of its level (as
+    :func:`bucket_push` would: a stack's tail is not kept)."""
+    ring = rmask + 1
+    for i in range(ring * levels):  # loops, not slice fills (see _grow_rows)
         ol.bhead[i] = -1
         ol.btail[i] = -1
-    for i in range(RING):
+    for i in range(ring):
         ol.bcount[i] = 0
         ol.bmin[i] = levels
-    lv = np.uint64(f % RING)
+    lv = np.uint64(f & rmask)  # (f >= 0)
     i = lv * np.uint64(levels) + np.uint64(b)
     ol.hc[0] = cell
     ol.hs[0] = -1
@@ -378,12 +394,13 @@ def bucket_start(ol, levels, cell, f, b, lifo):
 
 
 @njit(inline="always")
-def bucket_push(ol, e, cell, f, b, lifo, levels):
+def bucket_push(ol, e, cell, f, b, lifo, levels, rmask):
     """Make entry ``e`` (>= 0) for ``cell`` at integer priority ``f`` (>= 0), in list ``b``
     of its level (its h under larger_g / smaller_h ties, else 0): at the end (FIFO) or at
-    the front (``lifo``: the list is a stack, and its tail is not kept)."""
+    the front (``lifo``: the list is a stack, and its tail is not kept). ``rmask``: the
+    levels less one (:func:`bucket_start`)."""
     hs, bhead, btail = ol.hs, ol.bhead, ol.btail
-    lv = np.uint64(f % RING)
+    lv = np.uint64(f & rmask)
     ue = np.uint64(e)
     ol.hc[ue] = cell
     hs[ue] = -1
@@ -402,14 +419,14 @@ def bucket_push(ol, e, cell, f, b, lifo, levels):
 
 
 @njit(inline="always")
-def bucket_pop(ol, level, levels):
+def bucket_pop(ol, level, levels, rmask):
     """Take the first entry of the smallest non-empty list from ``level`` on (the queue
     is not empty). Returns (entry, its level: its integer f)."""
     hs, bhead, bcount, bmin = ol.hs, ol.bhead, ol.bcount, ol.bmin
-    lv = np.uint64(level % RING)
-    while bcount[lv] == 0:  # at most 2 steps: live f lie in [level, level + 2]
+    lv = np.uint64(level & rmask)
+    while bcount[lv] == 0:  # fewer than rmask + 1 steps: live f lie in [level, level + rmask)
         level += 1
-        lv = np.uint64(level % RING)
+        lv = np.uint64(level & rmask)
     b = bmin[lv]
     while bhead[lv * np.uint64(levels) + np.uint64(b)] < 0:
         b += 1
@@ -424,6 +441,231 @@ def bucket_pop(ol, level, levels):
     if bcount[lv] == 0:
         bmin[lv] = levels
     return e, level
+
+
+#: The costed bucket queue's largest ring (levels of f), and its most lists in all
+#: (ring x lists per level; two int32 each): beyond, a costed search keeps the heap.
+COSTED_RING_MAX = 1024
+COSTED_LISTS_MAX = 1 << 22
+
+
+@njit(**INNER)
+def costed_ring(cells, blocked, h_scale, levels):
+    """The levels of a bucket queue for a costmap search whose rule :func:`bucket_ok`
+    takes (unit steps, f = g + h with h zero, Chebyshev on 8 neighbours or Manhattan on
+    4, times ``h_scale``), and the cost of the cell entered; 0 where it cannot have one.
+
+    It can when every free cell's cost (``cells`` where not ``blocked``) is a whole
+    number: g, h (h_scale is the smallest cost, whole too) and f are then integers, exact
+    in float64. A move from X to Y changes f by c(Y) + h_scale (h(Y) - h(X)), in [0,
+    c_max + h_scale] (h is consistent: a move costs at least h_scale and changes the
+    unscaled h by at most 1), so while level F is expanded every live entry has f in
+    [F, F + c_max + h_scale], and a ring of more levels than that (a power of two, at
+    most :data:`COSTED_RING_MAX`, and ``levels`` lists each, within
+    :data:`COSTED_LISTS_MAX`) never mixes two values of f. Each level's lists are by the
+    unscaled h, as in the uniform queue (at one f, smaller h is larger g), so the pop
+    order is the heap's (f, tie key, sequence) order: every count is the heap's.
+
+    One pass over the costs, stopping at the first fraction or a cost too large."""
+    if h_scale != np.floor(h_scale):
+        return np.int64(0)
+    top = h_scale
+    for i in range(cells.shape[0]):
+        if not blocked[i]:
+            c = cells[i]
+            if c != np.floor(c) or c >= COSTED_RING_MAX:
+                return np.int64(0)
+            top = max(top, c)
+    ring = np.int64(RING)
+    while ring <= top + h_scale:  # ring - 1 >= c_max + h_scale
+        ring *= 2
+    if ring > COSTED_RING_MAX or ring * levels > COSTED_LISTS_MAX:
+        return np.int64(0)
+    return ring
+
+
+@njit(**JIT)  # JIT, not INNER: its np.empty calls share workspace_arrays' compiles
+def bucket_arrays(ring, levels):
+    """The list heads and tails of a bucket queue of ``ring`` levels of ``levels`` lists,
+    its per-level counts and smallest lists (:class:`OpenList`'s ``bhead``, ``btail``,
+    ``bcount``, ``bmin``), and the bitmap of its non-empty lists, cleared
+    (:func:`bucket_pop_bits`: ``bit_words(levels)`` words per level)."""
+    bits = np.empty(ring * bit_words(levels), dtype=np.uint64)
+    for i in range(bits.shape[0]):  # a loop, not np.zeros (see paths._zeros3)
+        bits[i] = 0
+    return (np.empty(ring * levels, dtype=np.int32), np.empty(ring * levels, dtype=np.int32),
+            np.empty(ring, dtype=np.int64), np.empty(ring, dtype=np.int64), bits)
+
+
+@njit(inline="always")
+def bit_words(levels):
+    """64-bit words of a level's bitmap of ``levels`` lists."""
+    return (levels + 63) >> 6
+
+
+@njit(inline="always")
+def bucket_mark(bits, f, b, levels, rmask):
+    """Mark list ``b`` of the level of ``f`` non-empty in the bitmap ``bits`` (a pointer,
+    :func:`bucket_arrays`); after :func:`bucket_start` and every :func:`bucket_push`."""
+    w = np.uint64(f & rmask) * np.uint64(bit_words(levels)) + np.uint64(b >> 6)
+    bits[w] |= U1 << np.uint64(b & 63)
+
+
+@njit(inline="always")
+def bucket_pop_bits(ol, bits, level, levels, rmask):
+    """:func:`bucket_pop` with the bitmap ``bits`` of the non-empty lists (a pointer,
+    :func:`bucket_mark`): the smallest non-empty list of a level is the lowest set bit
+    from its smallest list that may be non-empty on, a word (64 lists) at a time.
+
+    For the costed queue (:func:`costed_ring`), whose levels hold entries of many values
+    of h (a costmap's wave front) in lists far apart: there, the list-by-list search of
+    bucket_pop reads many empty lists per pop."""
+    hs, bhead, bcount, bmin = ol.hs, ol.bhead, ol.bcount, ol.bmin
+    lv = np.uint64(level & rmask)
+    while bcount[lv] == 0:  # fewer than rmask + 1 steps (costed_ring)
+        level += 1
+        lv = np.uint64(level & rmask)
+    words = np.uint64(bit_words(levels))
+    b = np.uint64(bmin[lv])
+    w = lv * words + (b >> np.uint64(6))
+    word = bits[w] & (~U0 << (b & np.uint64(63)))
+    while word == U0:  # the level is not empty: a set bit follows
+        w += U1
+        word = bits[w]
+    b = (w - lv * words) * np.uint64(64) + np.uint64(trailing_zeros(word))
+    bmin[lv] = b
+    i = lv * np.uint64(levels) + b
+    e = bhead[i]
+    ue = np.uint64(e)
+    bhead[i] = hs[ue]
+    if hs[ue] < 0:
+        ol.btail[i] = -1
+        bits[w] &= ~(U1 << (b & np.uint64(63)))
+    bcount[lv] -= 1
+    if bcount[lv] == 0:
+        bmin[lv] = levels
+    return e, level
+
+
+# ------------------------------------------------------------------- the band queue
+# For costed searches that the bucket queue cannot take (fractional costs, octile steps,
+# the mean rule): entries in a ring of BANDS lists, band k holding the f in
+# [k / S, (k + 1) / S) for a power of two S (band_scale), each list in push order, entry
+# e at position e of the open list's arrays (``hs[e]`` its successor) and popped slots
+# reused through a free list. A pop takes the smallest (f, tie key) of the lowest
+# non-empty band, the first of equals in list order (the last under LIFO), which is the
+# heap's (f, tie key, sequence) order: every entry of a higher band has a larger f, and
+# an entry pushed below the current band (its f dropped, by rounding or an inconsistent
+# h) goes into the current band, where it is compared exactly too. The queue's state is
+# the tuple (current band, free list's head, entries ever made).
+
+#: Bands of the band queue's ring: a power of two.
+BANDS = 16384
+
+
+@njit(**INNER)
+def band_scale(cells, blocked, g_step, h_rise):
+    """Bands per unit of f (a power of two, or 0.0 for none) of a band queue for a
+    costmap search whose f = g_coef g + w h rises by at most ``g_step`` (g_coef times the
+    largest step cost) times the largest cell cost (``cells`` where not ``blocked``) plus
+    ``h_rise`` (w times the scaled h's largest change in one move) in one move, so that
+    while band k is current every live f lies below (k + BANDS - 1) / S: the ring never
+    wraps onto itself."""
+    top = 0.0
+    for i in range(cells.shape[0]):
+        if not blocked[i]:
+            top = max(top, cells[i])
+    rise = (g_step * top + h_rise) * 1.001 + 1e-9  # (with room for the rounding of f)
+    if not (rise < np.inf):
+        return 0.0
+    scale = 1.0
+    while scale * rise > BANDS - 4:
+        scale *= 0.5
+    while 2.0 * scale * rise <= BANDS - 4:
+        scale *= 2.0
+    if scale < 2.0 ** -60 or scale > 2.0 ** 60:
+        return 0.0
+    return scale
+
+
+@njit(inline="always")
+def band_start(ol, f, scale):
+    """Empty the ring and make entry 0 at ``f`` (its cell and tie key already written,
+    as for the heap's one entry) alone in its band. Returns the queue's state."""
+    for i in range(BANDS):
+        ol.bhead[i] = -1
+        ol.btail[i] = -1
+    k = np.int64(f * scale)
+    b = np.uint64(k & (BANDS - 1))
+    ol.hs[0] = -1
+    ol.bhead[b] = 0
+    ol.btail[b] = 0
+    return k, np.int64(-1), np.int64(1)
+
+
+@njit(inline="always")
+def band_push(ol, f, tie, cell, state, scale):
+    """Make an entry for ``cell`` at ``f`` with tie key ``tie``, in a free slot or a new
+    one, at the end of its band's list (the current band's if ``f`` lies below it).
+    Returns (the entry, the queue's state)."""
+    cur, free, top = state
+    hs = ol.hs
+    if free >= 0:
+        e = free
+        free = hs[np.uint64(e)]
+    else:
+        e = top
+        top += 1
+    ue = np.uint64(e)
+    ol.hf[ue] = f
+    ol.ht[ue] = tie
+    ol.hc[ue] = cell
+    hs[ue] = -1
+    b = np.uint64(max(np.int64(f * scale), cur) & (BANDS - 1))
+    if ol.bhead[b] < 0:
+        ol.bhead[b] = e
+    else:
+        hs[np.uint64(ol.btail[b])] = e
+    ol.btail[b] = e
+    return e, (cur, free, top)
+
+
+@njit(inline="always")
+def band_pop(ol, state, lifo):
+    """Take the smallest entry (the queue is not empty) and free its slot. Returns (the
+    entry, its f, its cell, the queue's state)."""
+    cur, free, top = state
+    hf, ht, hs, bhead = ol.hf, ol.ht, ol.hs, ol.bhead
+    while bhead[np.uint64(cur & (BANDS - 1))] < 0:  # fewer than BANDS steps
+        cur += 1
+    b = np.uint64(cur & (BANDS - 1))
+    best = bhead[b]
+    before = np.int64(-1)  # best's predecessor in the list
+    bf = hf[np.uint64(best)]
+    bt = ht[np.uint64(best)]
+    prev = best
+    p = hs[np.uint64(best)]
+    while p >= 0:
+        up = np.uint64(p)
+        fp = hf[up]
+        tp = ht[up]
+        if fp < bf or (fp == bf and (tp < bt or (lifo and tp == bt))):
+            best = p
+            before = prev
+            bf = fp
+            bt = tp
+        prev = p
+        p = hs[up]
+    ub = np.uint64(best)
+    nxt = hs[ub]
+    if before < 0:
+        bhead[b] = nxt
+    else:
+        hs[np.uint64(before)] = nxt
+    if nxt < 0:
+        ol.btail[b] = before
+    hs[ub] = free
+    return np.int64(best), bf, ol.hc[ub], (cur, np.int64(best), top)
 
 
 # ----------------------------------------------------------------- the layered queue
