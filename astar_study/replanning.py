@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from .conventions import Conventions, CostRule, as_conventions
+from .conventions import Conventions, as_conventions
 from .errors import ReplanningError, SearchError
 from .kernels import dstar, queues
 from .kernels.moves import SQRT2, corner_ok_py
@@ -148,7 +148,7 @@ class LPAStar:
         self._conv = conv
         exact = flat is NO_COSTS
         self._rule = (conv.connectivity, conv.codes()[1], conv.codes()[2], conv.codes()[3],
-                      self._toward, conv.cost_code() == int(CostRule.MEAN),
+                      self._toward, conv.cost_rule == "mean",
                       float(smallest), exact)
         n = rows * cols
         self._g = np.empty(n, dtype=np.float64)

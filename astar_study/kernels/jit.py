@@ -107,6 +107,81 @@ else:
         return ptr(a, dtype), codegen
 
 
+# A D* Lite or LPA* field without a costmap carries costs=None (kernels.dstar.Field), a
+# type of its own: those kernels compile one specialisation for it, where has_costs is
+# the constant False and the branches that read costs compile away, so that the loops run
+# as they would with no costmap code at all; a costmap compiles the other, once. These
+# helpers are intrinsics, not overloads: their constants are in the caller's own code
+# before LLVM optimises it, not behind a call that LLVM inlines only at the end (and
+# overloads inlined in Numba's IR miscompiled inside the search loop's inlined helpers).
+if numba.config.DISABLE_JIT:
+    def has_costs(costs):
+        """Whether a query has a costmap: ``costs`` (flat, or None) is not None and not
+        empty (a batch's grid without one gets an empty slice of the batch's costs)."""
+        return costs is not None and len(costs) > 0
+
+    def cell_cost(cp, cell):
+        """The cost of ``cell``, from :func:`costs_pointer`'s ``cp``; 1.0 where ``cp`` is
+        None (never read there: see :func:`has_costs`)."""
+        return 1.0 if cp is None else cp[cell]
+
+    def costs_pointer(costs):
+        """``costs`` itself (None, or an array: what its pointer would index)."""
+        return costs
+
+else:
+    def _flat(a):
+        return isinstance(a, _types.Array) and a.ndim == 1 and a.layout == "C"
+
+    @_intrinsic
+    def has_costs(typingctx, costs):
+        """Whether a query has a costmap: ``costs`` (flat, or None) is not None and not
+        empty; for None the constant False."""
+        if isinstance(costs, _types.NoneType):
+            def codegen(context, builder, signature, args):
+                return context.get_constant(_types.boolean, False)
+        elif _flat(costs):
+            def codegen(context, builder, signature, args):
+                ary = context.make_array(signature.args[0])(context, builder, args[0])
+                n = builder.extract_value(ary.shape, 0)
+                return builder.icmp_signed(">", n, n.type(0))
+        else:
+            return None
+        return _types.boolean(costs), codegen
+
+    @_intrinsic
+    def costs_pointer(typingctx, costs):
+        """:func:`pointer` of a query's costs, or None where it has none."""
+        if isinstance(costs, _types.NoneType):
+            def codegen(context, builder, signature, args):
+                return context.get_dummy_value()
+            return _types.none(costs), codegen
+        if not _flat(costs):
+            return None
+
+        def codegen(context, builder, signature, args):
+            return context.make_array(costs)(context, builder, args[0]).data
+
+        return _types.CPointer(costs.dtype)(costs), codegen
+
+    @_intrinsic
+    def cell_cost(typingctx, cp, cell):
+        """``cp[cell]`` of a :func:`costs_pointer`; the constant 1.0 where it is None."""
+        if not isinstance(cell, _types.Integer):
+            return None
+        if isinstance(cp, _types.NoneType):
+            def codegen(context, builder, signature, args):
+                return context.get_constant(_types.float64, 1.0)
+            return _types.float64(cp, cell), codegen
+        if not (isinstance(cp, _types.CPointer) and cp.dtype == _types.float64):
+            return None
+
+        def codegen(context, builder, signature, args):
+            return builder.load(builder.gep(args[0], [args[1]]))
+
+        return _types.float64(cp, cell), codegen
+
+
 # Numba's on-disk cache keys a function on its own source file only: a jitted caller keeps
 # a stale compiled copy of a callee changed in another module of this folder. `make`
 # therefore drops the whole cache whenever any source of the package is newer than it.
