@@ -97,7 +97,7 @@ __all__ = [
     "write_ros_map",
 ]
 
-# --- costmaps: inflation, clearance, Nav2 cost layers (issue 22, item 3) ---
+# --- costmaps: inflation, clearance, Nav2 cost layers ---
 from .errors import CostmapError  # noqa: E402
 from .maps.costmap import (  # noqa: E402
     FREE_SPACE,
@@ -128,13 +128,13 @@ __all__ += [
     "mask_layer",
 ]
 
-# --- replanning: D* Lite and LPA* (issue 23, item 1) ---
+# --- replanning: D* Lite and LPA* ---
 from .errors import ReplanningError  # noqa: E402
 from .replanning import DStarLite, LPAStar  # noqa: E402
 
 __all__ += ["DStarLite", "LPAStar", "ReplanningError"]
 
-# --- the robot's loop: navigation in unknown terrain, path smoothing (issue 23) ---
+# --- the robot's loop: navigation in unknown terrain, path smoothing ---
 from .errors import NavigationError, PathError  # noqa: E402
 from .navigation import GRID_PLANNERS, PLANNERS, NavigationResult, navigate  # noqa: E402
 from .smoothing import path_length, smooth  # noqa: E402

@@ -24,7 +24,7 @@ time over its expansions); and the memory of D* Lite's state per cell.
     python benchmarks/replanning.py [--fast] [--runs 10] [--size 256] [--radius 2]
                                     [--best-of 3]
 
-The targets (issue 23, item 6): D* Lite's total expansions at most 1/5 of repeated A*'s
+The targets: D* Lite's total expansions at most 1/5 of repeated A*'s
 (median over runs), its total time at most 1/3; one update + plan within 10x the time
 of one A* expansion per re-expanded cell.
 """

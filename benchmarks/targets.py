@@ -9,7 +9,7 @@ PREMISE_EXP_PER_S = 6e6
 #: Our time / pyastar2d's, at 256 and 1024, on its rule.
 TARGET_PYASTAR2D = 0.67
 #: The same on a costmap (its weights, unit diagonals, Chebyshev h: the rule
-#: ``costmap/unit-diagonal/corner-cut``), at 256 and 1024 (issue 22).
+#: ``costmap/unit-diagonal/corner-cut``), at 256 and 1024.
 TARGET_PYASTAR2D_COSTMAP = 0.67
 #: cstar-pathfinding's time / ours (``search``), octile steps with corners cut, by size.
 TARGET_CSTAR = {64: 1.2, 1024: 2.5}

@@ -1,4 +1,4 @@
-"""The fitted reading of the thesis's program (astar_study.study.fit, issue 24), its
+"""The fitted reading of the thesis's program (astar_study.study.fit), its
 published form data/results/audit_best_fit.json, and its figure."""
 
 import json

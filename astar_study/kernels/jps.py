@@ -254,7 +254,7 @@ def _jump(lines, scan, r, c, dr, dc):
 
     One function with no calls inside: the straight scan is written once and run once
     for a straight jump, twice (vertical, then horizontal) from every diagonal step.
-    Numba does not prune reference counts across two levels of calls (numba issue 2345),
+    Numba does not prune reference counts across two levels of calls (a known Numba limitation),
     so scans split into functions called from the diagonal loop would incref and decref
     ``lines`` on every call.
 

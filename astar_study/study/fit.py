@@ -818,7 +818,7 @@ def run(root=".", n_maps: int = 20, fresh_maps: int = 40, combos=None,
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(prog="python -m astar_study.study.fit",
                                 description="Fit the readings of the thesis's program to "
-                                "its Chapter 5 counts (issue 24); writes data/results/"
+                                "its Chapter 5 counts; writes data/results/"
                                 "audit_best_fit.json and audit_fit_*.csv.")
     p.add_argument("--root", default=".", help="the repository (default: here)")
     p.add_argument("--maps", type=int, default=20, help="maps per test in the fit")
