@@ -200,6 +200,20 @@ def _as_pair(cell, name: str) -> tuple[int, int]:
         raise EndpointError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
 
 
+def _weight(name: str, value) -> float:
+    """``value`` as a finite float >= 0 (not a bool or a string), or raise
+    :class:`AlgorithmError` naming the option ``name``."""
+    try:
+        if isinstance(value, (bool, np.bool_, str, bytes)):
+            raise TypeError
+        value = float(value)
+    except (TypeError, ValueError):
+        raise AlgorithmError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise AlgorithmError(f"{name} must be finite and >= 0, got {value}")
+    return value
+
+
 def algorithm_codes(
     algorithm: str,
     weight: float = 1.0,
@@ -216,14 +230,7 @@ def algorithm_codes(
     if not isinstance(algorithm, str) or algorithm not in TABLE:
         raise AlgorithmError(f"unknown algorithm {algorithm!r}; choose one of {list(ALGORITHMS)}")
     row = TABLE[algorithm]
-    try:
-        if isinstance(weight, (bool, np.bool_, str, bytes)):
-            raise TypeError
-        weight = float(weight)
-    except (TypeError, ValueError):
-        raise AlgorithmError(f"weight must be a number, got {weight!r}") from None
-    if not math.isfinite(weight) or weight < 0:
-        raise AlgorithmError(f"weight must be finite and >= 0, got {weight}")
+    weight = _weight("weight", weight)
     if weight != 1.0 and not row.weighted:
         raise AlgorithmError(
             f"weight={weight} does not apply to {algorithm!r}; it is a parameter of "
@@ -241,14 +248,7 @@ def algorithm_codes(
         raise AlgorithmError(f"penalty_scale must be a number, got {penalty_scale!r}") from None
     if not math.isfinite(penalty_scale) or penalty_scale < 0:
         raise AlgorithmError(f"penalty_scale must be finite and >= 0, got {penalty_scale}")
-    try:
-        if isinstance(parent_weight, (bool, np.bool_, str, bytes)):
-            raise TypeError
-        parent_weight = float(parent_weight)
-    except (TypeError, ValueError):
-        raise AlgorithmError(f"parent_weight must be a number, got {parent_weight!r}") from None
-    if not math.isfinite(parent_weight) or parent_weight < 0:
-        raise AlgorithmError(f"parent_weight must be finite and >= 0, got {parent_weight}")
+    parent_weight = _weight("parent_weight", parent_weight)
     if parent_weight != 1.0 and not row.hp_coef:
         raise AlgorithmError(
             f"parent_weight={parent_weight} does not apply to {algorithm!r}: its priority "
