@@ -31,10 +31,10 @@ COMPARE = ("g", "f")
 
 _BOOL = np.dtype(np.bool_)
 
-#: The defaults of :func:`search`'s options, as objects: an option left out is that very
-#: object, which search's quick path tests by identity (an equal value passed in takes
-#: the checks instead).
-_MIN_H, _BY_G, _ONE = "min_h", "g", 1.0
+#: The algorithms' options (``**options`` of :func:`search`, :func:`kernel_plan` and
+#: :func:`algorithm_codes`) and their defaults.
+OPTIONS = {"optimal_child": "min_h", "compare": "g", "reopen": True,
+           "penalty_on_update": False, "penalty_scale": 1.0, "parent_weight": 1.0}
 
 
 def as_grid(grid) -> np.ndarray:
@@ -214,19 +214,20 @@ def _weight(name: str, value) -> float:
     return value
 
 
-def algorithm_codes(
-    algorithm: str,
-    weight: float = 1.0,
-    optimal_child: str = "min_h",
-    compare: str = "g",
-    reopen: bool = True,
-    penalty_on_update: bool = False,
-    penalty_scale: float = 1.0,
-    parent_weight: float = 1.0,
-) -> dict:
+def algorithm_codes(algorithm: str, weight: float = 1.0, **options) -> dict:
     """Validate an algorithm and its options against its row of
     :data:`astar_study.algorithms.TABLE`; return the kernel's priority arguments (the
-    fields of :class:`astar_study.kernels.Rule` after the conventions' codes)."""
+    fields of :class:`astar_study.kernels.Rule` after the conventions' codes).
+
+    ``options`` are those of :data:`OPTIONS`, each defaulting to its value there."""
+    unknown = [name for name in options if name not in OPTIONS]
+    if unknown:
+        raise AlgorithmError(f"unknown option {unknown[0]!r}; the options are "
+                             f"{', '.join(OPTIONS)} (and weight, conventions, costs, trace)")
+    opts = {**OPTIONS, **options}
+    optimal_child, compare, reopen = opts["optimal_child"], opts["compare"], opts["reopen"]
+    penalty_on_update, penalty_scale = opts["penalty_on_update"], opts["penalty_scale"]
+    parent_weight = opts["parent_weight"]
     if not isinstance(algorithm, str) or algorithm not in TABLE:
         raise AlgorithmError(f"unknown algorithm {algorithm!r}; choose one of {list(ALGORITHMS)}")
     row = TABLE[algorithm]
@@ -304,9 +305,7 @@ _PLANS: dict = {}
 PLAN_LIMIT = 4096
 
 
-def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
-                compare="g", reopen=True, penalty_on_update=False,
-                penalty_scale=1.0, parent_weight=1.0) -> tuple:
+def kernel_plan(algorithm, conv: Conventions, weight=1.0, **options) -> tuple:
     """Validate the algorithm and its options (:func:`algorithm_codes`) and return
     ``(args, live)``: :func:`kernel_args` as a plain tuple (the kernels take plain tuples:
     see :func:`astar_study.kernels.best_first`) and whether the search needs per-cell
@@ -317,17 +316,13 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, optimal_child="min_h",
     raise there.
     """
     key = (type(algorithm), algorithm, conv.codes(), type(weight), weight,
-           type(optimal_child), optimal_child, type(compare), compare, type(reopen), reopen,
-           type(penalty_on_update), penalty_on_update, type(penalty_scale), penalty_scale,
-           type(parent_weight), parent_weight)
+           *((name, type(value), value) for name, value in sorted(options.items())))
     try:
         plan = _PLANS.get(key)
     except TypeError:  # an unhashable option: the checks say what is wrong with it
         key = plan = None
     if plan is None:
-        codes = algorithm_codes(algorithm, weight, optimal_child, compare, reopen,
-                                penalty_on_update, penalty_scale, parent_weight)
-        rule = kernel_args(algorithm, conv, codes)
+        rule = kernel_args(algorithm, conv, algorithm_codes(algorithm, weight, **options))
         plan = (tuple(rule), needs_live(rule))
         if key is not None:
             if len(_PLANS) >= PLAN_LIMIT:
@@ -374,13 +369,8 @@ def search(
     weight: float = 1.0,
     trace: bool = False,
     *,
-    optimal_child: str = _MIN_H,
-    compare: str = _BY_G,
-    reopen: bool = True,
-    penalty_on_update: bool = False,
-    penalty_scale: float = _ONE,
-    parent_weight: float = _ONE,
     costs=None,
+    **options,
 ) -> SearchResult:
     """Find a path on a grid with one of the best-first algorithms.
 
@@ -404,6 +394,32 @@ def search(
         w of weighted, improved and modified A* (default 1, as in the thesis's example).
     trace : bool
         Record every open-list event in ``result.trace``.
+    costs : array_like of float, shape (rows, cols), optional
+        A costmap: the cost of each cell, > 0 and finite on free cells; ``inf`` blocks a
+        cell as the grid does (values on the grid's obstacles are not read, but NaN is an
+        error). A move then costs its step cost (1, or sqrt 2 for a diagonal under octile
+        steps) times the cell cost that ``conventions.cost_rule`` picks: the cell entered
+        (``"entered"``, default) or the mean of the two cells (``"mean"``). Every h is
+        scaled by the smallest cost of a free cell, so an admissible heuristic stays
+        admissible: A* and Dijkstra stay optimal, weighted A* within w of the optimum.
+        The modified A*'s V is scaled by that cost too, so that multiplying every cost by
+        a constant changes no choice of any algorithm. BFS still orders by moves; its
+        cost is the costmap's. ``cost``, the trace's g, h and f, and the counts mean what
+        they mean without costs. A uniform costmap (every free cell one cost c) runs as
+        the grid without costs, with ``cost`` and the trace's values times c; JPS,
+        Theta* and Lazy Theta* take only such a one (their pruning and line-of-sight
+        rules assume uniform costs). Default None: every cell costs 1.
+    **options
+        The options of the thesis's variants below (Other Parameters), by keyword;
+        :data:`OPTIONS` lists them with their defaults. Another name is an
+        :class:`~astar_study.errors.AlgorithmError`.
+
+    Returns
+    -------
+    SearchResult
+
+    Other Parameters
+    ----------------
     optimal_child : {"min_h", "min_f", "min_h_any"}
         Modified A* only: P is the free, reachable, not closed neighbour of smallest h
         (default), of smallest f, or the smallest-h neighbour among all in the grid, with
@@ -424,25 +440,6 @@ def search(
         Improved and modified A* only: the weight of h(parent) beside h(n) inside the
         weighted term, f = g + w (h(n) + parent_weight * h(parent)) (+ V); default 1, as
         the thesis; 0 makes the improved A* a weighted A*.
-    costs : array_like of float, shape (rows, cols), optional
-        A costmap: the cost of each cell, > 0 and finite on free cells; ``inf`` blocks a
-        cell as the grid does (values on the grid's obstacles are not read, but NaN is an
-        error). A move then costs its step cost (1, or sqrt 2 for a diagonal under octile
-        steps) times the cell cost that ``conventions.cost_rule`` picks: the cell entered
-        (``"entered"``, default) or the mean of the two cells (``"mean"``). Every h is
-        scaled by the smallest cost of a free cell, so an admissible heuristic stays
-        admissible: A* and Dijkstra stay optimal, weighted A* within w of the optimum.
-        The modified A*'s V is scaled by that cost too, so that multiplying every cost by
-        a constant changes no choice of any algorithm. BFS still orders by moves; its
-        cost is the costmap's. ``cost``, the trace's g, h and f, and the counts mean what
-        they mean without costs. A uniform costmap (every free cell one cost c) runs as
-        the grid without costs, with ``cost`` and the trace's values times c; JPS,
-        Theta* and Lazy Theta* take only such a one (their pruning and line-of-sight
-        rules assume uniform costs). Default None: every cell costs 1.
-
-    Returns
-    -------
-    SearchResult
 
     Raises
     ------
@@ -471,9 +468,7 @@ def search(
     (6, 6.828)
     """
     quick = None
-    plain = (costs is None and trace is False and optimal_child is _MIN_H
-             and compare is _BY_G and reopen is True and penalty_on_update is False
-             and penalty_scale is _ONE and parent_weight is _ONE)
+    plain = costs is None and trace is False and not options
     if plain:  # every option but the weight left out: the checks passed before?
         key = (algorithm, conventions, weight, type(weight))
         try:
@@ -489,8 +484,7 @@ def search(
         cm = as_costs(costs, arr)
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
-    args, live = kernel_plan(algorithm, conv, weight, optimal_child, compare, reopen,
-                             penalty_on_update, penalty_scale, parent_weight)
+    args, live = kernel_plan(algorithm, conv, weight, **options)
     if cm is not None:
         return _costed(arr, cm, s, t, algorithm, conv, args, live, trace)
     if plain:  # valid: the next such call goes straight to _quick

@@ -594,3 +594,15 @@ def test_map_with_trailing_blank_lines(tmp_path):
     p = tmp_path / "m.map"
     p.write_text("type octile\nheight 2\nwidth 3\nmap\n..@\n...\n   \n\n")
     assert ast.read_map(p).tolist() == [[False, False, True], [False, False, False]]
+
+
+@pytest.mark.parametrize("name", ["penalty", "optimal", "Weight", "cost"])
+def test_unknown_option_names_the_options(name):
+    """A misspelt option is an AlgorithmError that lists the options, in search and in
+    the batch alike (not Python's TypeError, and never silently ignored)."""
+    with pytest.raises(ast.AlgorithmError, match=f"unknown option '{name}'; the options "
+                       "are optimal_child, compare"):
+        search(algorithm="modified_astar", **{name: 1})
+    with pytest.raises(ast.AlgorithmError, match=f"unknown option '{name}'"):
+        ast.search_many(np.zeros((3, 3), bool), [(0, 0)], [(2, 2)], "modified_astar",
+                        **{name: 1})
