@@ -230,6 +230,13 @@ def test_readings_figure(grid):
     assert set(vau.reading_words(scores.iloc[0])) <= set(key)
     bold = {t.get_text() for t in fig.axes[2].texts if t.get_fontweight() == "bold"}
     assert {f"#{int(r)}" for r in scores[scores.is_default]["rank"]} <= bold
+    # the scatter's test labels: one per test and algorithm, none on another
+    renderer = fig.canvas.get_renderer()
+    labels = [t for t in fig.axes[1].texts if t.get_text().startswith("T")]
+    assert sorted(t.get_text() for t in labels) == sorted(
+        f"T{t}" for t in range(1, 8) for _ in range(3))
+    boxes = [t.get_window_extent(renderer) for t in labels]
+    assert not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
 
 
 # --- audit: sensitivity and admissible heuristics ---------------------------------------------

@@ -278,6 +278,54 @@ def test_plot_count_distribution_counts_a_long_tail():
     assert sum(p.get_height() for p in ax.patches) == 40
 
 
+def _box(artist, renderer):
+    return artist.get_window_extent(renderer)
+
+
+def test_count_notes_clear_of_every_line_and_named_by_group():
+    # a far thesis value and a long tail: two notes under the means; no line reaches them
+    counts = [10 + k % 5 for k in range(40)] + [300, 400]
+    one = pd.DataFrame({"algorithm": "astar", "expanded": counts})
+    both = pd.concat([one.assign(conventions="thesis"),
+                      one.assign(conventions="movingai", expanded=one.expanded + 1)])
+    fig = viz.plot_count_distribution(both, ["expanded"], ["astar"], by="conventions",
+                                      thesis_counts={"astar": 5000})
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    notes = [t for t in ax.texts if t.get_text()]
+    assert [t.get_text() for t in notes] == [
+        f"means: THESIS {one.expanded.mean():.1f} · Moving AI {one.expanded.mean() + 1:.1f}",
+        "4 maps beyond, up to 401 →", "thesis: 5000 →"]  # both groups
+    lowest = min(_box(t, renderer).y0 for t in notes)
+    assert len(ax.lines) == 2  # the two means
+    for line in ax.lines:
+        assert _box(line, renderer).y1 < lowest
+    tallest = max(p.get_height() for p in ax.patches if hasattr(p, "get_height"))
+    assert ax.transData.transform((0, tallest))[1] < lowest
+
+
+def test_plot_radius_says_the_runs_behind_each_point():
+    from astar_study.viz import replanning as rv
+
+    rows = [dict(setting="random", map="random 64x64", density=d, radius=r, planner=p,
+                 runs=8, median_expanded=100.0 * r + (p == "astar") * 50)
+            for d in (0.1, 0.2) for r in (1, 2, 4) for p in ("astar", "modified_astar")]
+    summary = pd.DataFrame(rows).set_index(["setting", "map", "density", "radius", "planner"])
+    fig = check_figure(lambda: rv.plot_radius(summary, title="Expansions against radius",
+                                              ylabel="expanded cells (median)"))
+    assert fig._suptitle.get_text() == ("Expansions against radius\n"
+                                        "(median over 8 runs per point)")
+    assert [ax.get_title() for ax in fig.axes if ax.get_visible()] == [
+        "random 64x64, 10%", "random 64x64, 20%"]
+    # one row of panels: the y label on two lines, so that it is no taller than a panel
+    assert fig.axes[0].get_ylabel() == "expanded cells (median)"
+    long = "expanded cells, all plans (median)"
+    fig = rv.plot_radius(summary, ylabel=long)
+    label = fig.axes[0].get_ylabel()
+    assert label.replace("\n", " ") == long and "\n" in label
+
+
 def test_draw_search():
     m = ast.random_grid((15, 15), 0.2, seed=2, solvable=True)
     with rc_unchanged():

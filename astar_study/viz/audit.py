@@ -99,6 +99,41 @@ def _key_table(ax, show: pd.DataFrame, ypos: np.ndarray) -> None:
     ax.set_axis_off()
 
 
+#: Where a point's label may go, in points from the point: right and up first.
+_LABEL_OFFSETS = ((3, 2), (3, -8), (-11, 2), (-11, -8), (3, 9), (-11, 9), (3, -15),
+                  (-11, -15))
+
+
+def _label_points(ax, xs, ys, texts, fontsize=5.5) -> None:
+    """Label each point with the first of :data:`_LABEL_OFFSETS` at which its text
+    overlaps no label placed before it and no marker: the scatter's T1-T7 labels never
+    sit on one another."""
+    fig = ax.figure
+    fig.canvas.draw()  # the axes' final limits, for display coordinates
+    renderer = fig.canvas.get_renderer()
+    # every marker of the axes (both readings' points), in pixels
+    centres = np.vstack([c.get_offset_transform().transform(c.get_offsets())
+                         for c in ax.collections if len(c.get_offsets())])
+    radius = 2.5 * fig.dpi / 72  # about a marker's half width
+    taken = []
+    for (x, y), text in zip(zip(xs, ys), texts):
+        own = ax.transData.transform((x, y))
+        others = centres[np.hypot(*(centres - own).T) > 1.0]
+        label = None
+        for dx, dy in _LABEL_OFFSETS:
+            if label is not None:
+                label.remove()
+            label = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points",
+                                fontsize=fontsize, color="#555555")
+            box = label.get_window_extent(renderer)
+            free = not any(box.overlaps(b) for b in taken) and not any(
+                box.x0 - radius < cx < box.x1 + radius and box.y0 - radius < cy < box.y1 + radius
+                for cx, cy in others)
+            if free:
+                break
+        taken.append(label.get_window_extent(renderer))
+
+
 @styled
 def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
                     thesis_values: pd.DataFrame | None = None, top: int = 10):
@@ -146,7 +181,7 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
     a1.barh(ypos, show["distance"], color=colours, height=0.7)
     for y, d, f in zip(ypos, show["distance"], show["factor"]):
         a1.text(d, y, f" {d:.3f} (×{f:.2f})", va="center", fontsize=6.5)
-    a1.set_xlabel("distance: mean |ln(ours / thesis)|\nover 7 tests × 3 algorithms")
+    a1.set_xlabel("distance d: mean |ln(ours / thesis)|\nover 7 tests × 3 algorithms")
     a1.set_xlim(0, show["distance"].max() * 1.9)
     a1.set_ylim(-0.7, len(show) + 0.9)
     a1.tick_params(axis="y", left=False, labelleft=False)
@@ -156,6 +191,7 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
                   "defaults (bold, black bars)", loc="left", pad=2)
     algs = sorted(th["algorithm"].unique(), key=algorithm_rank)
     lo, hi = np.inf, 0.0
+    labelled = []
     for which, row in (("closest", scores.iloc[0]),
                        ("default", default.iloc[0] if len(default) else None)):
         if row is None:
@@ -167,9 +203,7 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
             a2.scatter(part["value"], part["mean"], marker=algorithm_marker(alg), s=22,
                        facecolor=c if which == "closest" else "none", edgecolor=c, lw=0.9)
         if which == "closest":
-            for _, r in m.iterrows():
-                a2.annotate(f"T{int(r.test)}", (r["value"], r["mean"]), fontsize=5.5,
-                            xytext=(3, 2), textcoords="offset points", color="#555555")
+            labelled.append(m)
         lo = min(lo, m["value"].min(), m["mean"].min())
         hi = max(hi, m["value"].max(), m["mean"].max())
     a2.plot([lo * 0.8, hi * 1.25], [lo * 0.8, hi * 1.25], "k-", lw=0.7)
@@ -199,9 +233,14 @@ def readings_figure(scores: pd.DataFrame, our_means: pd.DataFrame,
         Line2D([], [], color="black", lw=0.7, label="ours = thesis"),
     ]
     a2.legend(handles=handles, loc="upper left", ncol=2)
+    if labelled:  # last: the axes are final, their labels placed in pixels
+        m = labelled[0]
+        _label_points(a2, m["value"].to_numpy(float), m["mean"].to_numpy(float),
+                      [f"T{int(t)}" for t in m["test"]])
     fig.text(0.01, 0.005, "P: the modified A*'s optimal child (least h among the free "
              "neighbours, least f, or least h among all 8); V: its penalty;\ncounts: "
-             "expanded cells, generated cells or open-list insertions.", fontsize=6,
+             "expanded cells, generated cells or open-list insertions; (×2.94): e^d, the "
+             "factor by which a count is typically off.", fontsize=6,
              ha="left", va="bottom")
     return fig
 

@@ -81,15 +81,16 @@ def plot_traversed(df: pd.DataFrame, ax=None):
             p95 = np.array([spread.loc[(t, alg, 0.95), kind] for t in tests])
             ax.vlines(x, p05, p95, color=colour, lw=0.6, zorder=2)
             ax.vlines(x, lo, hi, color=colour, lw=2.2, zorder=3)
-            ax.scatter(x, mean, marker=marker, s=14, facecolor="white", edgecolor=colour,
+            # hollow, so that a confidence interval narrower than the marker shows inside it
+            ax.scatter(x, mean, marker=marker, s=14, facecolor="none", edgecolor=colour,
                        lw=0.9, zorder=4)
     handles = [Patch(color=algorithm_color(a), label=algorithm_label(a)) for a in algorithms]
     handles += [
         Line2D([], [], marker="s", color="#888888", mec="black", mew=0.5, linestyle="none",
                ms=4, label="thesis: traversed (one map)"),
-        Line2D([], [], marker="o", mfc="white", mec="black", linestyle="none", ms=4,
+        Line2D([], [], marker="o", mfc="none", mec="black", linestyle="none", ms=4,
                label="ours: expanded (mean)"),
-        Line2D([], [], marker="^", mfc="white", mec="black", linestyle="none", ms=4,
+        Line2D([], [], marker="^", mfc="none", mec="black", linestyle="none", ms=4,
                label="ours: generated (mean)"),
         Line2D([], [], color="black", lw=2.2, label="95 % CI of our mean"),
         Line2D([], [], color="black", lw=0.6, label="5th-95th percentile of our maps"),

@@ -35,14 +35,26 @@ _FAR = 0.5
 #: the maps beyond are counted in a note, not drawn.
 _TAIL_QUANTILE = 0.95
 
-#: Headroom above the tallest bar, for the notes (means, thesis, tail).
-_HEADROOM = 1.45
+#: The notes in a panel's upper part (axes fraction): the means' line at the top, then
+#: the tail and the thesis's value one below the other from _NOTE_TOP down; the bars
+#: reach _BAR_ROOM of the height left below the lowest note.
+_NOTE_TOP = 0.86
+_NOTE_STEP = 0.11
+_BAR_ROOM = 1.02
 
 
 def _group_name(by, value) -> str:
     if by == "conventions":
         return f"{conventions_label(value)} conventions"
     return f"{by} = {value}"
+
+
+def _short_name(by, value) -> str:
+    """A group's name before its mean in a panel's note ("THESIS 20.2"); none without
+    groups."""
+    if by is None:
+        return ""
+    return f"{conventions_label(value) if by == 'conventions' else value} "
 
 
 def _x_range(values: np.ndarray) -> tuple[float, float]:
@@ -143,15 +155,13 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
                 else:
                     ax.hist(shown, bins=edges, histtype="step", color="black", lw=0.8,
                             ls=styles[(k - 1) % len(styles)])
-                means.append((x.mean(), styles[k % len(styles)]))
-            top = ax.get_ylim()[1]
-            ax.set_ylim(0, top * _HEADROOM)  # room for the notes above the bars
-            for mean, ls in means:  # up to the tallest bar only: the notes stay clear
-                ax.axvline(mean, ymax=1 / _HEADROOM, color="black", lw=0.9, ls=ls)
+                means.append((x.mean(), styles[k % len(styles)], groups[k][0]))
+            for mean, ls, _ in means:  # cut below the notes once they are placed (below)
+                ax.axvline(mean, color="black", lw=0.9, ls=ls)
             if means:
-                ax.text(0.03, 0.96, ("means " if len(means) > 1 else "mean ") +
-                        " · ".join(f"{m:.1f}" for m, _ in means), transform=ax.transAxes,
-                        va="top", ha="left", fontsize=6.5)
+                ax.text(0.03, 0.96, ("means: " if len(means) > 1 else "mean ") +
+                        " · ".join(f"{_short_name(by, name)}{m:.1f}" for m, _, name in means),
+                        transform=ax.transAxes, va="top", ha="left", fontsize=6.5)
             notes = []
             if beyond:
                 notes.append((f"{beyond} map{'s' if beyond > 1 else ''} beyond, up to "
@@ -160,7 +170,7 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
             if thesis is not None and len(every):
                 span = max(hi - lo, 1.0)
                 if lo - _FAR * span <= thesis <= hi + _FAR * span:
-                    ax.axvline(thesis, ymax=1 / _HEADROOM, color="#D55E00", ls="--", lw=1.2)
+                    ax.axvline(thesis, color="#D55E00", ls="--", lw=1.2)
                     ax.set_xlim(min(ax.get_xlim()[0], thesis - 0.04 * span),
                                 max(ax.get_xlim()[1], thesis + 0.04 * span))
                     near_drawn = True
@@ -170,9 +180,14 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
                     far_drawn = True
             for k, (text, colour_) in enumerate(notes):
                 left = text.endswith("←")
-                ax.text(0.03 if left else 0.97, 0.84 - 0.11 * k, text, transform=ax.transAxes,
-                        ha="left" if left else "right", va="top", fontsize=6.5,
-                        color=colour_)
+                ax.text(0.03 if left else 0.97, _NOTE_TOP - _NOTE_STEP * k, text,
+                        transform=ax.transAxes, ha="left" if left else "right", va="top",
+                        fontsize=6.5, color=colour_)
+            # the bars and lines end below the lowest note: no line crosses a text
+            clear = _NOTE_TOP - _NOTE_STEP * len(notes) - 0.02
+            ax.set_ylim(0, ax.get_ylim()[1] * _BAR_ROOM / clear)
+            for line in ax.lines:
+                line.set_ydata([0, clear])
             ax.set_xlabel(COUNT_LABELS.get(metric, metric.replace("_", " ")))
             if i == 0:
                 ax.set_title(algorithm_label(alg))

@@ -4,6 +4,8 @@ radius per planner. The numbers come from :func:`astar_study.navigate` and
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from ..errors import AstarStudyError
@@ -127,11 +129,15 @@ def animate_navigation(true_grid, result, max_frames: int = 60, interval: int = 
 
 @styled
 def plot_radius(summary, metric: str = "median_expanded", panels=("map", "density"),
-                ylabel: str | None = None, log: bool = True, ncol: int | None = None):
+                ylabel: str | None = None, log: bool = True, ncol: int | None = None,
+                title: str | None = None):
     """``metric`` of :func:`~astar_study.study.replanning.summarize_navigation` against
     the sensor radius, one line per planner, one panel per value of the ``panels``
     columns (a density is named in per cent; the median where a panel has several rows
     per planner and radius), ``ncol`` panels a row (default up to 4).
+
+    ``title`` is the figure's; when the summary has its ``runs`` column, the number of
+    runs behind each point is said under it ("median over 8 runs per point").
 
     Returns
     -------
@@ -167,7 +173,17 @@ def plot_radius(summary, metric: str = "median_expanded", panels=("map", "densit
             log_axis(ax)
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    axes[0, 0].set_ylabel(ylabel or metric.replace("_", " "))
-    fig.tight_layout(rect=(0, 0, 1, 0.9))
-    figure_legend(fig, axes, y=1.0)
+    label = ylabel or metric.replace("_", " ")
+    # a label longer than one row of panels is tall goes on two lines
+    axes[0, 0].set_ylabel(textwrap.fill(label, 24) if nrow == 1 else label)
+    lines = [title] if title else []
+    if "runs" in table.columns:
+        lo, hi = int(table["runs"].min()), int(table["runs"].max())
+        runs = f"{lo}" if lo == hi else f"{lo}-{hi}"
+        lines.append(f"(median over {runs} runs per point)")
+    top = 1 - (0.3 + 0.17 * len(lines)) / fig.get_figheight()
+    fig.tight_layout(rect=(0, 0, 1, top))
+    if lines:
+        fig.suptitle("\n".join(lines), y=0.995)
+    figure_legend(fig, axes, y=top + 0.22 / fig.get_figheight())
     return fig

@@ -60,8 +60,9 @@ def plot_ros_map(rosmap, paths=None, places=None, layer=None, ax=None, title=Non
         if len(path):
             x, y = _world_xy(rosmap, path)
             # an algorithm in its colour and words; other labels as given, next colour
-            # each line thinner than the one before, so that shared stretches show both
-            ax.plot(x, y, lw=max(0.8, 2.6 - 0.6 * i), color=algorithm_color(label, default=None),
+            # each line well thinner than the one before, so that where two paths share
+            # a stretch the earlier one shows as a border around the later one
+            ax.plot(x, y, lw=max(0.9, 3.6 - 1.3 * i), color=algorithm_color(label, default=None),
                     label=algorithm_label(label), solid_capstyle="butt")
     for name, (px, py) in (places or {}).items():
         ax.plot(px, py, "o", ms=7, mfc="white", mec="black", zorder=5)
@@ -91,10 +92,14 @@ def plot_tradeoff(table, axes=None):
 
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, PAGE_WIDTH * 0.4), sharex=True)
-    for k, part in table.groupby("cost_scaling_factor"):
+    # a marker and a dash per factor: where two factors give the same path, both show
+    looks = (("o", "-", 4.5), ("s", "--", 3.2), ("^", ":", 3.0), ("D", "-.", 2.6))
+    for i, (k, part) in enumerate(table.groupby("cost_scaling_factor")):
         part = part.sort_values("inflation_radius_m")
+        marker, ls, ms = looks[i % len(looks)]
         for ax, column in zip(axes, ("min_clearance_m", "length_m")):
-            ax.plot(part.inflation_radius_m, part[column], "o-", ms=3.5, label=f"{k:g} / m")
+            ax.plot(part.inflation_radius_m, part[column], marker=marker, ls=ls, ms=ms,
+                    mfc="none" if i == 0 else None, label=f"{k:g} / m")
     axes[0].set_ylabel("minimum clearance along the path (m)")
     axes[1].set_ylabel("path length (m)")
     for ax in axes:
