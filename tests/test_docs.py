@@ -300,10 +300,10 @@ def test_the_site_builds_without_a_warning(tmp_path):
     assert rows == list(ast.ALGORITHMS)  # the generated table: every algorithm, in order
     api = (out / "api.html").read_text()
     for name in ("search", "search_many", "time_query", "Conventions", "SearchResult",
-                 "BatchResult", "read_map", "read_scen", "random_grid", "run_experiment",
-                 "run_scenarios", "inflate", "clearance"):
+                 "BatchResult", "read_map", "read_scen", "read_ros_map", "read_image_map",
+                 "random_grid", "run_experiment", "run_scenarios", "inflate", "clearance"):
         assert (out / "generated" / f"astar_study.{name}.html").is_file(), name
         assert f'href="generated/astar_study.{name}.html' in api, name
-    for module in ("study.chapter5", "study.sweeps", "study.audit", "viz"):
+    for module in ("study.chapter5", "study.sweeps", "study.audit", "viz", "viz.style"):
         assert (out / "generated" / f"astar_study.{module}.html").is_file(), module
     assert check_links.broken_links(out) == []
