@@ -212,7 +212,7 @@ def test_sweep_and_conventions_figures(sweep):
     # the left column names the metrics, the bottom row the density; sizes head columns
     assert [ax.get_ylabel() for ax in axes[:, 0]] == [vsw.METRIC_LABELS[m]
                                                       for m in vsw.SWEEP_METRICS]
-    assert {ax.get_xlabel() for ax in axes[-1]} == {"obstacle density"}
+    assert {ax.get_xlabel() for ax in axes[-1]} == {"obstacle density (share of cells)"}
     assert [ax.get_title() for ax in axes[0]] == ["8 × 9 cells", "12 × 12 cells"]
     # a second axis counts the solvable draws (6 per size and density here)
     twin = fig.axes[n_main:]

@@ -366,7 +366,7 @@ def sweep_figure(
                 twins.append((ax, part, j == len(sizes) - 1))
             if i == 0:
                 ax.set_title(size.replace("x", " × ") + " cells")
-            ax.set_xlabel("obstacle density" if i == len(metrics) - 1 else "")
+            ax.set_xlabel("obstacle density (share of cells)" if i == len(metrics) - 1 else "")
     for ax, part, right in twins:
         _solvable_counts(ax, part, right)
     few = (sub["n"] < FEW).any() if "n" in sub else False
@@ -447,7 +447,7 @@ def conventions_figure(
                               j == len(sizes) - 1))
             if i == 0:
                 ax.set_title(size.replace("x", " × ") + " cells")
-            ax.set_xlabel("obstacle density" if i == len(rows) - 1 else "")
+            ax.set_xlabel("obstacle density (share of cells)" if i == len(rows) - 1 else "")
     for ax, part, right in twins:
         _solvable_counts(ax, part, right)
     algs = sorted(set(s_sub["algorithm"]), key=lambda a: _LEGEND_ORDER.index(
