@@ -402,7 +402,7 @@ def fit_figure(table: pd.DataFrame, families: Sequence[str] | None = None):
             ax.errorbar(x, mean, yerr=np.nan_to_num(err), fmt="o", ms=2.6, lw=0.8,
                         capsize=1.2, color=_FAMILY_COLORS[order % len(_FAMILY_COLORS)],
                         label=FAMILY_WORDS.get(fam, fam))
-        ax.set_yscale("log")
+        log_axis(ax)  # plain tick labels (100, 1000), as every other log axis
         ax.set_xticks(xs, [str(t) for t in tests])
         ax.set_xlabel("Chapter 5 test")
         ax.set_title(algorithm_label(alg), loc="left")
