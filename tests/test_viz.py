@@ -326,6 +326,23 @@ def test_plot_radius_says_the_runs_behind_each_point():
     assert label.replace("\n", " ") == long and "\n" in label
 
 
+def test_grid_figures_take_a_title_above_their_panels(example, example_result):
+    grid, start, goal = example["grid"], example["start"], example["goal"]
+    fig = check_figure(lambda: viz.plot_steps(grid, start, goal, example_result,
+                                              title="The worked example"))
+    assert fig._suptitle.get_text() == "The worked example"
+    assert [ax.get_title() for ax in fig.axes][:2] == ["step 0: start in the open list",
+                                                       "step 1: expand (2,1)"]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    assert all(ax.title.get_window_extent(renderer).y1 < title.y0 for ax in fig.axes)
+    results = {a: ast.search(grid, start, goal, a, "thesis", trace=True) for a in THESIS_ALGS}
+    fig = check_figure(lambda: viz.plot_traversed(grid, start, goal, results, title="Three"))
+    assert fig._suptitle.get_text() == "Three"
+    assert viz.plot_traversed(grid, start, goal, results)._suptitle is None
+
+
 def test_draw_search():
     m = ast.random_grid((15, 15), 0.2, seed=2, solvable=True)
     with rc_unchanged():

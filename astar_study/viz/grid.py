@@ -421,10 +421,25 @@ def _panel_title(label: str, res: SearchResult, metric: str, thesis: float | Non
     return text
 
 
+#: Inches a figure's title takes above the panels.
+_TITLE_ROOM = 0.25
+
+
+def _figure_title(fig, title, bottom: float, w_pad: float) -> None:
+    """Lay the panels out above ``bottom`` inches (the legend's room) and below the
+    figure's ``title``, if any."""
+    height = fig.get_figheight()
+    top = 1 - (_TITLE_ROOM / height if title else 0.0)
+    fig.tight_layout(rect=(0, bottom / height, 1, top), w_pad=w_pad)
+    if title:
+        fig.suptitle(title, y=1 - 0.04 / height, va="top")
+
+
 @styled
 def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
                    metric: str = "expanded", thesis_counts: Mapping | None = None,
-                   one_based_ticks: bool = True, panel_size: float | None = None):
+                   one_based_ticks: bool = True, panel_size: float | None = None,
+                   title: str | None = None):
     """Side-by-side panels of the cells each algorithm traversed, with their counts.
 
     Parameters
@@ -445,6 +460,8 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
         Tick labels from 1, as the thesis's figures.
     panel_size : float, optional
         Inches per panel; default: the panels share a page's width (at most 3.2 in each).
+    title : str, optional
+        The figure's title, above the panels' own.
 
     Returns
     -------
@@ -466,14 +483,14 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
     thesis_counts = dict(thesis_counts or {})
     n = len(results)
     side = panel_size if panel_size is not None else min(3.2, PAGE_WIDTH / n)
-    extra = 0.75 if thesis_counts else 0.6  # the title lines
+    extra = (0.75 if thesis_counts else 0.6) + (_TITLE_ROOM if title else 0.0)
     fig, axes = plt.subplots(1, n, figsize=(side * n, side + extra + 0.1), squeeze=False)
     for ax, (label, res) in zip(axes[0], results.items()):
         sets = cell_sets(res, arr.shape)
         plot_grid(arr, start, goal, path=res.path, expanded=sets["expanded"],
                   generated=sets["generated"], ax=ax, one_based_ticks=one_based_ticks,
                   title=_panel_title(label, res, metric, thesis_counts.get(label)))
-    fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1), w_pad=0.8)
+    _figure_title(fig, title, bottom=0.4, w_pad=0.8)
     fig.legend(handles=_legend_handles(), loc="lower center", ncol=3,
                bbox_to_anchor=(0.5, 0.0))
     return fig
@@ -481,7 +498,8 @@ def plot_traversed(grid, start, goal, results: Mapping[str, SearchResult],
 
 @styled
 def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | None = None,
-               one_based_ticks: bool = True, panel_size: float | None = None):
+               one_based_ticks: bool = True, panel_size: float | None = None,
+               title: str | None = None):
     """The search drawn after each of the given expansions, one panel per step.
 
     Closed cells are drawn as expanded, cells in the open list as generated; the cell
@@ -500,6 +518,8 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
     one_based_ticks : bool, default True
     panel_size : float, optional
         Inches per panel; default: the panels share a page's width (at most 2.6 in each).
+    title : str, optional
+        The figure's title, above the panels' own.
 
     Returns
     -------
@@ -524,23 +544,23 @@ def plot_steps(grid, start, goal, result: SearchResult, steps: Iterable[int] | N
         raise AstarStudyError(f"steps must lie in 0..{n_pops} (the expansions), got {steps}")
     off = 1 if one_based_ticks else 0
     side = panel_size if panel_size is not None else min(2.6, PAGE_WIDTH / len(steps))
-    fig, axes = plt.subplots(1, len(steps), figsize=(side * len(steps), side + 0.6),
-                             squeeze=False)
+    fig, axes = plt.subplots(1, len(steps), squeeze=False, figsize=(
+        side * len(steps), side + 0.6 + (_TITLE_ROOM if title else 0.0)))
     for ax, k in zip(axes[0], steps):
         sets = cell_sets(trace, arr.shape, steps=k)
         last = k == n_pops and k == max(steps)
         path = result.path if (last and result.found) else None
         if k == 0:
-            title = "step 0: start in the open list"
+            panel = "step 0: start in the open list"
         else:
             cur = pops.iloc[k - 1]
-            title = f"step {k}: expand ({int(cur.row) + off},{int(cur.col) + off})"
+            panel = f"step {k}: expand ({int(cur.row) + off},{int(cur.col) + off})"
         plot_grid(arr, start, goal, path=path, expanded=sets["closed"],
-                  generated=sets["open"], ax=ax, title=title, one_based_ticks=one_based_ticks)
+                  generated=sets["open"], ax=ax, title=panel, one_based_ticks=one_based_ticks)
         if k > 0:
             ax.plot([cur.col], [cur.row], marker="o", ms=min(14.0, 300.0 / max(arr.shape)),
                     mfc="none", mec="black", mew=1.2, linestyle="none", zorder=5)
-    fig.tight_layout(rect=(0, 0.42 / fig.get_figheight(), 1, 1), w_pad=0.6)
+    _figure_title(fig, title, bottom=0.42, w_pad=0.6)
     handles = _legend_handles()
     handles.append(Line2D([], [], marker="o", mfc="none", mec="black", linestyle="none",
                           ms=7, label="expanded at this step"))
