@@ -307,3 +307,5 @@ def test_the_site_builds_without_a_warning(tmp_path):
     for module in ("study.chapter5", "study.sweeps", "study.audit", "viz", "viz.style"):
         assert (out / "generated" / f"astar_study.{module}.html").is_file(), module
     assert check_links.broken_links(out) == []
+    # no page shows where the package was built from (a path's value, say)
+    assert [p.name for p in out.rglob("*.html") if str(REPO) in p.read_text()] == []

@@ -50,6 +50,8 @@ __all__ = [
 ]
 
 #: The style file, shipped with the package (``astar_study/viz/astar_study.mplstyle``).
+#:
+#: :meta hide-value:
 STYLE_FILE = Path(__file__).with_name("astar_study.mplstyle")
 
 #: Width of a page-wide and of a column-wide figure, in inches (two-column paper layout).
