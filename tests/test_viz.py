@@ -343,6 +343,22 @@ def test_grid_figures_take_a_title_above_their_panels(example, example_result):
     assert viz.plot_traversed(grid, start, goal, results)._suptitle is None
 
 
+def test_style_leaves_interactive_mode_as_the_session_set_it():
+    # a notebook's inline backend turns interactive mode on as it loads, possibly while
+    # the first styled figure is drawn; leaving the style must not turn it off again
+    before = plt.isinteractive()
+    try:
+        plt.interactive(False)
+        with style.paper_style():
+            plt.interactive(True)
+        assert plt.isinteractive()
+        with style.paper_style():
+            plt.interactive(False)
+        assert not plt.isinteractive()
+    finally:
+        plt.interactive(before)
+
+
 def test_draw_search():
     m = ast.random_grid((15, 15), 0.2, seed=2, solvable=True)
     with rc_unchanged():

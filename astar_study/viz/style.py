@@ -187,7 +187,8 @@ def conventions_label(name) -> str:
 
 @contextlib.contextmanager
 def paper_style():
-    """Draw inside the package's style (:data:`STYLE_FILE`); settings are restored after.
+    """Draw inside the package's style (:data:`STYLE_FILE`); its settings are restored after
+    (interactive mode, a setting of the session, stays as the code inside left it).
 
     Examples
     --------
@@ -200,8 +201,15 @@ def paper_style():
     """
     import matplotlib.pyplot as plt
 
+    # Interactive mode is the session's, not the style's: a notebook's inline backend
+    # turns it on as it loads, which can happen inside the first figure drawn here, and
+    # restoring it to off on leaving would stop the notebook showing any later figure.
     with plt.style.context(STYLE_FILE):
-        yield
+        try:
+            yield
+        finally:
+            interactive = plt.isinteractive()
+    plt.interactive(interactive)
 
 
 def styled(func):
