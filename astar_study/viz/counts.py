@@ -206,8 +206,10 @@ def plot_count_distribution(df: pd.DataFrame, metrics=COUNTS, algorithms=None,
         handles.append(Line2D([], [], color="#D55E00", ls="--", lw=1.2,
                               label="the thesis's count"))
     if far_drawn:
-        handles.append(Line2D([], [], color="#D55E00", marker="$→$", linestyle="none",
-                              ms=7, label="the thesis's count, far off the scale"))
+        # a plain marker: a mathtext arrow ("$→$") makes matplotlib look for its math
+        # fonts, and a machine without them prints a line per font under the figure
+        handles.append(Line2D([], [], color="#D55E00", marker=">", linestyle="none",
+                              ms=4.5, label="the thesis's count, far off the scale (→)"))
     # room above the panels for the legend (two rows) and a title below the figure's top
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.62 / figsize[1]), h_pad=0.8)
     fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 3),
