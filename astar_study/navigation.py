@@ -24,11 +24,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .algorithms import BEST_FIRST
+from .batch import search_function
 from .conventions import Conventions, as_conventions
 from .drivers import THETAS
-from .errors import AlgorithmError, GridError, NavigationError
+from .errors import AlgorithmError, GridError, NavigationError, SearchError
+from .kernels import robot
 from .results import SearchResult
-from .search import as_cell, as_grid, search
+from .search import as_cell, as_grid, kernel_plan, queue_args, search
+from .workspace import for_best_first
 
 #: The from-scratch planners :func:`navigate` takes: the algorithms whose paths are
 #: sequences of single grid moves (the best-first family, and JPS, whose path has the
@@ -270,9 +273,70 @@ def plan_valid(known, path, corner: str) -> bool:
     return not ((a | b) if corner == "never" else (a & b)).any()
 
 
+#: The search options a compiled run of a from-scratch planner takes (those of
+#: :func:`astar_study.search.kernel_plan`); with any other, the loop runs in Python.
+COMPILED_OPTIONS = ("weight", "optimal_child", "compare", "reopen", "penalty_on_update",
+                    "penalty_scale", "parent_weight")
+#: How a compiled run ended (astar_study.kernels.robot) as NavigationResult.reason.
+_REASONS = {robot.REACHED: "", robot.UNREACHABLE: "unreachable",
+            robot.MAX_STEPS: "max_steps"}
+
+
+def compiled_ok(planner: str, options: dict, record: bool) -> bool:
+    """Whether :func:`navigate` can run the loop as one compiled call
+    (:mod:`astar_study.kernels.robot`): D* Lite, or a planner of the best-first family
+    (not JPS, which has a kernel of its own) with options of :data:`COMPILED_OPTIONS`
+    only; never with ``record``."""
+    if record:
+        return False
+    if planner == "dstar_lite":
+        return True
+    return planner in BEST_FIRST and set(options) <= set(COMPILED_OPTIONS)
+
+
+def _drive_dstar(agent, true, conv, radius, limit, every_change):
+    """A compiled run of the D* Lite planner ``agent`` (built, not yet planned):
+    (how, trajectory, straight, diagonal, expanded per plan)."""
+    drive = (true.reshape(-1), true.shape[0], true.shape[1], radius, limit, every_change,
+             conv.codes()[3], conv.codes()[1])
+    out = robot.dstar_drive(agent._field, agent._rule, agent._ends(), agent._heap,
+                            (agent._trail, agent._togo, agent._m), drive)
+    how, trajectory, straight, diagonal, per_plan = out[:5]
+    agent._trail, agent._togo, agent._m, agent._km, agent._kmc, cell = out[5:]
+    agent._start = agent._last = (int(cell) // true.shape[1], int(cell) % true.shape[1])
+    agent.expanded_total += int(per_plan.sum())
+    if how == robot.FAILED:
+        raise SearchError(f"dstar_lite: the g values do not lead from {agent._start} to "
+                          f"{agent._goal}; this is a bug, please report it with the map")
+    return how, trajectory, straight, diagonal, per_plan
+
+
+def _drive_search(planner, known, true, s, t, conv, options, radius, limit, every_change):
+    """A compiled run replanning with the best-first ``planner`` on ``known`` (sensed
+    into): (how, trajectory, straight, diagonal, expanded per plan), or None where the
+    search failed (a parent cycle, or no memory: the Python loop then says so)."""
+    args, live = kernel_plan(planner, conv, **options)
+    queues = queue_args(args)
+    rows, cols = true.shape
+    ws = for_best_first(rows, cols, args, False, live)
+    cells, base, open_list = ws.search_args(ws.take())
+    query = (known.reshape(-1), np.int64(rows), np.int64(cols),
+             np.int64(s[0] * cols + s[1]), np.int64(t[0] * cols + t[1]))
+    drive = (true.reshape(-1), rows, cols, radius, limit, every_change, conv.codes()[3],
+             conv.codes()[1])
+    out = robot.search_drive(search_function(args, False, queues), query, args, cells,
+                             base, open_list, queues, drive)
+    how, trajectory, straight, diagonal, per_plan, stamp, heap = out
+    ws.next_base = int(stamp)
+    ws.keep_heap(*heap)
+    if how == robot.FAILED:
+        return None
+    return how, trajectory, straight, diagonal, per_plan
+
+
 def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, known=None,
              conventions="movingai", max_steps=None, *, options=None, replan="path",
-             record=False) -> NavigationResult:
+             record=False, compiled=None) -> NavigationResult:
     """Drive a robot from ``start`` to ``goal`` through terrain it discovers as it goes.
 
     The loop (Koenig and Likhachev 2005): the robot senses every cell within
@@ -330,6 +394,14 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     record : bool
         Keep every plan and the move at which each cell was first sensed
         (``plans``, ``sensed_at``), for drawing a run.
+    compiled : bool or None
+        Run the whole loop as one compiled call (:mod:`astar_study.kernels.robot`: the
+        same kernels, the same steps, the same trajectory, plans and counts as the Python
+        loop, without a Python call per step): None (default) where it can
+        (:func:`compiled_ok`: D* Lite, or a best-first planner with the options of
+        :data:`COMPILED_OPTIONS`, and no ``record``), True to insist, False for the
+        Python loop. Compiled, ``plan_time_s`` is the whole loop's time (sensing
+        included) and the planner's construction.
 
     Returns
     -------
@@ -344,7 +416,8 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
         or conventions the planner does not support.
     NavigationError
         ``sensor_radius`` or ``max_steps`` negative or not whole, ``known`` of another
-        shape than the true map, options given to dstar_lite, an unknown ``replan``.
+        shape than the true map, options given to dstar_lite, an unknown ``replan``,
+        ``compiled=True`` where the loop cannot run compiled (:func:`compiled_ok`).
     ReplanningError
         dstar_lite under conventions whose heuristic is not consistent for their moves
         (the ``thesis`` preset's Manhattan h on 8 neighbours, for one).
@@ -380,9 +453,33 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     if replan not in REPLAN_RULES:
         raise NavigationError(f"unknown replan {replan!r}; choose one of {list(REPLAN_RULES)}")
     every_change = replan == "change"
+    if compiled not in (None, True, False):
+        raise NavigationError(f"compiled must be None, True or False, got {compiled!r}")
+    fast = compiled_ok(planner, options, record)
+    if compiled is True and not fast:
+        raise NavigationError(
+            f"compiled=True: planner {planner!r} with options {sorted(options)} and "
+            f"record={record} runs only in Python; the compiled loop takes dstar_lite, or "
+            f"a planner of {list(BEST_FIRST)} with options among {list(COMPILED_OPTIONS)}, "
+            "without record (or pass compiled=None)")
     known_map = _known_map(known, true.shape)
     sensed_at = np.full(true.shape, -1, np.int64) if record else None
     _sense_disk(known_map, true, s, radius, sensed_at, 0)
+
+    if fast and compiled is not False:
+        tp = time.perf_counter()
+        limit_code = -1 if limit is None else limit
+        if planner == "dstar_lite":
+            agent = _make_planner(planner, known_map, s, t, conv, options)
+            run = _drive_dstar(agent, true, conv, radius, limit_code, every_change)
+        else:  # (on a copy: a failed run starts over in Python, from the first sensing)
+            run = _drive_search(planner, known_map.copy(), true, s, t, conv, options,
+                                radius, limit_code, every_change)
+        if run is not None:
+            plan_time = time.perf_counter() - tp
+            how, trajectory, straight, diagonal, per_plan = run
+            return _result(how, trajectory, straight, diagonal, per_plan, conv, planner,
+                           radius, t0, plan_time)
 
     tp = time.perf_counter()
     agent = _make_planner(planner, known_map, s, t, conv, options)
@@ -433,14 +530,24 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
                 plans.append((len(trajectory) - 1, res.path))
         plan_time += time.perf_counter() - tp
 
+    return _result(reason, np.asarray(trajectory, dtype=np.int64), straight, diagonal,
+                   np.asarray(expanded, dtype=np.int64), conv, planner, radius, t0,
+                   plan_time, plans, sensed_at)
+
+
+def _result(how, trajectory, straight, diagonal, per_plan, conv, planner, radius, t0,
+            plan_time, plans=None, sensed_at=None) -> NavigationResult:
+    """The :class:`NavigationResult` of a run (``how``: a reason, or a code of
+    :mod:`astar_study.kernels.robot`); ``diagonal`` counts the diagonal moves where steps
+    are octile (the compiled loop counts them as straight otherwise)."""
+    reason = how if isinstance(how, str) else _REASONS[int(how)]
     if conv.step_cost == "octile":
         cost = float(straight) + SQRT2 * float(diagonal)
     else:
         cost = float(straight + diagonal)
-    per_plan = np.asarray(expanded, dtype=np.int64)
     return NavigationResult(
-        reached=cur == t, reason=reason, trajectory=np.asarray(trajectory, dtype=np.int64),
-        cost=cost, moves=len(trajectory) - 1, replans=len(expanded) - 1,
+        reached=reason == "", reason=reason, trajectory=trajectory, cost=cost,
+        moves=len(trajectory) - 1, replans=len(per_plan) - 1,
         expanded=int(per_plan.sum()), expanded_per_plan=per_plan,
         time_s=time.perf_counter() - t0, plan_time_s=plan_time, planner=planner,
         conventions=conv, sensor_radius=radius, plans=plans, sensed_at=sensed_at)

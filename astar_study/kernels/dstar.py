@@ -498,6 +498,26 @@ def _retrail(f, rule, trail, togo, m, buf, count, j):
 
 
 @njit(**INNER)
+def _new_trail(f, rule, ends, trail, togo, m, clean_below):
+    """The walk of :func:`_walk` after a search, kept as the new trail where the values
+    are exact (the trail is dropped otherwise, and where no path was found). Returns
+    (status, the walk's cells from the target, their count, trail, togo, trail length):
+    the path from the target is ``buf[:count]``, or with exact values the trail
+    ``trail[:m]`` read backwards."""
+    if f.rhs[ends.target] == INF:
+        status, buf, count, j = NOT_FOUND, trail, np.int64(0), np.int64(-1)
+    else:
+        status, buf, count, j = _walk(f, rule, ends, trail, togo, m, clean_below)
+    if status != FOUND or not rule.exact:
+        for i in range(m):  # the trail is dropped
+            f.onpath[trail[i]] = -1
+        m = 0
+    else:
+        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j)
+    return status, buf, count, trail, togo, m
+
+
+@njit(**INNER)
 def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
     """The path after the search, from the robot's cell: the walk of :func:`_walk`
     (joined with the last path where it can), kept as the trail (exact values; on a
@@ -509,21 +529,11 @@ def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
     cost (:func:`~astar_study.kernels.paths.path_metrics`' sums), or on a costmap
     (``costed``) the moves' costs in path order."""
     cols = f.cols
-    if f.rhs[ends.target] == INF:
-        status, buf, count, j = NOT_FOUND, trail, np.int64(0), np.int64(-1)
-    else:
-        status, buf, count, j = _walk(f, rule, ends, trail, togo, m, clean_below)
-    if status != FOUND or not rule.exact:
-        for i in range(m):  # the trail is dropped
-            f.onpath[trail[i]] = -1
-        m = 0
+    status, buf, count, trail, togo, m = _new_trail(f, rule, ends, trail, togo, m,
+                                                    clean_below)
     if status != FOUND:
         return status, np.empty((0, 2), dtype=np.int64), INF, INF, trail, togo, m
-    if rule.exact:
-        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j)
-        size = m
-    else:
-        size = count
+    size = m if rule.exact else count
     path = np.empty((size, 2), dtype=np.int64)
     straight = 0.0
     diagonal = 0.0
@@ -607,17 +617,25 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
         count += changed[i]
         f.blocked[x] = v
     for i in range(k):
-        if not changed[i]:
-            continue
-        xr = cells[i, 0]
-        xc = cells[i, 1]
-        for r in range(max(xr - 1, 0), min(xr + 2, rows)):
-            for c in range(max(xc - 1, 0), min(xc + 2, cols)):
-                s = np.int64(r * cols + c)
-                if rule.exact and 0 <= f.onpath[s] < f.meta[0]:  # a move of the trail
-                    f.meta[0] = f.onpath[s]  # near the change may have lost legality
-                if s != ends.source:
-                    v, vc = _best_rhs(f, rule, s)
-                    _set_rhs(f, rule, s, v, vc)
-                _update_vertex(f, rule, ends, kh, s)
+        if changed[i]:
+            _requeue_block(f, rule, ends, kh, cells[i, 0] * cols + cells[i, 1])
     return UPDATED, np.int64(count)
+
+
+@njit(**INNER)
+def _requeue_block(f, rule, ends, kh, x):
+    """After cell ``x`` of the known map changed (written by the caller): recompute the
+    rhs of its 3 x 3 block and requeue it (:func:`update`), and note the smallest trail
+    index near it (``Field.meta``)."""
+    rows, cols = f.rows, f.cols
+    xr = x // cols
+    xc = x % cols
+    for r in range(max(xr - 1, 0), min(xr + 2, rows)):
+        for c in range(max(xc - 1, 0), min(xc + 2, cols)):
+            s = np.int64(r * cols + c)
+            if rule.exact and 0 <= f.onpath[s] < f.meta[0]:  # a move of the trail
+                f.meta[0] = f.onpath[s]  # near the change may have lost legality
+            if s != ends.source:
+                v, vc = _best_rhs(f, rule, s)
+                _set_rhs(f, rule, s, v, vc)
+            _update_vertex(f, rule, ends, kh, s)
