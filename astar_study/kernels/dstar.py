@@ -272,12 +272,20 @@ def _set_rhs(f, rule, s, v, vc):
 @njit(**INNER)
 def _update_vertex(f, rule, ends, kh, u):
     """UpdateVertex(u) of Fig. 4: queue u with its key while g(u) != rhs(u), else take it
-    out. Returns 1 for an insertion, 2 for a key update, 0 otherwise."""
+    out. Returns 1 for an insertion, 2 for a key update, 0 otherwise.
+
+    A queued u whose key grew keeps its old key: a queued key need only be a lower bound
+    of the cell's key, as k_m makes it anyway (:func:`compute` re-keys a popped cell
+    whose key is stale instead of expanding it), so the cells expanded are the same,
+    in the same order, and a cell that never reaches the top is never moved down."""
     if f.g[u] != f.rhs[u]:
         k1, k2 = _key(f, rule, ends, u)
-        if kh.pos[u] >= 0:
-            keyed_update(kh, u, k1, k2)
-            return 2
+        at = kh.pos[u]
+        if at >= 0:
+            if _less(k1, k2, kh.k1[at], kh.k2[at]):
+                keyed_update(kh, u, k1, k2)
+                return 2
+            return 0
         keyed_push(kh, u, k1, k2)
         return 1
     if kh.pos[u] >= 0:
@@ -635,7 +643,10 @@ def _requeue_block(f, rule, ends, kh, x):
             s = np.int64(r * cols + c)
             if rule.exact and 0 <= f.onpath[s] < f.meta[0]:  # a move of the trail
                 f.meta[0] = f.onpath[s]  # near the change may have lost legality
-            if s != ends.source:
-                v, vc = _best_rhs(f, rule, s)
-                _set_rhs(f, rule, s, v, vc)
+            if s == ends.source:
+                continue  # (rhs 0 and g as they were: as consistent as it was)
+            v, vc = _best_rhs(f, rule, s)
+            if v == f.rhs[s]:
+                continue  # (its queue entry, if any, still holds a lower bound of its key)
+            _set_rhs(f, rule, s, v, vc)
             _update_vertex(f, rule, ends, kh, s)
