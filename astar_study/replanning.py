@@ -111,12 +111,12 @@ class LPAStar:
     Notes
     -----
     State: per cell g and rhs (float64), the known map (1 byte), the keyed heap's
-    (k1, k2, cell) slot and the cell's heap position (8 + 8 + 4 + 4 bytes), and without
-    a costmap g and rhs again as exact move counts and the cell's index on the last
-    path (8 + 8 + 4 bytes): 61 bytes per cell; on a costmap 41 plus the costs' 8, 49
-    (:meth:`state_bytes`). Plus the last path's cells and their costs to go, which the
-    next plan joins (16 bytes per place of a buffer of 64 + 2 (rows + cols) places,
-    doubled when a path needs more).
+    record (k1, k2, cell and a word of padding: 32 bytes, two siblings to a cache line)
+    and the cell's heap position (4 bytes), and without a costmap g and rhs again as
+    exact move counts and the cell's index on the last path (8 + 8 + 4 bytes): 73 bytes
+    per cell; on a costmap 53 plus the costs' 8, 61 (:meth:`state_bytes`). Plus the
+    last path's cells and their costs to go, which the next plan joins (16 bytes per
+    place of a buffer of 64 + 2 (rows + cols) places, doubled when a path needs more).
     """
 
     _toward = False  # LPA*: rhs looks back at the start
@@ -210,7 +210,7 @@ class LPAStar:
     def state_bytes(self) -> int:
         """Bytes of the per-cell state (Notes)."""
         arrays = (self._g, self._rhs, self._gc, self._rc, self._onpath, self._blocked,
-                  self._trail, self._togo, *self._heap[:4])
+                  self._trail, self._togo, *self._heap[:2])
         extra = self._costs.nbytes if self._costs is not None else 0
         return sum(a.nbytes for a in arrays) + extra
 

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 import astar_study as ast
 from astar_study.kernels import queues
@@ -137,40 +138,63 @@ def random_sequence(rng, conv, size, density, steps, planner_cls=ast.DStarLite,
 # --- the keyed heap -----------------------------------------------------------------------
 
 
+@njit
+def _heap_op(heap, op, cell, k1, k2):
+    """One operation of the keyed heap on its arrays (the heap's functions take
+    pointers, which only jitted code makes): push, update, remove, pop (the popped
+    cell) or clear."""
+    kh = queues.keyed_pointers(heap)
+    if op == 0:
+        queues.keyed_push(kh, cell, k1, k2)
+    elif op == 1:
+        queues.keyed_update(kh, cell, k1, k2)
+    elif op == 2:
+        queues.keyed_remove(kh, cell)
+    elif op == 3:
+        return queues.keyed_pop(kh)
+    else:
+        queues.keyed_clear(kh)
+    return -1
+
+
 @settings(max_examples=60)
 @given(st.lists(st.tuples(st.sampled_from("pucr"), st.integers(0, 15),
                           st.integers(0, 4), st.integers(0, 3)), max_size=80))
 def test_keyed_heap_matches_a_sorted_reference(ops):
     n = 16
-    kh = queues.KeyedHeap(*queues.keyed_heap(n))
+    heap = queues.keyed_heap(n)
+    keys, pos, size_of = heap
+    cells = keys.view(np.int64)
+    w = queues.KEY_WORDS
     ref = {}  # cell -> (k1, k2)
     for op, cell, a, b in ops:
         k1, k2 = float(a), float(b)
         if op == "p" and cell not in ref:
-            queues.keyed_push(kh, cell, k1, k2)
+            _heap_op(heap, 0, cell, k1, k2)
             ref[cell] = (k1, k2)
         elif op == "u" and cell in ref:
-            queues.keyed_update(kh, cell, k1, k2)
+            _heap_op(heap, 1, cell, k1, k2)
             ref[cell] = (k1, k2)
         elif op == "r" and cell in ref:
-            queues.keyed_remove(kh, cell)
+            _heap_op(heap, 2, cell, k1, k2)
             del ref[cell]
         elif op == "c" and ref:  # pop
             want = min(ref, key=lambda c: (*ref[c], c))
-            assert queues.keyed_pop(kh) == want
+            assert _heap_op(heap, 3, 0, 0.0, 0.0) == want
             del ref[want]
-        size = int(kh.size[0])
+        size = int(size_of[0])
         assert size == len(ref)
-        for c in range(n):  # positions index the entries, -1 outside the heap
-            p = int(kh.pos[c])
-            assert (p >= 0) == (c in ref)
-            if p >= 0:
-                assert kh.hc[p] == c and (kh.k1[p], kh.k2[p]) == ref[c]
-        for i in range(1, size):  # heap order
-            up = (i - 1) // 2
-            assert (kh.k1[up], kh.k2[up], kh.hc[up]) <= (kh.k1[i], kh.k2[i], kh.hc[i])
-    queues.keyed_clear(kh)
-    assert kh.size[0] == 0 and np.all(kh.pos == -1)
+        for c in range(n):  # positions (from 1) index the entries, -1 outside the heap
+            p = int(pos[c])
+            assert (p >= 1) == (c in ref) and p >= -1 and p != 0
+            if p >= 1:
+                assert cells[w * p + 2] == c and (keys[w * p], keys[w * p + 1]) == ref[c]
+        for i in range(2, size + 1):  # heap order
+            up = i // 2
+            assert ((keys[w * up], keys[w * up + 1], cells[w * up + 2])
+                    <= (keys[w * i], keys[w * i + 1], cells[w * i + 2]))
+    _heap_op(heap, 4, 0, 0.0, 0.0)
+    assert size_of[0] == 0 and np.all(pos == -1)
 
 
 # --- costs equal a fresh Dijkstra after every update ---------------------------------------
@@ -409,8 +433,9 @@ def test_attributes_and_copies():
     planner.move_to((1, 1))
     assert planner.start == (1, 1)
     planner.update(np.empty((0, 2), int), True)  # nothing to do
-    # 61 bytes per cell, and the last path's cells and costs: 16 per place of its buffer
-    assert 61 * 20 < planner.state_bytes() <= 61 * 20 + 16 * (64 + 2 * (4 + 5))
+    # 73 bytes per cell, the heap's unused record 0 (32 bytes), and the last path's cells
+    # and costs: 16 per place of its buffer
+    assert 73 * 20 < planner.state_bytes() <= 73 * 20 + 32 + 16 * (64 + 2 * (4 + 5))
     lpa = ast.LPAStar(np.zeros((4, 5)), (0, 0), (3, 4))
     assert not hasattr(lpa, "move_to") and lpa.plan().algorithm == "lpa_star"
 

@@ -87,7 +87,15 @@ from .moves import (
     step_cost,
     unpack_counts,
 )
-from .queues import KeyedHeap, keyed_clear, keyed_push, keyed_remove, keyed_update
+from .queues import (
+    keyed_clear,
+    keyed_key,
+    keyed_pointers,
+    keyed_push,
+    keyed_remove,
+    keyed_top,
+    keyed_update,
+)
 
 INF = math.inf
 #: read_plan's status when the g values do not lead from the target to the source (a
@@ -150,9 +158,8 @@ def _field_pointers(field):
 
 @njit(inline="always")
 def _heap_pointers(heap):
-    """The :class:`~astar_study.kernels.queues.KeyedHeap` of the pointers of ``heap``."""
-    k1, k2, hc, pos, size = heap
-    return KeyedHeap(pointer(k1), pointer(k2), pointer(hc), pointer(pos), pointer(size))
+    """The :class:`~astar_study.kernels.queues.KeyedPointers` of ``heap``."""
+    return keyed_pointers(heap)
 
 
 @njit(inline="always")
@@ -280,9 +287,9 @@ def _update_vertex(f, rule, ends, kh, u):
     in the same order, and a cell that never reaches the top is never moved down."""
     if f.g[u] != f.rhs[u]:
         k1, k2 = _key(f, rule, ends, u)
-        at = kh.pos[u]
-        if at >= 0:
-            if _less(k1, k2, kh.k1[at], kh.k2[at]):
+        if kh.pos[u] >= 0:
+            q1, q2 = keyed_key(kh, u)
+            if _less(k1, k2, q1, q2):
                 keyed_update(kh, u, k1, k2)
                 return 2
             return 0
@@ -350,11 +357,9 @@ def compute(field, rule, ends, heap):
     reopened = 0
     while kh.size[0] > 0:
         t1, t2 = _key(f, rule, ends, target)
-        top1 = kh.k1[0]
-        top2 = kh.k2[0]
+        top1, top2, u = keyed_top(kh)
         if not (_before_target(rule.exact, top1, top2, t1, t2) or rhs[target] > g[target]):
             break
-        u = np.int64(kh.hc[0])
         n1, n2 = _key(f, rule, ends, u)
         if _less(top1, top2, n1, n2):  # a stale key (k_m grew since): re-key, no expansion
             keyed_update(kh, u, n1, n2)

@@ -29,6 +29,7 @@ from .jit import (
     U1,
     ChildRule,
     pointer,
+    pointer_as,
     trailing_zeros,
 )
 from .moves import counts_priority
@@ -877,16 +878,36 @@ def make_room(hf, ht, hs, hc, tr, size, ntr, room, trace_on):
 # So they use an indexed binary heap: one entry per cell at most, ``pos[cell]`` its
 # position (-1: not in the heap), keys (k1, k2) compared lexicographically, then the cell
 # id, so that the pop order is fully determined by the keys.
+#
+# Layout: an entry is one record of 4 words, (k1, k2, cell, unused), in one float64
+# array (the cell's word read through an int64 pointer to the same memory), positions
+# from 1: the children of position i are 2i and 2i + 1, whose 64 bytes are one cache
+# line (NumPy and Numba align arrays of this size to 64 bytes; elsewhere two lines).
+# A sift then reads one line per level, not one per key array. Removing the top (and
+# re-keying it, which D* Lite does for every popped cell whose key k_m made stale) moves
+# the hole down to a leaf along the smaller children, one comparison per level, and
+# sifts the moving entry up from there (bottom-up: it usually belongs near the bottom).
+
+#: Words per entry of a KeyedHeap's ``keys``.
+KEY_WORDS = 4
 
 
 class KeyedHeap(NamedTuple):
     """An indexed binary heap of cells keyed by (k1, k2) (:func:`keyed_heap`)."""
 
-    k1: np.ndarray  # float64 (n,): the entry's first key
-    k2: np.ndarray  # float64 (n,): its second key
-    hc: np.ndarray  # int32 (n,): its cell
+    keys: np.ndarray  # float64 (KEY_WORDS (n + 1),): the entry at position i (1 .. size)
+    #                   is (k1, k2, cell as int64 bits, unused) at KEY_WORDS * i
     pos: np.ndarray  # int32 (n,): per cell, its position in the heap, -1 if not in it
     size: np.ndarray  # int64 (1,): entries
+
+
+class KeyedPointers(NamedTuple):
+    """The pointers the heap's functions take (:func:`keyed_pointers`)."""
+
+    keys: object  # float64 words of ``KeyedHeap.keys``
+    cells: object  # the same memory as int64 words (the entries' cells)
+    pos: object
+    size: object
 
 
 @njit(**JIT)
@@ -898,8 +919,29 @@ def keyed_heap(n):
         pos[i] = -1
     size = np.empty(1, dtype=np.int64)
     size[0] = 0
-    return (np.empty(n, dtype=np.float64), np.empty(n, dtype=np.float64),
-            np.empty(n, dtype=np.int32), pos, size)
+    return np.empty(KEY_WORDS * (n + 1), dtype=np.float64), pos, size
+
+
+@njit(inline="always")
+def keyed_pointers(heap):
+    """The :class:`KeyedPointers` of the plain tuple ``heap`` (the caller keeps it alive:
+    :func:`~astar_study.kernels.jit.pointer`)."""
+    keys, pos, size = heap
+    return KeyedPointers(pointer(keys), pointer_as(keys, np.int64), pointer(pos),
+                         pointer(size))
+
+
+@njit(inline="always")
+def keyed_top(kh):
+    """(k1, k2, cell) of the smallest entry (the heap is not empty)."""
+    return kh.keys[KEY_WORDS], kh.keys[KEY_WORDS + 1], kh.cells[KEY_WORDS + 2]
+
+
+@njit(inline="always")
+def keyed_key(kh, cell):
+    """(k1, k2) of ``cell``, which is in the heap."""
+    at = np.int64(kh.pos[cell]) * KEY_WORDS
+    return kh.keys[at], kh.keys[at + 1]
 
 
 @njit(inline="always")
@@ -912,52 +954,83 @@ def _keyed_before(a1, a2, ac, b1, b2, bc):
     return ac < bc
 
 
+@njit(inline="always")
+def _keyed_before_flat(a1, a2, ac, b1, b2, bc):
+    # _keyed_before without branches, for the choice between two children (a coin flip
+    # for the branch predictor)
+    return (a1 < b1) | ((a1 == b1) & ((a2 < b2) | ((a2 == b2) & (ac < bc))))
+
+
+@njit(inline="always")
+def _keyed_move(kh, to, at):
+    """Copy the entry at position ``at`` to position ``to``."""
+    t = to * KEY_WORDS
+    a = at * KEY_WORDS
+    kh.keys[t] = kh.keys[a]
+    kh.keys[t + 1] = kh.keys[a + 1]
+    cell = kh.cells[a + 2]
+    kh.cells[t + 2] = cell
+    kh.pos[cell] = to
+
+
 @njit(**INNER)
-def _keyed_place(kh, i, k1, k2, cell):
-    """Put the entry (k1, k2, cell) at hole ``i`` and sift it up or down to its place."""
-    hk1, hk2, hc, pos = kh.k1, kh.k2, kh.hc, kh.pos
-    size = kh.size[0]
-    while i > 0:  # up
-        up = (i - 1) >> 1
-        if not _keyed_before(k1, k2, cell, hk1[up], hk2[up], hc[up]):
+def _keyed_up(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell) at hole ``i`` and sift it up to its place."""
+    keys, cells = kh.keys, kh.cells
+    while i > 1:
+        up = i >> 1
+        u = up * KEY_WORDS
+        if not _keyed_before(k1, k2, cell, keys[u], keys[u + 1], cells[u + 2]):
             break
-        hk1[i] = hk1[up]
-        hk2[i] = hk2[up]
-        hc[i] = hc[up]
-        pos[hc[i]] = i
+        _keyed_move(kh, i, up)
         i = up
-    while True:  # down
-        best = 2 * i + 1
-        if best >= size:
-            break
-        r = best + 1
-        if r < size and _keyed_before(hk1[r], hk2[r], hc[r], hk1[best], hk2[best], hc[best]):
-            best = r
-        if not _keyed_before(hk1[best], hk2[best], hc[best], k1, k2, cell):
-            break
-        hk1[i] = hk1[best]
-        hk2[i] = hk2[best]
-        hc[i] = hc[best]
-        pos[hc[i]] = i
-        i = best
-    hk1[i] = k1
-    hk2[i] = k2
-    hc[i] = cell
-    pos[cell] = i
+    at = i * KEY_WORDS
+    keys[at] = k1
+    keys[at + 1] = k2
+    cells[at + 2] = cell
+    kh.pos[cell] = i
+
+
+@njit(**INNER)
+def _keyed_down(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell), no smaller than the entry above hole ``i``, at the
+    hole: the hole goes down to a leaf along the smaller children, then the entry up."""
+    keys, cells = kh.keys, kh.cells
+    size = kh.size[0]
+    while 2 * i <= size:
+        c = 2 * i
+        a = c * KEY_WORDS
+        if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
+                                           keys[a], keys[a + 1], cells[a + 2]):
+            c += 1
+        _keyed_move(kh, i, c)
+        i = c
+    _keyed_up(kh, i, k1, k2, cell)
+
+
+@njit(inline="always")
+def _keyed_place(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell) at hole ``i`` and sift it to its place."""
+    if i > 1:
+        u = (i >> 1) * KEY_WORDS
+        if _keyed_before(k1, k2, cell, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2]):
+            _keyed_up(kh, i, k1, k2, cell)
+            return
+    _keyed_down(kh, i, k1, k2, cell)
 
 
 @njit(**JIT)
 def keyed_push(kh, cell, k1, k2):
     """Insert ``cell``, which is not in the heap, with key (k1, k2)."""
-    i = kh.size[0]
-    kh.size[0] = i + 1
-    _keyed_place(kh, i, k1, k2, cell)
+    i = kh.size[0] + 1
+    kh.size[0] = i
+    _keyed_up(kh, i, k1, k2, np.int64(cell))
 
 
 @njit(**JIT)
 def keyed_update(kh, cell, k1, k2):
     """Change the key of ``cell``, which is in the heap, to (k1, k2)."""
-    _keyed_place(kh, np.int64(kh.pos[cell]), k1, k2, cell)
+    _keyed_place(kh, np.int64(kh.pos[cell]), k1, k2, np.int64(cell))
 
 
 @njit(**JIT)
@@ -965,16 +1038,17 @@ def keyed_remove(kh, cell):
     """Remove ``cell``, which is in the heap: the last entry fills its hole."""
     i = np.int64(kh.pos[cell])
     kh.pos[cell] = -1
-    last = kh.size[0] - 1
-    kh.size[0] = last
+    last = kh.size[0]
+    kh.size[0] = last - 1
     if i != last:
-        _keyed_place(kh, i, kh.k1[last], kh.k2[last], np.int64(kh.hc[last]))
+        at = last * KEY_WORDS
+        _keyed_place(kh, i, kh.keys[at], kh.keys[at + 1], kh.cells[at + 2])
 
 
 @njit(**JIT)
 def keyed_pop(kh):
     """Remove the smallest entry (the heap is not empty) and return its cell."""
-    cell = np.int64(kh.hc[0])
+    cell = kh.cells[KEY_WORDS + 2]
     keyed_remove(kh, cell)
     return cell
 
@@ -982,6 +1056,6 @@ def keyed_pop(kh):
 @njit(**JIT)
 def keyed_clear(kh):
     """Empty the heap (every ``pos`` of its entries back to -1)."""
-    for i in range(kh.size[0]):
-        kh.pos[kh.hc[i]] = -1
+    for i in range(1, kh.size[0] + 1):
+        kh.pos[kh.cells[i * KEY_WORDS + 2]] = -1
     kh.size[0] = 0
