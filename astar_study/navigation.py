@@ -296,7 +296,11 @@ def compiled_ok(planner: str, options: dict, record: bool) -> bool:
 
 def _drive_dstar(agent, true, conv, radius, limit, every_change):
     """A compiled run of the D* Lite planner ``agent`` (built, not yet planned):
-    (how, trajectory, straight, diagonal, expanded per plan)."""
+    (how, trajectory, straight, diagonal, expanded per plan); None, and nothing done,
+    for an object with D* Lite's interface but not its kernels' state (a stand-in: the
+    Python loop drives it)."""
+    if getattr(agent, "_field", None) is None:
+        return None
     drive = (true.reshape(-1), true.shape[0], true.shape[1], radius, limit, every_change,
              conv.codes()[3], conv.codes()[1])
     out = robot.dstar_drive(agent._field, agent._rule, agent._ends(), agent._heap,
@@ -305,6 +309,7 @@ def _drive_dstar(agent, true, conv, radius, limit, every_change):
     agent._trail, agent._togo, agent._m, agent._km, agent._kmc, cell = out[5:]
     agent._start = agent._last = (int(cell) // true.shape[1], int(cell) % true.shape[1])
     agent.expanded_total += int(per_plan.sum())
+    agent._release()  # (the planner is navigate's own: its arrays go to the next one)
     if how == robot.FAILED:
         raise SearchError(f"dstar_lite: the g values do not lead from {agent._start} to "
                           f"{agent._goal}; this is a bug, please report it with the map")
@@ -466,8 +471,9 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     sensed_at = np.full(true.shape, -1, np.int64) if record else None
     _sense_disk(known_map, true, s, radius, sensed_at, 0)
 
+    tp = time.perf_counter()
+    agent = None
     if fast and compiled is not False:
-        tp = time.perf_counter()
         limit_code = -1 if limit is None else limit
         if planner == "dstar_lite":
             agent = _make_planner(planner, known_map, s, t, conv, options)
@@ -480,9 +486,8 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
             how, trajectory, straight, diagonal, per_plan = run
             return _result(how, trajectory, straight, diagonal, per_plan, conv, planner,
                            radius, t0, plan_time)
-
-    tp = time.perf_counter()
-    agent = _make_planner(planner, known_map, s, t, conv, options)
+    if agent is None:
+        agent = _make_planner(planner, known_map, s, t, conv, options)
     res = agent.plan()
     plan_time = time.perf_counter() - tp
     expanded = [res.expanded]

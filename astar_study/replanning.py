@@ -23,6 +23,7 @@ M. Likhachev and D. Furcy, "Lifelong Planning A*", Artificial Intelligence 155, 
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -62,6 +63,28 @@ def check_consistent(conv: Conventions, name: str) -> None:
             "overestimates a move), and an incremental search with it returns paths that "
             f"are not the shortest; use one of {list(ok)}, e.g. "
             f"conventions.replace(heuristic={ok[-1]!r})")
+
+
+#: Per thread, the per-cell arrays of a planner that :func:`astar_study.navigate` has
+#: finished with (:meth:`LPAStar._release`), for the next planner of as many cells.
+_spare = threading.local()
+
+
+def _state_arrays(n: int, exact: bool) -> tuple:
+    """(g, rhs, gc, rc, onpath, heap) for a planner of ``n`` cells (``gc``, ``rc`` and
+    ``onpath`` of one cell where not ``exact``): the thread's spare set where it has one
+    of this size, else fresh. Either way :func:`~astar_study.kernels.dstar.initialize`
+    sets every value: reuse only spares the fresh memory's page faults (4 MB on a
+    256 x 256 map, a millisecond), as :mod:`astar_study.workspace` does for A*."""
+    spare = getattr(_spare, "arrays", None)
+    if spare is not None and spare[0] == (n, exact):
+        _spare.arrays = None
+        return spare[1]
+    m = n if exact else 1
+    return (np.empty(n, dtype=np.float64), np.empty(n, dtype=np.float64),
+            np.empty(m, dtype=np.int64),  # move counts (exact keys)
+            np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int32),  # the trail's cells
+            queues.keyed_heap(n))
 
 
 _BOOL = np.dtype(bool)
@@ -151,17 +174,13 @@ class LPAStar:
                       self._toward, conv.cost_rule == "mean",
                       float(smallest), exact)
         n = rows * cols
-        self._g = np.empty(n, dtype=np.float64)
-        self._rhs = np.empty(n, dtype=np.float64)
-        self._gc = np.empty(n if exact else 1, dtype=np.int64)  # move counts (exact keys)
-        self._rc = np.empty(n if exact else 1, dtype=np.int64)
-        self._onpath = np.empty(n if exact else 1, dtype=np.int32)  # the trail's cells
+        self._g, self._rhs, self._gc, self._rc, self._onpath, self._heap = \
+            _state_arrays(n, exact)
         self._meta = np.empty(1, dtype=np.int64)
         # the trail: the last path from the source, its costs to the source, its length
         self._trail = np.empty(64 + 2 * (rows + cols), dtype=np.int64)
         self._togo = np.empty_like(self._trail)
         self._m = 0
-        self._heap = queues.keyed_heap(n)
         self._start = s
         self._goal = t
         self._km = 0.0
@@ -170,6 +189,15 @@ class LPAStar:
         self._field = (self._blocked, self._costs, rows, cols, self._g, self._rhs, self._gc,
                        self._rc, self._onpath, self._meta)  # the kernels' Field, for life
         dstar.initialize(self._field, self._rule, self._ends(), self._heap)
+
+    def _release(self) -> None:
+        """Hand the per-cell arrays to the thread's next planner of as many cells
+        (:func:`_state_arrays`); this planner is unusable after (navigate's, at the end
+        of a run)."""
+        exact = self._rule[7]
+        _spare.arrays = ((self._g.shape[0], exact),
+                         (self._g, self._rhs, self._gc, self._rc, self._onpath, self._heap))
+        self._field = self._heap = None
 
     # -- the kernels' arguments
 

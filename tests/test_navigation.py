@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import doctest
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -334,3 +335,102 @@ def test_bad_true_grid():
 
 def test_docstring_examples():
     assert doctest.testmod(nav, raise_on_error=True).attempted >= 1
+
+
+# --- the compiled loop (astar_study.kernels.robot) against the Python loop -----------------
+
+
+def same_run(a, b):
+    """Two runs that took the same steps, plans and counts."""
+    assert a.trajectory.tolist() == b.trajectory.tolist()
+    assert a.reason == b.reason and a.reached == b.reached
+    assert a.cost == b.cost and a.moves == b.moves and a.replans == b.replans
+    assert a.expanded_per_plan.tolist() == b.expanded_per_plan.tolist()
+    assert a.expanded == b.expanded
+
+
+COMPILED = [("dstar_lite", {}), ("astar", {}), ("modified_astar", {}),
+            ("weighted_astar", {"weight": 1.5}), ("improved_astar", {"reopen": False}),
+            ("bfs", {}), ("greedy", {})]
+
+
+@pytest.mark.parametrize("setting", list(SETTINGS))
+def test_compiled_loop_matches_the_python_loop(setting):
+    conv = SETTINGS[setting]
+    rng = np.random.default_rng(zlib.crc32(setting.encode()))
+    planners = [(p, o) for p, o in COMPILED if p in planners_for(conv)]
+    outcomes = set()
+    for k in range(36):
+        true, s, t = random_case(rng, max_side=20)
+        planner, options = planners[k % len(planners)]
+        radius = int(rng.integers(0, 4))
+        replan = ("path", "change")[k % 2]
+        limit = None if k % 5 else int(rng.integers(0, 30))
+        known = None
+        if k % 7 == 3:  # a known map with false obstacles, the goal among them
+            known = rng.random(true.shape) < 0.2
+            known[s] = False
+            known[t] = True
+        runs = [ast.navigate(true, s, t, planner, radius, known, conventions=conv,
+                             max_steps=limit, options=dict(options), replan=replan,
+                             compiled=compiled) for compiled in (False, True)]
+        same_run(*runs)
+        check_run(true, s, t, runs[1], conv)
+        assert runs[1].plans is None and runs[1].sensed_at is None
+        outcomes.add(runs[1].reason)
+    assert outcomes == {"", "unreachable", "max_steps"}  # each ending exercised
+
+
+@given(rows=st.integers(1, 14), cols=st.integers(1, 14),
+       density=st.sampled_from([0.0, 0.15, 0.3, 0.5]), seed=st.integers(0, 2**32 - 1),
+       radius=st.integers(0, 3), pick=st.integers(0, 100),
+       replan=st.sampled_from(["path", "change"]))
+def test_hypothesis_compiled_equals_python(rows, cols, density, seed, radius, pick, replan):
+    rng = np.random.default_rng(seed)
+    true = rng.random((rows, cols)) < density
+    s = (int(rng.integers(rows)), int(rng.integers(cols)))
+    t = (int(rng.integers(rows)), int(rng.integers(cols)))
+    true[s] = true[t] = False
+    planner, options = COMPILED[pick % len(COMPILED)]
+    a, b = (ast.navigate(true, s, t, planner, radius, replan=replan, options=dict(options),
+                         compiled=compiled) for compiled in (False, True))
+    same_run(a, b)
+
+
+def test_compiled_choice_and_its_errors():
+    true = np.zeros((6, 6), bool)
+    true[1:5, 3] = True
+    auto = ast.navigate(true, (3, 0), (3, 5), "dstar_lite", 1)
+    same_run(auto, ast.navigate(true, (3, 0), (3, 5), "dstar_lite", 1, compiled=True))
+    assert nav.compiled_ok("dstar_lite", {}, False) and nav.compiled_ok("astar", {}, False)
+    assert not nav.compiled_ok("jps", {}, False)  # a kernel of its own: the Python loop
+    assert not nav.compiled_ok("astar", {}, True)  # record: the Python loop
+    assert not nav.compiled_ok("astar", {"costs": 1}, False)
+    jps = ast.navigate(true, (3, 0), (3, 5), "jps", 1)  # compiled=None: Python, no error
+    assert jps.reached
+    for kwargs, words in [(dict(planner="jps", compiled=True), "runs only in Python"),
+                          (dict(record=True, compiled=True), "record=True"),
+                          (dict(compiled="yes"), "None, True or False")]:
+        args = dict(true_grid=true, start=(3, 0), goal=(3, 5), planner="astar")
+        args.update(kwargs)
+        with pytest.raises(ast.NavigationError, match=words):
+            ast.navigate(**args)
+
+
+def test_a_planner_after_a_compiled_run_reuses_its_arrays_correctly():
+    """navigate hands its D* Lite's arrays to the thread's next planner of as many cells:
+    that planner's costs still equal a fresh Dijkstra after updates."""
+    rng = np.random.default_rng(8)
+    for _ in range(6):
+        true, s, t = random_case(rng, max_side=12)
+        ast.navigate(true, s, t, "dstar_lite", 1, conventions="movingai")
+        grid = rng.random(true.shape) < 0.25
+        a, b = (tuple(int(v) for v in np.argwhere(~grid)[i]) for i in (0, -1))
+        planner = ast.DStarLite(grid, a, b, "movingai")
+        for _ in range(4):
+            res = planner.plan()
+            want = ref.shortest_cost(planner.grid, planner.start, b, ast.MOVINGAI)
+            assert (res.cost == pytest.approx(want)) if res.found else want == math.inf
+            cells = rng.integers(0, grid.shape, (3, 2))
+            cells = cells[[tuple(c) != planner.start for c in cells.tolist()]]
+            planner.update(cells, rng.random(len(cells)) < 0.5)
