@@ -2,27 +2,40 @@
 
 The robot starts knowing nothing (the freespace assumption: every unknown cell is free),
 senses every cell within Chebyshev radius ``--radius`` after each move, tells its planner
-what changed, replans and takes the first move of the plan. Three planners drive the
-same robot on the same seeded maps (random, ``--size`` squared, ``--density`` obstacles,
-start and goal in opposite corners, connected on the true map), interleaved map by map:
+what changed, replans and takes the first move of its plan: :func:`astar_study.navigate`,
+whose docstring states the loop. Every planner drives the same robot on the same seeded
+maps (random, ``--size`` squared, ``--density`` obstacles, start and goal in opposite
+corners, connected on the true map), interleaved map by map:
 
-- ``dstar_lite``: one :class:`astar_study.DStarLite`, ``update`` + ``plan`` every step;
-- ``astar_every_change``: :func:`astar_study.search` from scratch on the known map after
-  every step whose sensing changed it (the issue's "repeated A*");
-- ``astar_path_blocked``: the same, but only when the remaining planned path is no
-  longer legal on the known map (under the freespace assumption cells only get blocked,
-  so a still-legal path is still optimal: the cheapest correct rule for A*).
+- ``dstar_lite``: one :class:`astar_study.DStarLite`; after every sensing that changed
+  the known map, ``update`` with the changed cells, then ``plan`` (``replan="change"``);
+- ``astar_every_change``: the issue's "repeated A*": :func:`astar_study.search`'s A*
+  (the package's best-first kernel, ``best_first``), from the robot's cell to the goal,
+  from scratch on the known map, after every sensing that changed it
+  (``replan="change"``), nothing kept between searches but the thread's workspace;
+- ``dstar_lite_path`` and ``astar_path_blocked``: the same two planners, planning only
+  when the remaining plan is no longer legal on the known map (``replan="path"``;
+  under the freespace assumption cells only get blocked, so a still-legal plan is still
+  optimal: the cheapest correct rule for A*). D* Lite still gets every update.
 
-All three travel optimal paths on the known map at every step; their travelled costs
-differ only where equal-cost paths are broken differently (printed). Times are of the
-planner calls alone (sensing is the same for all); expansions are the planners' own
-counts. Then the cost of one change: on a fully known map, a cell in the middle of the
-current path is blocked, and ``update`` + ``plan`` is timed against the cells it
-re-expands times the time of one A* expansion (a from-scratch A* on the same map, its
-time over its expansions); and the memory of D* Lite's state per cell.
+Both planners run in the same harness: one ``navigate(..., compiled=True)`` call per run,
+whose whole loop (sensing, updates, plans, moves) is one compiled call
+(:mod:`astar_study.kernels.robot`): D* Lite's ``update`` and ``plan`` kernels or A*'s
+``best_first`` called from the same compiled loop, so that the ratio measures the
+algorithms, not Python calls. The time of a run is the whole ``navigate`` call, CPU time
+of this thread (``time.thread_time``) and wall time: argument checks, the first sensing,
+building the planner (D* Lite's ``initialize`` sets every cell; A* reuses its thread's
+workspace, as every search does), and the loop. For reference the same runs through
+the Python loop (``compiled=False``: a Python call per sensing, update, plan and move,
+as before the compiled loop existed) are timed too. Then D* Lite's queue work per plan
+(from the same runs through the planner's own API), the cost of one change (on a fully
+known map, a cell in the middle of the current path is blocked, and ``update`` + ``plan``
+is timed against the cells it re-expands times the time of one A* expansion: through the
+API, and inside one compiled call with a cycle counter), and the memory of D* Lite's
+state per cell.
 
     python benchmarks/replanning.py [--fast] [--runs 10] [--size 256] [--radius 2]
-                                    [--best-of 3]
+                                    [--best-of 5]
 
 The targets: D* Lite's total expansions at most 1/5 of repeated A*'s
 (median over runs), its total time at most 1/3; one update + plan within 10x the time
@@ -35,125 +48,154 @@ import argparse
 import time
 
 import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 import astar_study as ast
+from astar_study.kernels import dstar
 from machine import StealMeter, machine_reference, reference_text, steal_text
 
 CONV = ast.MOVINGAI  # octile steps and heuristic, no corner cutting
+#: (row name, navigate's planner, its replan rule)
+PLANNERS = (("dstar_lite", "dstar_lite", "change"),
+            ("astar_every_change", "astar", "change"),
+            ("dstar_lite_path", "dstar_lite", "path"),
+            ("astar_path_blocked", "astar", "path"))
+#: Which row each D* Lite row is compared with.
+PEERS = {"dstar_lite": "astar_every_change", "dstar_lite_path": "astar_path_blocked"}
 
 
-class Clock:
-    """Wall and CPU seconds (this thread's, ``time.thread_time``) of the blocks timed
-    with it. On a shared machine the scheduler takes the CPU away for whole ticks (4 ms
-    stalls inside calls of microseconds); CPU time leaves those out."""
-
-    def __init__(self):
-        self.wall = 0.0
-        self.cpu = 0.0
-
-    def __enter__(self):
-        self._w, self._c = time.perf_counter(), time.thread_time()
-        return self
-
-    def __exit__(self, *exc):
-        self.wall += time.perf_counter() - self._w
-        self.cpu += time.thread_time() - self._c
+def run(true_grid, start, goal, planner, replan, radius, compiled=True):
+    """One robot run through :func:`astar_study.navigate`, timed as a whole: its figures."""
+    w0, c0 = time.perf_counter(), time.thread_time()
+    res = ast.navigate(true_grid, start, goal, planner, radius, conventions=CONV,
+                       replan=replan, compiled=compiled)
+    cpu, wall = time.thread_time() - c0, time.perf_counter() - w0
+    return dict(reached=res.reached, cost=res.cost, steps=res.moves, plans=res.replans + 1,
+                expanded=res.expanded, cpu=cpu, seconds=wall,
+                trajectory=res.trajectory)
 
 
 def sense(true_grid, known, cell, radius):
-    """Cells within Chebyshev ``radius`` of ``cell`` whose true state differs from the
-    known map: (k, 2) cells and their true values."""
+    """Write the true state of the cells within Chebyshev ``radius`` of ``cell`` into
+    ``known``; return those that changed, (k, 2), and their true values."""
     r, c = cell
-    rows, cols = true_grid.shape
-    r0, r1 = max(r - radius, 0), min(r + radius + 1, rows)
-    c0, c1 = max(c - radius, 0), min(c + radius + 1, cols)
-    diff = np.argwhere(true_grid[r0:r1, c0:c1] != known[r0:r1, c0:c1])
-    diff += (r0, c0)
-    return diff, true_grid[diff[:, 0], diff[:, 1]]
+    r0, c0 = max(r - radius, 0), max(c - radius, 0)
+    window = (slice(r0, r + radius + 1), slice(c0, c + radius + 1))
+    diff = np.argwhere(true_grid[window] != known[window]) + (r0, c0)
+    values = true_grid[diff[:, 0], diff[:, 1]]
+    known[diff[:, 0], diff[:, 1]] = values
+    return diff, values
 
 
-def legal_path(known, path, corner):
-    """Whether every move of ``path`` (rows x 2) is legal on ``known``."""
-    if known[path[:, 0], path[:, 1]].any():
-        return False
-    if corner == "allowed":
-        return True
-    a, b = path[:-1], path[1:]
-    diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
-    v = known[b[:, 0], a[:, 1]]  # the two cells a diagonal passes
-    h = known[a[:, 0], b[:, 1]]
-    cut = (v & h) if corner == "if_one_free" else (v | h)
-    return not (diag & cut).any()
-
-
-def navigate_dstar(true_grid, start, goal, radius, max_steps):
-    """The robot's loop with D* Lite; returns the run's figures."""
+def queue_work(true_grid, start, goal, radius):
+    """D* Lite's loop through its own API, as ``dstar_lite`` runs it (a radius of 1 or
+    more: the cells of a move are sensed with the robot's): plans, expansions,
+    underconsistent ones, queue insertions and key changes (pushes less insertions: key
+    decreases, and re-keys of popped cells whose key k_m made stale), summed over the
+    run; and the run's trajectory."""
     known = np.zeros_like(true_grid)
-    clocks = {k: Clock() for k in ("build", "update", "plan", "move_to")}
-    with clocks["build"]:
-        planner = ast.DStarLite(known, start, goal, CONV)
-    cell, cost, steps, plans = start, 0.0, 0, 0
-    while cell != goal and steps < max_steps:
-        cells, values = sense(true_grid, known, cell, radius)
-        known[cells[:, 0], cells[:, 1]] = values
-        if len(cells):
-            with clocks["update"]:
-                planner.update(cells, values)
-        with clocks["plan"]:
-            res = planner.plan()
+    sense(true_grid, known, start, radius)
+    planner = ast.DStarLite(known, start, goal, CONV)
+    cell, plans, expanded, reopened, generated, pushes = start, 0, 0, 0, 0, 0
+    trajectory = [start]
+    res = planner.plan()
+    while True:
         plans += 1
-        if not res.found:
+        expanded += res.expanded
+        reopened += res.reopened
+        generated += res.generated
+        pushes += res.pushes
+        if cell == goal or not res.found:
             break
-        nxt = (int(res.path[1, 0]), int(res.path[1, 1]))
-        with clocks["move_to"]:
-            planner.move_to(nxt)
-        cost += np.sqrt(2.0) if (nxt[0] != cell[0] and nxt[1] != cell[1]) else 1.0
-        cell, steps = nxt, steps + 1
-    return dict(reached=cell == goal, cost=cost, steps=steps, plans=plans,
-                expanded=planner.expanded_total,
-                seconds=sum(c.wall for c in clocks.values()),
-                cpu=sum(c.cpu for c in clocks.values()),
-                cpu_parts={k: c.cpu for k, c in clocks.items()},
-                state_bytes=planner.state_bytes())
+        path, i = res.path, 0
+        while cell != goal:  # follow the plan until sensing changes the known map
+            cell = (int(path[i + 1, 0]), int(path[i + 1, 1]))
+            i += 1
+            planner.move_to(cell)
+            trajectory.append(cell)
+            diff, values = sense(true_grid, known, cell, radius)
+            if len(diff):
+                planner.update(diff, values)
+                res = planner.plan()
+                break
+    return dict(plans=plans, expanded=expanded, reopened=reopened, generated=generated,
+                rekeys=pushes - generated, trajectory=np.array(trajectory))
 
 
-def navigate_astar(true_grid, start, goal, radius, max_steps, only_when_blocked):
-    """The robot's loop with A* from scratch (module docstring)."""
-    known = np.zeros_like(true_grid)
-    cell, cost, steps, plans, expanded, clock = start, 0.0, 0, 0, 0, Clock()
-    path, i = None, 0  # the current plan and the robot's index on it
-    while cell != goal and steps < max_steps:
-        cells, values = sense(true_grid, known, cell, radius)
-        known[cells[:, 0], cells[:, 1]] = values
-        with clock:
-            stale = path is None or (len(cells) > 0 and (
-                not only_when_blocked
-                or not legal_path(known, path[i:], CONV.corner_cutting)))
-            if stale:
-                res = ast.search(known, cell, goal, "astar", CONV)
-                plans += 1
-                expanded += res.expanded
-                path, i = (res.path if res.found else None), 0
-        if path is None:
-            break
-        nxt = (int(path[i + 1, 0]), int(path[i + 1, 1]))
-        cost += np.sqrt(2.0) if (nxt[0] != cell[0] and nxt[1] != cell[1]) else 1.0
-        cell, steps, i = nxt, steps + 1, i + 1
-    return dict(reached=cell == goal, cost=cost, steps=steps, plans=plans,
-                expanded=expanded, seconds=clock.wall, cpu=clock.cpu)
+@intrinsic
+def cycles(typingctx):
+    """The processor's cycle counter (``llvm.readcyclecounter``: rdtsc, which counts at a
+    constant rate on current x86), for timing inside a compiled loop."""
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(64), [])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.readcyclecounter")
+        return builder.call(fn, [])
+
+    return types.int64(), codegen
 
 
-def one_change(true_grid, start, goal, cells_to_try, repeat):
-    """Block one path cell at a time on the fully known map: (seconds of update + plan,
-    cells re-expanded) per cell, best of ``repeat`` (each blocked, then freed again,
-    freeing untimed), and the seconds per expansion of a from-scratch A*."""
-    planner = ast.DStarLite(true_grid, start, goal, CONV)
-    first = planner.plan()
-    path = first.path
+@njit
+def _counter():
+    return cycles()
+
+
+def cycle_rate():
+    """Cycle counts per second of :func:`cycles` (over 50 ms of perf_counter)."""
+    _counter()
+    c0, t0 = _counter(), time.perf_counter()
+    while time.perf_counter() - t0 < 0.05:
+        pass
+    return (_counter() - c0) / (time.perf_counter() - t0)
+
+
+@njit
+def _timed_changes(field, rule, ends, heap, trail_state, cells, repeat, out):
+    """For each cell of ``cells`` (k, 2): block it, ``update`` + ``plan`` (the kernels
+    DStarLite.update and DStarLite.plan call), timed by :func:`cycles`, then free it
+    again untimed, ``repeat`` times: ``out[i]`` = (fewest cycles, cells re-expanded)."""
+    trail, togo, m = trail_state
+    block = np.ones(1, dtype=np.bool_)
+    free = np.zeros(1, dtype=np.bool_)
+    robot = ends[1]
+    for i in range(cells.shape[0]):
+        one = cells[i:i + 1]
+        best = np.int64(1) << 62
+        expanded = 0
+        for _ in range(repeat):
+            t0 = cycles()
+            dstar.update(field, rule, ends, heap, one, block, robot, False)
+            counts, _, _, _, _, trail, togo, m = dstar.plan(field, rule, ends, heap, trail,
+                                                            togo, m)
+            t1 = cycles()
+            best = min(best, t1 - t0)
+            expanded = counts[0]
+            dstar.update(field, rule, ends, heap, one, free, robot, False)
+            _, _, _, _, _, trail, togo, m = dstar.plan(field, rule, ends, heap, trail, togo,
+                                                       m)
+        out[i, 0] = best
+        out[i, 1] = expanded
+    return trail, togo, m
+
+
+def change_cells(true_grid, start, goal, count):
+    """``count`` cells of the middle of the optimal path (seeded), to block one by one."""
+    path = ast.DStarLite(true_grid, start, goal, CONV).plan().path
     rng = np.random.default_rng(0)
-    picks = path[rng.choice(np.arange(2, len(path) - 2), size=min(cells_to_try,
-                                                                   len(path) - 4),
-                            replace=False)]
+    at = rng.choice(np.arange(2, len(path) - 2), size=min(count, len(path) - 4),
+                    replace=False)
+    return np.ascontiguousarray(path[at])
+
+
+def one_change_api(true_grid, start, goal, picks, repeat):
+    """Block each cell of ``picks`` on the fully known map: (seconds of ``update`` +
+    ``plan`` through the API, cells re-expanded) per cell, best of ``repeat`` (each
+    blocked, then freed again untimed)."""
+    planner = ast.DStarLite(true_grid, start, goal, CONV)
+    planner.plan()
     out = []
     for cell in picks:
         best, expanded = np.inf, 0
@@ -166,12 +208,64 @@ def one_change(true_grid, start, goal, cells_to_try, repeat):
             planner.plan()
             best, expanded = min(best, dt), res.expanded
         out.append((best, expanded))
-    a_best = np.inf
+    return out
+
+
+def one_change_kernel(true_grid, start, goal, picks, repeat, rate):
+    """:func:`one_change_api` inside one compiled call (:func:`_timed_changes`): the
+    same kernels on the same planner state, without the Python calls."""
+    planner = ast.DStarLite(true_grid, start, goal, CONV)
+    planner.plan()
+    out = np.zeros((len(picks), 2), dtype=np.int64)
+    planner._trail, planner._togo, planner._m = _timed_changes(
+        planner._field, planner._rule, planner._ends(), planner._heap,
+        (planner._trail, planner._togo, planner._m), picks, repeat, out)
+    return [(c / rate, int(e)) for c, e in out]
+
+
+def astar_per_expansion(true_grid, start, goal, repeat):
+    """Seconds per expansion of a from-scratch A* on the known map (best of ``repeat``)."""
+    best = np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
         res = ast.search(true_grid, start, goal, "astar", CONV)
-        a_best = min(a_best, time.perf_counter() - t0)
-    return out, a_best / res.expanded, res.expanded
+        best = min(best, time.perf_counter() - t0)
+    return best / res.expanded
+
+
+def warm(radius):
+    """Compile (or load) everything timed, outside the timings."""
+    g0 = ast.random_grid((12, 12), 0.2, 0, solvable=True, conventions=CONV).grid
+    for _, planner, replan in PLANNERS:
+        for compiled in (True, False):
+            run(g0, (0, 0), (11, 11), planner, replan, radius, compiled)
+    queue_work(g0, (0, 0), (11, 11), radius)
+    picks = change_cells(g0, (0, 0), (11, 11), 2)
+    one_change_api(g0, (0, 0), (11, 11), picks, 1)
+    one_change_kernel(g0, (0, 0), (11, 11), picks, 1, 1.0)
+    astar_per_expansion(g0, (0, 0), (11, 11), 1)
+
+
+def change_lines(name, rows, per):
+    """The one-change summary lines of ``rows`` ((seconds, re-expanded) per cell)."""
+    secs = np.array([t for t, _ in rows])
+    exps = np.array([e for _, e in rows])
+    ok = exps > 0
+    ratio = secs[ok] / (exps[ok] * per)
+    lines = [f"  {name}: update + plan median {np.median(secs) * 1e6:.1f} us; "
+             f"time / (re-expanded x one A* expansion): median {np.median(ratio):.2f}, "
+             f"max {ratio.max():.2f}; within the target of 10: {int((ratio <= 10).sum())}"
+             f"/{len(ratio)}"]
+    small, big = ok & (exps <= 10), exps >= 100
+    if small.any():
+        lines.append(f"    changes re-expanding 1-10 cells ({int(small.sum())}): median "
+                     f"{np.median(secs[small]) * 1e6:.2f} us, ratio "
+                     f"{np.median(secs[small] / (exps[small] * per)):.2f}")
+    if big.any():
+        lines.append(f"    changes re-expanding 100 cells or more ({int(big.sum())}): "
+                     f"median {np.median(secs[big] / exps[big]) * 1e9:.0f} ns per "
+                     f"re-expanded cell, ratio {np.median(secs[big] / (exps[big] * per)):.2f}")
+    return lines
 
 
 def main() -> None:
@@ -182,21 +276,16 @@ def main() -> None:
     ap.add_argument("--density", type=float, default=0.2)
     ap.add_argument("--radius", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=5, help="timings of one change")
-    ap.add_argument("--best-of", type=int, default=3,
+    ap.add_argument("--best-of", type=int, default=5,
                     help="runs of each planner per map, the fastest kept")
     args = ap.parse_args()
     if args.fast:
         args.runs, args.size, args.repeat, args.best_of = 3, 64, 2, 1
     n = args.size
-    g0 = np.zeros((4, 4), bool)  # compile (or load) outside the timings
-    p = ast.DStarLite(g0, (0, 0), (3, 3), CONV)
-    p.update([(1, 1)], True)
-    p.move_to(tuple(p.plan().path[1]))
-    p.update(np.array([[1, 2]]), np.array([True]))  # (k_m after a move, array input)
-    p.plan()
-    ast.search(g0, (0, 0), (3, 3), "astar", CONV)
-    names = ("dstar_lite", "astar_every_change", "astar_path_blocked")
-    runs = {k: [] for k in names}
+    warm(args.radius)
+    names = [name for name, _, _ in PLANNERS]
+    runs = {(k, c): [] for k in names for c in (True, False)}
+    work = []
     reference = machine_reference()
     with StealMeter() as steal:
         for seed in range(args.runs):
@@ -205,85 +294,90 @@ def main() -> None:
             grid, start, goal = rg.grid, (0, 0), (n - 1, n - 1)
             best = {}
             for rep in range(args.best_of):  # the planners interleaved, best time kept
-                order = names if (seed + rep) % 2 == 0 else names[::-1]
-                for name in order:
-                    if name == "dstar_lite":
-                        r = navigate_dstar(grid, start, goal, args.radius, 20 * n * n)
-                    else:
-                        r = navigate_astar(grid, start, goal, args.radius, 20 * n * n,
-                                           name == "astar_path_blocked")
-                    if name not in best or r["cpu"] < best[name]["cpu"]:
-                        best[name] = r
-            for name in names:
-                runs[name].append(best[name])
-        change_rows, a_per_exp = [], []
+                order = PLANNERS if (seed + rep) % 2 == 0 else PLANNERS[::-1]
+                for compiled in ((True, False) if rep % 2 == 0 else (False, True)):
+                    for name, planner, replan in order:
+                        r = run(grid, start, goal, planner, replan, args.radius, compiled)
+                        key = (name, compiled)
+                        if key not in best or r["cpu"] < best[key]["cpu"]:
+                            best[key] = r
+            for key, r in best.items():
+                runs[key].append(r)
+            work.append(queue_work(grid, start, goal, args.radius))
+        rate = cycle_rate()
+        change_api, change_kernel, a_per_exp = [], [], []
         for seed in range(min(args.runs, 3)):
             rg = ast.random_grid((n, n), args.density, 100 + seed, solvable=True,
                                  conventions=CONV)
-            rows, per_exp, _ = one_change(rg.grid, (0, 0), (n - 1, n - 1), 30, args.repeat)
-            change_rows += rows
-            a_per_exp.append(per_exp)
+            grid, start, goal = rg.grid, (0, 0), (n - 1, n - 1)
+            picks = change_cells(grid, start, goal, 30)
+            change_api += one_change_api(grid, start, goal, picks, args.repeat)
+            change_kernel += one_change_kernel(grid, start, goal, picks, args.repeat, rate)
+            a_per_exp.append(astar_per_expansion(grid, start, goal, args.repeat))
     print(f"Replanning in unknown terrain: {args.runs} seeded {n} x {n} maps, "
           f"{args.density:.0%} obstacles, sensor radius {args.radius} (Chebyshev), "
           f"freespace assumption, {CONV.connectivity}-connected octile, corner rule "
           f"{CONV.corner_cutting!r}")
     print(f"(the machine is shared with other jobs: times are of one run, the planners "
-          f"interleaved map by map, the fastest of {args.best_of} runs each)\n")
-    print(f"{'planner':<20} {'reached':>7} {'steps':>6} {'plans':>6} {'cost':>9} "
-          f"{'expanded':>10} {'cpu s':>8} {'wall s':>8}   (medians over maps)")
-    for name in names:
-        rs = runs[name]
-        m = {k: float(np.median([r[k] for r in rs]))
-             for k in ("steps", "plans", "cost", "expanded", "cpu", "seconds")}
-        print(f"{name:<20} {sum(r['reached'] for r in rs):>4}/{len(rs):<2} "
-              f"{m['steps']:>6.0f} {m['plans']:>6.0f} {m['cost']:>9.2f} "
-              f"{m['expanded']:>10.0f} {m['cpu']:>8.4f} {m['seconds']:>8.4f}")
-    d = runs["dstar_lite"]
-    per_step = np.median([x["cpu"] / x["steps"] for x in d])
-    parts = ", ".join(f"{k} {np.median([x['cpu_parts'][k] / x['steps'] for x in d]) * 1e6:.1f}"
-                      for k in ("update", "plan", "move_to", "build"))
-    print(f"\nD* Lite, CPU time per step: {per_step * 1e6:.1f} us ({parts} us)")
-    for base in names[1:]:
-        b = runs[base]
-        ratios = {k: np.median([x[k] / y[k] for x, y in zip(d, b)])
-                  for k in ("expanded", "cpu", "seconds")}
-        per_plan = np.median([y["cpu"] / y["plans"] for y in b])
-        print(f"\nD* Lite / {base} (medians of the per-map ratios):")
-        print(f"  expansions {ratios['expanded']:.3f}   CPU time {ratios['cpu']:.3f}   "
-              f"wall time {ratios['seconds']:.3f}   (targets against astar_every_change: "
-              "expansions <= 0.2, time <= 0.333)")
-        same = np.median([abs(x["cost"] - y["cost"]) for x, y in zip(d, b)])
-        print(f"  {base}: CPU time per A* search {per_plan * 1e6:.1f} us; travelled cost, "
-              f"median |D* Lite - A*| {same:.2f} (equal-cost plans broken differently "
-              "lead the robot past different cells)")
-    secs = np.array([t for t, _ in change_rows])
-    exps = np.array([e for _, e in change_rows])
+          f"interleaved map by map, the fastest of {args.best_of} runs each; a run's time "
+          "is its whole navigate call)\n")
+    for compiled in (True, False):
+        print("The loop compiled (navigate(..., compiled=True)): the targets" if compiled
+              else "\nThe Python loop (navigate(..., compiled=False)), for reference")
+        print(f"{'planner':<20} {'reached':>7} {'steps':>6} {'plans':>6} {'cost':>9} "
+              f"{'expanded':>10} {'cpu s':>8} {'wall s':>8}   (medians over maps)")
+        for name in names:
+            rs = runs[(name, compiled)]
+            m = {k: float(np.median([r[k] for r in rs]))
+                 for k in ("steps", "plans", "cost", "expanded", "cpu", "seconds")}
+            print(f"{name:<20} {sum(r['reached'] for r in rs):>4}/{len(rs):<2} "
+                  f"{m['steps']:>6.0f} {m['plans']:>6.0f} {m['cost']:>9.2f} "
+                  f"{m['expanded']:>10.0f} {m['cpu']:>8.5f} {m['seconds']:>8.5f}")
+        for name, base in PEERS.items():
+            d, b = runs[(name, compiled)], runs[(base, compiled)]
+            ratios = {k: np.median([x[k] / y[k] for x, y in zip(d, b)])
+                      for k in ("expanded", "cpu", "seconds")}
+            per_plan = np.median([y["cpu"] / y["plans"] for y in b])
+            per_step = np.median([x["cpu"] / x["steps"] for x in d])
+            same = np.median([abs(x["cost"] - y["cost"]) for x, y in zip(d, b)])
+            print(f"  {name} / {base} (medians of the per-map ratios): expansions "
+                  f"{ratios['expanded']:.3f}, CPU time {ratios['cpu']:.3f}, wall time "
+                  f"{ratios['seconds']:.3f}; D* Lite {per_step * 1e6:.1f} us per step, "
+                  f"A* {per_plan * 1e6:.1f} us per search; travelled cost, median "
+                  f"|D* Lite - A*| {same:.2f}")
+    print("  (targets, dstar_lite against astar_every_change with the loop compiled: "
+          "expansions <= 0.2, CPU time <= 0.333; travelled costs differ where equal-cost "
+          "plans are broken differently and lead the robot past different cells)")
+    same = sum(np.array_equal(w["trajectory"], r["trajectory"])
+               for w, r in zip(work, runs[("dstar_lite", True)]))
+    med = {k: float(np.median([w[k] / w["plans"] for w in work]))
+           for k in ("expanded", "reopened", "generated", "rekeys")}
+    print(f"\nD* Lite's queue work per plan (dstar_lite, through the planner's API; the "
+          f"same trajectory as the compiled run on {same}/{len(work)} maps): "
+          f"{med['expanded']:.1f} expansions ({med['reopened']:.1f} underconsistent), "
+          f"{med['generated']:.1f} insertions, {med['rekeys']:.1f} key changes (mostly "
+          "popped cells whose key k_m made stale, re-keyed and put back), medians over maps")
     per = float(np.median(a_per_exp))
-    ok = exps > 0
-    ratio = secs[ok] / (exps[ok] * per)
     print(f"\nOne change on a known {n} x {n} map: a path cell blocked, update + plan, "
-          f"{len(change_rows)} cells, best of {args.repeat}")
-    print(f"  A* from scratch: {per * 1e9:.0f} ns per expansion (median of "
-          f"{len(a_per_exp)} maps)")
-    print(f"  re-expanded cells: median {np.median(exps):.0f} "
-          f"(min {exps.min()}, max {exps.max()}); update + plan: median "
-          f"{np.median(secs) * 1e6:.1f} us")
-    print(f"  time / (re-expanded x one A* expansion): median {np.median(ratio):.2f}, "
-          f"max {ratio.max():.2f}; within the target of 10: {int((ratio <= 10).sum())}"
-          f"/{len(ratio)}")
-    small, big = exps <= 10, exps >= 100
-    if small.any():
-        print(f"  changes re-expanding at most 10 cells ({int(small.sum())}): median "
-              f"{np.median(secs[small]) * 1e6:.1f} us, the calls' fixed cost (Python, "
-              "dispatch, the path read back)")
-    if big.any():
-        print(f"  changes re-expanding 100 cells or more ({int(big.sum())}): median "
-              f"{np.median(secs[big] / exps[big]) * 1e9:.0f} ns per re-expanded cell, "
-              f"ratio {np.median(secs[big] / (exps[big] * per)):.2f}")
-    sb = d[0]["state_bytes"]
+          f"{len(change_api)} cells, best of {args.repeat}")
+    print(f"  A* from scratch on the same maps: {per * 1e9:.0f} ns per expansion (median "
+          f"of {len(a_per_exp)} maps, through ast.search)")
+    exps = np.array([e for _, e in change_api])
+    print(f"  re-expanded cells: median {np.median(exps):.0f} (min {exps.min()}, max "
+          f"{exps.max()})")
+    for line in change_lines("through the API (planner.update + planner.plan)", change_api,
+                             per):
+        print(line)
+    for line in change_lines("inside one compiled call (the same kernels, cycle counter)",
+                             change_kernel, per):
+        print(line)
+    same = sum(a[1] == k[1] for a, k in zip(change_api, change_kernel))
+    print(f"  (the two re-expand the same cells on {same}/{len(change_api)} changes)")
+    planner = ast.DStarLite(np.zeros((n, n), bool), (0, 0), (n - 1, n - 1), CONV)
+    sb = planner.state_bytes()
     print(f"\nD* Lite's state: {sb} bytes for {n * n} cells = {sb / (n * n):.0f} bytes "
           "per cell (g, rhs as floats and as exact move counts, the known map, the keyed "
-          "heap's key pair, cell and position, the cell's index on the last path)")
+          "heap's 32-byte record and position, the cell's index on the last path)")
     print(f"\nCPU time stolen by the hypervisor: {steal_text(steal.share)}")
     print(f"The machine at the start: {reference_text(reference)}; at the end: "
           f"{reference_text(machine_reference())}")
