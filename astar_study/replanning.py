@@ -176,7 +176,7 @@ class LPAStar:
         n = rows * cols
         self._g, self._rhs, self._gc, self._rc, self._onpath, self._heap = \
             _state_arrays(n, exact)
-        self._meta = np.empty(1, dtype=np.int64)
+        self._meta = np.empty(2, dtype=np.int64)
         # the trail: the last path from the source, its costs to the source, its length
         self._trail = np.empty(64 + 2 * (rows + cols), dtype=np.int64)
         self._togo = np.empty_like(self._trail)

@@ -99,30 +99,25 @@ def queue_work(true_grid, start, goal, radius):
     known = np.zeros_like(true_grid)
     sense(true_grid, known, start, radius)
     planner = ast.DStarLite(known, start, goal, CONV)
-    cell, plans, expanded, reopened, generated, pushes = start, 0, 0, 0, 0, 0
-    trajectory = [start]
-    res = planner.plan()
-    while True:
-        plans += 1
-        expanded += res.expanded
-        reopened += res.reopened
-        generated += res.generated
-        pushes += res.pushes
-        if cell == goal or not res.found:
-            break
-        path, i = res.path, 0
-        while cell != goal:  # follow the plan until sensing changes the known map
-            cell = (int(path[i + 1, 0]), int(path[i + 1, 1]))
-            i += 1
+    cell, trajectory = start, [start]
+    plans = [planner.plan()]
+    while cell != goal and plans[-1].found:
+        path = plans[-1].path
+        for i in range(1, len(path)):  # follow the plan until sensing changes the map
+            cell = (int(path[i, 0]), int(path[i, 1]))
             planner.move_to(cell)
             trajectory.append(cell)
             diff, values = sense(true_grid, known, cell, radius)
             if len(diff):
                 planner.update(diff, values)
-                res = planner.plan()
+                plans.append(planner.plan())
                 break
-    return dict(plans=plans, expanded=expanded, reopened=reopened, generated=generated,
-                rekeys=pushes - generated, trajectory=np.array(trajectory))
+    expanded, reopened, generated, pushes = (
+        sum(getattr(p, k) for p in plans)
+        for k in ("expanded", "reopened", "generated", "pushes"))
+    return dict(plans=len(plans), expanded=expanded, reopened=reopened,
+                generated=generated, rekeys=pushes - generated,
+                trajectory=np.array(trajectory))
 
 
 @intrinsic

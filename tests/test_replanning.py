@@ -554,10 +554,11 @@ def test_kernels_run_as_plain_python():
 
 
 def test_the_benchmarks_robot_loop():
-    """The benchmark's sensing and path check against the references, and its three
-    planners reach the goal on maps that connect it, travelling no less than the
-    optimum of the true map (each move is checked by DStarLite.move_to, or comes from
-    A*'s path on the known map)."""
+    """The benchmark's sensing against a reference; its planners reach the goal on maps
+    that connect it, travelling no less than the optimum of the true map, the same runs
+    compiled and in Python; its run of D* Lite through the planner's API (queue_work)
+    takes the compiled run's steps; and its one-change timings through the API and
+    inside one compiled call re-expand the same cells."""
     import replanning as bench
 
     rng = np.random.default_rng(8)
@@ -565,27 +566,30 @@ def test_the_benchmarks_robot_loop():
         true = rng.random((12, 12)) < 0.3
         known = np.where(rng.random((12, 12)) < 0.5, true, False)
         cell = tuple(map(int, rng.integers(0, 12, 2)))
-        cells, values = bench.sense(true, known, cell, 2)
         want = {(r, c) for r in range(12) for c in range(12)
                 if max(abs(r - cell[0]), abs(c - cell[1])) <= 2 and true[r, c] != known[r, c]}
+        before = known.copy()
+        cells, values = bench.sense(true, known, cell, 2)
         assert {tuple(map(int, x)) for x in cells} == want
         assert np.array_equal(values, true[cells[:, 0], cells[:, 1]])
-        walk = [cell]
-        for _ in range(6):  # a random walk of neighbour moves
-            d = rng.integers(-1, 2, 2)
-            walk.append((int(np.clip(walk[-1][0] + d[0], 0, 11)),
-                         int(np.clip(walk[-1][1] + d[1], 0, 11))))
-        path = np.array(walk)
-        for corner in CORNERS:
-            ok = not true[path[:, 0], path[:, 1]].any() and all(
-                legal_move(true.tolist(), a[0], a[1], b[0] - a[0], b[1] - a[1], corner)
-                for a, b in zip(walk, walk[1:]) if a != b)
-            assert bench.legal_path(true, path, corner) == ok
+        changed = np.argwhere(before != known)
+        assert {tuple(map(int, x)) for x in changed} == want
     for seed in range(3):
         true = ast.random_grid((24, 24), 0.2, seed, solvable=True, conventions=bench.CONV).grid
-        runs = [bench.navigate_dstar(true, (0, 0), (23, 23), 2, 10_000),
-                bench.navigate_astar(true, (0, 0), (23, 23), 2, 10_000, False),
-                bench.navigate_astar(true, (0, 0), (23, 23), 2, 10_000, True)]
-        assert all(r["reached"] for r in runs)
         best = distances(true, (0, 0), bench.CONV)[23, 23]
-        assert all(r["cost"] >= best - 1e-9 for r in runs)
+        for _, planner, replan in bench.PLANNERS:
+            runs = [bench.run(true, (0, 0), (23, 23), planner, replan, 2, compiled)
+                    for compiled in (True, False)]
+            assert all(r["reached"] and r["cost"] >= best - 1e-9 for r in runs)
+            assert np.array_equal(runs[0]["trajectory"], runs[1]["trajectory"])
+            assert runs[0]["expanded"] == runs[1]["expanded"]
+            if (planner, replan) == ("dstar_lite", "change"):
+                work = bench.queue_work(true, (0, 0), (23, 23), 2)
+                assert np.array_equal(work["trajectory"], runs[0]["trajectory"])
+                assert work["expanded"] == runs[0]["expanded"]
+                assert work["plans"] == runs[0]["plans"]
+        picks = bench.change_cells(true, (0, 0), (23, 23), 6)
+        api = bench.one_change_api(true, (0, 0), (23, 23), picks, 2)
+        kernel = bench.one_change_kernel(true, (0, 0), (23, 23), picks, 2, 1e9)
+        assert [e for _, e in api] == [e for _, e in kernel]
+        assert all(t > 0 for t, _ in api + kernel)

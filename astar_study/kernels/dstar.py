@@ -120,8 +120,8 @@ class Field(NamedTuple):
     rc: np.ndarray  # int64 (n,): rhs as packed move counts (the same)
     onpath: np.ndarray  # int32 (n,): the cell's index on the trail (the last path, from
     #                     the source), or -1 (Rule.exact; else 1 cell, unused: _walk)
-    meta: np.ndarray  # int64 (1,): the smallest trail index near a cell changed since
-    #                   the last plan, or CLEAN (update, plan)
+    meta: np.ndarray  # int64 (2,): the smallest and the largest trail index near a cell
+    #                   changed since the last plan, or CLEAN and -1 (update, plan)
 
 
 class Rule(NamedTuple):
@@ -331,6 +331,7 @@ def initialize(field, rule, ends, heap):
         f.rc[i] = NO_COUNTS
         f.onpath[i] = -1
     f.meta[0] = CLEAN
+    f.meta[1] = -1
     keyed_clear(kh)
     _set_rhs(f, rule, ends.source, 0.0, np.int64(0))
     _update_vertex(f, rule, ends, kh, np.int64(ends.source))
@@ -441,7 +442,7 @@ CLEAN = np.int64(1) << 62
 
 
 @njit(**INNER)
-def _walk(f, rule, ends, trail, togo, m, clean_below):
+def _walk(f, rule, ends, trail, togo, m, clean_below, dirty_above):
     """Walk from the target along :func:`_next_cell` until the source, or, where the
     values are exact, until a cell ``trail[j]`` of the last path (``f.onpath`` maps a
     cell to j, -1 elsewhere) whose g still equals ``togo[j]``, its cost to the source
@@ -449,14 +450,30 @@ def _walk(f, rule, ends, trail, togo, m, clean_below):
     cell changed since: those moves are all still legal). The trail's rest then costs
     what it did, which is the cell's distance now: it is a shortest path from there.
 
-    Returns (status, the walk's cells from the target, their count, j or -1)."""
+    The target's end of the trail is kept the same way: where the target is
+    ``trail[jt]`` and its distance is still ``togo[jt]``, the moves of ``trail[q:jt +
+    1]``, ``q = dirty_above + 1`` (the largest trail index near a change, plus one),
+    are all still legal and cost what they did; where ``trail[q]``'s g is still
+    ``togo[q]`` too, that piece is a shortest path to ``trail[q]`` (its cost is the
+    target's distance less ``trail[q]``'s), and the walk starts at ``trail[q]``.
+
+    Returns (status, the walk's cells from its start, their count, j or -1, q or -1
+    where the walk starts at the target, jt)."""
     n = f.rows * f.cols
     target = np.int64(ends.target)
     source = np.int64(ends.source)
     buf = np.empty(min(n, 64 + 2 * (f.rows + f.cols)), dtype=np.int64)  # doubled when full
-    buf[0] = target
-    count = 1
     cur = target
+    q = np.int64(-1)
+    jt = np.int64(-1)
+    if rule.exact and m > 0 and dirty_above >= 0:
+        jt = np.int64(f.onpath[target])
+        if jt > dirty_above + 1 and togo[jt] == f.rc[target]:
+            if f.gc[trail[dirty_above + 1]] == togo[dirty_above + 1]:
+                q = dirty_above + 1
+                cur = trail[q]
+    buf[0] = cur
+    count = 1
     while cur != source:
         if rule.exact and m > 0:
             j = np.int64(f.onpath[cur])
@@ -464,10 +481,10 @@ def _walk(f, rule, ends, trail, togo, m, clean_below):
             # g on the walk's other cells (the walk is a shortest path: their g is exact)
             here = f.rc[cur] if cur == target else f.gc[cur]
             if j >= 0 and j < clean_below and togo[j] == here:
-                return FOUND, buf, count, j
+                return FOUND, buf, count, j, q, jt
         cur = _next_cell(f, rule, cur)
         if cur < 0 or count >= n:
-            return BROKEN, buf, count, np.int64(-1)
+            return BROKEN, buf, count, np.int64(-1), q, jt
         if count == buf.shape[0]:
             grown = np.empty(min(n, 2 * count), dtype=np.int64)
             for i in range(count):
@@ -475,32 +492,54 @@ def _walk(f, rule, ends, trail, togo, m, clean_below):
             buf = grown
         buf[count] = cur
         count += 1
-    return FOUND, buf, count, np.int64(-1)
+    return FOUND, buf, count, np.int64(-1), q, jt
 
 
 @njit(**INNER)
-def _retrail(f, rule, trail, togo, m, buf, count, j):
+def _retrail(f, rule, trail, togo, m, buf, count, j, q, jt):
     """The new trail (source first): ``trail[:j + 1]`` kept (j = -1: none), then the
-    walk ``buf[:count]`` from its end back to the target (``buf[count - 1]`` is
+    walk ``buf[:count]`` from its end back to its start (``buf[count - 1]`` is
     ``trail[j]`` where j >= 0, the source otherwise), with the costs to the source
-    (``togo``) and ``f.onpath`` updated; the old trail's cells past j leave it. Returns
-    (trail, togo, length), the arrays grown where they lacked room."""
+    (``togo``) and ``f.onpath`` updated; then, where the walk started at ``trail[q]``
+    (q >= 0: ``buf[0]``), the kept piece ``trail[q:jt + 1]`` up to the target
+    ``trail[jt]``, moved to follow the walk, its costs unchanged (:func:`_walk`). The
+    old trail's other cells leave it. Returns (trail, togo, length), the arrays grown
+    where they lacked room."""
     cols = f.cols
-    for i in range(j + 1, m):
+    keep = q >= 0
+    for i in range((jt + 1) if keep else (j + 1), m):
         f.onpath[trail[i]] = -1
+    if keep:
+        for i in range(j + 1, q):
+            f.onpath[trail[i]] = -1
     first = 1 if j >= 0 else 0  # buf[count - 1] is trail[j], kept
-    size = j + 1 + count - first
+    last = 1 if keep else 0  # buf[0] is trail[q], moved with the kept piece
+    walked = count - first - last  # the walk's cells written between
+    at_piece = j + 1 + walked  # where trail[q] goes
+    size = at_piece + (jt - q + 1) if keep else at_piece
     if size > trail.shape[0]:
         cap = max(size, 2 * trail.shape[0])
         grown = np.empty(cap, dtype=np.int64)
         grown_togo = np.empty(cap, dtype=np.int64)
-        for i in range(j + 1):
+        for i in range(m):
             grown[i] = trail[i]
             grown_togo[i] = togo[i]
         trail = grown
         togo = grown_togo
+    if keep:  # move the kept piece first (its old place may overlap the walk's new one)
+        shift = at_piece - q
+        if shift > 0:
+            for i in range(jt, q - 1, -1):
+                trail[i + shift] = trail[i]
+                togo[i + shift] = togo[i]
+                f.onpath[trail[i]] = i + shift
+        elif shift < 0:
+            for i in range(q, jt + 1):
+                trail[i + shift] = trail[i]
+                togo[i + shift] = togo[i]
+                f.onpath[trail[i]] = i + shift
     at = j + 1
-    for i in range(count - 1 - first, -1, -1):
+    for i in range(count - 1 - first, last - 1, -1):
         cell = buf[i]
         trail[at] = cell
         togo[at] = 0 if at == 0 else togo[at - 1] + _step_counts(rule, trail[at - 1], cell,
@@ -511,27 +550,31 @@ def _retrail(f, rule, trail, togo, m, buf, count, j):
 
 
 @njit(**INNER)
-def _new_trail(f, rule, ends, trail, togo, m, clean_below):
+def _new_trail(f, rule, ends, trail, togo, m):
     """The walk of :func:`_walk` after a search, kept as the new trail where the values
-    are exact (the trail is dropped otherwise, and where no path was found). Returns
-    (status, the walk's cells from the target, their count, trail, togo, trail length):
-    the path from the target is ``buf[:count]``, or with exact values the trail
-    ``trail[:m]`` read backwards."""
+    are exact (the trail is dropped otherwise, and where no path was found), the trail
+    then clean (``Field.meta``). Returns (status, the walk's cells from the target,
+    their count, trail, togo, trail length): the path from the target is
+    ``buf[:count]``, or with exact values the trail ``trail[:m]`` read backwards."""
     if f.rhs[ends.target] == INF:
-        status, buf, count, j = NOT_FOUND, trail, np.int64(0), np.int64(-1)
+        status, buf, count = NOT_FOUND, trail, np.int64(0)
+        j = q = jt = np.int64(-1)
     else:
-        status, buf, count, j = _walk(f, rule, ends, trail, togo, m, clean_below)
+        status, buf, count, j, q, jt = _walk(f, rule, ends, trail, togo, m, f.meta[0],
+                                             f.meta[1])
     if status != FOUND or not rule.exact:
         for i in range(m):  # the trail is dropped
             f.onpath[trail[i]] = -1
         m = 0
     else:
-        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j)
+        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j, q, jt)
+    f.meta[0] = CLEAN
+    f.meta[1] = -1
     return status, buf, count, trail, togo, m
 
 
 @njit(**INNER)
-def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
+def _read_plan(f, rule, ends, costed, trail, togo, m):
     """The path after the search, from the robot's cell: the walk of :func:`_walk`
     (joined with the last path where it can), kept as the trail (exact values; on a
     costmap none is kept). Returns (status, path as (row, col) rows, its cost, its
@@ -542,8 +585,7 @@ def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
     cost (:func:`~astar_study.kernels.paths.path_metrics`' sums), or on a costmap
     (``costed``) the moves' costs in path order."""
     cols = f.cols
-    status, buf, count, trail, togo, m = _new_trail(f, rule, ends, trail, togo, m,
-                                                    clean_below)
+    status, buf, count, trail, togo, m = _new_trail(f, rule, ends, trail, togo, m)
     if status != FOUND:
         return status, np.empty((0, 2), dtype=np.int64), INF, INF, trail, togo, m
     size = m if rule.exact else count
@@ -582,12 +624,11 @@ def plan(field, rule, ends, heap, trail, togo, m):
     """:func:`compute`, then the path (:func:`_read_plan`, from the trail of the last
     plan, ``trail[:m]`` and its costs to the source ``togo``), in one call: (the four
     counts of :func:`compute`, status, path, cost, length, trail, togo, m). The trail
-    is then clean (``Field.meta[0] = CLEAN``) until an update changes cells near it."""
+    is then clean (``Field.meta``) until an update changes cells near it."""
     counts = compute(field, rule, ends, heap)
     f = _field_pointers(field)
     status, path, cost, length, trail, togo, m = _read_plan(
-        f, Rule(*rule), Ends(*ends), has_costs(field[1]), trail, togo, m, f.meta[0])
-    f.meta[0] = CLEAN
+        f, Rule(*rule), Ends(*ends), has_costs(field[1]), trail, togo, m)
     return counts, status, path, cost, length, trail, togo, m
 
 
@@ -646,8 +687,9 @@ def _requeue_block(f, rule, ends, kh, x):
     for r in range(max(xr - 1, 0), min(xr + 2, rows)):
         for c in range(max(xc - 1, 0), min(xc + 2, cols)):
             s = np.int64(r * cols + c)
-            if rule.exact and 0 <= f.onpath[s] < f.meta[0]:  # a move of the trail
-                f.meta[0] = f.onpath[s]  # near the change may have lost legality
+            if rule.exact and f.onpath[s] >= 0:  # a move of the trail near the change
+                f.meta[0] = min(f.meta[0], f.onpath[s])  # may have lost legality
+                f.meta[1] = max(f.meta[1], f.onpath[s])
             if s == ends.source:
                 continue  # (rhs 0 and g as they were: as consistent as it was)
             v, vc = _best_rhs(f, rule, s)

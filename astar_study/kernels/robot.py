@@ -21,7 +21,6 @@ from numba import njit
 from ..conventions import CornerRule, StepCost
 from .core import Result
 from .dstar import (
-    CLEAN,
     Ends,
     Rule,
     _field_pointers,
@@ -150,10 +149,8 @@ def _dstar_plan(field, rule, ends, heap, trail, togo, m):
     """D* Lite's plan (:func:`~astar_study.kernels.dstar.plan` without the path array):
     (expanded, status, trail, togo, m); the route is ``trail[:m]``, goal first."""
     counts = compute(field, rule, ends, heap)
-    f = _field_pointers(field)
-    status, _, _, trail, togo, m = _new_trail(f, Rule(*rule), Ends(*ends), trail, togo, m,
-                                              f.meta[0])
-    f.meta[0] = CLEAN
+    status, _, _, trail, togo, m = _new_trail(_field_pointers(field), Rule(*rule),
+                                              Ends(*ends), trail, togo, m)
     return counts[0], status, trail, togo, m
 
 
