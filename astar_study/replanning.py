@@ -3,7 +3,7 @@
 Both keep their search between calls and, after :meth:`update` changes cells of the
 known map, re-expand only what the change can affect (the kernels are in
 :mod:`astar_study.kernels.dstar`; the queue is the keyed heap of
-:mod:`astar_study.kernels.queues`).
+:mod:`astar_study.kernels.keyed`).
 
 >>> import numpy as np, astar_study as ast
 >>> planner = ast.DStarLite(np.zeros((5, 5), bool), (0, 0), (4, 4))
@@ -29,7 +29,7 @@ import numpy as np
 
 from .conventions import Conventions, as_conventions
 from .errors import ReplanningError, SearchError
-from .kernels import dstar, queues
+from .kernels import dstar, keyed
 from .kernels.moves import SQRT2, corner_ok_py
 from .results import SearchResult
 from .search import NO_COSTS, _as_pair, as_cell, as_costs, as_grid
@@ -84,7 +84,7 @@ def _state_arrays(n: int, exact: bool) -> tuple:
     return (np.empty(n, dtype=np.float64), np.empty(n, dtype=np.float64),
             np.empty(m, dtype=np.int64),  # move counts (exact keys)
             np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int32),  # the trail's cells
-            queues.keyed_heap(n))
+            keyed.keyed_heap(n))
 
 
 _BOOL = np.dtype(bool)

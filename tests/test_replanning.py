@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 from numba import njit
 
 import astar_study as ast
-from astar_study.kernels import queues
+from astar_study.kernels import keyed
 from astar_study.replanning import CONSISTENT
 from reference import distances, legal_move, move_cost, scipy_cost
 
@@ -143,17 +143,17 @@ def _heap_op(heap, op, cell, k1, k2):
     """One operation of the keyed heap on its arrays (the heap's functions take
     pointers, which only jitted code makes): push, update, remove, pop (the popped
     cell) or clear."""
-    kh = queues.keyed_pointers(heap)
+    kh = keyed.keyed_pointers(heap)
     if op == 0:
-        queues.keyed_push(kh, cell, k1, k2)
+        keyed.keyed_push(kh, cell, k1, k2)
     elif op == 1:
-        queues.keyed_update(kh, cell, k1, k2)
+        keyed.keyed_update(kh, cell, k1, k2)
     elif op == 2:
-        queues.keyed_remove(kh, cell)
+        keyed.keyed_remove(kh, cell)
     elif op == 3:
-        return queues.keyed_pop(kh)
+        return keyed.keyed_pop(kh)
     else:
-        queues.keyed_clear(kh)
+        keyed.keyed_clear(kh)
     return -1
 
 
@@ -162,10 +162,10 @@ def _heap_op(heap, op, cell, k1, k2):
                           st.integers(0, 4), st.integers(0, 3)), max_size=80))
 def test_keyed_heap_matches_a_sorted_reference(ops):
     n = 16
-    heap = queues.keyed_heap(n)
+    heap = keyed.keyed_heap(n)
     keys, pos, size_of = heap
     cells = keys.view(np.int64)
-    w = queues.KEY_WORDS
+    w = keyed.KEY_WORDS
     ref = {}  # cell -> (k1, k2)
     for op, cell, a, b in ops:
         k1, k2 = float(a), float(b)

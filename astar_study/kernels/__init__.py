@@ -8,11 +8,12 @@ Modules, from the bottom up: :mod:`.jit` (options, intrinsics, codes), :mod:`.mo
 (trace rows, path read-back), :mod:`.queues` (the open lists), :mod:`.state` (the
 workspace arrays), :mod:`.core` (the best-first search), :mod:`.batch` (many queries per
 call); :mod:`.jps` and :mod:`.theta` (kernels of their own), :mod:`.dstar` (D* Lite and
-LPA*, incremental, on the keyed heap of :mod:`.queues`) and :mod:`.plain` (the
-straightforward yardstick) build on them.
+LPA*, incremental, on the keyed heap of :mod:`.keyed`), :mod:`.robot` (the robot's loop
+of :func:`astar_study.navigate`, compiled) and :mod:`.plain` (the straightforward
+yardstick) build on them.
 """
 
-from . import batch, core, jit, moves, paths, queues, state  # noqa: F401
+from . import batch, core, jit, keyed, moves, paths, queues, state  # noqa: F401
 from .batch import (  # noqa: F401
     batch_search,
     repeat_search,

@@ -41,7 +41,7 @@ to every key whose k1 ties the target's within a relative :data:`KEY_TOL` (expan
 inconsistent cell is never wrong, only work), which the tests check on costmaps with
 many exact ties (uniform costs).
 
-The queue is the keyed heap of :mod:`.queues` (:class:`~astar_study.kernels.queues.KeyedHeap`).
+The queue is the keyed heap of :mod:`.keyed` (:class:`~astar_study.kernels.keyed.KeyedHeap`).
 
 Reading the path. After a search the path is the walk from the target that moves to the
 neighbour of least c + g. A robot replans every step, and most of its path stays: the
@@ -74,6 +74,15 @@ from .jit import (
     pointer_as,
     trailing_zeros,
 )
+from .keyed import (
+    keyed_clear,
+    keyed_key,
+    keyed_pointers,
+    keyed_push,
+    keyed_remove,
+    keyed_top,
+    keyed_update,
+)
 from .moves import (
     CONN4_BITS,
     DC8,
@@ -86,15 +95,6 @@ from .moves import (
     octile_value,
     step_cost,
     unpack_counts,
-)
-from .queues import (
-    keyed_clear,
-    keyed_key,
-    keyed_pointers,
-    keyed_push,
-    keyed_remove,
-    keyed_top,
-    keyed_update,
 )
 
 INF = math.inf

@@ -1,0 +1,231 @@
+"""The keyed heap of the incremental searches (D* Lite, LPA*: :mod:`.dstar`).
+
+They change and remove the key of a cell that is in the queue, which lazy deletion
+cannot do without losing their correctness argument (a cell is in the queue exactly
+when it is locally inconsistent). So they use an indexed binary heap: one entry per
+cell at most, ``pos[cell]`` its position (-1: not in the heap), keys (k1, k2) compared
+lexicographically, then the cell id, so that the pop order is fully determined by the
+keys.
+
+Layout: an entry is one record of 4 words, (k1, k2, cell, unused), in one float64
+array (the cell's word read through an int64 pointer to the same memory), positions
+from 1: the children of position i are 2i and 2i + 1, whose 64 bytes are one cache
+line (NumPy and Numba align arrays of this size to 64 bytes; elsewhere two lines). A
+sift then reads one line per level, not one per key array. A removal moves the hole
+down to a leaf along the smaller children, one comparison per level, and sifts the
+heap's last entry up from there (bottom-up: that entry usually belongs near the
+bottom); a key change sifts the entry from its place, up or down.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .jit import INNER, JIT, pointer, pointer_as
+
+#: Words per entry of a KeyedHeap's ``keys``.
+KEY_WORDS = 4
+
+
+class KeyedHeap(NamedTuple):
+    """An indexed binary heap of cells keyed by (k1, k2) (:func:`keyed_heap`)."""
+
+    keys: np.ndarray  # float64 (KEY_WORDS (n + 1),): the entry at position i (1 .. size)
+    #                   is (k1, k2, cell as int64 bits, unused) at KEY_WORDS * i
+    pos: np.ndarray  # int32 (n,): per cell, its position in the heap, -1 if not in it
+    size: np.ndarray  # int64 (1,): entries
+
+
+class KeyedPointers(NamedTuple):
+    """The pointers the heap's functions take (:func:`keyed_pointers`)."""
+
+    keys: object  # float64 words of ``KeyedHeap.keys``
+    cells: object  # the same memory as int64 words (the entries' cells)
+    pos: object
+    size: object
+
+
+@njit(**JIT)
+def keyed_heap(n):
+    """An empty :class:`KeyedHeap` for cells 0 .. n - 1 (as a plain tuple): room for every
+    cell once, so it never grows."""
+    pos = np.empty(n, dtype=np.int32)
+    for i in range(n):
+        pos[i] = -1
+    size = np.empty(1, dtype=np.int64)
+    size[0] = 0
+    return np.empty(KEY_WORDS * (n + 1), dtype=np.float64), pos, size
+
+
+@njit(inline="always")
+def keyed_pointers(heap):
+    """The :class:`KeyedPointers` of the plain tuple ``heap`` (the caller keeps it alive:
+    :func:`~astar_study.kernels.jit.pointer`)."""
+    keys, pos, size = heap
+    return KeyedPointers(pointer(keys), pointer_as(keys, np.int64), pointer(pos),
+                         pointer(size))
+
+
+@njit(inline="always")
+def keyed_top(kh):
+    """(k1, k2, cell) of the smallest entry (the heap is not empty)."""
+    return kh.keys[KEY_WORDS], kh.keys[KEY_WORDS + 1], kh.cells[KEY_WORDS + 2]
+
+
+@njit(inline="always")
+def keyed_key(kh, cell):
+    """(k1, k2) of ``cell``, which is in the heap."""
+    at = np.int64(kh.pos[cell]) * KEY_WORDS
+    return kh.keys[at], kh.keys[at + 1]
+
+
+@njit(inline="always")
+def _keyed_before(a1, a2, ac, b1, b2, bc):
+    # (k1, k2, cell) order
+    if a1 != b1:
+        return a1 < b1
+    if a2 != b2:
+        return a2 < b2
+    return ac < bc
+
+
+@njit(inline="always")
+def _keyed_before_flat(a1, a2, ac, b1, b2, bc):
+    # _keyed_before without branches, for the choice between two children (a coin flip
+    # for the branch predictor)
+    return (a1 < b1) | ((a1 == b1) & ((a2 < b2) | ((a2 == b2) & (ac < bc))))
+
+
+@njit(inline="always")
+def _keyed_move(kh, to, at):
+    """Copy the entry at position ``at`` to position ``to``."""
+    t = to * KEY_WORDS
+    a = at * KEY_WORDS
+    kh.keys[t] = kh.keys[a]
+    kh.keys[t + 1] = kh.keys[a + 1]
+    cell = kh.cells[a + 2]
+    kh.cells[t + 2] = cell
+    kh.pos[cell] = to
+
+
+@njit(**INNER)
+def _keyed_up(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell) at hole ``i`` and sift it up to its place."""
+    keys, cells = kh.keys, kh.cells
+    while i > 1:
+        up = i >> 1
+        u = up * KEY_WORDS
+        if not _keyed_before(k1, k2, cell, keys[u], keys[u + 1], cells[u + 2]):
+            break
+        _keyed_move(kh, i, up)
+        i = up
+    at = i * KEY_WORDS
+    keys[at] = k1
+    keys[at + 1] = k2
+    cells[at + 2] = cell
+    kh.pos[cell] = i
+
+
+@njit(**INNER)
+def _keyed_down(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell), no smaller than the entry above hole ``i``, at the
+    hole and sift it down to its place (a re-keyed entry: its new key is often near the
+    old one, so the sift stops early)."""
+    keys, cells = kh.keys, kh.cells
+    size = kh.size[0]
+    while 2 * i <= size:
+        c = 2 * i
+        a = c * KEY_WORDS
+        if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
+                                           keys[a], keys[a + 1], cells[a + 2]):
+            c += 1
+            a += KEY_WORDS
+        if not _keyed_before(keys[a], keys[a + 1], cells[a + 2], k1, k2, cell):
+            break
+        _keyed_move(kh, i, c)
+        i = c
+    at = i * KEY_WORDS
+    keys[at] = k1
+    keys[at + 1] = k2
+    cells[at + 2] = cell
+    kh.pos[cell] = i
+
+
+@njit(**INNER)
+def _keyed_sink(kh, i, k1, k2, cell):
+    """Put the last entry (k1, k2, cell) at hole ``i`` (a removed entry's): the hole goes
+    down to a leaf along the smaller children, then the entry up from there (bottom-up:
+    the last entry of a heap usually belongs near the bottom)."""
+    keys, cells = kh.keys, kh.cells
+    size = kh.size[0]
+    while 2 * i <= size:
+        c = 2 * i
+        a = c * KEY_WORDS
+        if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
+                                           keys[a], keys[a + 1], cells[a + 2]):
+            c += 1
+        _keyed_move(kh, i, c)
+        i = c
+    _keyed_up(kh, i, k1, k2, cell)
+
+
+@njit(inline="always")
+def _keyed_place(kh, i, k1, k2, cell):
+    """Put the entry (k1, k2, cell) at hole ``i`` and sift it to its place."""
+    if i > 1:
+        u = (i >> 1) * KEY_WORDS
+        if _keyed_before(k1, k2, cell, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2]):
+            _keyed_up(kh, i, k1, k2, cell)
+            return
+    _keyed_down(kh, i, k1, k2, cell)
+
+
+@njit(**JIT)
+def keyed_push(kh, cell, k1, k2):
+    """Insert ``cell``, which is not in the heap, with key (k1, k2)."""
+    i = kh.size[0] + 1
+    kh.size[0] = i
+    _keyed_up(kh, i, k1, k2, np.int64(cell))
+
+
+@njit(**JIT)
+def keyed_update(kh, cell, k1, k2):
+    """Change the key of ``cell``, which is in the heap, to (k1, k2)."""
+    _keyed_place(kh, np.int64(kh.pos[cell]), k1, k2, np.int64(cell))
+
+
+@njit(**JIT)
+def keyed_remove(kh, cell):
+    """Remove ``cell``, which is in the heap: the last entry fills its hole."""
+    i = np.int64(kh.pos[cell])
+    kh.pos[cell] = -1
+    last = kh.size[0]
+    kh.size[0] = last - 1
+    if i != last:
+        at = last * KEY_WORDS
+        k1, k2, moving = kh.keys[at], kh.keys[at + 1], kh.cells[at + 2]
+        if i > 1:
+            u = (i >> 1) * KEY_WORDS
+            if _keyed_before(k1, k2, moving, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2]):
+                _keyed_up(kh, i, k1, k2, moving)
+                return
+        _keyed_sink(kh, i, k1, k2, moving)
+
+
+@njit(**JIT)
+def keyed_pop(kh):
+    """Remove the smallest entry (the heap is not empty) and return its cell."""
+    cell = kh.cells[KEY_WORDS + 2]
+    keyed_remove(kh, cell)
+    return cell
+
+
+@njit(**JIT)
+def keyed_clear(kh):
+    """Empty the heap (every ``pos`` of its entries back to -1)."""
+    for i in range(1, kh.size[0] + 1):
+        kh.pos[kh.cells[i * KEY_WORDS + 2]] = -1
+    kh.size[0] = 0
