@@ -144,6 +144,16 @@ class Ends(NamedTuple):
     target: int  # the cell whose distance is wanted: D* Lite's robot, LPA*'s goal
     km: float  # D* Lite's key modifier (0 for LPA*)
     kmc: int  # the same as packed move counts (Rule.exact)
+    trow: int  # the target's row and column (every key's h is toward it)
+    tcol: int
+
+
+@njit(inline="always")
+def ends_of(ends, cols):
+    """The :class:`Ends` of the plain tuple ``ends`` (source, target, km, kmc) on a map of
+    ``cols`` columns."""
+    source, target, km, kmc = ends
+    return Ends(source, target, km, kmc, target // cols, target % cols)
 
 
 @njit(inline="always")
@@ -242,7 +252,7 @@ def _key(f, rule, ends, s):
     if k2 == INF:
         return INF, INF
     cols = f.cols
-    r, c, tr, tc = s // cols, s % cols, ends.target // cols, ends.target % cols
+    r, c, tr, tc = s // cols, s % cols, ends.trow, ends.tcol
     if rule.exact:
         hs, hd = heuristic_counts(rule.heuristic, r, c, tr, tc)
         ks, kd = unpack_counts(kc)
@@ -321,7 +331,7 @@ def initialize(field, rule, ends, heap):
     alone in the (emptied) queue."""
     f = _field_pointers(field)
     kh = _heap_pointers(heap)
-    ends = Ends(*ends)
+    ends = ends_of(ends, field[3])
     rule = Rule(*rule)
     for i in range(field[4].shape[0]):
         f.g[i] = INF
@@ -346,7 +356,7 @@ def compute(field, rule, ends, heap):
     expansions (a cell whose g had settled put back into the queue)."""
     f = _field_pointers(field)
     rule = Rule(*rule)
-    ends = Ends(*ends)
+    ends = ends_of(ends, field[3])
     kh = _heap_pointers(heap)
     g, rhs = f.g, f.rhs
     cols = f.cols
@@ -356,8 +366,12 @@ def compute(field, rule, ends, heap):
     generated = 0
     pushes = 0
     reopened = 0
+    t1, t2 = _key(f, rule, ends, target)
+    tg, trhs = g[target], rhs[target]  # the target's key changes only with these
     while kh.size[0] > 0:
-        t1, t2 = _key(f, rule, ends, target)
+        if g[target] != tg or rhs[target] != trhs:
+            t1, t2 = _key(f, rule, ends, target)
+            tg, trhs = g[target], rhs[target]
         top1, top2, u = keyed_top(kh)
         if not (_before_target(rule.exact, top1, top2, t1, t2) or rhs[target] > g[target]):
             break
@@ -628,7 +642,7 @@ def plan(field, rule, ends, heap, trail, togo, m):
     counts = compute(field, rule, ends, heap)
     f = _field_pointers(field)
     status, path, cost, length, trail, togo, m = _read_plan(
-        f, Rule(*rule), Ends(*ends), has_costs(field[1]), trail, togo, m)
+        f, Rule(*rule), ends_of(ends, field[3]), has_costs(field[1]), trail, togo, m)
     return counts, status, path, cost, length, trail, togo, m
 
 
@@ -650,7 +664,7 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
     block). The caller has updated k_m first (Fig. 4, before the edge updates)."""
     f = _field_pointers(field)
     rule = Rule(*rule)
-    ends = Ends(*ends)
+    ends = ends_of(ends, field[3])
     kh = _heap_pointers(heap)
     rows, cols = f.rows, f.cols
     k = cells.shape[0]

@@ -21,13 +21,13 @@ from numba import njit
 from ..conventions import CornerRule, StepCost
 from .core import Result
 from .dstar import (
-    Ends,
     Rule,
     _field_pointers,
     _heap_pointers,
     _new_trail,
     _requeue_block,
     compute,
+    ends_of,
 )
 from .jit import FOUND, JIT, NOT_FOUND, PARENT_CYCLE, pointer_as
 from .moves import heuristic_counts, octile_value
@@ -150,7 +150,7 @@ def _dstar_plan(field, rule, ends, heap, trail, togo, m):
     (expanded, status, trail, togo, m); the route is ``trail[:m]``, goal first."""
     counts = compute(field, rule, ends, heap)
     status, _, _, trail, togo, m = _new_trail(_field_pointers(field), Rule(*rule),
-                                              Ends(*ends), trail, togo, m)
+                                              ends_of(ends, field[3]), trail, togo, m)
     return counts[0], status, trail, togo, m
 
 
@@ -230,7 +230,7 @@ def dstar_drive(field, rule, ends, heap, trail_state, drive):
             km += octile_value(hs, hd) * r.h_scale
             kmc += (hs << 32) | hd
             last = robot
-        ends_now = Ends(source, robot, km, kmc)
+        ends_now = ends_of((source, robot, km, kmc), cols)
         freed = False
         for j in range(k):  # (the known map holds every change already)
             _requeue_block(f, r, ends_now, kh, out[j])
