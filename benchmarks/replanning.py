@@ -54,7 +54,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 import astar_study as ast
-from astar_study.kernels import dstar
+from astar_study.kernels import dstar, keyed
 from machine import StealMeter, machine_reference, reference_text, steal_text
 
 CONV = ast.MOVINGAI  # octile steps and heuristic, no corner cutting
@@ -117,7 +117,7 @@ def queue_work(true_grid, start, goal, radius):
         for k in ("expanded", "reopened", "generated", "pushes"))
     return dict(plans=len(plans), expanded=expanded, reopened=reopened,
                 generated=generated, rekeys=pushes - generated,
-                trajectory=np.array(trajectory))
+                queued=int(planner._heap[2][0]), trajectory=np.array(trajectory))
 
 
 @intrinsic
@@ -174,6 +174,33 @@ def _timed_changes(field, rule, ends, heap, trail_state, cells, repeat, out):
         out[i, 0] = best
         out[i, 1] = expanded
     return trail, togo, m
+
+
+@njit
+def _rekeys(k1, k2, raise_by):
+    """Cycles of re-keying the top of a keyed heap of the entries (k1, k2) once per value
+    of ``raise_by``, raising its k1 by it: what D* Lite does to a popped cell whose key
+    k_m made stale."""
+    heap = keyed.keyed_heap(k1.shape[0])
+    kh = keyed.keyed_pointers(heap)
+    for i in range(k1.shape[0]):
+        keyed.keyed_push(kh, i, k1[i], k2[i])
+    t0 = cycles()
+    for j in range(raise_by.shape[0]):
+        a, b, u = keyed.keyed_top(kh)
+        keyed.keyed_update(kh, u, a + raise_by[j], b)
+    return cycles() - t0
+
+
+def rekey_seconds(n, rate, repeat=5, steps=20000):
+    """Seconds per re-key of :func:`_rekeys` on ``n`` random keys (k1 in [100, 120), k2
+    in [0, 100), raised by up to 2), best of ``repeat`` seeds."""
+    best = np.inf
+    for seed in range(repeat):
+        rng = np.random.default_rng(seed)
+        best = min(best, _rekeys(100.0 + 20.0 * rng.random(n), 100.0 * rng.random(n),
+                                 2.0 * rng.random(steps)))
+    return best / rate / steps
 
 
 def change_cells(true_grid, start, goal, count):
@@ -239,6 +266,7 @@ def warm(radius):
     one_change_api(g0, (0, 0), (11, 11), picks, 1)
     one_change_kernel(g0, (0, 0), (11, 11), picks, 1, 1.0)
     astar_per_expansion(g0, (0, 0), (11, 11), 1)
+    rekey_seconds(16, 1.0, 1, 10)
 
 
 def change_lines(name, rows, per):
@@ -352,6 +380,14 @@ def main() -> None:
           f"{med['expanded']:.1f} expansions ({med['reopened']:.1f} underconsistent), "
           f"{med['generated']:.1f} insertions, {med['rekeys']:.1f} key changes (mostly "
           "popped cells whose key k_m made stale, re-keyed and put back), medians over maps")
+    queued = int(np.median([w["queued"] for w in work]))
+    rekey = rekey_seconds(max(queued, 2), rate)
+    floor = np.median([w["rekeys"] * rekey / y["cpu"]
+                       for w, y in zip(work, runs[("astar_every_change", True)])])
+    print(f"  its key changes alone, at {rekey * 1e9:.0f} ns each (re-keying the top of a "
+          f"keyed heap of {queued} random entries, the median queue at the end of a run), "
+          f"take {floor:.3f} of astar_every_change's CPU time (median over maps): a floor "
+          "of the CPU-time ratio before any expansion")
     per = float(np.median(a_per_exp))
     print(f"\nOne change on a known {n} x {n} map: a path cell blocked, update + plan, "
           f"{len(change_api)} cells, best of {args.repeat}")
