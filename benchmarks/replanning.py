@@ -269,12 +269,14 @@ def warm(radius):
     rekey_seconds(16, 1.0, 1, 10)
 
 
-def change_lines(name, rows, per):
-    """The one-change summary lines of ``rows`` ((seconds, re-expanded) per cell)."""
-    secs = np.array([t for t, _ in rows])
-    exps = np.array([e for _, e in rows])
+def change_lines(name, rows):
+    """The one-change summary lines of ``rows`` ((seconds, re-expanded, seconds per
+    expansion of A* on the same map) per cell)."""
+    secs = np.array([t for t, _, _ in rows])
+    exps = np.array([e for _, e, _ in rows])
+    per = np.array([p for _, _, p in rows])
     ok = exps > 0
-    ratio = secs[ok] / (exps[ok] * per)
+    ratio = secs[ok] / (exps[ok] * per[ok])
     lines = [f"  {name}: update + plan median {np.median(secs) * 1e6:.1f} us; "
              f"time / (re-expanded x one A* expansion): median {np.median(ratio):.2f}, "
              f"max {ratio.max():.2f}; within the target of 10: {int((ratio <= 10).sum())}"
@@ -283,11 +285,12 @@ def change_lines(name, rows, per):
     if small.any():
         lines.append(f"    changes re-expanding 1-10 cells ({int(small.sum())}): median "
                      f"{np.median(secs[small]) * 1e6:.2f} us, ratio "
-                     f"{np.median(secs[small] / (exps[small] * per)):.2f}")
+                     f"{np.median(secs[small] / (exps[small] * per[small])):.2f}")
     if big.any():
         lines.append(f"    changes re-expanding 100 cells or more ({int(big.sum())}): "
                      f"median {np.median(secs[big] / exps[big]) * 1e9:.0f} ns per "
-                     f"re-expanded cell, ratio {np.median(secs[big] / (exps[big] * per)):.2f}")
+                     f"re-expanded cell, ratio "
+                     f"{np.median(secs[big] / (exps[big] * per[big])):.2f}")
     return lines
 
 
@@ -334,9 +337,13 @@ def main() -> None:
                                  conventions=CONV)
             grid, start, goal = rg.grid, (0, 0), (n - 1, n - 1)
             picks = change_cells(grid, start, goal, 30)
-            change_api += one_change_api(grid, start, goal, picks, args.repeat)
-            change_kernel += one_change_kernel(grid, start, goal, picks, args.repeat, rate)
-            a_per_exp.append(astar_per_expansion(grid, start, goal, args.repeat))
+            before = astar_per_expansion(grid, start, goal, args.repeat)
+            api = one_change_api(grid, start, goal, picks, args.repeat)
+            kernel = one_change_kernel(grid, start, goal, picks, args.repeat, rate)
+            per = min(before, astar_per_expansion(grid, start, goal, args.repeat))
+            a_per_exp.append(per)  # A* on this map, timed before and after its changes
+            change_api += [(t, e, per) for t, e in api]
+            change_kernel += [(t, e, per) for t, e in kernel]
     print(f"Replanning in unknown terrain: {args.runs} seeded {n} x {n} maps, "
           f"{args.density:.0%} obstacles, sensor radius {args.radius} (Chebyshev), "
           f"freespace assumption, {CONV.connectivity}-connected octile, corner rule "
@@ -388,19 +395,19 @@ def main() -> None:
           f"keyed heap of {queued} random entries, the median queue at the end of a run), "
           f"take {floor:.3f} of astar_every_change's CPU time (median over maps): a floor "
           "of the CPU-time ratio before any expansion")
-    per = float(np.median(a_per_exp))
     print(f"\nOne change on a known {n} x {n} map: a path cell blocked, update + plan, "
           f"{len(change_api)} cells, best of {args.repeat}")
-    print(f"  A* from scratch on the same maps: {per * 1e9:.0f} ns per expansion (median "
-          f"of {len(a_per_exp)} maps, through ast.search)")
-    exps = np.array([e for _, e in change_api])
+    print(f"  A* from scratch on the same maps, through ast.search, best of {args.repeat} "
+          "before and after each map's changes: "
+          + ", ".join(f"{p * 1e9:.0f}" for p in a_per_exp) + " ns per expansion (each "
+          "change is set against its own map's)")
+    exps = np.array([e for _, e, _ in change_api])
     print(f"  re-expanded cells: median {np.median(exps):.0f} (min {exps.min()}, max "
           f"{exps.max()})")
-    for line in change_lines("through the API (planner.update + planner.plan)", change_api,
-                             per):
+    for line in change_lines("through the API (planner.update + planner.plan)", change_api):
         print(line)
     for line in change_lines("inside one compiled call (the same kernels, cycle counter)",
-                             change_kernel, per):
+                             change_kernel):
         print(line)
     same = sum(a[1] == k[1] for a, k in zip(change_api, change_kernel))
     print(f"  (the two re-expand the same cells on {same}/{len(change_api)} changes)")
