@@ -27,8 +27,8 @@ from concurrent.futures import ThreadPoolExecutor
 #: The kernels, by name: (what it is, the code that makes its first calls). The code runs
 #: with ``np`` (NumPy), ``ast`` (the package) and ``g`` (an 8 x 8 grid, free but for one
 #: cell) defined. Each call is a specialisation of its own: A* on the layered queue and
-#: on the heap, traced, on a costmap, the batch, the timer, JPS, Theta*, D* Lite,
-#: smoothing, the yardstick.
+#: on the heap, traced, on a costmap, the batch, the timer, JPS, Theta*, D* Lite, the
+#: robot's loop, smoothing, the yardstick.
 KERNELS = {
     "astar": ("A* (bucket and layered queues)",
               'ast.search(g, (0, 0), (7, 7), "astar", "movingai")'),
@@ -57,6 +57,10 @@ KERNELS = {
                    'p = ast.DStarLite(g, (0, 0), (7, 7), "movingai")\np.plan()\n'
                    'p.update([(5, 5)], True)\np.move_to(tuple(p.plan().path[1]))\np.plan()\n'
                    'ast.LPAStar(g, (0, 0), (7, 7), "movingai").plan()'),
+    "navigate": ("the robot's loop compiled, with D* Lite and with A* from scratch",
+                 'ast.navigate(g, (0, 0), (7, 7), "dstar_lite", 1)\n'
+                 'ast.navigate(g, (0, 0), (7, 7), "astar", 1)\n'
+                 'ast.navigate(g, (0, 0), (7, 7), "modified_astar", 1, conventions="thesis")'),
     "smooth": ("line-of-sight path smoothing",
                'ast.smooth(g, ast.search(g, (0, 0), (7, 7), "astar", "movingai").path, '
                '"movingai")'),
