@@ -474,13 +474,14 @@ def navigate(true_grid, start, goal, planner="dstar_lite", sensor_radius=1, know
     tp = time.perf_counter()
     agent = None
     if fast and compiled is not False:
-        limit_code = -1 if limit is None else limit
+        limit_code = -1 if limit is None else min(limit, 1 << 62)  # (int64 in the loop)
+        reach = min(radius, sum(true.shape))  # (a larger radius senses the same cells)
         if planner == "dstar_lite":
             agent = _make_planner(planner, known_map, s, t, conv, options)
-            run = _drive_dstar(agent, true, conv, radius, limit_code, every_change)
+            run = _drive_dstar(agent, true, conv, reach, limit_code, every_change)
         else:  # (on a copy: a failed run starts over in Python, from the first sensing)
             run = _drive_search(planner, known_map.copy(), true, s, t, conv, options,
-                                radius, limit_code, every_change)
+                                reach, limit_code, every_change)
         if run is not None:
             plan_time = time.perf_counter() - tp
             how, trajectory, straight, diagonal, per_plan = run

@@ -406,6 +406,11 @@ def test_compiled_choice_and_its_errors():
     assert not nav.compiled_ok("jps", {}, False)  # a kernel of its own: the Python loop
     assert not nav.compiled_ok("astar", {}, True)  # record: the Python loop
     assert not nav.compiled_ok("astar", {"costs": 1}, False)
+    for planner in ("dstar_lite", "astar"):  # radii and budgets beyond int64 and the map
+        big = [ast.navigate(true, (3, 0), (3, 5), planner, 10**30, max_steps=10**30,
+                            compiled=compiled) for compiled in (False, True)]
+        same_run(*big)
+        assert big[1].sensor_radius == 10**30 and big[1].replans == 0  # it saw everything
     jps = ast.navigate(true, (3, 0), (3, 5), "jps", 1)  # compiled=None: Python, no error
     assert jps.reached
     for kwargs, words in [(dict(planner="jps", compiled=True), "runs only in Python"),

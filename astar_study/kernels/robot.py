@@ -43,7 +43,7 @@ class Drive(NamedTuple):
     true: np.ndarray  # bool (n,): the true map, flat, C order
     rows: int
     cols: int
-    radius: int  # sensor radius (Chebyshev), >= 0
+    radius: int  # sensor radius (Chebyshev), 0 .. rows + cols (a larger one senses as much)
     limit: int  # at most this many moves; -1: no limit
     every_change: bool  # plan after every change of the known map (replan="change")
     corner: int  # a CornerRule code (the plan's legality, replan="path")
@@ -185,8 +185,8 @@ def dstar_drive(field, rule, ends, heap, trail_state, drive):
     source, robot, km, kmc = ends
     trail, togo, m = trail_state
     cols = d.cols
-    width = 2 * d.radius + 1
-    out = np.empty(max(3, width * width), dtype=np.int64)
+    width = 2 * min(d.radius, d.rows + d.cols) + 1  # (a window never holds more cells)
+    out = np.empty(max(3, min(width * width, d.rows * d.cols)), dtype=np.int64)
     vals = np.empty(out.shape[0], dtype=np.uint8)
     traj = np.empty(64, dtype=np.int64)
     traj[0] = robot
@@ -286,8 +286,8 @@ def search_drive(search_fn, query, rule, cells, base, open_list, queues, drive):
     d = Drive(*drive)
     known, rows, cols, robot, goal = query
     kn = pointer_as(known, np.uint8)
-    width = 2 * d.radius + 1
-    out = np.empty(max(3, width * width), dtype=np.int64)
+    width = 2 * min(d.radius, d.rows + d.cols) + 1  # (a window never holds more cells)
+    out = np.empty(max(3, min(width * width, d.rows * d.cols)), dtype=np.int64)
     vals = np.empty(out.shape[0], dtype=np.uint8)
     traj = np.empty(64, dtype=np.int64)
     traj[0] = robot
