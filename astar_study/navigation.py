@@ -7,6 +7,9 @@ replanning when what it senses invalidates the plan. The planner is D* Lite
 or any grid algorithm of :func:`astar_study.search`, which plans from scratch each time
 (:class:`FromScratch`). Both sit behind one interface (``plan``, ``update``, ``move_to``),
 so that the loop, its replanning rule and its counts are the same for every planner.
+For D* Lite and the best-first planners the same loop also runs as one compiled call
+(:mod:`astar_study.kernels.robot`, ``navigate(..., compiled=...)``), step for step: the
+same trajectory, plans and counts without a Python call per step.
 
 References
 ----------
