@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 import astar_study as ast
-from astar_study.kernels import queues
+from astar_study.kernels import keyed
 from astar_study.replanning import CONSISTENT
 from reference import distances, legal_move, move_cost, scipy_cost
 
@@ -137,40 +138,63 @@ def random_sequence(rng, conv, size, density, steps, planner_cls=ast.DStarLite,
 # --- the keyed heap -----------------------------------------------------------------------
 
 
+@njit
+def _heap_op(heap, op, cell, k1, k2):
+    """One operation of the keyed heap on its arrays (the heap's functions take
+    pointers, which only jitted code makes): push, update, remove, pop (the popped
+    cell) or clear."""
+    kh = keyed.keyed_pointers(heap)
+    if op == 0:
+        keyed.keyed_push(kh, cell, k1, k2)
+    elif op == 1:
+        keyed.keyed_update(kh, cell, k1, k2)
+    elif op == 2:
+        keyed.keyed_remove(kh, cell)
+    elif op == 3:
+        return keyed.keyed_pop(kh)
+    else:
+        keyed.keyed_clear(kh)
+    return -1
+
+
 @settings(max_examples=60)
 @given(st.lists(st.tuples(st.sampled_from("pucr"), st.integers(0, 15),
                           st.integers(0, 4), st.integers(0, 3)), max_size=80))
 def test_keyed_heap_matches_a_sorted_reference(ops):
     n = 16
-    kh = queues.KeyedHeap(*queues.keyed_heap(n))
+    heap = keyed.keyed_heap(n)
+    keys, pos, size_of = heap
+    cells = keys.view(np.int64)
+    w = keyed.KEY_WORDS
     ref = {}  # cell -> (k1, k2)
     for op, cell, a, b in ops:
         k1, k2 = float(a), float(b)
         if op == "p" and cell not in ref:
-            queues.keyed_push(kh, cell, k1, k2)
+            _heap_op(heap, 0, cell, k1, k2)
             ref[cell] = (k1, k2)
         elif op == "u" and cell in ref:
-            queues.keyed_update(kh, cell, k1, k2)
+            _heap_op(heap, 1, cell, k1, k2)
             ref[cell] = (k1, k2)
         elif op == "r" and cell in ref:
-            queues.keyed_remove(kh, cell)
+            _heap_op(heap, 2, cell, k1, k2)
             del ref[cell]
         elif op == "c" and ref:  # pop
             want = min(ref, key=lambda c: (*ref[c], c))
-            assert queues.keyed_pop(kh) == want
+            assert _heap_op(heap, 3, 0, 0.0, 0.0) == want
             del ref[want]
-        size = int(kh.size[0])
+        size = int(size_of[0])
         assert size == len(ref)
-        for c in range(n):  # positions index the entries, -1 outside the heap
-            p = int(kh.pos[c])
-            assert (p >= 0) == (c in ref)
-            if p >= 0:
-                assert kh.hc[p] == c and (kh.k1[p], kh.k2[p]) == ref[c]
-        for i in range(1, size):  # heap order
-            up = (i - 1) // 2
-            assert (kh.k1[up], kh.k2[up], kh.hc[up]) <= (kh.k1[i], kh.k2[i], kh.hc[i])
-    queues.keyed_clear(kh)
-    assert kh.size[0] == 0 and np.all(kh.pos == -1)
+        for c in range(n):  # positions (from 1) index the entries, -1 outside the heap
+            p = int(pos[c])
+            assert (p >= 1) == (c in ref) and p >= -1 and p != 0
+            if p >= 1:
+                assert cells[w * p + 2] == c and (keys[w * p], keys[w * p + 1]) == ref[c]
+        for i in range(2, size + 1):  # heap order
+            up = i // 2
+            assert ((keys[w * up], keys[w * up + 1], cells[w * up + 2])
+                    <= (keys[w * i], keys[w * i + 1], cells[w * i + 2]))
+    _heap_op(heap, 4, 0, 0.0, 0.0)
+    assert size_of[0] == 0 and np.all(pos == -1)
 
 
 # --- costs equal a fresh Dijkstra after every update ---------------------------------------
@@ -409,8 +433,9 @@ def test_attributes_and_copies():
     planner.move_to((1, 1))
     assert planner.start == (1, 1)
     planner.update(np.empty((0, 2), int), True)  # nothing to do
-    # 61 bytes per cell, and the last path's cells and costs: 16 per place of its buffer
-    assert 61 * 20 < planner.state_bytes() <= 61 * 20 + 16 * (64 + 2 * (4 + 5))
+    # 73 bytes per cell, the heap's unused record 0 (32 bytes), and the last path's cells
+    # and costs: 16 per place of its buffer
+    assert 73 * 20 < planner.state_bytes() <= 73 * 20 + 32 + 16 * (64 + 2 * (4 + 5))
     lpa = ast.LPAStar(np.zeros((4, 5)), (0, 0), (3, 4))
     assert not hasattr(lpa, "move_to") and lpa.plan().algorithm == "lpa_star"
 
@@ -529,10 +554,11 @@ def test_kernels_run_as_plain_python():
 
 
 def test_the_benchmarks_robot_loop():
-    """The benchmark's sensing and path check against the references, and its three
-    planners reach the goal on maps that connect it, travelling no less than the
-    optimum of the true map (each move is checked by DStarLite.move_to, or comes from
-    A*'s path on the known map)."""
+    """The benchmark's sensing against a reference; its planners reach the goal on maps
+    that connect it, travelling no less than the optimum of the true map, the same runs
+    compiled and in Python; its run of D* Lite through the planner's API (queue_work)
+    takes the compiled run's steps; and its one-change timings through the API and
+    inside one compiled call re-expand the same cells."""
     import replanning as bench
 
     rng = np.random.default_rng(8)
@@ -540,27 +566,30 @@ def test_the_benchmarks_robot_loop():
         true = rng.random((12, 12)) < 0.3
         known = np.where(rng.random((12, 12)) < 0.5, true, False)
         cell = tuple(map(int, rng.integers(0, 12, 2)))
-        cells, values = bench.sense(true, known, cell, 2)
         want = {(r, c) for r in range(12) for c in range(12)
                 if max(abs(r - cell[0]), abs(c - cell[1])) <= 2 and true[r, c] != known[r, c]}
+        before = known.copy()
+        cells, values = bench.sense(true, known, cell, 2)
         assert {tuple(map(int, x)) for x in cells} == want
         assert np.array_equal(values, true[cells[:, 0], cells[:, 1]])
-        walk = [cell]
-        for _ in range(6):  # a random walk of neighbour moves
-            d = rng.integers(-1, 2, 2)
-            walk.append((int(np.clip(walk[-1][0] + d[0], 0, 11)),
-                         int(np.clip(walk[-1][1] + d[1], 0, 11))))
-        path = np.array(walk)
-        for corner in CORNERS:
-            ok = not true[path[:, 0], path[:, 1]].any() and all(
-                legal_move(true.tolist(), a[0], a[1], b[0] - a[0], b[1] - a[1], corner)
-                for a, b in zip(walk, walk[1:]) if a != b)
-            assert bench.legal_path(true, path, corner) == ok
+        changed = np.argwhere(before != known)
+        assert {tuple(map(int, x)) for x in changed} == want
     for seed in range(3):
         true = ast.random_grid((24, 24), 0.2, seed, solvable=True, conventions=bench.CONV).grid
-        runs = [bench.navigate_dstar(true, (0, 0), (23, 23), 2, 10_000),
-                bench.navigate_astar(true, (0, 0), (23, 23), 2, 10_000, False),
-                bench.navigate_astar(true, (0, 0), (23, 23), 2, 10_000, True)]
-        assert all(r["reached"] for r in runs)
         best = distances(true, (0, 0), bench.CONV)[23, 23]
-        assert all(r["cost"] >= best - 1e-9 for r in runs)
+        for _, planner, replan in bench.PLANNERS:
+            runs = [bench.run(true, (0, 0), (23, 23), planner, replan, 2, compiled)
+                    for compiled in (True, False)]
+            assert all(r["reached"] and r["cost"] >= best - 1e-9 for r in runs)
+            assert np.array_equal(runs[0]["trajectory"], runs[1]["trajectory"])
+            assert runs[0]["expanded"] == runs[1]["expanded"]
+            if (planner, replan) == ("dstar_lite", "change"):
+                work = bench.queue_work(true, (0, 0), (23, 23), 2)
+                assert np.array_equal(work["trajectory"], runs[0]["trajectory"])
+                assert work["expanded"] == runs[0]["expanded"]
+                assert work["plans"] == runs[0]["plans"]
+        picks = bench.change_cells(true, (0, 0), (23, 23), 6)
+        api = bench.one_change_api(true, (0, 0), (23, 23), picks, 2)
+        kernel = bench.one_change_kernel(true, (0, 0), (23, 23), picks, 2, 1e9)
+        assert [e for _, e in api] == [e for _, e in kernel]
+        assert all(t > 0 for t, _ in api + kernel)

@@ -41,7 +41,7 @@ to every key whose k1 ties the target's within a relative :data:`KEY_TOL` (expan
 inconsistent cell is never wrong, only work), which the tests check on costmaps with
 many exact ties (uniform costs).
 
-The queue is the keyed heap of :mod:`.queues` (:class:`~astar_study.kernels.queues.KeyedHeap`).
+The queue is the keyed heap of :mod:`.keyed` (:class:`~astar_study.kernels.keyed.KeyedHeap`).
 
 Reading the path. After a search the path is the walk from the target that moves to the
 neighbour of least c + g. A robot replans every step, and most of its path stays: the
@@ -74,6 +74,15 @@ from .jit import (
     pointer_as,
     trailing_zeros,
 )
+from .keyed import (
+    keyed_clear,
+    keyed_key,
+    keyed_pointers,
+    keyed_push,
+    keyed_remove,
+    keyed_top,
+    keyed_update,
+)
 from .moves import (
     CONN4_BITS,
     DC8,
@@ -87,7 +96,6 @@ from .moves import (
     step_cost,
     unpack_counts,
 )
-from .queues import KeyedHeap, keyed_clear, keyed_push, keyed_remove, keyed_update
 
 INF = math.inf
 #: read_plan's status when the g values do not lead from the target to the source (a
@@ -112,8 +120,8 @@ class Field(NamedTuple):
     rc: np.ndarray  # int64 (n,): rhs as packed move counts (the same)
     onpath: np.ndarray  # int32 (n,): the cell's index on the trail (the last path, from
     #                     the source), or -1 (Rule.exact; else 1 cell, unused: _walk)
-    meta: np.ndarray  # int64 (1,): the smallest trail index near a cell changed since
-    #                   the last plan, or CLEAN (update, plan)
+    meta: np.ndarray  # int64 (2,): the smallest and the largest trail index near a cell
+    #                   changed since the last plan, or CLEAN and -1 (update, plan)
 
 
 class Rule(NamedTuple):
@@ -136,6 +144,16 @@ class Ends(NamedTuple):
     target: int  # the cell whose distance is wanted: D* Lite's robot, LPA*'s goal
     km: float  # D* Lite's key modifier (0 for LPA*)
     kmc: int  # the same as packed move counts (Rule.exact)
+    trow: int  # the target's row and column (every key's h is toward it)
+    tcol: int
+
+
+@njit(inline="always")
+def ends_of(ends, cols):
+    """The :class:`Ends` of the plain tuple ``ends`` (source, target, km, kmc) on a map of
+    ``cols`` columns."""
+    source, target, km, kmc = ends
+    return Ends(source, target, km, kmc, target // cols, target % cols)
 
 
 @njit(inline="always")
@@ -150,9 +168,8 @@ def _field_pointers(field):
 
 @njit(inline="always")
 def _heap_pointers(heap):
-    """The :class:`~astar_study.kernels.queues.KeyedHeap` of the pointers of ``heap``."""
-    k1, k2, hc, pos, size = heap
-    return KeyedHeap(pointer(k1), pointer(k2), pointer(hc), pointer(pos), pointer(size))
+    """The :class:`~astar_study.kernels.queues.KeyedPointers` of ``heap``."""
+    return keyed_pointers(heap)
 
 
 @njit(inline="always")
@@ -235,7 +252,7 @@ def _key(f, rule, ends, s):
     if k2 == INF:
         return INF, INF
     cols = f.cols
-    r, c, tr, tc = s // cols, s % cols, ends.target // cols, ends.target % cols
+    r, c, tr, tc = s // cols, s % cols, ends.trow, ends.tcol
     if rule.exact:
         hs, hd = heuristic_counts(rule.heuristic, r, c, tr, tc)
         ks, kd = unpack_counts(kc)
@@ -272,12 +289,20 @@ def _set_rhs(f, rule, s, v, vc):
 @njit(**INNER)
 def _update_vertex(f, rule, ends, kh, u):
     """UpdateVertex(u) of Fig. 4: queue u with its key while g(u) != rhs(u), else take it
-    out. Returns 1 for an insertion, 2 for a key update, 0 otherwise."""
+    out. Returns 1 for an insertion, 2 for a key update, 0 otherwise.
+
+    A queued u whose key grew keeps its old key: a queued key need only be a lower bound
+    of the cell's key, as k_m makes it anyway (:func:`compute` re-keys a popped cell
+    whose key is stale instead of expanding it), so the cells expanded are the same,
+    in the same order, and a cell that never reaches the top is never moved down."""
     if f.g[u] != f.rhs[u]:
         k1, k2 = _key(f, rule, ends, u)
         if kh.pos[u] >= 0:
-            keyed_update(kh, u, k1, k2)
-            return 2
+            q1, q2 = keyed_key(kh, u)
+            if _less(k1, k2, q1, q2):
+                keyed_update(kh, u, k1, k2)
+                return 2
+            return 0
         keyed_push(kh, u, k1, k2)
         return 1
     if kh.pos[u] >= 0:
@@ -306,7 +331,7 @@ def initialize(field, rule, ends, heap):
     alone in the (emptied) queue."""
     f = _field_pointers(field)
     kh = _heap_pointers(heap)
-    ends = Ends(*ends)
+    ends = ends_of(ends, field[3])
     rule = Rule(*rule)
     for i in range(field[4].shape[0]):
         f.g[i] = INF
@@ -316,6 +341,7 @@ def initialize(field, rule, ends, heap):
         f.rc[i] = NO_COUNTS
         f.onpath[i] = -1
     f.meta[0] = CLEAN
+    f.meta[1] = -1
     keyed_clear(kh)
     _set_rhs(f, rule, ends.source, 0.0, np.int64(0))
     _update_vertex(f, rule, ends, kh, np.int64(ends.source))
@@ -330,7 +356,7 @@ def compute(field, rule, ends, heap):
     expansions (a cell whose g had settled put back into the queue)."""
     f = _field_pointers(field)
     rule = Rule(*rule)
-    ends = Ends(*ends)
+    ends = ends_of(ends, field[3])
     kh = _heap_pointers(heap)
     g, rhs = f.g, f.rhs
     cols = f.cols
@@ -340,13 +366,15 @@ def compute(field, rule, ends, heap):
     generated = 0
     pushes = 0
     reopened = 0
+    t1, t2 = _key(f, rule, ends, target)
+    tg, trhs = g[target], rhs[target]  # the target's key changes only with these
     while kh.size[0] > 0:
-        t1, t2 = _key(f, rule, ends, target)
-        top1 = kh.k1[0]
-        top2 = kh.k2[0]
+        if g[target] != tg or rhs[target] != trhs:
+            t1, t2 = _key(f, rule, ends, target)
+            tg, trhs = g[target], rhs[target]
+        top1, top2, u = keyed_top(kh)
         if not (_before_target(rule.exact, top1, top2, t1, t2) or rhs[target] > g[target]):
             break
-        u = np.int64(kh.hc[0])
         n1, n2 = _key(f, rule, ends, u)
         if _less(top1, top2, n1, n2):  # a stale key (k_m grew since): re-key, no expansion
             keyed_update(kh, u, n1, n2)
@@ -428,7 +456,7 @@ CLEAN = np.int64(1) << 62
 
 
 @njit(**INNER)
-def _walk(f, rule, ends, trail, togo, m, clean_below):
+def _walk(f, rule, ends, trail, togo, m, clean_below, dirty_above):
     """Walk from the target along :func:`_next_cell` until the source, or, where the
     values are exact, until a cell ``trail[j]`` of the last path (``f.onpath`` maps a
     cell to j, -1 elsewhere) whose g still equals ``togo[j]``, its cost to the source
@@ -436,14 +464,30 @@ def _walk(f, rule, ends, trail, togo, m, clean_below):
     cell changed since: those moves are all still legal). The trail's rest then costs
     what it did, which is the cell's distance now: it is a shortest path from there.
 
-    Returns (status, the walk's cells from the target, their count, j or -1)."""
+    The target's end of the trail is kept the same way: where the target is
+    ``trail[jt]`` and its distance is still ``togo[jt]``, the moves of ``trail[q:jt +
+    1]``, ``q = dirty_above + 1`` (the largest trail index near a change, plus one),
+    are all still legal and cost what they did; where ``trail[q]``'s g is still
+    ``togo[q]`` too, that piece is a shortest path to ``trail[q]`` (its cost is the
+    target's distance less ``trail[q]``'s), and the walk starts at ``trail[q]``.
+
+    Returns (status, the walk's cells from its start, their count, j or -1, q or -1
+    where the walk starts at the target, jt)."""
     n = f.rows * f.cols
     target = np.int64(ends.target)
     source = np.int64(ends.source)
     buf = np.empty(min(n, 64 + 2 * (f.rows + f.cols)), dtype=np.int64)  # doubled when full
-    buf[0] = target
-    count = 1
     cur = target
+    q = np.int64(-1)
+    jt = np.int64(-1)
+    if rule.exact and m > 0 and dirty_above >= 0:
+        jt = np.int64(f.onpath[target])
+        if jt > dirty_above + 1 and togo[jt] == f.rc[target]:
+            if f.gc[trail[dirty_above + 1]] == togo[dirty_above + 1]:
+                q = dirty_above + 1
+                cur = trail[q]
+    buf[0] = cur
+    count = 1
     while cur != source:
         if rule.exact and m > 0:
             j = np.int64(f.onpath[cur])
@@ -451,10 +495,10 @@ def _walk(f, rule, ends, trail, togo, m, clean_below):
             # g on the walk's other cells (the walk is a shortest path: their g is exact)
             here = f.rc[cur] if cur == target else f.gc[cur]
             if j >= 0 and j < clean_below and togo[j] == here:
-                return FOUND, buf, count, j
+                return FOUND, buf, count, j, q, jt
         cur = _next_cell(f, rule, cur)
         if cur < 0 or count >= n:
-            return BROKEN, buf, count, np.int64(-1)
+            return BROKEN, buf, count, np.int64(-1), q, jt
         if count == buf.shape[0]:
             grown = np.empty(min(n, 2 * count), dtype=np.int64)
             for i in range(count):
@@ -462,32 +506,54 @@ def _walk(f, rule, ends, trail, togo, m, clean_below):
             buf = grown
         buf[count] = cur
         count += 1
-    return FOUND, buf, count, np.int64(-1)
+    return FOUND, buf, count, np.int64(-1), q, jt
 
 
 @njit(**INNER)
-def _retrail(f, rule, trail, togo, m, buf, count, j):
+def _retrail(f, rule, trail, togo, m, buf, count, j, q, jt):
     """The new trail (source first): ``trail[:j + 1]`` kept (j = -1: none), then the
-    walk ``buf[:count]`` from its end back to the target (``buf[count - 1]`` is
+    walk ``buf[:count]`` from its end back to its start (``buf[count - 1]`` is
     ``trail[j]`` where j >= 0, the source otherwise), with the costs to the source
-    (``togo``) and ``f.onpath`` updated; the old trail's cells past j leave it. Returns
-    (trail, togo, length), the arrays grown where they lacked room."""
+    (``togo``) and ``f.onpath`` updated; then, where the walk started at ``trail[q]``
+    (q >= 0: ``buf[0]``), the kept piece ``trail[q:jt + 1]`` up to the target
+    ``trail[jt]``, moved to follow the walk, its costs unchanged (:func:`_walk`). The
+    old trail's other cells leave it. Returns (trail, togo, length), the arrays grown
+    where they lacked room."""
     cols = f.cols
-    for i in range(j + 1, m):
+    keep = q >= 0
+    for i in range((jt + 1) if keep else (j + 1), m):
         f.onpath[trail[i]] = -1
+    if keep:
+        for i in range(j + 1, q):
+            f.onpath[trail[i]] = -1
     first = 1 if j >= 0 else 0  # buf[count - 1] is trail[j], kept
-    size = j + 1 + count - first
+    last = 1 if keep else 0  # buf[0] is trail[q], moved with the kept piece
+    walked = count - first - last  # the walk's cells written between
+    at_piece = j + 1 + walked  # where trail[q] goes
+    size = at_piece + (jt - q + 1) if keep else at_piece
     if size > trail.shape[0]:
         cap = max(size, 2 * trail.shape[0])
         grown = np.empty(cap, dtype=np.int64)
         grown_togo = np.empty(cap, dtype=np.int64)
-        for i in range(j + 1):
+        for i in range(m):
             grown[i] = trail[i]
             grown_togo[i] = togo[i]
         trail = grown
         togo = grown_togo
+    if keep:  # move the kept piece first (its old place may overlap the walk's new one)
+        shift = at_piece - q
+        if shift > 0:
+            for i in range(jt, q - 1, -1):
+                trail[i + shift] = trail[i]
+                togo[i + shift] = togo[i]
+                f.onpath[trail[i]] = i + shift
+        elif shift < 0:
+            for i in range(q, jt + 1):
+                trail[i + shift] = trail[i]
+                togo[i + shift] = togo[i]
+                f.onpath[trail[i]] = i + shift
     at = j + 1
-    for i in range(count - 1 - first, -1, -1):
+    for i in range(count - 1 - first, last - 1, -1):
         cell = buf[i]
         trail[at] = cell
         togo[at] = 0 if at == 0 else togo[at - 1] + _step_counts(rule, trail[at - 1], cell,
@@ -498,7 +564,31 @@ def _retrail(f, rule, trail, togo, m, buf, count, j):
 
 
 @njit(**INNER)
-def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
+def _new_trail(f, rule, ends, trail, togo, m):
+    """The walk of :func:`_walk` after a search, kept as the new trail where the values
+    are exact (the trail is dropped otherwise, and where no path was found), the trail
+    then clean (``Field.meta``). Returns (status, the walk's cells from the target,
+    their count, trail, togo, trail length): the path from the target is
+    ``buf[:count]``, or with exact values the trail ``trail[:m]`` read backwards."""
+    if f.rhs[ends.target] == INF:
+        status, buf, count = NOT_FOUND, trail, np.int64(0)
+        j = q = jt = np.int64(-1)
+    else:
+        status, buf, count, j, q, jt = _walk(f, rule, ends, trail, togo, m, f.meta[0],
+                                             f.meta[1])
+    if status != FOUND or not rule.exact:
+        for i in range(m):  # the trail is dropped
+            f.onpath[trail[i]] = -1
+        m = 0
+    else:
+        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j, q, jt)
+    f.meta[0] = CLEAN
+    f.meta[1] = -1
+    return status, buf, count, trail, togo, m
+
+
+@njit(**INNER)
+def _read_plan(f, rule, ends, costed, trail, togo, m):
     """The path after the search, from the robot's cell: the walk of :func:`_walk`
     (joined with the last path where it can), kept as the trail (exact values; on a
     costmap none is kept). Returns (status, path as (row, col) rows, its cost, its
@@ -509,21 +599,10 @@ def _read_plan(f, rule, ends, costed, trail, togo, m, clean_below):
     cost (:func:`~astar_study.kernels.paths.path_metrics`' sums), or on a costmap
     (``costed``) the moves' costs in path order."""
     cols = f.cols
-    if f.rhs[ends.target] == INF:
-        status, buf, count, j = NOT_FOUND, trail, np.int64(0), np.int64(-1)
-    else:
-        status, buf, count, j = _walk(f, rule, ends, trail, togo, m, clean_below)
-    if status != FOUND or not rule.exact:
-        for i in range(m):  # the trail is dropped
-            f.onpath[trail[i]] = -1
-        m = 0
+    status, buf, count, trail, togo, m = _new_trail(f, rule, ends, trail, togo, m)
     if status != FOUND:
         return status, np.empty((0, 2), dtype=np.int64), INF, INF, trail, togo, m
-    if rule.exact:
-        trail, togo, m = _retrail(f, rule, trail, togo, m, buf, count, j)
-        size = m
-    else:
-        size = count
+    size = m if rule.exact else count
     path = np.empty((size, 2), dtype=np.int64)
     straight = 0.0
     diagonal = 0.0
@@ -559,12 +638,11 @@ def plan(field, rule, ends, heap, trail, togo, m):
     """:func:`compute`, then the path (:func:`_read_plan`, from the trail of the last
     plan, ``trail[:m]`` and its costs to the source ``togo``), in one call: (the four
     counts of :func:`compute`, status, path, cost, length, trail, togo, m). The trail
-    is then clean (``Field.meta[0] = CLEAN``) until an update changes cells near it."""
+    is then clean (``Field.meta``) until an update changes cells near it."""
     counts = compute(field, rule, ends, heap)
     f = _field_pointers(field)
     status, path, cost, length, trail, togo, m = _read_plan(
-        f, Rule(*rule), Ends(*ends), has_costs(field[1]), trail, togo, m, f.meta[0])
-    f.meta[0] = CLEAN
+        f, Rule(*rule), ends_of(ends, field[3]), has_costs(field[1]), trail, togo, m)
     return counts, status, path, cost, length, trail, togo, m
 
 
@@ -586,7 +664,7 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
     block). The caller has updated k_m first (Fig. 4, before the edge updates)."""
     f = _field_pointers(field)
     rule = Rule(*rule)
-    ends = Ends(*ends)
+    ends = ends_of(ends, field[3])
     kh = _heap_pointers(heap)
     rows, cols = f.rows, f.cols
     k = cells.shape[0]
@@ -607,17 +685,29 @@ def update(field, rule, ends, heap, cells, blocked, robot, force):
         count += changed[i]
         f.blocked[x] = v
     for i in range(k):
-        if not changed[i]:
-            continue
-        xr = cells[i, 0]
-        xc = cells[i, 1]
-        for r in range(max(xr - 1, 0), min(xr + 2, rows)):
-            for c in range(max(xc - 1, 0), min(xc + 2, cols)):
-                s = np.int64(r * cols + c)
-                if rule.exact and 0 <= f.onpath[s] < f.meta[0]:  # a move of the trail
-                    f.meta[0] = f.onpath[s]  # near the change may have lost legality
-                if s != ends.source:
-                    v, vc = _best_rhs(f, rule, s)
-                    _set_rhs(f, rule, s, v, vc)
-                _update_vertex(f, rule, ends, kh, s)
+        if changed[i]:
+            _requeue_block(f, rule, ends, kh, cells[i, 0] * cols + cells[i, 1])
     return UPDATED, np.int64(count)
+
+
+@njit(**INNER)
+def _requeue_block(f, rule, ends, kh, x):
+    """After cell ``x`` of the known map changed (written by the caller): recompute the
+    rhs of its 3 x 3 block and requeue it (:func:`update`), and note the smallest trail
+    index near it (``Field.meta``)."""
+    rows, cols = f.rows, f.cols
+    xr = x // cols
+    xc = x % cols
+    for r in range(max(xr - 1, 0), min(xr + 2, rows)):
+        for c in range(max(xc - 1, 0), min(xc + 2, cols)):
+            s = np.int64(r * cols + c)
+            if rule.exact and f.onpath[s] >= 0:  # a move of the trail near the change
+                f.meta[0] = min(f.meta[0], f.onpath[s])  # may have lost legality
+                f.meta[1] = max(f.meta[1], f.onpath[s])
+            if s == ends.source:
+                continue  # (rhs 0 and g as they were: as consistent as it was)
+            v, vc = _best_rhs(f, rule, s)
+            if v == f.rhs[s]:
+                continue  # (its queue entry, if any, still holds a lower bound of its key)
+            _set_rhs(f, rule, s, v, vc)
+            _update_vertex(f, rule, ends, kh, s)
