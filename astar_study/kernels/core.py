@@ -211,6 +211,7 @@ class Priority(NamedTuple):
     heuristic: int
     gr: int  # the goal's row and column
     gc: int
+    h_scale: float  # the factor on h: the smallest cell cost where costed, else 1.0
 
 
 class Node(NamedTuple):
@@ -228,8 +229,9 @@ class Node(NamedTuple):
 
 
 @njit(inline="always")
-def _priority(rule, goal, cols, costed):
-    """The search's :class:`Priority` (``costed``: moves cost their cells' costs)."""
+def _priority(rule, goal, cols, costed, h_scale):
+    """The search's :class:`Priority` (``costed``: moves cost their cells' costs; h is
+    times ``h_scale``)."""
     exact = rule.step_cost == StepCost.OCTILE and not rule.priority_unit and not costed
     exact_f = counts_priority(rule.step_cost, rule.priority_unit, rule.heuristic,
                               rule.g_coef, rule.weight, rule.hp_coef) and not costed
@@ -239,7 +241,7 @@ def _priority(rule, goal, cols, costed):
     pi = np.int64(rule.hp_coef) if exact_f else np.int64(0)
     return Priority(exact, exact_f, gi, wi, pi, 1.0 / q, rule.g_coef, rule.weight,
                     rule.hp_coef, rule.priority_unit, rule.step_cost, rule.heuristic,
-                    goal // cols, goal % cols)
+                    goal // cols, goal % cols, h_scale)
 
 
 @njit(inline="always")
@@ -269,9 +271,9 @@ def _g_of(pri, g, gbits, u):
 
 
 @njit(inline="always")
-def _node(pri, g, gbits, ux, cols, h_scale):
-    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded; ``h_scale``:
-    the factor on h (1.0 but on a costmap, where h is a float formula)."""
+def _node(pri, g, gbits, ux, cols):
+    """The :class:`Node` of cell ``ux`` (unsigned), about to be expanded (h times
+    ``pri.h_scale``: 1.0 but on a costmap, where h is a float formula)."""
     r = np.int64(ux // np.uint64(cols))
     c = np.int64(ux % np.uint64(cols))
     sg = np.int64(0)
@@ -289,7 +291,7 @@ def _node(pri, g, gbits, ux, cols, h_scale):
         sh, dh = heuristic_counts(pri.heuristic, r, c, pri.gr, pri.gc)
         hx = octile_value(sh, dh)
     else:
-        hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc) * h_scale
+        hx = heuristic(pri.heuristic, r, c, pri.gr, pri.gc) * pri.h_scale
     return Node(r, c, gx, hx, sg, dg, sh, dh)
 
 
@@ -314,16 +316,16 @@ def _child_g(pri, x, dr, dc, cost_rule, cp, ux, uy):
 
 
 @njit(inline="always")
-def _child_f(pri, x, yr, yc, gy, dd, h_scale):
+def _child_f(pri, x, yr, yc, gy, dd):
     """(h, f before V) of X's neighbour (yr, yc) reached with g ``gy`` (``dd``: from
     :func:`_child_g`): from the counts of g, h and h(X) where ``pri.exact_f``, else the
-    formula of the module docstring in floats, with h times ``h_scale``."""
+    formula of the module docstring in floats, with h times ``pri.h_scale``."""
     if pri.exact_f:
         sh, dh = heuristic_counts(pri.heuristic, yr, yc, pri.gr, pri.gc)
         f = priority_from_counts(pri.gi, pri.wi, pri.pi, x.sg + 1 - dd, x.dg + dd, sh, dh,
                                  x.sh, x.dh, pri.inv_q)
         return octile_value(sh, dh), f
-    hy = heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc) * h_scale
+    hy = heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc) * pri.h_scale
     return hy, pri.g_coef * gy + pri.weight * (hy + pri.hp_coef * x.h)
 
 
@@ -361,11 +363,10 @@ def _moves(bu, mark, closed_s, rows, cols, ux, x, corner, conn_bits, skip_closed
 
 
 @njit(**INNER)
-def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp, h_scale):
+def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp):
     """The modified A*'s optimal child P of X and the expansion's penalty V (thesis
     §4.5): (V, P's cell, -1 if none). A min_f child's f is the loop's
-    (:func:`_child_g`, :func:`_child_f`, with the search's ``cost_rule``, ``cp`` and
-    ``h_scale``).
+    (:func:`_child_g`, :func:`_child_f`, with the search's ``cost_rule`` and ``cp``).
     A call, not part of the search loop: it runs only for modified_astar, and out of the
     loop it compiles faster."""
     v = v_unit * x.h
@@ -391,7 +392,7 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp, h_sca
         if rule.child_rule == ChildRule.MIN_F:
             gy, dd = _child_g(pri, x, dr, dc, cost_rule, cp, np.uint64(x.r * q.cols + x.c),
                               np.uint64(y))
-            _, val = _child_f(pri, x, yr, yc, gy, dd, h_scale)
+            _, val = _child_f(pri, x, yr, yc, gy, dd)
         else:  # (unscaled: a factor h_scale > 0 keeps the order)
             val = heuristic(rule.heuristic, yr, yc, pri.gr, pri.gc)
         if val < best:  # strict: the first in neighbour order wins ties
@@ -406,30 +407,29 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp, h_sca
 
 
 @njit(**INNER)
-def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f, h_scale):
+def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f):
     """Trace row ``ntr``: event ``kind`` (pop, or goal on expansion) of ``cell``, X, its
-    parent's h times ``h_scale``. A call, not inlined: it runs only when tracing."""
+    parent's h times ``pri.h_scale``. A call, not inlined: it runs only when tracing."""
     px = parent_of(pmove, cell, cols)
     hp = 0.0
     if px >= 0:
-        hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc) * h_scale
+        hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc) * pri.h_scale
     _record(tr, ntr, kind, cell, px, x.g, x.h, hp, v, f)
 
 
 @njit(inline="always")
-def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr, trace,
-                costed, h_scale):
+def _open_start(q, rule, pri, cells, ol, queue, heap, lists, open_s, tr, trace, keyed):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
     ``ol`` the open list's pointers (queues.pointers) of the ``queue`` best_first's
     ``heap`` and ``lists`` allow (under ``heap``, the heap's one entry: a costed search's
-    own open list starts from it, best_first), and trace its push (and its goal
-    event if it is the goal) in ``tr``; h is times ``h_scale``, and ``costed`` searches
-    keep ``live`` keys. Returns (h(start), f(start), the queue's first level or ring
-    position, trace rows written)."""
+    own open list starts from it, :func:`_costed_start`), and trace its push (and its
+    goal event if it is the goal) in ``tr``; h is times ``pri.h_scale``, and ``keyed``
+    searches keep ``live`` keys. Returns (h(start), f(start), the queue's first level or
+    ring position, trace rows written)."""
     start = q.start
     sr = start // q.cols
     sc = start % q.cols
-    h0 = heuristic(rule.heuristic, sr, sc, pri.gr, pri.gc) * h_scale
+    h0 = heuristic(rule.heuristic, sr, sc, pri.gr, pri.gc) * pri.h_scale
     f0 = rule.weight * h0
     if pri.exact_f:
         sh, dh = heuristic_counts(rule.heuristic, sr, sc, pri.gr, pri.gc)
@@ -442,8 +442,8 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr,
     cells.mark[start] = open_s
     if trace is not None and trace:
         cells.vcell[start] = 0.0
-    if costed or not stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule):
-        cells.live[start] = 0  # else live is a 1-cell stand-in (workspace_arrays)
+    if keyed:
+        cells.live[start] = 0  # else live may be a 1-cell stand-in (workspace_arrays)
     tie = rule.tie_break
     level = np.int64(0)
     if heap is not None:  # the heap's one entry (what _heap_push writes into an empty heap)
@@ -457,8 +457,9 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr,
         else:  # the bucket queue
             level = np.int64(f0)
             by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
-            bucket_start(ol, levels, start, level, np.int64(h0) if by_h else np.int64(0),
-                         tie == TieBreak.LIFO, np.int64(RING - 1))
+            bucket_start(ol, q.rows + q.cols + 1, start, level,
+                         np.int64(h0) if by_h else np.int64(0), tie == TieBreak.LIFO,
+                         np.int64(RING - 1))
     ntr = 0
     if trace is not None and trace:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, f0)
@@ -468,6 +469,98 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, levels, open_s, tr,
                     f0)
             ntr = 2
     return h0, f0, level, ntr
+
+
+class CostedQueue(NamedTuple):
+    """A costed search's own open list, fixed for one search (:func:`_costed_open_list`):
+    the costed bucket queue (:func:`~astar_study.kernels.queues.costed_ring`) or the band
+    queue (:func:`~astar_study.kernels.queues.band_scale`)."""
+
+    bucket: bool  # the costed bucket queue, else the band queue (or neither: the heap)
+    levels: int  # the bucket queue's lists per level (rows + cols + 1: one per h)
+    rmask: int  # its levels less one
+    scale: float  # the band queue's bands per unit of f (0.0 for the bucket queue)
+    h_scale: float  # the factor on h: a bucket queue's list is h / h_scale, a whole number
+    by_h: bool  # lists by h (larger_g and smaller_h ties), else one list per level
+    lifo: bool  # LIFO ties
+
+
+@njit(inline="always")
+def _costed_open_list(costs, rule, blocked, pri, olist, levels):
+    """The open list of a search on a costmap (``costs``) whose rule is ``rule``: the
+    costed bucket queue where the costs are whole numbers and :func:`bucket_ok`'s rule
+    holds, else the band queue where f has no h(parent) term or V, else the heap (module
+    docstring). Returns (its :class:`~astar_study.kernels.queues.Queue`, ``olist`` with
+    its own lists where it has some, its bitmap of non-empty lists (bucket_arrays), its
+    :class:`CostedQueue`)."""
+    costed = costs.on and not pri.unit
+    ring = np.int64(0)  # the costed bucket queue's levels, or 0
+    scale = 0.0  # the band queue's bands per unit of f, or 0
+    if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
+        ring = costed_ring(costs.cells, blocked, pri.h_scale, levels)
+    if costed and ring == 0 and rule.hp_coef == 0.0 and rule.child_rule == CHILD_NONE:
+        g_step = rule.g_coef * (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0)
+        scale = band_scale(costs.cells, blocked, g_step, 2.0 * rule.weight * pri.h_scale)
+    bh, bt, bc, bm, bits = (bucket_arrays(ring, levels) if ring > 0 else
+                            bucket_arrays(BANDS if scale > 0.0 else 0, 1))
+    queue = Queue.HEAP
+    if ring > 0:
+        queue = Queue.BUCKET
+    elif scale > 0.0:
+        queue = Queue.BANDS
+    if ring > 0 or scale > 0.0:  # (the heap's arrays, with lists of its own)
+        olist = OpenList(olist.hf, olist.ht, olist.hs, olist.hc, bh, bt, bc, bm)
+    tie = rule.tie_break
+    cq = CostedQueue(ring > 0, levels, ring - 1 if ring > 0 else np.int64(RING - 1), scale,
+                     pri.h_scale, tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H,
+                     tie == TieBreak.LIFO)
+    return queue, olist, bits, cq
+
+
+@njit(inline="always")
+def _costed_start(ol, bits, cq, start, f0, h0, level):
+    """Start a costed search's own open list (``ol``, pointers; ``bits``, the pointer of
+    its bitmap; ``cq``, its :class:`CostedQueue`) from the heap's one entry that
+    :func:`_open_start` wrote for ``start`` at f ``f0`` and h ``h0``. Returns (the first
+    level: ``level`` where not the bucket queue, the band queue's state)."""
+    if cq.bucket:  # the costed bucket queue, and its bitmap of non-empty lists
+        level = np.int64(f0)
+        hb = np.int64(h0 / cq.h_scale) if cq.by_h else np.int64(0)  # (exact: costed_ring)
+        bucket_start(ol, cq.levels, start, level, hb, cq.lifo, cq.rmask)
+        bucket_mark(bits, level, hb, cq.levels, cq.rmask)
+    state = (np.int64(0), np.int64(-1), np.int64(1))  # the band queue's (band_start)
+    if cq.scale > 0.0:  # (its cell, f and tie key written as the heap's)
+        state = band_start(ol, f0, cq.scale)
+    return level, state
+
+
+@njit(inline="always")
+def _costed_pop(ol, bits, cq, level, state, size, in_queue):
+    """Take the next entry of a costed search's own open list (:func:`_costed_start`'s
+    arguments): the costed bucket queue's, with its bitmap, or the band queue's, with its
+    ``state``. Returns (its live key: the band queue's entry, 0 on the bucket queue; its
+    f; its cell; ``level``, ``state``, ``size`` and ``in_queue`` after it)."""
+    if cq.bucket:
+        e, level = bucket_pop_bits(ol, bits, level, cq.levels, cq.rmask)
+        return np.int64(0), float(level), ol.hc[np.uint64(e)], level, state, size, in_queue - 1
+    key, f, x, state = band_pop(ol, state, cq.lifo)
+    return key, f, x, level, state, size - 1, in_queue
+
+
+@njit(inline="always")
+def _costed_push(ol, bits, cq, e, y, fy, tie, hy, state, in_queue):
+    """Put cell ``y`` at f ``fy`` (tie key ``tie``, h ``hy``) in a costed search's own
+    open list (:func:`_costed_pop`'s arguments): as entry ``e`` of the costed bucket
+    queue (its f and h / h_scale are integers: costed_ring), or in the band queue.
+    Returns (the entry's live key: the band queue's entry, 0 on the bucket queue, which
+    tells stale entries by f; ``state`` and ``in_queue`` after it)."""
+    if cq.bucket:
+        hb = np.int64(hy / cq.h_scale) if cq.by_h else np.int64(0)
+        bucket_push(ol, e, y, np.int64(fy), hb, cq.lifo, cq.levels, cq.rmask)
+        bucket_mark(bits, np.int64(fy), hb, cq.levels, cq.rmask)
+        return np.int64(0), state, in_queue + 1
+    key, state = band_push(ol, fy, tie, y, state, cq.scale)
+    return key, state, in_queue
 
 
 @njit(**JIT)
@@ -581,11 +674,10 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
         cp = pointer(costs.cells)
         cost_rule = (costs.on, costs.mean)  # (_child_g: no array in it)
         costed = costs.on and not rule.priority_unit
-        if costed:
-            h_scale = costs.h_scale
+        h_scale = costs.h_scale if costed else 1.0
     else:
         cost_rule = None
-    pri = _priority(rule, goal, cols, costed)
+    pri = _priority(rule, goal, cols, costed, h_scale)
     # The caller passes lists only where queue_of(rule) is the bucket or the layered queue,
     # and never with a costmap on (float sums of cell costs are neither counts nor
     # integers: the heap, module docstring). Under heap, a costed search takes its own
@@ -598,24 +690,9 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
-        ring = np.int64(0)  # the costed bucket queue's levels, or 0
-        scale = 0.0  # the band queue's bands per unit of f, or 0
-        if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
-            ring = costed_ring(costs.cells, blocked, h_scale, levels)
-        if costed and ring == 0 and rule.hp_coef == 0.0 and rule.child_rule == CHILD_NONE:
-            g_step = rule.g_coef * (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0)
-            scale = band_scale(costs.cells, blocked, g_step, 2.0 * rule.weight * h_scale)
-        bh, bt, bc, bm, bbits = (bucket_arrays(ring, levels) if ring > 0 else
-                                 bucket_arrays(BANDS if scale > 0.0 else 0, 1))
-        if ring > 0:
-            queue = Queue.BUCKET
-            rmask = ring - 1
-        elif scale > 0.0:
-            queue = Queue.BANDS
-        if ring > 0 or scale > 0.0:  # (the heap's arrays, with lists of its own)
-            olist = OpenList(olist.hf, olist.ht, olist.hs, olist.hc, bh, bt, bc, bm)
+        queue, olist, bbits, cq = _costed_open_list(costs, rule, blocked, pri, olist, levels)
+        rmask = cq.rmask
     bucket = queue == Queue.BUCKET
-    bands = queue == Queue.BANDS
     layered = queue == Queue.LAYERED
     monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
     by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and (bucket or not costed)
@@ -631,16 +708,9 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     lid = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.int64)
 
     h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(olist), queue, heap,
-                                     lists, levels, open_s, tr, trace, costed, h_scale)
+                                     lists, open_s, tr, trace, not by_f)
     if costs is not None:  # a costed open list's start, from the heap's one entry written
-        if ring > 0:  # the costed bucket queue, and its bitmap of non-empty lists
-            level = np.int64(f0)
-            hb = np.int64(h0 / h_scale) if by_h else np.int64(0)  # (exact: costed_ring)
-            bucket_start(pointers(olist), levels, start, level, hb, lifo, rmask)
-            bucket_mark(pointer(bbits), level, hb, levels, rmask)
-        state = (np.int64(0), np.int64(-1), np.int64(1))  # the band queue's (band_start)
-        if bands:  # (its cell, f and tie key written as the heap's)
-            state = band_start(pointers(olist), f0, scale)
+        level, state = _costed_start(pointers(olist), pointer(bbits), cq, start, f0, h0, level)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
     # scale, and V is taken as 0 (only start == goal or the zero heuristic). On a
     # costmap V is in cost units, times the smallest cost as h is, so that scaling every
@@ -672,19 +742,10 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
             x = np.int32(0)  # the popped cell and its f (set by one queue's code below)
             f = 0.0
             if heap is not None:  # (decided when it compiles, as the lists test: see heap)
-                popped = False
-                if costs is not None:  # a costed search's own open list, if it has one
-                    if ring > 0:  # the costed bucket queue, with its bitmap
-                        e, level = bucket_pop_bits(ol, pointer(bbits), level, levels, rmask)
-                        in_queue -= 1
-                        x = ol.hc[np.uint64(e)]
-                        f = float(level)
-                        popped = True
-                    elif bands:  # the band queue, with its state
-                        key, f, x, state = band_pop(ol, state, lifo)
-                        size -= 1
-                        popped = True
-                if not popped:
+                if costs is not None and queue != Queue.HEAP:  # a costed search's own list
+                    key, f, x, level, state, size, in_queue = _costed_pop(
+                        ol, pointer(bbits), cq, level, state, size, in_queue)
+                else:
                     key = ol.hs[0]
                     f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
                     size -= 1
@@ -720,16 +781,16 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                 continue
             mark[ux] = closed_s
             expanded += 1
-            xn = _node(pri, pointer(g), gbits, ux, cols, h_scale)
+            xn = _node(pri, pointer(g), gbits, ux, cols)
             if trace is not None and trace:
                 _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
-                                 vcell[x], f, h_scale)
+                                 vcell[x], f)
                 ntr += 1
             if rule.goal_test == GoalTest.EXPAND and x == goal:
                 status = FOUND
                 if trace is not None and trace:
                     _record_expanded(tr, ntr, EV_GOAL_T, np.int64(x), xn, pmove, pri, cols,
-                                     vcell[x], f, h_scale)
+                                     vcell[x], f)
                     ntr += 1
                 break
 
@@ -739,7 +800,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
             p_child = -1
             if heap is not None and rule.child_rule != ChildRule.NONE:
                 v, p_child = _optimal_child(q, rule, pri, xn, mark, closed_s, v_unit,
-                                            cost_rule, cp, h_scale)
+                                            cost_rule, cp)
 
             moves = _moves(bu, pointer(mark), closed_s, rows, cols, ux, xn,
                            rule.corner_cutting, conn_bits, monotone)
@@ -764,7 +825,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     continue
                 if monotone:  # past the rejection every monotone neighbour is written
                     pmove[uy] = k  # (none is closed, and g decides): k dies here
-                hy, fbase = _child_f(pri, xn, yr, yc, gy, dd, h_scale)
+                hy, fbase = _child_f(pri, xn, yr, yc, gy, dd)
                 if seen == 0:
                     vy = v if y != p_child else 0.0
                     fy = fbase + vy
@@ -795,27 +856,16 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     _record(tr, ntr, kind, np.int64(y), np.int64(x), gy, hy, xn.h, vy, fy)
                     ntr += 1
                 if heap is not None:  # (decided when it compiles: see heap)
-                    on_ring = False  # pushed on the costed bucket queue
-                    if costs is not None:  # (its f and h / h_scale are integers: costed_ring)
-                        if ring > 0:
-                            hb = np.int64(hy / h_scale) if by_h else np.int64(0)
-                            bucket_push(ol, size, y, np.int64(fy), hb, lifo, levels, rmask)
-                            bucket_mark(pointer(bbits), np.int64(fy), hb, levels, rmask)
-                            in_queue += 1
-                            on_ring = True
-                    if not on_ring:  # the band queue or the heap: live keys
+                    if costs is not None and queue != Queue.HEAP:  # a costed search's own
+                        key, state, in_queue = _costed_push(
+                            ol, pointer(bbits), cq, size, y, fy, tie_key(rule.tie_break, gy, hy),
+                            hy, state, in_queue)
+                    else:
                         key = -seq if lifo else seq  # (push_entry's steps)
-                        pushed = False
-                        if costs is not None:  # (the band queue: the entry is the key)
-                            if bands:
-                                key, state = band_push(ol, fy, tie_key(rule.tie_break, gy, hy),
-                                                       y, state, scale)
-                                pushed = True
-                        if not pushed:
-                            _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
-                                       tie_key(rule.tie_break, gy, hy), key, y)
-                        if not by_f:
-                            live[uy] = key
+                        _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,
+                                   tie_key(rule.tie_break, gy, hy), key, y)
+                    if not by_f:  # (never on the costed bucket queue: it tells by f)
+                        live[uy] = key
                     size += 1
                 if lists is not None:
                     if bucket:  # f and h are integers here (bucket_ok)
