@@ -409,12 +409,14 @@ def _optimal_child(q, rule, pri, x, mark, closed_s, v_unit, cost_rule, cp):
 @njit(**INNER)
 def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f):
     """Trace row ``ntr``: event ``kind`` (pop, or goal on expansion) of ``cell``, X, its
-    parent's h times ``pri.h_scale``. A call, not inlined: it runs only when tracing."""
+    parent's h times ``pri.h_scale``; returns the rows written, ``ntr + 1``. A call, not
+    inlined: it runs only when tracing."""
     px = parent_of(pmove, cell, cols)
     hp = 0.0
     if px >= 0:
         hp = heuristic(pri.heuristic, px // cols, px % cols, pri.gr, pri.gc) * pri.h_scale
     _record(tr, ntr, kind, cell, px, x.g, x.h, hp, v, f)
+    return ntr + 1
 
 
 @njit(inline="always")
@@ -469,6 +471,65 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, open_s, tr, trace, 
                     f0)
             ntr = 2
     return h0, f0, level, ntr
+
+
+@njit(inline="always")
+def _cost_terms(costs, rule):
+    """What the loop reads of a costmap ``costs`` (:class:`Costs`): :func:`_child_g`'s
+    ``cost_rule`` (whether moves pay cell costs, the mean rule: no array in it) and
+    ``cp`` (the pointer of the cell costs), whether moves cost their cells' costs in g
+    (the costmap on, and not BFS's unit moves), and the factor on h (the smallest cell
+    cost where they do, else 1.0)."""
+    costed = costs.on and not rule.priority_unit
+    return ((costs.on, costs.mean), pointer(costs.cells), costed,
+            costs.h_scale if costed else 1.0)
+
+
+@njit(inline="always")
+def _stale(mark, fv, live, ux, closed_s, by_f, monotone, f, key):
+    """Whether the entry just popped for cell ``ux`` (unsigned), at f ``f`` with live key
+    ``key``, is stale: its cell closed since, or improved since, told by f where ``by_f``
+    (``fv``: fval), else by the cell's latest key (``live``; all three pointers). In the
+    bucket and layered queues (``monotone``) an open cell popped is never stale: f = g +
+    h with h consistent, so its newer entries have a smaller f and popped first."""
+    if mark[ux] == closed_s:
+        return True
+    if by_f:
+        return not monotone and f != fv[ux]
+    return key != live[ux]
+
+
+@njit(inline="always")
+def _event(rule, seen, y, p_child, v, fbase, cmp_g, fv, uy):
+    """What the loop does with X's neighbour Y (cell ``y``, ``uy`` unsigned), ``seen`` 0
+    (unseen), 1 (open) or 2 (closed) and not rejected on g: (EV_PUSH, EV_UPDATE,
+    EV_REOPEN, or -1 for nothing: not improved on f where not ``cmp_g``, or closed and
+    ``rule.reopen`` off; Y's V; Y's f). ``fbase`` is its f before V (:func:`_child_f`);
+    V is ``v`` but on the optimal child ``p_child``, and on improved entries only where
+    ``rule.v_on_update``; ``fv`` is the pointer of fval."""
+    if seen == 0:
+        vy = v if y != p_child else 0.0
+        return EV_PUSH, vy, fbase + vy
+    vy = v if (rule.v_on_update and y != p_child) else 0.0
+    fy = fbase + vy
+    if not cmp_g and not fy < fv[uy]:  # (cmp_g: gy < g[y], tested by the loop)
+        return -1, vy, fy
+    if seen == 2:
+        return (EV_REOPEN if rule.reopen else -1), vy, fy
+    return EV_UPDATE, vy, fy
+
+
+@njit(inline="always")
+def _room(olist, tr, size, ntr, room, trace_on):
+    """:func:`~astar_study.kernels.queues.make_room` for the open list ``olist`` (an
+    :class:`~astar_study.kernels.queues.OpenList` of arrays) of ``size`` entries and the
+    trace ``tr`` of ``ntr`` rows: (``olist``, its heap replaced by larger arrays where it
+    needed room, the trace, whether the heap was replaced). Outside the hot loop."""
+    hf, ht, hs, hc, tr = make_room(olist.hf, olist.ht, olist.hs, olist.hc, tr, size, ntr,
+                                   room, trace_on)
+    grew = hf.shape[0] != olist.hf.shape[0]
+    return (OpenList(hf, ht, hs, hc, olist.bhead, olist.btail, olist.bcount, olist.bmin), tr,
+            grew)
 
 
 class CostedQueue(NamedTuple):
@@ -671,10 +732,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     h_scale = 1.0  # the factor on h: the smallest cell cost where costed
     cp = pointer(g)  # the costmap's cells (_child_g), where costs (else not read)
     if costs is not None:  # (decided when it compiles: the module docstring)
-        cp = pointer(costs.cells)
-        cost_rule = (costs.on, costs.mean)  # (_child_g: no array in it)
-        costed = costs.on and not rule.priority_unit
-        h_scale = costs.h_scale if costed else 1.0
+        cost_rule, cp, costed, h_scale = _cost_terms(costs, rule)
     else:
         cost_rule = None
     pri = _priority(rule, goal, cols, costed, h_scale)
@@ -769,29 +827,20 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     f = ol.hf[np.uint64(e)]
                     ng = 0
             ux = np.uint64(x)
-            if mark[ux] == closed_s:
-                continue  # stale entry: the cell was closed since
-            if by_f:
-                # Stale if the cell was improved since. In the bucket and layered queues
-                # an open cell popped is never stale: f = g + h with h consistent, so
-                # its newer entries have a smaller f and popped first.
-                if not monotone and f != fval[ux]:
-                    continue
-            elif key != live[ux]:
+            if _stale(pointer(mark), pointer(fval), pointer(live), ux, closed_s, by_f,
+                      monotone, f, key):
                 continue
             mark[ux] = closed_s
             expanded += 1
             xn = _node(pri, pointer(g), gbits, ux, cols)
             if trace is not None and trace:
-                _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
-                                 vcell[x], f)
-                ntr += 1
+                ntr = _record_expanded(tr, ntr, EV_POP_T, np.int64(x), xn, pmove, pri, cols,
+                                       vcell[x], f)
             if rule.goal_test == GoalTest.EXPAND and x == goal:
                 status = FOUND
                 if trace is not None and trace:
-                    _record_expanded(tr, ntr, EV_GOAL_T, np.int64(x), xn, pmove, pri, cols,
-                                     vcell[x], f)
-                    ntr += 1
+                    ntr = _record_expanded(tr, ntr, EV_GOAL_T, np.int64(x), xn, pmove, pri,
+                                           cols, vcell[x], f)
                 break
 
             # Modified A*: the optimal child P and this expansion's penalty V (§4.5);
@@ -826,23 +875,14 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                 if monotone:  # past the rejection every monotone neighbour is written
                     pmove[uy] = k  # (none is closed, and g decides): k dies here
                 hy, fbase = _child_f(pri, xn, yr, yc, gy, dd)
-                if seen == 0:
-                    vy = v if y != p_child else 0.0
-                    fy = fbase + vy
-                    kind = EV_PUSH
+                kind, vy, fy = _event(rule, seen, y, p_child, v, fbase, cmp_g, pointer(fval),
+                                      uy)
+                if kind < 0:
+                    continue
+                if kind == EV_PUSH:
                     generated += 1
-                else:
-                    vy = v if (rule.v_on_update and y != p_child) else 0.0
-                    fy = fbase + vy
-                    if not cmp_g and not fy < fval[uy]:  # (cmp_g: gy < g[y], tested above)
-                        continue
-                    if seen == 2:
-                        if not rule.reopen:
-                            continue
-                        reopened += 1
-                        kind = EV_REOPEN
-                    else:
-                        kind = EV_UPDATE
+                elif kind == EV_REOPEN:
+                    reopened += 1
                 if pri.exact:
                     gbits[uy] = pack_counts(xn.sg + 1 - dd, xn.dg + dd)
                 else:
@@ -889,11 +929,8 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     break
 
         if more:  # the heap replaced where it needed room (and its views, above)
-            hf, ht, hs, hc, tr = make_room(olist.hf, olist.ht, olist.hs, olist.hc, tr, size, ntr,
-                                           nnb, trace is not None and trace)
-            grown = grown or hf.shape[0] != olist.hf.shape[0]
-            olist = OpenList(hf, ht, hs, hc, olist.bhead, olist.btail, olist.bcount,
-                             olist.bmin)
+            olist, tr, grew = _room(olist, tr, size, ntr, nnb, trace is not None and trace)
+            grown = grown or grew
     # With compare on g the parents form a tree (g strictly drops along every pointer);
     # with compare on f a cycle is possible and reported (read_path).
     status, path, cost, length = read_path(status, pmove, start, goal, rows * cols, cols,
