@@ -111,6 +111,16 @@ def _keyed_move(kh, to, at):
     kh.pos[cell] = to
 
 
+@njit(inline="always")
+def _keyed_set(kh, i, k1, k2, cell):
+    """Write the entry (k1, k2, cell) at position ``i``."""
+    at = i * KEY_WORDS
+    kh.keys[at] = k1
+    kh.keys[at + 1] = k2
+    kh.cells[at + 2] = cell
+    kh.pos[cell] = i
+
+
 @njit(**INNER)
 def _keyed_up(kh, i, k1, k2, cell):
     """Put the entry (k1, k2, cell) at hole ``i`` and sift it up to its place."""
@@ -122,11 +132,7 @@ def _keyed_up(kh, i, k1, k2, cell):
             break
         _keyed_move(kh, i, up)
         i = up
-    at = i * KEY_WORDS
-    keys[at] = k1
-    keys[at + 1] = k2
-    cells[at + 2] = cell
-    kh.pos[cell] = i
+    _keyed_set(kh, i, k1, k2, cell)
 
 
 @njit(**INNER)
@@ -147,11 +153,7 @@ def _keyed_down(kh, i, k1, k2, cell):
             break
         _keyed_move(kh, i, c)
         i = c
-    at = i * KEY_WORDS
-    keys[at] = k1
-    keys[at + 1] = k2
-    cells[at + 2] = cell
-    kh.pos[cell] = i
+    _keyed_set(kh, i, k1, k2, cell)
 
 
 @njit(**INNER)

@@ -51,6 +51,19 @@ class Drive(NamedTuple):
 
 
 @njit(inline="always")
+def _sense_cell(true, known, s, out, vals, k):
+    """Copy the true state of cell ``s`` into ``known``; if it changed, record it as the
+    ``k``-th change (``out``, ``vals``). Returns the number of changes recorded."""
+    v = np.uint8(true[s])
+    if known[s] != v:
+        known[s] = v
+        out[k] = s
+        vals[k] = v
+        k += 1
+    return k
+
+
+@njit(inline="always")
 def _sense_disk(d, true, known, cell, out, vals):
     """Copy the true state of the cells within Chebyshev ``d.radius`` of ``cell`` into
     ``known`` (bytes); the changed ones, row by row, into ``out[:k]`` and their new
@@ -61,24 +74,7 @@ def _sense_disk(d, true, known, cell, out, vals):
     k = 0
     for y in range(max(r - d.radius, 0), min(r + d.radius + 1, d.rows)):
         for x in range(max(c - d.radius, 0), min(c + d.radius + 1, cols)):
-            s = y * cols + x
-            v = np.uint8(true[s])
-            if known[s] != v:
-                known[s] = v
-                out[k] = s
-                vals[k] = v
-                k += 1
-    return k
-
-
-@njit(inline="always")
-def _sense_cell(true, known, s, out, vals, k):
-    v = np.uint8(true[s])
-    if known[s] != v:
-        known[s] = v
-        out[k] = s
-        vals[k] = v
-        k += 1
+            k = _sense_cell(true, known, y * cols + x, out, vals, k)
     return k
 
 
