@@ -175,14 +175,22 @@ def _keyed_sink(kh, i, k1, k2, cell):
 
 
 @njit(inline="always")
+def _above_parent(kh, i, k1, k2, cell):
+    """Whether the entry (k1, k2, cell), put at hole ``i``, comes before the parent of
+    ``i`` (so it belongs higher up)."""
+    if i <= 1:
+        return False
+    u = (i >> 1) * KEY_WORDS
+    return _keyed_before(k1, k2, cell, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2])
+
+
+@njit(inline="always")
 def _keyed_place(kh, i, k1, k2, cell):
     """Put the entry (k1, k2, cell) at hole ``i`` and sift it to its place."""
-    if i > 1:
-        u = (i >> 1) * KEY_WORDS
-        if _keyed_before(k1, k2, cell, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2]):
-            _keyed_up(kh, i, k1, k2, cell)
-            return
-    _keyed_down(kh, i, k1, k2, cell)
+    if _above_parent(kh, i, k1, k2, cell):
+        _keyed_up(kh, i, k1, k2, cell)
+    else:
+        _keyed_down(kh, i, k1, k2, cell)
 
 
 @njit(**JIT)
@@ -209,12 +217,10 @@ def keyed_remove(kh, cell):
     if i != last:
         at = last * KEY_WORDS
         k1, k2, moving = kh.keys[at], kh.keys[at + 1], kh.cells[at + 2]
-        if i > 1:
-            u = (i >> 1) * KEY_WORDS
-            if _keyed_before(k1, k2, moving, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2]):
-                _keyed_up(kh, i, k1, k2, moving)
-                return
-        _keyed_sink(kh, i, k1, k2, moving)
+        if _above_parent(kh, i, k1, k2, moving):
+            _keyed_up(kh, i, k1, k2, moving)
+        else:
+            _keyed_sink(kh, i, k1, k2, moving)
 
 
 @njit(**JIT)
