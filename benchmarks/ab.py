@@ -1,6 +1,7 @@
 """A/B of two checkouts of astar_study: the same queries through both, alternated.
 
-    python benchmarks/ab.py OLD [NEW] [--rounds 7] [--processes] [--cases NAME ...]
+    python benchmarks/ab.py OLD [NEW] [--rounds 7] [--processes | --both-orders]
+        [--cases NAME ...]
 
 ``OLD`` and ``NEW`` are clones or worktrees of this repository (``NEW`` defaults to the
 checkout this script belongs to); make an old one with ``git worktree add /tmp/old
@@ -27,6 +28,11 @@ Two modes:
 - ``--processes``: each side in processes of its own (``PYTHONPATH`` its checkout, a Numba
   cache of its own), one per round and side, the order alternating. Nothing is shared, at
   the price of a noisier pairing.
+- ``--both-orders``: the in-process A/B twice, each in a fresh process, the second with
+  the two checkouts swapped between the slots; per case, the geometric mean of new / old
+  over the two orders. In one process the package loaded second can run up to 17 %
+  slower or faster than the first whatever its code (two copies of one checkout differ
+  so): a ratio from one order alone measures the slot as well as the code.
 
 Counts, moves and costs must be equal on both sides; a difference stops the run (exit
 status 1). Printed per case: the median new / old of the rounds and their range, the
@@ -40,6 +46,7 @@ import argparse
 import gc
 import importlib.util
 import json
+import math
 import os
 import shutil
 import statistics
@@ -161,38 +168,41 @@ def check_equal(name: str, a: list, b: list) -> None:
             raise SystemExit(f"{name}: old and new disagree: {qa} vs {qb}")
 
 
-def report(name: str, old: list, new: list) -> None:
-    """One line: per-round new/old (median, range), best/best wall and CPU, best times."""
+def report(name: str, old: list, new: list) -> dict:
+    """Print one line: per-round new/old (median, range), best/best wall and CPU, best
+    times; return the three ratios (``median``, ``wall``, ``cpu``)."""
     ratios = [n[0] / o[0] for o, n in zip(old, new)]
     bo, bn = min(t[0] for t in old), min(t[0] for t in new)
     co, cn = min(t[1] for t in old), min(t[1] for t in new)
     print(f"{name:22s} {statistics.median(ratios):7.3f} {min(ratios):6.3f}-"
           f"{max(ratios):.3f} {bn / bo:9.3f} {cn / co:8.3f} {1e3 * bo:9.2f} {1e3 * bn:9.2f}",
           flush=True)
+    return {"median": statistics.median(ratios), "wall": bn / bo, "cpu": cn / co}
 
 
 HEADER = (f"{'case':22s} {'new/old':>7s} {'range':>12s} {'best wall':>9s} {'best cpu':>8s} "
           f"{'old ms':>9s} {'new ms':>9s}")
 
 
-def in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> None:
+def in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> dict:
     # Numba's cache keys a function by its file, and pickles its module's name: entries
     # compiled here as ab_old / ab_new would be loaded (and fail) by astar_study from a
     # shared cache, so this process compiles into a cache of its own, removed after.
     cache = tempfile.mkdtemp(prefix="nc-ab-inprocess-")
     os.environ["NUMBA_CACHE_DIR"] = cache
     try:
-        _in_process(old, new, names, rounds, reps)
+        return _in_process(old, new, names, rounds, reps)
     finally:
         shutil.rmtree(cache, ignore_errors=True)
 
 
-def _in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> None:
+def _in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> dict:
     if "numba" in sys.modules:
         raise SystemExit("ab.py: numba was imported before the cache was set")
     sides = (load_package(old, "ab_old"), load_package(new, "ab_new"))
     print(f"old: {sides[0].__file__}\nnew: {sides[1].__file__}\n"
           f"{rounds} rounds in one process, fastest of {reps} passes\n{HEADER}")
+    ratios = {}
     for name in names:
         a, b = Case(sides[0], name), Case(sides[1], name)
         check_equal(name, a.results(), b.results())
@@ -207,7 +217,31 @@ def _in_process(old: Path, new: Path, names: list, rounds: int, reps: int) -> No
                     times[key].append(min(pair[key]))
         finally:
             gc.enable()
-        report(name, times[id(a)], times[id(b)])
+        ratios[name] = report(name, times[id(a)], times[id(b)])
+    return ratios
+
+
+def both_orders(old: Path, new: Path, names: list, rounds: int, reps: int) -> None:
+    """The in-process A/B in two fresh processes, the checkouts swapped between the slots
+    in the second; per case the geometric mean of new / old over the two orders."""
+    runs = []
+    for first, second in ((old, new), (new, old)):
+        with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
+            out = Path(f.name)
+        try:
+            subprocess.run([sys.executable, __file__, str(first), str(second), "--rounds",
+                            str(rounds), "--reps", str(reps), "--cases", *names,
+                            "--json", str(out)], check=True)
+            runs.append(json.loads(out.read_text()))
+        finally:
+            out.unlink(missing_ok=True)
+    forward, swapped = runs  # in swapped, "new" is the old checkout
+    print(f"\nnew / old, geometric mean of the two orders (new in the second slot, then in "
+          f"the first)\n{'case':22s} {'median':>7s} {'best wall':>9s} {'best cpu':>8s}")
+    for name in names:
+        mean = {k: math.sqrt(forward[name][k] / swapped[name][k])
+                for k in ("median", "wall", "cpu")}
+        print(f"{name:22s} {mean['median']:7.3f} {mean['wall']:9.3f} {mean['cpu']:8.3f}")
 
 
 def worker(names: list, reps: int) -> None:
@@ -253,8 +287,12 @@ def main(argv=None) -> int:
     p.add_argument("--reps", type=int, default=3, help="passes per timing (fastest kept)")
     p.add_argument("--cases", nargs="+", default=DEFAULT_CASES, choices=list(CASES),
                    help="default: all but the costmap-* ones")
-    p.add_argument("--processes", action="store_true",
-                   help="each side in processes of its own instead of one process")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--processes", action="store_true",
+                      help="each side in processes of its own instead of one process")
+    mode.add_argument("--both-orders", action="store_true",
+                      help="the in-process A/B in both slot orders, their geometric mean")
+    p.add_argument("--json", type=Path, help=argparse.SUPPRESS)
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.worker:
@@ -262,8 +300,14 @@ def main(argv=None) -> int:
         return 0
     if a.old is None:
         p.error("give the old checkout")
-    run = processes if a.processes else in_process
-    run(a.old.resolve(), a.new.resolve(), a.cases, a.rounds, a.reps)
+    if a.both_orders:
+        both_orders(a.old.resolve(), a.new.resolve(), a.cases, a.rounds, a.reps)
+    elif a.processes:
+        processes(a.old.resolve(), a.new.resolve(), a.cases, a.rounds, a.reps)
+    else:
+        ratios = in_process(a.old.resolve(), a.new.resolve(), a.cases, a.rounds, a.reps)
+        if a.json:
+            a.json.write_text(json.dumps(ratios))
     return 0
 
 
