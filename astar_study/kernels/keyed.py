@@ -121,6 +121,19 @@ def _keyed_set(kh, i, k1, k2, cell):
     kh.pos[cell] = i
 
 
+@njit(inline="always")
+def _smaller_child(kh, i, size):
+    """The position of the smaller child of position ``i`` (which has one) in a heap of
+    ``size`` entries."""
+    c = 2 * i
+    a = c * KEY_WORDS
+    keys, cells = kh.keys, kh.cells
+    if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
+                                       keys[a], keys[a + 1], cells[a + 2]):
+        c += 1
+    return c
+
+
 @njit(**INNER)
 def _keyed_up(kh, i, k1, k2, cell):
     """Put the entry (k1, k2, cell) at hole ``i`` and sift it up to its place."""
@@ -143,12 +156,8 @@ def _keyed_down(kh, i, k1, k2, cell):
     keys, cells = kh.keys, kh.cells
     size = kh.size[0]
     while 2 * i <= size:
-        c = 2 * i
+        c = _smaller_child(kh, i, size)
         a = c * KEY_WORDS
-        if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
-                                           keys[a], keys[a + 1], cells[a + 2]):
-            c += 1
-            a += KEY_WORDS
         if not _keyed_before(keys[a], keys[a + 1], cells[a + 2], k1, k2, cell):
             break
         _keyed_move(kh, i, c)
@@ -161,14 +170,9 @@ def _keyed_sink(kh, i, k1, k2, cell):
     """Put the last entry (k1, k2, cell) at hole ``i`` (a removed entry's): the hole goes
     down to a leaf along the smaller children, then the entry up from there (bottom-up:
     the last entry of a heap usually belongs near the bottom)."""
-    keys, cells = kh.keys, kh.cells
     size = kh.size[0]
     while 2 * i <= size:
-        c = 2 * i
-        a = c * KEY_WORDS
-        if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
-                                           keys[a], keys[a + 1], cells[a + 2]):
-            c += 1
+        c = _smaller_child(kh, i, size)
         _keyed_move(kh, i, c)
         i = c
     _keyed_up(kh, i, k1, k2, cell)
