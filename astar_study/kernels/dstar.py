@@ -264,10 +264,12 @@ def _key(f, rule, ends, s):
 
 @njit(**INNER)
 def _best_rhs(f, rule, s):
-    """min over neighbours s' of c(s, s') + g(s'), and its counts (the rhs of a cell
-    that is not the source); the first in neighbour order among equals."""
+    """min over neighbours s' of c(s, s') + g(s'), its counts (the rhs of a cell that is
+    not the source) and the move k to that s' (-1 if every one is infinite); the first
+    in neighbour order among equals."""
     best = INF
     bestc = NO_COUNTS
+    bestk = np.int64(-1)
     moves = _legal(f, rule, s)
     while moves != 0:
         k = trailing_zeros(moves)
@@ -276,7 +278,8 @@ def _best_rhs(f, rule, s):
         if v < best:
             best = v
             bestc = vc
-    return best, bestc
+            bestk = np.int64(k)
+    return best, bestc, bestk
 
 
 @njit(**INNER)
@@ -415,7 +418,7 @@ def compute(field, rule, ends, heap):
                     continue
                 v, _ = _through(f, rule, s, 7 - k, g_old, g_oldc)
                 if rhs[s] == v:  # s relied on u (the same sum, computed again: exact)
-                    v, vc = _best_rhs(f, rule, s)
+                    v, vc, _ = _best_rhs(f, rule, s)
                     _set_rhs(f, rule, s, v, vc)
                     kind = _update_vertex(f, rule, ends, kh, s)
                     generated += np.int64(kind == 1)
@@ -430,17 +433,10 @@ def compute(field, rule, ends, heap):
 def _next_cell(f, rule, cur):
     """The neighbour s' of ``cur`` of least c(cur, s') + g(s') (the first in neighbour
     order among equals), or -1 if every one is infinite."""
-    best = INF
-    nxt = np.int64(-1)
-    moves = _legal(f, rule, cur)
-    while moves != 0:
-        k = trailing_zeros(moves)
-        moves &= moves - 1
-        v, _ = _via(f, rule, cur, k)
-        if v < best:
-            best = v
-            nxt = cur + DR8[k] * f.cols + DC8[k]
-    return nxt
+    _, _, k = _best_rhs(f, rule, cur)
+    if k < 0:
+        return np.int64(-1)
+    return cur + DR8[k] * f.cols + DC8[k]
 
 
 @njit(**INNER)
@@ -706,7 +702,7 @@ def _requeue_block(f, rule, ends, kh, x):
                 f.meta[1] = max(f.meta[1], f.onpath[s])
             if s == ends.source:
                 continue  # (rhs 0 and g as they were: as consistent as it was)
-            v, vc = _best_rhs(f, rule, s)
+            v, vc, _ = _best_rhs(f, rule, s)
             if v == f.rhs[s]:
                 continue  # (its queue entry, if any, still holds a lower bound of its key)
             _set_rhs(f, rule, s, v, vc)
