@@ -51,6 +51,27 @@ class Drive(NamedTuple):
 
 
 @njit(inline="always")
+def _halt(status, d, nt):
+    """Why the robot stops before its next move, its plan's ``status`` and its ``nt``
+    trajectory cells given: UNREACHABLE or FAILED (no plan), MAX_STEPS, or REACHED if it
+    goes on."""
+    if status != FOUND:
+        return UNREACHABLE if status == NOT_FOUND else FAILED
+    if d.limit >= 0 and nt - 1 >= d.limit:
+        return MAX_STEPS
+    return REACHED
+
+
+@njit(inline="always")
+def _count_move(d, a, b, cols, straight, diagonal):
+    """The travelled moves' counts after the move ``a -> b``: a diagonal under octile
+    steps counts as diagonal, every other move as straight (it costs 1)."""
+    if _is_diagonal(a, b, cols) and d.step_cost == StepCost.OCTILE:
+        return straight, diagonal + 1
+    return straight + 1, diagonal
+
+
+@njit(inline="always")
 def _sense_cell(true, known, s, out, vals, k):
     """Copy the true state of cell ``s`` into ``known``; if it changed, record it as the
     ``k``-th change (``out``, ``vals``). Returns the number of changes recorded."""
@@ -198,21 +219,15 @@ def dstar_drive(field, rule, ends, heap, trail_state, drive):
     diagonal = 0
     how = REACHED
     while robot != source:
-        if status != FOUND:
-            how = UNREACHABLE if status == NOT_FOUND else FAILED
-            break
-        if d.limit >= 0 and nt - 1 >= d.limit:
-            how = MAX_STEPS
+        how = _halt(status, d, nt)
+        if how != REACHED:
             break
         nxt = trail[m - 2 - i]
         k = 0
         if d.radius == 0:
             k = _sense_move(d, d.true, f.blocked, robot, nxt, out, vals)
         if k == 0:  # the move is legal on the true map: make it
-            if _is_diagonal(robot, nxt, cols) and d.step_cost == StepCost.OCTILE:
-                diagonal += 1
-            else:
-                straight += 1
+            straight, diagonal = _count_move(d, robot, nxt, cols, straight, diagonal)
             robot = nxt
             i += 1
             traj = _append(traj, nt, robot)
@@ -300,21 +315,15 @@ def search_drive(search_fn, query, rule, cells, base, open_list, queues, drive):
     diagonal = 0
     how = REACHED
     while robot != goal:
-        if status != FOUND:
-            how = UNREACHABLE if status == NOT_FOUND else FAILED
-            break
-        if d.limit >= 0 and nt - 1 >= d.limit:
-            how = MAX_STEPS
+        how = _halt(status, d, nt)
+        if how != REACHED:
             break
         nxt = route[i + 1]
         k = 0
         if d.radius == 0:
             k = _sense_move(d, d.true, kn, robot, nxt, out, vals)
         if k == 0:
-            if _is_diagonal(robot, nxt, cols) and d.step_cost == StepCost.OCTILE:
-                diagonal += 1
-            else:
-                straight += 1
+            straight, diagonal = _count_move(d, robot, nxt, cols, straight, diagonal)
             robot = nxt
             i += 1
             traj = _append(traj, nt, robot)
