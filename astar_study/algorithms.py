@@ -57,6 +57,10 @@ WEIGHT_OPTIONS = ("weight",)
 PARENT_OPTIONS = ("parent_weight",)
 #: Options of the algorithms with the penalty V.
 PENALTY_OPTIONS = ("optimal_child", "penalty_on_update", "penalty_scale")
+#: The defaults of the options above but the weight: the keyword ``**options`` of
+#: :func:`astar_study.search`, :func:`~astar_study.search_many` and the plans behind them.
+OPTIONS = {"optimal_child": "min_h", "compare": "g", "reopen": True,
+           "penalty_on_update": False, "penalty_scale": 1.0, "parent_weight": 1.0}
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import kernels as K
-from .algorithms import ALGORITHMS, PENALIZED, TABLE, WEIGHTED
+from .algorithms import ALGORITHMS, OPTIONS, PENALIZED, TABLE, WEIGHTED
 from .conventions import Conventions, Heuristic, TieBreak, as_conventions
 from .drivers import run_jps, run_theta
 from .errors import AlgorithmError, CostError, EndpointError, GridError, SearchError
@@ -31,10 +31,6 @@ COMPARE = ("g", "f")
 
 _BOOL = np.dtype(np.bool_)
 
-#: The algorithms' options (``**options`` of :func:`search`, :func:`kernel_plan` and
-#: :func:`algorithm_codes`) and their defaults.
-OPTIONS = {"optimal_child": "min_h", "compare": "g", "reopen": True,
-           "penalty_on_update": False, "penalty_scale": 1.0, "parent_weight": 1.0}
 
 
 def as_grid(grid) -> np.ndarray:
@@ -219,7 +215,8 @@ def algorithm_codes(algorithm: str, weight: float = 1.0, **options) -> dict:
     :data:`astar_study.algorithms.TABLE`; return the kernel's priority arguments (the
     fields of :class:`astar_study.kernels.Rule` after the conventions' codes).
 
-    ``options`` are those of :data:`OPTIONS`, each defaulting to its value there."""
+    ``options`` are those of :data:`astar_study.algorithms.OPTIONS`, each defaulting
+    to its value there."""
     unknown = [name for name in options if name not in OPTIONS]
     if unknown:
         raise AlgorithmError(f"unknown option {unknown[0]!r}; the options are "
@@ -411,8 +408,8 @@ def search(
         rules assume uniform costs). Default None: every cell costs 1.
     **options
         The options of the thesis's variants below (Other Parameters), by keyword;
-        :data:`OPTIONS` lists them with their defaults. Another name is an
-        :class:`~astar_study.errors.AlgorithmError`.
+        :data:`astar_study.algorithms.OPTIONS` lists them with their defaults. Another
+        name is an :class:`~astar_study.errors.AlgorithmError`.
 
     Returns
     -------

@@ -606,3 +606,11 @@ def test_unknown_option_names_the_options(name):
     with pytest.raises(ast.AlgorithmError, match=f"unknown option '{name}'"):
         ast.search_many(np.zeros((3, 3), bool), [(0, 0)], [(2, 2)], "modified_astar",
                         **{name: 1})
+
+
+def test_option_defaults_name_every_option_of_the_table():
+    """OPTIONS (the defaults of search's **options) names exactly the options the
+    algorithms' rows accept, the weight aside."""
+    from astar_study import algorithms as A
+
+    assert set(A.OPTIONS) == set(A.PARENT_OPTIONS + A.PENALTY_OPTIONS + A.COMMON_OPTIONS)
