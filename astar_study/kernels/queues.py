@@ -604,18 +604,23 @@ def band_start(ol, f, scale):
 
 
 @njit(inline="always")
+def _take_slot(hs, free, top):
+    """An entry slot for a list queue: the head of the free list ``free`` (chained
+    through ``hs``), else a new one at ``top``. Returns (the slot, the free list's head,
+    the slots ever made)."""
+    if free >= 0:
+        return free, hs[np.uint64(free)], top
+    return top, free, top + 1
+
+
+@njit(inline="always")
 def band_push(ol, f, tie, cell, state, scale):
     """Make an entry for ``cell`` at ``f`` with tie key ``tie``, in a free slot or a new
     one, at the end of its band's list (the current band's if ``f`` lies below it).
     Returns (the entry, the queue's state)."""
     cur, free, top = state
     hs = ol.hs
-    if free >= 0:
-        e = free
-        free = hs[np.uint64(e)]
-    else:
-        e = top
-        top += 1
+    e, free, top = _take_slot(hs, free, top)
     ue = np.uint64(e)
     ol.hf[ue] = f
     ol.ht[ue] = tie
@@ -706,12 +711,7 @@ def layer_push(ol, cell, f, tie, lists, layer_f):
     list's head, entries ever made); returns it updated."""
     head, siblings, free, size = lists
     ht, hs = ol.ht, ol.hs
-    if free >= 0:
-        e = free
-        free = hs[np.uint64(e)]
-    else:
-        e = size
-        size += 1
+    e, free, size = _take_slot(hs, free, size)
     ue = np.uint64(e)
     ol.hf[ue] = f
     ht[ue] = tie
