@@ -51,6 +51,19 @@ class Drive(NamedTuple):
 
 
 @njit(inline="always")
+def _loop_buffers(d, robot):
+    """A loop's buffers: the changed cells of one sensing and their new states (room for
+    a whole sensor window, or the 3 cells a move reads), the trajectory (``robot``
+    first) and the expansions per plan; the last two grow as needed (``_append``)."""
+    width = 2 * min(d.radius, d.rows + d.cols) + 1  # (a window never holds more cells)
+    out = np.empty(max(3, min(width * width, d.rows * d.cols)), dtype=np.int64)
+    vals = np.empty(out.shape[0], dtype=np.uint8)
+    traj = np.empty(64, dtype=np.int64)
+    traj[0] = robot
+    return out, vals, traj, np.empty(16, dtype=np.int64)
+
+
+@njit(inline="always")
 def _halt(status, d, nt):
     """Why the robot stops before its next move, its plan's ``status`` and its ``nt``
     trajectory cells given: UNREACHABLE or FAILED (no plan), MAX_STEPS, or REACHED if it
@@ -202,13 +215,8 @@ def dstar_drive(field, rule, ends, heap, trail_state, drive):
     source, robot, km, kmc = ends
     trail, togo, m = trail_state
     cols = d.cols
-    width = 2 * min(d.radius, d.rows + d.cols) + 1  # (a window never holds more cells)
-    out = np.empty(max(3, min(width * width, d.rows * d.cols)), dtype=np.int64)
-    vals = np.empty(out.shape[0], dtype=np.uint8)
-    traj = np.empty(64, dtype=np.int64)
-    traj[0] = robot
+    out, vals, traj, expanded = _loop_buffers(d, robot)
     nt = 1
-    expanded = np.empty(16, dtype=np.int64)
     last = robot
     e, status, trail, togo, m = _dstar_plan(field, rule, (source, robot, km, kmc), heap,
                                             trail, togo, m)
@@ -297,13 +305,8 @@ def search_drive(search_fn, query, rule, cells, base, open_list, queues, drive):
     d = Drive(*drive)
     known, rows, cols, robot, goal = query
     kn = pointer_as(known, np.uint8)
-    width = 2 * min(d.radius, d.rows + d.cols) + 1  # (a window never holds more cells)
-    out = np.empty(max(3, min(width * width, d.rows * d.cols)), dtype=np.int64)
-    vals = np.empty(out.shape[0], dtype=np.uint8)
-    traj = np.empty(64, dtype=np.int64)
-    traj[0] = robot
+    out, vals, traj, expanded = _loop_buffers(d, robot)
     nt = 1
-    expanded = np.empty(16, dtype=np.int64)
     route = np.empty(64 + 2 * (rows + cols), dtype=np.int64)
     status, e, route, length, stamp, open_list = _search_plan(
         search_fn, (known, rows, cols, robot, goal), rule, cells, base, open_list, queues,
