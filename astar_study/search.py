@@ -330,17 +330,18 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, **options) -> tuple:
 
 #: queue_args's answers, by the kernel's args.
 _QUEUES: dict = {}
-#: best_first's ``heap`` and ``lists`` for its two open lists.
-ON_HEAP = (True, None)
-ON_LISTS = (None, True)
+#: best_first's ``heap``, ``bucket`` and ``layered`` for each of its open lists.
+ON_HEAP = (True, None, None)
+ON_BUCKET = (None, True, None)
+ON_LAYERED = (None, None, True)
 
 
 def queue_args(args: tuple, costed: bool = False) -> tuple:
-    """:func:`astar_study.kernels.best_first`'s ``(heap, lists)`` for a search with the
-    kernel's ``args`` (:func:`kernel_plan`), on a costmap where ``costed``:
-    :data:`ON_LISTS` where it runs on the bucket or the layered queue
-    (:func:`astar_study.kernels.queue_of`, never on a costmap), else :data:`ON_HEAP`
-    (on a costmap, the kernel picks its costed open list under it).
+    """:func:`astar_study.kernels.best_first`'s ``(heap, bucket, layered)`` for a search
+    with the kernel's ``args`` (:func:`kernel_plan`), on a costmap where ``costed``:
+    :data:`ON_BUCKET` or :data:`ON_LAYERED` where it runs on the bucket or the layered
+    queue (:func:`astar_study.kernels.queue_of`, never on a costmap), else
+    :data:`ON_HEAP` (on a costmap, the kernel picks its costed open list under it).
     Kept per distinct ``args`` (at most PLAN_LIMIT)."""
     if costed:
         return ON_HEAP
@@ -349,8 +350,12 @@ def queue_args(args: tuple, costed: bool = False) -> tuple:
         r = K.Rule(*args)
         common = (r.connectivity, r.step_cost, r.heuristic, r.priority_unit, r.g_coef,
                   r.weight, r.hp_coef, r.child_rule)
-        on = K.bucket_ok(*common) or K.layered_ok(*common, r.tie_break)
-        queues = ON_LISTS if on else ON_HEAP
+        if K.bucket_ok(*common):
+            queues = ON_BUCKET
+        elif K.layered_ok(*common, r.tie_break):
+            queues = ON_LAYERED
+        else:
+            queues = ON_HEAP
         if len(_QUEUES) >= PLAN_LIMIT:
             _QUEUES.clear()
         _QUEUES[args] = queues
@@ -548,23 +553,25 @@ def _quick(grid, start, goal, quick: Quick) -> SearchResult:
     arr = as_grid(grid)
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
-    algorithm, conv, args, live, (heap, lists), runner, _ = quick
+    algorithm, conv, args, live, queues, runner, _ = quick
     if runner is not None:
         return runner(algorithm, arr, s, t, conv, False)
     rows, cols = arr.shape
     ws = for_best_first(rows, cols, args, False, live)
-    cells, base, open_list = ws.search_args(ws.take())
     query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
-    call = (query, args, cells, base, open_list, None, NO_COSTS, heap, lists)
-    run = _ENTRY.get(quick.entry_key)
-    if run is None:  # the first such call: through the dispatcher, which compiles
-        out = K.best_first(*call)
-        _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
-    else:
-        out = run(*call)
-    status, path, cost, length, expanded, generated, pushes, reopened, _, grown = out
-    if grown is not None:
-        ws.keep_heap(*grown)
+    while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
+        cells, base, open_list = ws.search_args(ws.take())
+        call = (query, args, cells, base, open_list, None, NO_COSTS, *queues)
+        run = _ENTRY.get(quick.entry_key)
+        if run is None:  # the first such call: through the dispatcher, which compiles
+            out = K.best_first(*call)
+            _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
+        else:
+            out = run(*call)
+        if out[0] != K.NO_ROOM:
+            break
+        ws.grow_open_list()
+    status, path, cost, length, expanded, generated, pushes, reopened, _, _ = out
     counts = (expanded, generated, pushes, reopened)
     if status == K.FOUND:
         return SearchResult._of(True, path, cost, length, counts, None, algorithm, conv)
@@ -603,12 +610,16 @@ def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> Sea
     ``blocked``, the kernels' ``costs`` (:func:`kernel_costs`, or :data:`NO_COSTS`)."""
     rows, cols = blocked.shape
     ws = for_best_first(rows, cols, args, trace, live)
-    cells, base, open_list = ws.search_args(ws.take())
     query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
-    out = K.Result._make(K.best_first(query, args, cells, base, open_list,
-                                      True if trace else None, costs,
-                                      *queue_args(args, costs is not None)))
-    if out.heap is not None:
+    queues = queue_args(args, costs is not None)
+    while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
+        cells, base, open_list = ws.search_args(ws.take())
+        out = K.Result._make(K.best_first(query, args, cells, base, open_list,
+                                          True if trace else None, costs, *queues))
+        if out.status != K.NO_ROOM:
+            break
+        ws.grow_open_list()
+    if out.heap is not None:  # a traced search grew it itself
         ws.keep_heap(*out.heap)
     return _result(out, cols, algorithm, conv, trace)
 

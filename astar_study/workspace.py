@@ -59,7 +59,7 @@ class Workspace:
         The per-cell arrays.
     open_list : astar_study.kernels.OpenList
         The open list's arrays; its heap arrays are replaced when a search grew them
-        (:meth:`keep_heap`).
+        (:meth:`keep_heap`) or ran out of them (:meth:`grow_open_list`).
     next_base : int
         The stamp base the next query takes (:meth:`take`).
     """
@@ -112,6 +112,17 @@ class Workspace:
         """Forget JPS's ring (after a query that did not finish and so may not have left
         it empty); the next JPS query allocates a fresh one."""
         self._ring = None
+
+    def grow_open_list(self) -> None:
+        """Replace the open list's heap arrays by empty ones twice as long: after a search
+        that returned ``NO_ROOM``, which then runs again (best_first's Notes). Allocated as
+        :func:`arrays` allocates them, or by the kernels beyond :data:`NUMPY_CELLS`."""
+        cap = 2 * len(self.open_list.hf)
+        if self.n <= NUMPY_CELLS:
+            self.keep_heap(np.empty(cap, np.float64), np.empty(cap, np.float64),
+                           np.empty(cap, np.int64), np.empty(cap, np.int32))
+        else:
+            self.keep_heap(*K.heap_arrays(cap))
 
     def keep_heap(self, hf, ht, hs, hc) -> None:
         """Keep the heap arrays a search returned (grown if it needed more room: the four

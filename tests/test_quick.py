@@ -12,6 +12,7 @@ import pytest
 import astar_study as ast
 from astar_study import kernels as K
 from astar_study.workspace import Workspace
+
 from invariants import digest
 
 S = importlib.import_module("astar_study.search")  # (ast.search is the function)
@@ -67,8 +68,8 @@ def test_quick_path_still_checks_the_grid_and_the_endpoints():
 
 
 def test_quick_path_keeps_a_heap_the_search_grew():
-    """A search whose heap outgrows the workspace's returns the grown arrays; the
-    workspace keeps them, and the next searches agree with the checked path."""
+    """A search whose heap outgrows the workspace's runs again on a grown open list; the
+    workspace keeps it, and the next searches agree with the checked path."""
     from astar_study import workspace as W
 
     W.release()
@@ -97,14 +98,22 @@ def test_best_first_returns_none_for_what_it_did_not_make():
 
 
 def test_queue_args_pick_the_list_queues_only_where_queue_of_does():
-    plan = {name: S.kernel_plan("astar", conv)[0]
-            for name, conv in (("thesis", ast.THESIS), ("movingai", ast.MOVINGAI),
-                               ("pyastar2d", PYASTAR2D))}
-    assert S.queue_args(plan["thesis"]) == S.ON_HEAP
-    assert S.queue_args(plan["movingai"]) == S.ON_LISTS
-    assert S.queue_args(plan["pyastar2d"]) == S.ON_LISTS
-    assert S.queue_args(plan["movingai"], costed=True) == S.ON_HEAP
-    assert S.queue_args(S.kernel_plan("modified_astar", ast.MOVINGAI)[0]) == S.ON_HEAP
+    on = {K.Queue.HEAP: S.ON_HEAP, K.Queue.BUCKET: S.ON_BUCKET,
+          K.Queue.LAYERED: S.ON_LAYERED}
+    picked = set()
+    for algorithm in ("astar", "dijkstra", "bfs", "weighted_astar", "modified_astar"):
+        for conv in (ast.THESIS, ast.MOVINGAI, PYASTAR2D, ast.MOVINGAI.replace(
+                connectivity=4, step_cost="unit", heuristic="manhattan")):
+            args = S.kernel_plan(algorithm, conv)[0]
+            queue = K.queue_of(K.Rule(*args))
+            assert S.queue_args(args) == on[queue], (algorithm, conv)
+            assert S.queue_args(args, costed=True) == S.ON_HEAP
+            picked.add(queue)
+    assert picked == set(on)  # each queue is somebody's
+    # one of each, by the rules of queues.bucket_ok and layered_ok
+    assert S.queue_args(S.kernel_plan("astar", ast.THESIS)[0]) == S.ON_HEAP  # Euclidean h
+    assert S.queue_args(S.kernel_plan("astar", ast.MOVINGAI)[0]) == S.ON_LAYERED  # sqrt 2
+    assert S.queue_args(S.kernel_plan("bfs", ast.MOVINGAI)[0]) == S.ON_BUCKET  # unit
 
 
 @pytest.mark.parametrize("conv", [ast.MOVINGAI, PYASTAR2D, ast.MOVINGAI.replace(
@@ -115,13 +124,13 @@ def test_the_heap_pops_as_the_list_queues_do(conv, algorithm):
     the same status, path, cost and counts (the kernels' docstring: the same pops in
     the same order)."""
     args, live = S.kernel_plan(algorithm, conv)
-    if S.queue_args(args) != S.ON_LISTS:
+    if S.queue_args(args) == S.ON_HEAP:
         pytest.skip("no list queue for this rule")
     for seed in range(6):
         grid = _grid(seed, 30, 0.3)
         query = (grid.reshape(-1), 30, 30, 0, 899)
         outs = []
-        for queues in (S.ON_HEAP, S.ON_LISTS):
+        for queues in (S.ON_HEAP, S.queue_args(args)):
             ws = Workspace(900, 60, live, False)
             out = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None,
                                               None, *queues))
@@ -156,3 +165,54 @@ def test_python_workspace_arrays_are_the_kernels(live, vcell):
             assert mine.flags.c_contiguous and mine.flags.writeable
         cells = K.Cells(*ours[0])
         assert not cells.mark.any() and not cells.vcell.any()
+
+
+def _shrunk(ws, cap=8):
+    """``ws`` with heap arrays of ``cap`` entries (grow_open_list doubles them)."""
+    ws.keep_heap(np.empty(cap), np.empty(cap), np.empty(cap, np.int64),
+                 np.empty(cap, np.int32))
+    return ws
+
+
+@pytest.mark.parametrize("conv", [ast.THESIS, ast.MOVINGAI, PYASTAR2D],
+                         ids=["heap", "layered", "bucket"])
+def test_a_search_out_of_room_runs_again_on_a_grown_open_list(conv):
+    """Untraced, best_first returns NO_ROOM where its open list could overflow (it grows
+    no arrays itself); search, search_many and repeat_search grow the open list and run
+    it again. Each gives what a traced search gives (it grows its arrays in place), and
+    a workspace keeps what it grew."""
+    from astar_study import workspace as W
+
+    grid = ast.random_grid((150, 150), 0.15, seed=4).grid
+    start, goal = (0, 0), (149, 149)
+    grid[start] = grid[goal] = False
+    args, live = S.kernel_plan("dijkstra", conv)
+    queues = S.queue_args(args)
+    query = (grid.reshape(-1), 150, 150, 0, 150 * 150 - 1)
+    ws = _shrunk(Workspace(grid.size, 300, live, True))
+    out = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None, None,
+                                      *queues))
+    assert out.status == K.NO_ROOM and out.heap is None
+    traced = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), True,
+                                         None, *queues))
+    assert traced.status == K.FOUND and traced.heap[0].shape[0] > 8  # grown in place
+
+    def seen(r):
+        return (r.path.tolist(), r.cost, r.expanded, r.generated, r.pushes, r.reopened)
+
+    W.release()
+    ws = _shrunk(W.for_best_first(150, 150, args, False, live))
+    first = ast.search(grid, start, goal, "dijkstra", conv)
+    assert W._local.ws is ws and ws.open_list.hf.shape[0] > 8  # grown, and kept
+    again = ast.search(grid, start, goal, "dijkstra", conv)
+    assert seen(first) == seen(again) == seen(traced)
+    W.release()
+    rerun = K.repeat_search(query, args, 2, *_shrunk(Workspace(grid.size, 300, live,
+                                                               False)).search_args(0),
+                            None, *queues)
+    assert rerun[0] == traced.expanded and rerun[2][0].shape[0] > 8
+    if queues == S.ON_HEAP:  # (its own workspaces: room for a frontier, not all pushes)
+        many = ast.search_many(grid, [start, goal], [goal, start], "dijkstra", conv)
+        assert traced.pushes > max(1024, grid.size // 8)
+        assert many.cost[0] == traced.cost and many.expanded[0] == traced.expanded
+        assert many.pushes[0] == traced.pushes

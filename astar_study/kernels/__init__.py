@@ -28,7 +28,9 @@ from .core import (  # noqa: F401
     Result,
     Rule,
     best_first,
+    grow_open_list,
     queue_of,
+    search_in_room,
 )
 from .jit import (  # noqa: F401
     EV_GOAL,
@@ -43,6 +45,7 @@ from .jit import (  # noqa: F401
     INNER,
     JIT,
     NO_CELL,
+    NO_ROOM,
     NO_ROW,
     NO_TRACE,
     NOT_FOUND,

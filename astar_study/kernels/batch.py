@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit, prange, types
 from numba.extending import overload
 
-from .core import Costs, Result, Rule, best_first
+from .core import Costs, Rule, best_first, search_in_room
 from .jit import FOUND, INNER, JIT, NO_TRACE, OUT_OF_MEMORY, fetch_add
 from .queues import stale_by_f
 from .state import Cells, restamp, workspace_arrays
@@ -55,7 +55,7 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
     expanded, generated, pushes, reopened) to ``out_i`` and (cost, length) to ``out_f``,
     by query, so the result does not depend on which worker ran what. ``rule`` is the
     plain tuple of a :class:`~astar_study.kernels.core.Rule`, and ``queues`` best_first's
-    ``(heap, lists)`` (the heap where ``costs`` is not None).
+    ``(heap, bucket, layered)`` (the heap where ``costs`` is not None).
 
     ``search_fn`` is :func:`best_first` itself or, as :func:`astar_study.batch.search_many`
     passes it, its first-class function (:func:`astar_study.batch.search_function`),
@@ -103,15 +103,12 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
             nr = rows[gi]
             nc = cols[gi]
             query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q])
-            res = Result(*search_fn(query, rule, cells, stamp, open_list, None,
-                                    costs_of_grid(costs, gi, nr * nc), queues[0],
-                                    queues[1]))
+            res, stamp, open_list = search_in_room(
+                search_fn, query, rule, cells, stamp, open_list,
+                costs_of_grid(costs, gi, nr * nc), queues)
             if res.path.shape[1] == 0:  # the call raised (see above): a path has 2 columns
                 fetch_add(taken, nq)  # no worker takes another query
                 break
-            grown = res.heap
-            if grown is not None:  # the heap, grown where it needed room
-                open_list = grown + open_list[4:]
             stamp = restamp(mark, stamp)
             out_i[q, 1] = res.path.shape[0] - 1 if res.status == FOUND else -1
             out_i[q, 2] = res.expanded
@@ -125,7 +122,8 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
 
 
 @njit(**JIT)
-def repeat_search(query, rule, times, cells, base, open_list, costs, heap=True, lists=None):
+def repeat_search(query, rule, times, cells, base, open_list, costs, heap=True, bucket=None,
+                  layered=None):
     """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
     :func:`astar_study.search` runs it: a workspace already touched, so no timed query
     pays the page faults of fresh memory. Arguments as :func:`best_first`'s. Returns
@@ -134,11 +132,8 @@ def repeat_search(query, rule, times, cells, base, open_list, costs, heap=True, 
     last = 0
     stamp = base
     for _ in range(times):
-        res = Result(*best_first(query, rule, cells, stamp, open_list, None, costs, heap,
-                                 lists))
-        grown = res.heap
-        if grown is not None:  # the heap, grown where it needed room
-            open_list = grown + open_list[4:]
+        res, stamp, open_list = search_in_room(best_first, query, rule, cells, stamp,
+                                               open_list, costs, (heap, bucket, layered))
         stamp = restamp(mark, stamp)
         last = res.expanded
     return last, stamp, open_list[:4]

@@ -70,6 +70,7 @@ from .jit import (
     INNER,
     JIT,
     NO_CELL,
+    NO_ROOM,
     NO_ROW,
     NOT_FOUND,
     TRACE_COLUMNS,
@@ -121,6 +122,7 @@ from .queues import (
     bucket_push,
     bucket_start,
     costed_ring,
+    heap_arrays,
     layer_pop,
     layer_push,
     layer_start,
@@ -130,7 +132,7 @@ from .queues import (
     stale_by_f,
     tie_key,
 )
-from .state import Cells
+from .state import Cells, restamp
 
 #: The optimal-child codes as plain ints (:class:`~astar_study.kernels.jit.ChildRule`).
 CHILD_NONE, CHILD_MIN_H, CHILD_MIN_F, CHILD_MIN_H_ANY = (int(c) for c in ChildRule)
@@ -181,7 +183,7 @@ class Rule(NamedTuple):
 class Result(NamedTuple):
     """What :func:`best_first` returns (as a plain tuple in this order)."""
 
-    status: int  # FOUND, NOT_FOUND or PARENT_CYCLE
+    status: int  # FOUND, NOT_FOUND, PARENT_CYCLE, or NO_ROOM (run it again: grow_open_list)
     path: np.ndarray  # int64, shape (k, 2): (row, col) cells, start first; (0, 2) if none
     cost: float  # sum of move costs (step costs, times cell costs on a costmap), from the path
     length: float  # Euclidean length of the path
@@ -190,8 +192,8 @@ class Result(NamedTuple):
     pushes: int  # all insertions
     reopened: int  # closed cells moved back to the open list
     trace: np.ndarray | None  # float64, shape (events, 8), when tracing; else None
-    heap: tuple | None  # (hf, ht, hs, hc): the heap's new arrays where the search grew
-    #                     them, else None (the workspace's are still the heap)
+    heap: tuple | None  # (hf, ht, hs, hc): the heap's new arrays where a traced search
+    #                     grew them, else None (the workspace's are still the heap)
 
 
 class Priority(NamedTuple):
@@ -420,11 +422,12 @@ def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f):
 
 
 @njit(inline="always")
-def _open_start(q, rule, pri, cells, ol, queue, heap, lists, open_s, tr, trace, keyed):
+def _open_start(q, rule, pri, cells, ol, heap, bucket, layered, open_s, tr, trace, keyed):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
-    ``ol`` the open list's pointers (queues.pointers) of the ``queue`` best_first's
-    ``heap`` and ``lists`` allow (under ``heap``, the heap's one entry: a costed search's
-    own open list starts from it, :func:`_costed_start`), and trace its push (and its
+    ``ol`` the open list's pointers (queues.pointers) of the queue best_first's
+    ``heap``, ``bucket`` and ``layered`` choose (under ``heap``, the heap's one entry: a
+    costed search's own open list starts from it, :func:`_costed_start`), and trace its
+    push (and its
     goal event if it is the goal) in ``tr``; h is times ``pri.h_scale``, and ``keyed``
     searches keep ``live`` keys. Returns (h(start), f(start), the queue's first level or
     ring position, trace rows written)."""
@@ -453,15 +456,14 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, open_s, tr, trace, 
         ol.ht[0] = h0 if tie == TieBreak.SMALLER_H else 0.0
         ol.hs[0] = 0
         ol.hc[0] = start
-    if lists is not None:
-        if queue == Queue.LAYERED:
-            level = layer_start(ol, start, f0)
-        else:  # the bucket queue
-            level = np.int64(f0)
-            by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
-            bucket_start(ol, q.rows + q.cols + 1, start, level,
-                         np.int64(h0) if by_h else np.int64(0), tie == TieBreak.LIFO,
-                         np.int64(RING - 1))
+    if layered is not None:
+        level = layer_start(ol, start, f0)
+    if bucket is not None:
+        level = np.int64(f0)
+        by_h = tie == TieBreak.LARGER_G or tie == TieBreak.SMALLER_H
+        bucket_start(ol, q.rows + q.cols + 1, start, level,
+                     np.int64(h0) if by_h else np.int64(0), tie == TieBreak.LIFO,
+                     np.int64(RING - 1))
     ntr = 0
     if trace is not None and trace:
         _record(tr, NO_ROW, EV_PUSH_T, np.int64(start), NO_CELL, 0.0, h0, 0.0, 0.0, f0)
@@ -625,7 +627,8 @@ def _costed_push(ol, bits, cq, e, y, fy, tie, hy, state, in_queue):
 
 
 @njit(**JIT)
-def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lists=None):
+def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, bucket=None,
+               layered=None):
     """Best-first search on a flat grid: every algorithm of the module docstring.
 
     One query in a caller-owned workspace. The open list is the bucket queue where
@@ -663,17 +666,17 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
         The query's costmap (:class:`Costs`, a named tuple: costed searches pay its
         typing), or None for none: the specialisation without costmap code (module
         docstring). With costs, ``cells`` must hold ``live``.
-    heap, lists : True or None
-        The open list: ``heap`` True and ``lists`` None (the defaults) for the binary
-        heap, ``heap`` None and ``lists`` True for the bucket or the layered queue, where
-        :func:`queue_of` allows one of them and there is no costmap on
+    heap, bucket, layered : True or None
+        The open list, one of the three True and the others None: ``heap`` (the
+        default) for the binary heap, ``bucket`` or ``layered`` for the bucket or the
+        layered queue where :func:`queue_of` picks it and there is no costmap on
         (:func:`astar_study.search.queue_args` says). The heap gives the same pops in
         the same order, only slower where a list queue applies. A search with ``costs``
         runs with ``heap`` True: its own open lists (the costed bucket queue, the band
         queue: module docstring) sit under it, in the specialisation with costs only.
         Typed apart as ``trace``: Numba decides a test of ``x is None`` when it compiles
         only where ``x`` is None, so each queue's code sits under a test of its own
-        argument, and the specialisation of each holds none of the other's: the first
+        argument, and the specialisation of each holds none of the others': the first
         search of a rule compiles only the queue it runs.
 
     Returns
@@ -683,9 +686,15 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
 
     Notes
     -----
-    The hot loop runs until the goal is found, the open list is empty, or the heap or the
-    trace could overflow in the next expansion; then the arrays are grown and the loop
-    resumes. They are never replaced inside the hot loop: an array variable assigned
+    The hot loop runs until the goal is found, the open list is empty, or the open list's
+    arrays or the trace could overflow in the next expansion. Then a traced search grows
+    them and resumes the loop. An untraced one returns ``NO_ROOM`` instead, and its caller
+    grows the open list (:func:`grow_open_list`, or the workspace's
+    :meth:`~astar_study.workspace.Workspace.grow_open_list`) and runs the search again
+    from the start (:func:`search_in_room`): so its specialisation compiles no code that
+    grows arrays, a large share of a first search's compile, and a workspace that once
+    grew keeps its larger arrays, so only the first searches of a large grid run twice.
+    Arrays are never replaced inside the hot loop: an array variable assigned
     there is a value carried around the loop, whose reference count Numba updates at
     each assignment and whose data pointer and length LLVM can no longer keep in
     registers. A cell is open when ``mark`` holds ``base + 1``, closed when it holds
@@ -736,24 +745,25 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     else:
         cost_rule = None
     pri = _priority(rule, goal, cols, costed, h_scale)
-    # The caller passes lists only where queue_of(rule) is the bucket or the layered queue,
-    # and never with a costmap on (float sums of cell costs are neither counts nor
-    # integers: the heap, module docstring). Under heap, a costed search takes its own
-    # open list where it can: the bucket queue where the costs are whole numbers and
-    # bucket_ok's rule holds, else the band queue (module docstring).
-    if lists is not None:  # (decided when it compiles: see lists)
-        queue = queue_of(rule)
-    else:
-        queue = Queue.HEAP
+    # The caller passes bucket or layered only where queue_of(rule) says so, and never
+    # with a costmap on (float sums of cell costs are neither counts nor integers: the
+    # heap, module docstring). Under heap, a costed search takes its own open list where
+    # it can: the bucket queue where the costs are whole numbers and bucket_ok's rule
+    # holds, else the band queue (module docstring).
+    queue = Queue.HEAP
+    if bucket is not None:  # (decided when it compiles: see heap)
+        queue = Queue.BUCKET
+    if layered is not None:
+        queue = Queue.LAYERED
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
         queue, olist, bbits, cq = _costed_open_list(costs, rule, blocked, pri, olist, levels)
         rmask = cq.rmask
-    bucket = queue == Queue.BUCKET
-    layered = queue == Queue.LAYERED
-    monotone = bucket or layered  # f = g + h, exact, h consistent (bucket_ok, layered_ok)
-    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and (bucket or not costed)
+    # f = g + h, exact, h consistent (bucket_ok, layered_ok)
+    monotone = queue == Queue.BUCKET or queue == Queue.LAYERED
+    by_f = stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule) and (
+        queue == Queue.BUCKET or not costed)
     # Improve on g, or on f (compare_f): the same test where f = g + h is exact.
     cmp_g = monotone or not rule.compare_f
     by_h = rule.tie_break == TieBreak.LARGER_G or rule.tie_break == TieBreak.SMALLER_H
@@ -762,11 +772,12 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     conn_bits = np.int64(0xFF) if rule.connectivity == 8 else np.int64(CONN4_BITS)
     tr = np.empty((256 if trace is not None and trace else 1, TRACE_COLUMNS), dtype=np.float64)
     # the layered queue's sort scratch (a 1-entry stand-in for the other queues)
-    lkey = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.float64)
-    lid = np.empty(2 * LAYER_SCRATCH if layered else 1, dtype=np.int64)
+    scratch = 2 * LAYER_SCRATCH if queue == Queue.LAYERED else 1
+    lkey = np.empty(scratch, dtype=np.float64)
+    lid = np.empty(scratch, dtype=np.int64)
 
-    h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(olist), queue, heap,
-                                     lists, open_s, tr, trace, not by_f)
+    h0, f0, level, ntr = _open_start(q, rule, pri, cells, pointers(olist), heap, bucket,
+                                     layered, open_s, tr, trace, not by_f)
     if costs is not None:  # a costed open list's start, from the heap's one entry written
         level, state = _costed_start(pointers(olist), pointer(bbits), cq, start, f0, h0, level)
     # The thesis's V = h(x) / h(start) * rows * cols; with h(start) = 0 there is no
@@ -799,7 +810,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
             key = 0  # the popped entry's sequence key (heap: for the live test)
             x = np.int32(0)  # the popped cell and its f (set by one queue's code below)
             f = 0.0
-            if heap is not None:  # (decided when it compiles, as the lists test: see heap)
+            if heap is not None:  # (decided when it compiles, as each queue's: see heap)
                 if costs is not None and queue != Queue.HEAP:  # a costed search's own list
                     key, f, x, level, state, size, in_queue = _costed_pop(
                         ol, pointer(bbits), cq, level, state, size, in_queue)
@@ -807,25 +818,24 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     key = ol.hs[0]
                     f, x = _heap_pop(ol.hf, ol.ht, ol.hs, ol.hc, size)
                     size -= 1
-            if lists is not None:
-                if bucket:
-                    e, level = bucket_pop(ol, level, levels, rmask)
-                    in_queue -= 1
-                    x = ol.hc[np.uint64(e)]
-                    f = float(level)
-                else:  # layered: the layer's front, or the next layer
+            if bucket is not None:
+                e, level = bucket_pop(ol, level, levels, rmask)
+                in_queue -= 1
+                x = ol.hc[np.uint64(e)]
+                f = float(level)
+            if layered is not None:  # the layer's front, or the next layer
+                if lhead < 0:
+                    lhead, _, level, stale, free = _next_layer(
+                        olist.hf, olist.ht, olist.hs, olist.hc, olist.bhead, olist.btail,
+                        level, lkey, lid, mark, closed_s, free)
+                    in_queue -= stale
                     if lhead < 0:
-                        lhead, _, level, stale, free = _next_layer(
-                            olist.hf, olist.ht, olist.hs, olist.hc, olist.bhead, olist.btail,
-                            level, lkey, lid, mark, closed_s, free)
-                        in_queue -= stale
-                        if lhead < 0:
-                            continue  # every entry at that f was stale: the next f
-                    e, lhead, free = layer_pop(ol, lhead, free)
-                    in_queue -= 1
-                    x = ol.hc[np.uint64(e)]
-                    f = ol.hf[np.uint64(e)]
-                    ng = 0
+                        continue  # every entry at that f was stale: the next f
+                e, lhead, free = layer_pop(ol, lhead, free)
+                in_queue -= 1
+                x = ol.hc[np.uint64(e)]
+                f = ol.hf[np.uint64(e)]
+                ng = 0
             ux = np.uint64(x)
             if _stale(pointer(mark), pointer(fval), pointer(live), ux, closed_s, by_f,
                       monotone, f, key):
@@ -907,17 +917,16 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                     if not by_f:  # (never on the costed bucket queue: it tells by f)
                         live[uy] = key
                     size += 1
-                if lists is not None:
-                    if bucket:  # f and h are integers here (bucket_ok)
-                        bucket_push(ol, size, y, np.int64(fy),
-                                    np.int64(hy) if by_h else np.int64(0), lifo, levels, rmask)
-                        size += 1
-                        in_queue += 1
-                    else:  # layered
-                        lhead, ng, free, size = layer_push(
-                            ol, y, fy, tie_key(rule.tie_break, gy, hy),
-                            (lhead, ng, free, size), f)
-                        in_queue += 1
+                if bucket is not None:  # f and h are integers here (bucket_ok)
+                    bucket_push(ol, size, y, np.int64(fy),
+                                np.int64(hy) if by_h else np.int64(0), lifo, levels, rmask)
+                    size += 1
+                    in_queue += 1
+                if layered is not None:
+                    lhead, ng, free, size = layer_push(
+                        ol, y, fy, tie_key(rule.tie_break, gy, hy), (lhead, ng, free, size),
+                        f)
+                    in_queue += 1
                 seq += 1
                 pushes += 1
                 if rule.goal_test == GoalTest.GENERATE and y == goal:
@@ -928,9 +937,13 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
                         ntr += 1
                     break
 
-        if more:  # the heap replaced where it needed room (and its views, above)
-            olist, tr, grew = _room(olist, tr, size, ntr, nnb, trace is not None and trace)
-            grown = grown or grew
+        if more:
+            if trace is not None:  # grown here, and the loop resumed (its views, above)
+                olist, tr, grew = _room(olist, tr, size, ntr, nnb, trace)
+                grown = grown or grew
+            else:  # the caller grows the open list and runs the search again (Notes)
+                status = NO_ROOM
+                more = False
     # With compare on g the parents form a tree (g strictly drops along every pointer);
     # with compare on f a cycle is possible and reported (read_path).
     status, path, cost, length = read_path(status, pmove, start, goal, rows * cols, cols,
@@ -938,6 +951,31 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     # None where not traced and where the heap kept its arrays: every array returned is
     # boxed, a few hundred nanoseconds each, a sizeable share of a small search's call.
     trace_out = tr[:ntr].copy() if trace is not None and trace else None
-    heap_out = (olist.hf, olist.ht, olist.hs, olist.hc) if grown else None
+    heap_out = None
+    if trace is not None and grown:  # (no growth code where trace is None)
+        heap_out = (olist.hf, olist.ht, olist.hs, olist.hc)
     return (status, path, cost, length, expanded, generated, pushes, reopened, trace_out,
             heap_out)
+
+
+@njit(inline="always")
+def grow_open_list(open_list):
+    """``open_list`` (an :class:`~astar_study.kernels.queues.OpenList`'s fields) with heap
+    arrays twice as long and empty: for a search run again after ``NO_ROOM``."""
+    return heap_arrays(2 * open_list[0].shape[0]) + open_list[4:]
+
+
+@njit(inline="always")
+def search_in_room(search_fn, query, rule, cells, base, open_list, costs, queues):
+    """An untraced :func:`best_first` (``search_fn``: it, or its first-class function)
+    with ``queues`` its ``(heap, bucket, layered)``, run again on a grown open list and
+    a fresh stamp base while it returns ``NO_ROOM`` (best_first's Notes). Returns (its
+    :class:`Result`, the stamp base it ran on, the open list it ran on)."""
+    res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
+                            queues[1], queues[2]))
+    while res.status == NO_ROOM:
+        open_list = grow_open_list(open_list)
+        base = restamp(Cells(*cells).mark, base)
+        res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
+                                queues[1], queues[2]))
+    return res, base, open_list

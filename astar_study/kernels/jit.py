@@ -204,6 +204,7 @@ NO_TRACE = np.bool_(False)
 NOT_FOUND = 0
 FOUND = 1
 PARENT_CYCLE = 2  # only possible when entries are compared on f (compare="f")
+NO_ROOM = 3  # best_first untraced: the open list's arrays ran out (its Notes)
 OUT_OF_MEMORY = -1  # batch_search only: the search raised (see there)
 
 # Trace event kinds (columns of the trace array: kind, cell, parent, g, h, h_parent, V, f).

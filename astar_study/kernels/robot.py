@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..conventions import CornerRule, StepCost
-from .core import Result
+from .core import search_in_room
 from .dstar import (
     Rule,
     _field_pointers,
@@ -274,13 +274,10 @@ def _search_plan(search_fn, query, rule, cells, stamp, open_list, queues, route)
     known, rows, cols, start, goal = query
     if known[goal]:
         return NOT_FOUND, np.int64(0), route, np.int64(0), stamp, open_list
-    res = Result(*search_fn(query, rule, cells, stamp, open_list, None, None, queues[0],
-                            queues[1]))
+    res, stamp, open_list = search_in_room(search_fn, query, rule, cells, stamp, open_list,
+                                           None, queues)
     if res.path.shape[1] == 0:  # an exception inside a call through an address
         return np.int64(-1), np.int64(0), route, np.int64(0), stamp, open_list
-    grown = res.heap
-    if grown is not None:  # the heap, grown where it needed room
-        open_list = grown + open_list[4:]
     stamp = restamp(Cells(*cells).mark, stamp)
     k = res.path.shape[0]
     if k > route.shape[0]:
@@ -297,7 +294,7 @@ def search_drive(search_fn, query, rule, cells, base, open_list, queues, drive):
 
     ``query`` is best_first's (the known map, flat, which the loop senses into; rows,
     cols; the robot's first cell; the goal), ``rule``, ``cells``, ``base``,
-    ``open_list`` and ``queues`` (``(heap, lists)``) as :func:`best_first` and
+    ``open_list`` and ``queues`` (``(heap, bucket, layered)``) as :func:`best_first` and
     :func:`~astar_study.kernels.batch.repeat_search` take them, ``drive`` the fields of
     :class:`Drive`. Returns (how it ended, as :func:`dstar_drive`'s, :data:`FAILED` for
     a parent cycle or an exception in the search; trajectory (k, 2); straight and
