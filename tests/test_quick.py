@@ -12,7 +12,6 @@ import pytest
 import astar_study as ast
 from astar_study import kernels as K
 from astar_study.workspace import Workspace
-
 from invariants import digest
 
 S = importlib.import_module("astar_study.search")  # (ast.search is the function)

@@ -14,9 +14,10 @@ from .moves import DC8, DR8, SQRT2, move_cost, step_cost
 
 # The copies in the growing functions are loops, not ``b[:m] = a``: a slice assignment
 # compiles Numba's shape-mismatch error path (string formatting), a large share of a cold
-# start. They allocate with the dtype classes the workspace uses, not ``dtype=a.dtype``:
-# each dtype object compiles an ``np.empty`` of its own, and a copy helper generic over
-# its array would compile once per dtype.
+# start. Arrays are zeroed by np.empty and a loop, not np.zeros: every allocator and dtype
+# pair compiles its own overload on a cold start. They allocate with the dtype classes the
+# workspace uses, not ``dtype=a.dtype``: each dtype object compiles an ``np.empty`` of its
+# own, and a copy helper generic over its array would compile once per dtype.
 @njit(**INNER)
 def _grow_rows(a):
     """A float64 trace ``a`` with twice the rows, ``a`` copied into its first half."""
@@ -44,25 +45,34 @@ def _record(tr, n, kind, cell, parent, g, h, hp, v, f):
     tr[n, 7] = f
 
 
-@njit(**INNER)
+# A path's steps are summed as (straight moves, diagonal moves, Euclidean length of longer
+# segments), a tuple of floats: no array, whose np.empty would compile on a cold start.
+NO_STEPS = (0.0, 0.0, 0.0)
+
+
+@njit(inline="always")
 def _add_step(dr, dc, acc):
-    # acc = (straight moves, diagonal moves, Euclidean length of longer segments)
+    """``acc`` (:data:`NO_STEPS`'s sums) after one more step of (``dr``, ``dc``)."""
+    straight, diagonal, longer = acc
     dr = abs(dr)
     dc = abs(dc)
     if dr + dc == 1:
-        acc[0] += 1.0
-    elif dr == 1 and dc == 1:
-        acc[1] += 1.0
-    elif dr + dc > 0:
-        acc[2] += math.sqrt(float(dr * dr + dc * dc))
+        return straight + 1.0, diagonal, longer
+    if dr == 1 and dc == 1:
+        return straight, diagonal + 1.0, longer
+    if dr + dc > 0:
+        return straight, diagonal, longer + math.sqrt(float(dr * dr + dc * dc))
+    return acc
 
 
-@njit(**INNER)
+@njit(inline="always")
 def _cost_length(acc, cost_kind):
-    # Moves are counted and multiplied once, so the cost does not depend on the order of
-    # summation: a path read forwards (search) or backwards (batch) gives the same bits.
+    """(cost, Euclidean length) of the steps summed in ``acc``. Moves are counted and
+    multiplied once, so the cost does not depend on the order of summation: a path read
+    forwards (search) or backwards (batch) gives the same bits."""
+    straight, diagonal, longer = acc
     diag = SQRT2 if cost_kind == StepCost.OCTILE else 1.0
-    return acc[0] + diag * acc[1] + acc[2], acc[0] + SQRT2 * acc[1] + acc[2]
+    return straight + diag * diagonal + longer, straight + SQRT2 * diagonal + longer
 
 
 @njit(**INNER)
@@ -72,21 +82,11 @@ def path_metrics(path, cols, cost_kind):
     Neighbour steps are counted (straight and diagonal) and costed once at the end;
     longer segments (any-angle paths) add their Euclidean length to both.
     """
-    acc = _zeros3()
+    acc = NO_STEPS
     for i in range(1, path.shape[0]):
-        _add_step(path[i] // cols - path[i - 1] // cols, path[i] % cols - path[i - 1] % cols,
-                  acc)
+        acc = _add_step(path[i] // cols - path[i - 1] // cols,
+                        path[i] % cols - path[i - 1] % cols, acc)
     return _cost_length(acc, cost_kind)
-
-
-@njit(**INNER)
-def _zeros3():
-    # np.empty and a loop, not np.zeros: every allocator and dtype pair compiles its own
-    # overload on a cold start.
-    acc = np.empty(3, dtype=np.float64)
-    for i in range(3):
-        acc[i] = 0.0
-    return acc
 
 
 #: ``pmove`` of a cell with no parent (the start): no move of DR8 / DC8.
@@ -111,12 +111,12 @@ def walk_back(pmove, start, goal, n, cols, cost_kind):
     ``PARENT_CYCLE`` with cost and length 0 when the pointers form a cycle (possible only
     with compare on f; cells is then ``n + 1``).
     """
-    acc = _zeros3()
+    acc = NO_STEPS
     count = 1
     cur = goal
     while cur != start and count <= n:
         k = pmove[cur]
-        _add_step(DR8[k], DC8[k], acc)
+        acc = _add_step(DR8[k], DC8[k], acc)
         cur -= DR8[k] * cols + DC8[k]
         count += 1
     if count > n:

@@ -491,7 +491,7 @@ def bucket_arrays(ring, levels):
     ``bcount``, ``bmin``), and the bitmap of its non-empty lists, cleared
     (:func:`bucket_pop_bits`: ``bit_words(levels)`` words per level)."""
     bits = np.empty(ring * bit_words(levels), dtype=np.uint64)
-    for i in range(bits.shape[0]):  # a loop, not np.zeros (see paths._zeros3)
+    for i in range(bits.shape[0]):  # a loop, not np.zeros (see the note atop kernels.paths)
         bits[i] = 0
     return (np.empty(ring * levels, dtype=np.int32), np.empty(ring * levels, dtype=np.int32),
             np.empty(ring, dtype=np.int64), np.empty(ring, dtype=np.int64), bits)

@@ -47,7 +47,7 @@ def workspace_arrays(n, span, with_live, with_vcell):
     parent = np.empty(n, dtype=np.int32)
     mark = np.empty(n, dtype=np.uint8)  # stamps: see best_first, restamp; zeroed below
     vcell = np.empty(n if with_vcell else 1, dtype=np.float64)
-    for i in range(n):  # loops, not np.zeros (see paths._zeros3)
+    for i in range(n):  # loops, not np.zeros (see the note atop kernels.paths)
         mark[i] = 0
     for i in range(vcell.shape[0]):
         vcell[i] = 0.0
