@@ -26,12 +26,13 @@ from concurrent.futures import ThreadPoolExecutor
 
 #: The kernels, by name: (what it is, the code that makes its first calls). The code runs
 #: with ``np`` (NumPy), ``ast`` (the package) and ``g`` (an 8 x 8 grid, free but for one
-#: cell) defined. Each call is a specialisation of its own: A* on the layered queue and
-#: on the heap, traced, on a costmap, the batch, the timer, JPS, Theta*, D* Lite, the
-#: robot's loop, smoothing, the yardstick.
+#: cell) defined. Each call is a specialisation of its own: A* on the layered queue, BFS
+#: on the bucket queue, A* on the heap, traced, on a costmap, the batch, the timer, JPS,
+#: Theta*, D* Lite, the robot's loop, smoothing, the yardstick.
 KERNELS = {
-    "astar": ("A* (bucket and layered queues)",
-              'ast.search(g, (0, 0), (7, 7), "astar", "movingai")'),
+    "astar": ("A* and BFS (the layered and the bucket queue)",
+              'ast.search(g, (0, 0), (7, 7), "astar", "movingai")\n'
+              'ast.search(g, (0, 0), (7, 7), "bfs", "movingai")'),
     "astar_heap": ("A*, modified A* and the others on the heap",
                    'ast.search(g, (0, 0), (7, 7), "modified_astar", "thesis")'),
     "traced": ("traced searches",
@@ -44,11 +45,13 @@ KERNELS = {
     "search_many": ("search_many",
                     'ast.search_many(g, [(0, 0)], [(7, 7)], "astar", "movingai")\n'
                     'ast.search_many(g, [(0, 0)], [(7, 7)], "astar", "thesis")\n'
+                    'ast.search_many(g, [(0, 0)], [(7, 7)], "bfs", "movingai")\n'
                     'ast.search_many(g, [(0, 0)], [(7, 7)], "astar", "movingai", '
                     'costs=np.arange(1.0, 65.0).reshape(8, 8))'),
     "time_query": ("time_query",
                    'ast.time_query(g, (0, 0), (7, 7), "astar", "movingai", repeats=1)\n'
-                   'ast.time_query(g, (0, 0), (7, 7), "astar", "thesis", repeats=1)'),
+                   'ast.time_query(g, (0, 0), (7, 7), "astar", "thesis", repeats=1)\n'
+                   'ast.time_query(g, (0, 0), (7, 7), "bfs", "movingai", repeats=1)'),
     "jps": ("Jump Point Search", 'ast.search(g, (0, 0), (7, 7), "jps", "movingai")'),
     "theta": ("Theta* and Lazy Theta*",
               'ast.search(g, (0, 0), (7, 7), "theta_star", "movingai")\n'

@@ -215,3 +215,26 @@ def test_a_search_out_of_room_runs_again_on_a_grown_open_list(conv):
         assert traced.pushes > max(1024, grid.size // 8)
         assert many.cost[0] == traced.cost and many.expanded[0] == traced.expanded
         assert many.pushes[0] == traced.pushes
+
+
+@pytest.mark.parametrize("conv", [ast.THESIS, ast.MOVINGAI], ids=["heap", "layered"])
+def test_the_compiled_robot_loop_runs_a_search_again_when_out_of_room(conv):
+    """The robot's compiled loop (search_in_room) on a workspace whose open list is too
+    small for its plans: the same run as the Python loop, whose searches go through
+    search()."""
+    from astar_study import workspace as W
+
+    grid = ast.random_grid((60, 60), 0.2, seed=2).grid
+    grid[0, 0] = grid[59, 59] = False
+    runs = []
+    for compiled in (True, False):
+        W.release()
+        args, live = S.kernel_plan("astar", conv)
+        ws = _shrunk(W.for_best_first(60, 60, args, False, live))
+        res = ast.navigate(grid, (0, 0), (59, 59), "astar", 2, conventions=conv,
+                           compiled=compiled)
+        assert W._local.ws is ws and ws.open_list.hf.shape[0] > 8  # grown, and kept
+        runs.append((res.reached, res.trajectory.tolist(), res.cost,
+                     res.expanded_per_plan.tolist()))
+    W.release()
+    assert runs[0] == runs[1] and runs[0][0]
