@@ -825,9 +825,10 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
                 f = float(level)
             if layered is not None:  # the layer's front, or the next layer
                 if lhead < 0:
+                    # (pointers: passed as arrays, each would be counted in and out)
                     lhead, _, level, stale, free = _next_layer(
-                        olist.hf, olist.ht, olist.hs, olist.hc, olist.bhead, olist.btail,
-                        level, lkey, lid, mark, closed_s, free)
+                        ol.hf, ol.ht, ol.hs, ol.hc, ol.bhead, ol.btail, level,
+                        pointer(lkey), pointer(lid), pointer(mark), closed_s, free)
                     in_queue -= stale
                     if lhead < 0:
                         continue  # every entry at that f was stale: the next f

@@ -744,6 +744,8 @@ def layer_push(ol, cell, f, tie, lists, layer_f):
 def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, free):
     """Hand the ring's smallest f over as the new layer: every live entry at that f,
     sorted by tie key and sequence (``lkey``, ``lid``: scratch of 2 * LAYER_SCRATCH).
+    The arrays may come as pointers (:func:`~astar_study.kernels.jit.pointer`, as the
+    search loop passes them: no reference counts) or as arrays.
 
     An entry whose cell is closed (``mark`` holds ``closed_s``) is stale, and its slot
     goes to the free list from ``free`` instead of the sort: under this queue's
