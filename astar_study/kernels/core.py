@@ -422,6 +422,17 @@ def _record_expanded(tr, ntr, kind, cell, x, pmove, pri, cols, v, f):
 
 
 @njit(inline="always")
+def _queue_of_args(bucket, layered):
+    """The :class:`~astar_study.kernels.queues.Queue` best_first's ``bucket`` and
+    ``layered`` choose (the heap where both are None)."""
+    if bucket is not None:  # (decided when it compiles: see best_first's heap)
+        return Queue.BUCKET
+    if layered is not None:
+        return Queue.LAYERED
+    return Queue.HEAP
+
+
+@njit(inline="always")
 def _open_start(q, rule, pri, cells, ol, heap, bucket, layered, open_s, tr, trace, keyed):
     """Put the start in the open list (g = 0, no parent, h(parent) = 0: thesis §4.3),
     ``ol`` the open list's pointers (queues.pointers) of the queue best_first's
@@ -750,11 +761,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     # heap, module docstring). Under heap, a costed search takes its own open list where
     # it can: the bucket queue where the costs are whole numbers and bucket_ok's rule
     # holds, else the band queue (module docstring).
-    queue = Queue.HEAP
-    if bucket is not None:  # (decided when it compiles: see heap)
-        queue = Queue.BUCKET
-    if layered is not None:
-        queue = Queue.LAYERED
+    queue = _queue_of_args(bucket, layered)
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
