@@ -82,9 +82,12 @@ class Workspace:
     def take(self) -> int:
         """The stamp base for one query; the next call gives a fresh one."""
         base = self.next_base
-        if base > K.STAMP_LIMIT:  # restamp clears mark and starts over
-            self.next_base = int(K.restamp(self.cells.mark, base))
-        else:  # restamp's other case, without a call into Numba
+        # K.restamp's two cases, without a call into Numba (whose first call in a process
+        # would load or compile it in the middle of a user's loop of queries)
+        if base > K.STAMP_LIMIT:  # mark cleared, stamps start over
+            self.cells.mark.fill(0)
+            self.next_base = 0
+        else:
             self.next_base = base + 2
         return base
 

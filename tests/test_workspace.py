@@ -99,6 +99,24 @@ def test_restamp_clears_mark_only_at_the_limit():
     assert K.restamp(mark, K.STAMP_LIMIT + 1) == 0 and (mark == 0).all()
 
 
+def test_take_follows_restamp_without_calling_it():
+    """Workspace.take gives the bases restamp gives, and clears mark where it would."""
+    ws = W.Workspace(6, 4, False, False)
+    mark = np.full(6, 7, dtype=np.uint8)
+    ws.cells.mark[:] = 7
+    stamp = ws.take()
+    cleared = 0
+    for _ in range(3 * K.STAMP_LIMIT):
+        want = K.restamp(mark, stamp)  # (take has made the same step already)
+        np.testing.assert_array_equal(ws.cells.mark, mark)
+        if want == 0:  # cleared: stamp them again, as a query would
+            cleared += 1
+            mark[:] = ws.cells.mark[:] = 3
+        stamp = ws.take()
+        assert stamp == want
+    assert cleared >= 2
+
+
 def test_grids_above_the_cache_limit_get_their_own_workspace(monkeypatch):
     W.release()
     monkeypatch.setattr(W, "CACHE_CELLS", 100)
