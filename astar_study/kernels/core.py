@@ -307,11 +307,16 @@ def _child_g(pri, x, dr, dc, cost_rule, cp, ux, uy):
     if pri.exact:
         dd = np.int64(1) if (dr != 0 and dc != 0) else np.int64(0)
         return octile_value(x.sg + 1 - dd, x.dg + dd), dd
-    step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
     if cost_rule is not None:  # (decided when it compiles: the module docstring)
         on, mean = cost_rule
         if on and not pri.unit:
-            step = move_cost(step, cp[ux], cp[uy], mean)
+            # The step without a branch on the move: 1, or 1 + (sqrt 2 - 1) = sqrt 2
+            # (both exact) on a diagonal under octile steps (dr & dc & 1: both nonzero).
+            # A branch there is a coin flip for the predictor, once per neighbour.
+            diagonal = float(dr & dc & 1) if pri.step_cost == StepCost.OCTILE else 0.0
+            step = 1.0 + diagonal * (SQRT2 - 1.0)
+            return x.g + move_cost(step, cp[ux], cp[uy], mean), np.int64(0)
+    step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
     return x.g + step, np.int64(0)
 
 
