@@ -92,7 +92,8 @@ def search_function(rule, costed: bool = False, queues: tuple = ON_HEAP):
     if fn is None:
         cells, base, open_list = Workspace(1, 2, False, False).search_args(0)
         query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0))
-        costs = K.Costs(np.zeros(0, np.float64), 1.0, False, False) if costed else NO_COSTS
+        costs = (K.Costs(np.zeros(0, np.float64), 1.0, False, False, 1.0, False) if costed
+                 else NO_COSTS)
         sample = (query, tuple(rule), cells, base, open_list, None, costs, *queues)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
@@ -160,8 +161,8 @@ def _costmaps(costs, grids, many: bool, mean: bool):
     so ``costs`` is a list too, one entry per grid, None for none; ``mean``: the cost
     rule). Returns (the grids with the costmaps' blocked cells,
     :func:`astar_study.kernels.batch_search`'s ``costs``: (cells, cost_offsets, h_scale,
-    mean), None where no costmap is left, and per grid the factor on its costs: a
-    uniform costmap's one cost, else 1)."""
+    mean, largest, whole), None where no costmap is left, and per grid the factor on its
+    costs: a uniform costmap's one cost, else 1)."""
     if many:
         if not isinstance(costs, (list, tuple)) or len(costs) != len(grids):
             raise CostError(
@@ -174,6 +175,8 @@ def _costmaps(costs, grids, many: bool, mean: bool):
     n = len(grids)
     cost_offsets = np.full(n, -1, dtype=np.int64)
     h_scale = np.ones(n, dtype=np.float64)
+    largest = np.ones(n, dtype=np.float64)
+    whole = np.zeros(n, dtype=np.bool_)
     factor = np.ones(n, dtype=np.float64)
     parts, at = [], 0
     for i, cm in enumerate(maps):
@@ -184,12 +187,14 @@ def _costmaps(costs, grids, many: bool, mean: bool):
         else:
             cost_offsets[i] = at
             h_scale[i] = cm.smallest
-            parts.append(cm.flat)
+            largest[i] = cm.largest
+            whole[i] = cm.whole
+            parts.append(cm.flat)  # (float64 for every grid: one array of one dtype)
             at += cm.flat.size
     blocked = [g if cm is None else cm.blocked for g, cm in zip(grids, maps)]
     if not parts:  # none, or uniform ones only
         return blocked, None, factor
-    return blocked, (np.concatenate(parts), cost_offsets, h_scale, mean), factor
+    return blocked, (np.concatenate(parts), cost_offsets, h_scale, mean, largest, whole), factor
 
 
 def _cells(points, name, grids, grid_of, flat, offsets, rows, cols):

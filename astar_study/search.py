@@ -69,11 +69,14 @@ class Costmap(NamedTuple):
     """A validated ``costs`` array (:func:`as_costs`)."""
 
     blocked: np.ndarray  # bool, (rows, cols): the grid, or the grid | (costs == inf)
-    flat: np.ndarray | None  # float64, (rows * cols,), C order, for the kernels; None
-    #                          where every free cell costs the same (``uniform``)
+    flat: np.ndarray | None  # float64, (rows * cols,), C order; None where every free
+    #                          cell costs the same (``uniform``)
     uniform: float  # that one cost, or nan
     smallest: float  # the smallest cost of a free cell (1.0 if none is free)
     largest: float
+    whole: bool  # every free cell's cost a whole number below 2**16
+    cells: np.ndarray | None  # the kernels' cells (Costs.cells): ``flat``, or where
+    #                           ``whole`` the same costs as uint16 (0 on blocked cells)
 
 
 #: Why JPS and the Theta* variants take uniform costs only (:func:`search`).
@@ -108,34 +111,34 @@ def as_costs(costs, grid: np.ndarray) -> Costmap:
     # another Numba type and would compile the kernel again)
     if arr.dtype != np.float64 or not arr.flags.c_contiguous or not arr.flags.writeable:
         arr = np.array(arr, dtype=np.float64, order="C")
-    # max is NaN if any cell is, and +inf if any cell blocks (else no == pass is needed)
-    top = arr.max()
-    if math.isnan(top):
+    # one jitted pass finds NaN, inf on free cells, the range and whole costs (several
+    # NumPy passes, each over the whole map, cost a twentieth of a 1024 x 1024 search)
+    packed = np.empty(arr.size, dtype=np.uint16)
+    has_nan, inf_free, lo, hi, whole = K.scan_costs(arr.reshape(-1), grid.reshape(-1),
+                                                    packed)
+    if has_nan:
         nan = np.isnan(arr)
         r, c = np.argwhere(nan)[0]
         raise CostError(f"costs has {int(nan.sum())} NaN cell(s), the first at "
                         f"{(int(r), int(c))}; give every cell a number: a cost > 0, or inf "
                         "to block it")
-    blocked = grid | (arr == np.inf) if top == np.inf else grid
-    free = ~blocked
-    values = arr[free]
-    lo = float(values.min()) if values.size else np.inf
+    blocked = grid | (arr == np.inf) if inf_free else grid
     if lo <= 0:
-        bad = free & ~(arr > 0)
+        bad = ~blocked & ~(arr > 0)
         r, c = np.argwhere(bad)[0]
         raise CostError(
             f"costs[{int(r)}, {int(c)}] = {arr[r, c]} on a free cell ({int(bad.sum())} free "
             "cell(s) cost <= 0); a move must cost > 0: give free cells positive costs, and "
             "block a cell with inf (or in the grid)")
     if lo == np.inf:  # every cell blocked: the endpoints' checks say so
-        return Costmap(blocked, None, 1.0, 1.0, 1.0)
-    hi = float(values.max())
+        return Costmap(blocked, None, 1.0, 1.0, 1.0, False, None)
     if not math.isfinite(hi * 2.0 * math.sqrt(2.0) * grid.size):
         raise CostError(f"costs up to {hi:g} would overflow the cost of a path on this grid "
                         f"of {grid.size} cells; scale the costs down")
     if lo == hi:
-        return Costmap(blocked, None, lo, lo, hi)
-    return Costmap(blocked, arr.reshape(-1), math.nan, lo, hi)
+        return Costmap(blocked, None, lo, lo, hi, whole, None)
+    flat = arr.reshape(-1)
+    return Costmap(blocked, flat, math.nan, lo, hi, whole, packed if whole else flat)
 
 
 def _uniform_only(algorithm: str, cm: Costmap) -> None:
@@ -595,7 +598,8 @@ def _costed(arr, cm: Costmap, s, t, algorithm, conv, args, live, trace) -> Searc
 
 def kernel_costs(cm: Costmap, conv: Conventions) -> K.Costs:
     """The kernels' :class:`~astar_study.kernels.Costs` of a non-uniform costmap."""
-    return K.Costs(cm.flat, cm.smallest, conv.cost_rule == "mean", True)
+    return K.Costs(cm.cells, cm.smallest, conv.cost_rule == "mean", True, cm.largest,
+                   cm.whole)
 
 
 def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> SearchResult:

@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 from numba import njit
 
 import astar_study as ast
+from astar_study.kernels.costmaps import scan_costs
 from astar_study.kernels.queues import (
     BANDS,
     COSTED_RING_MAX,
@@ -169,36 +170,119 @@ def test_band_queue_pops_in_heapq_order(data, n, scale):
 
 
 @njit
-def _ring_of(cells, blocked, h_scale, levels):
-    return costed_ring(cells, blocked, h_scale, levels)
+def _ring_of(whole, largest, h_scale, levels):
+    return costed_ring(whole, largest, h_scale, levels)
 
 
 @njit
-def _scale_of(cells, blocked, g_step, h_rise):
-    return band_scale(cells, blocked, g_step, h_rise)
+def _scale_of(largest, g_step, h_rise):
+    return band_scale(largest, g_step, h_rise)
 
 
 def test_costed_ring_takes_whole_costs_only_and_covers_the_largest_rise():
-    blocked = np.array([False, False, True, False])
-    whole = np.array([1.0, 9.0, 0.5, 3.0])  # the blocked cell's cost is not read
-    assert _ring_of(whole, blocked, 1.0, 10) == 16  # > 9 + 1 levels, a power of two
-    assert _ring_of(whole * 2, blocked, 2.0, 10) == 32  # > 18 + 2
-    assert _ring_of(np.array([1.0, 2.5, 1.0, 1.0]), blocked, 1.0, 10) == 0  # a fraction
-    assert _ring_of(whole, blocked, 1.5, 10) == 0  # a fractional h scale
-    big = np.array([1.0, float(COSTED_RING_MAX), 1.0, 1.0])
-    assert _ring_of(big, blocked, 1.0, 10) == 0  # too many levels: the heap
-    assert _ring_of(whole, blocked, 1.0, 1 << 21) == 0  # too many lists
+    assert _ring_of(True, 9.0, 1.0, 10) == 16  # > 9 + 1 levels, a power of two
+    assert _ring_of(True, 18.0, 2.0, 10) == 32  # > 18 + 2
+    assert _ring_of(False, 9.0, 1.0, 10) == 0  # a fraction
+    assert _ring_of(True, 9.0, 1.5, 10) == 0  # a fractional h scale
+    assert _ring_of(True, float(COSTED_RING_MAX), 1.0, 10) == 0  # too many levels: the heap
+    assert _ring_of(True, 9.0, 1.0, 1 << 21) == 0  # too many lists
 
 
 def test_band_scale_is_a_power_of_two_whose_ring_spans_the_largest_rise():
-    blocked = np.zeros(3, bool)
     for costs, g_step, h_rise in [([1.0, 9.0, 2.0], SQRT2, 2.0), ([0.01, 0.02, 0.03], 1.0, 0.02),
                                   ([1e6, 1.0, 5.0], 1.0, 2.0), ([1.0, 1.0, 1.0], 0.0, 2.0)]:
-        s = _scale_of(np.array(costs), blocked, g_step, h_rise)
+        s = _scale_of(max(costs), g_step, h_rise)
         rise = g_step * max(costs) + h_rise
         assert s > 0 and math.log2(s) == int(math.log2(s))
         assert s * rise < BANDS - 4 <= 2.5 * s * rise
-    assert _scale_of(np.array([1.0, np.inf, 1.0]), blocked, 1.0, 2.0) == 0.0
+    assert _scale_of(np.inf, 1.0, 2.0) == 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 2 ** 32 - 1), st.sampled_from(["whole", "frac", "big"]))
+def test_scan_costs_agrees_with_numpy(n, seed, kind):
+    """scan_costs's one pass against NumPy on the same cells: NaN anywhere, inf on a free
+    cell, the finite free range, and the uint16 copy exactly where every free cost is
+    whole and below 2**16 (obstacles' values, inf and fractions there, are not read)."""
+    rng = np.random.default_rng(seed)
+    grid = rng.random(n) < 0.3
+    values = {"whole": rng.integers(0, 9, n).astype(float),
+              "frac": rng.integers(1, 9, n) + rng.choice([0.0, 0.5], n),
+              "big": rng.choice([1.0, 65535.0, 65536.0, 70000.0], n)}[kind]
+    values[rng.random(n) < 0.1] = np.inf
+    values[grid & (rng.random(n) < 0.3)] = 0.25  # obstacles' values are not read
+    if rng.random() < 0.1:
+        values[rng.integers(0, n)] = np.nan
+    packed = np.empty(n, np.uint16)
+    has_nan, inf_free, lo, hi, whole = scan_costs(values, grid, packed)
+    assert has_nan == bool(np.isnan(values).any())
+    if has_nan:
+        return
+    free = ~grid & (values != np.inf)
+    assert inf_free == bool((~grid & (values == np.inf)).any())
+    assert lo == (values[free].min() if free.any() else np.inf)
+    assert hi == (values[free].max() if free.any() else -np.inf)
+    fv = values[free]
+    assert whole == bool(np.all((fv == np.floor(fv)) & (fv >= 0) & (fv < 65536)))
+    if whole:
+        assert np.array_equal(packed[free], fv.astype(np.uint16))
+        assert not packed[~free].any()
+
+
+def test_whole_costmaps_reach_the_kernel_as_uint16_and_search_the_same():
+    """A costmap of whole costs goes to the kernel as uint16 cells, one of fractions (or
+    of whole costs of 2**16 and more) as float64; both give every count and cost that
+    the same search on float64 cells gives (the batch keeps float64)."""
+    from astar_study.search import as_costs
+
+    rng = np.random.default_rng(7)
+    grid = rng.random((30, 30)) < 0.2
+    grid[0, 0] = grid[-1, -1] = False
+    rule = ast.Conventions(8, "unit", "chebyshev", "allowed", "expand", "larger_g")
+    for costs, packed in [(rng.integers(1, 10, grid.shape).astype(float), True),
+                          (rng.integers(1, 10, grid.shape) * 70000.0, False),
+                          (rng.integers(1, 10, grid.shape) + 0.5, False)]:
+        cm = as_costs(costs, grid)
+        assert cm.whole == packed
+        assert cm.cells.dtype == (np.uint16 if packed else np.float64)
+        octile = ast.MOVINGAI.replace(corner_cutting="allowed")
+        for conv in (rule, octile, octile.replace(cost_rule="mean")):
+            one = ast.search(grid, (0, 0), (29, 29), "astar", conv, costs=costs)
+            many = ast.search_many([grid], [(0, 0)], [(29, 29)], "astar", conv,
+                                   costs=[costs])
+            want = _reference_cost(grid, costs, conv)
+            assert one.cost == many.cost[0]
+            assert math.isclose(one.cost, want, rel_tol=1e-12)
+            assert one.expanded == many.expanded[0]
+
+
+def _reference_cost(grid, costs, conv):
+    """The optimal cost from (0, 0) to the far corner by scipy's Dijkstra on the graph of
+    the rule's moves, built here (corners cut: every move to a free neighbour)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    rows, cols = grid.shape
+    u, v, w = [], [], []
+    for r in range(rows):
+        for c in range(cols):
+            if grid[r, c]:
+                continue
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    yr, yc = r + dr, c + dc
+                    if (dr, dc) == (0, 0) or not (0 <= yr < rows and 0 <= yc < cols):
+                        continue
+                    if grid[yr, yc]:
+                        continue
+                    step = SQRT2 if (conv.step_cost == "octile" and dr and dc) else 1.0
+                    cell = (0.5 * (costs[r, c] + costs[yr, yc]) if conv.cost_rule == "mean"
+                            else costs[yr, yc])
+                    u.append(r * cols + c)
+                    v.append(yr * cols + yc)
+                    w.append(step * cell)
+    graph = coo_matrix((w, (u, v)), shape=(rows * cols, rows * cols)).tocsr()
+    return float(dijkstra(graph, indices=0)[rows * cols - 1])
 
 
 # --- whole searches against a heapq reference ----------------------------------------------

@@ -5,7 +5,8 @@ Nothing here validates its input (Numba does no bounds checks); the public funct
 
 Modules, from the bottom up: :mod:`.jit` (options, intrinsics, codes), :mod:`.moves`
 (neighbours, corner rules, costs, heuristics, exact octile arithmetic), :mod:`.paths`
-(trace rows, path read-back), :mod:`.queues` (the open lists), :mod:`.state` (the
+(trace rows, path read-back), :mod:`.costmaps` (a costmap's one checking pass),
+:mod:`.queues` (the open lists), :mod:`.state` (the
 workspace arrays), :mod:`.core` (the best-first search), :mod:`.batch` (many queries per
 call); :mod:`.jps` and :mod:`.theta` (kernels of their own), :mod:`.dstar` (D* Lite and
 LPA*, incremental, on the keyed heap of :mod:`.keyed`), :mod:`.robot` (the robot's loop
@@ -13,7 +14,7 @@ of :func:`astar_study.navigate`, compiled) and :mod:`.plain` (the straightforwar
 yardstick) build on them.
 """
 
-from . import batch, core, jit, keyed, moves, paths, queues, state  # noqa: F401
+from . import batch, core, costmaps, jit, keyed, moves, paths, queues, state  # noqa: F401
 from .batch import (  # noqa: F401
     batch_search,
     repeat_search,
@@ -30,6 +31,7 @@ from .core import (  # noqa: F401
     best_first,
     queue_of,
 )
+from .costmaps import WHOLE_LIMIT, scan_costs  # noqa: F401
 from .jit import (  # noqa: F401
     EV_GOAL,
     EV_GOAL_T,

@@ -19,11 +19,11 @@ def costs_of_grid(costs, i, n):
     where grid ``i`` has no costmap."""
     if costs is None:
         return None
-    cells, offsets, h_scale, mean = costs
+    cells, offsets, h_scale, mean, largest, whole = costs
     at = offsets[i]
     if at < 0:
-        return Costs(cells[0:0], 1.0, mean, False)
-    return Costs(cells[at: at + n], h_scale[i], mean, True)
+        return Costs(cells[0:0], 1.0, mean, False, 1.0, False)
+    return Costs(cells[at: at + n], h_scale[i], mean, True, largest[i], whole[i])
 
 
 if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
@@ -42,9 +42,10 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
     ``maps`` is (flat, offsets, rows, cols): grid ``i`` is ``flat[offsets[i]:]``,
     ``rows[i]`` x ``cols[i]`` cells. ``costs`` is None where no grid has a costmap (the
     search's specialisation without costmap code, :mod:`astar_study.kernels.core`), else
-    (cells, cost_offsets, h_scale, mean): grid ``i``'s costmap is
+    (cells, cost_offsets, h_scale, mean, largest, whole): grid ``i``'s costmap is
     ``cells[cost_offsets[i]:]`` (as many cells), none where ``cost_offsets[i]`` is -1,
-    its smallest cost ``h_scale[i]``, and ``mean`` the cost rule
+    its smallest and largest costs ``h_scale[i]`` and ``largest[i]``, whether they are
+    all whole numbers ``whole[i]``, and ``mean`` the cost rule
     (:class:`~astar_study.kernels.core.Costs`).
 
     ``workers`` ``prange`` iterations (one per thread) each take the next query not yet

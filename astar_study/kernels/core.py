@@ -55,8 +55,10 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from ..conventions import GoalTest, StepCost, TieBreak
 from .jit import (
@@ -149,11 +151,15 @@ class Query(NamedTuple):
 class Costs(NamedTuple):
     """A query's costmap (:func:`best_first`'s ``costs``; None for none)."""
 
-    cells: np.ndarray  # float64, shape (rows * cols,): cell costs, > 0 and finite on the
-    #                    free cells (empty where not ``on``)
+    cells: np.ndarray  # shape (rows * cols,): cell costs, > 0 and finite on the free
+    #                    cells (empty where not ``on``); float64, or uint16 where
+    #                    ``whole`` (:func:`~astar_study.kernels.costmaps.scan_costs`)
     h_scale: float  # the smallest cost of a free cell, h's factor (1.0 where not on)
     mean: bool  # a move pays the mean of its two cells (CostRule.MEAN), else the entered
     on: bool  # the grid has a costmap (a batch's grid without one: False)
+    largest: float  # the largest cost of a free cell (1.0 where not on)
+    whole: bool  # every free cell's cost a whole number below 2**16 (the costed bucket
+    #              queue's condition, with costed_ring's bound)
 
 
 class Rule(NamedTuple):
@@ -315,7 +321,7 @@ def _child_g(pri, x, dr, dc, cost_rule, cp, ux, uy):
             # A branch there is a coin flip for the predictor, once per neighbour.
             diagonal = float(dr & dc & 1) if pri.step_cost == StepCost.OCTILE else 0.0
             step = 1.0 + diagonal * (SQRT2 - 1.0)
-            return x.g + move_cost(step, cp[ux], cp[uy], mean), np.int64(0)
+            return x.g + move_cost(step, float(cp[ux]), float(cp[uy]), mean), np.int64(0)
     step = 1.0 if pri.unit else step_cost(pri.step_cost, dr, dc)
     return x.g + step, np.int64(0)
 
@@ -480,14 +486,29 @@ def _open_start(q, rule, pri, cells, ol, queue, heap, lists, open_s, tr, trace, 
 
 @njit(inline="always")
 def _cost_terms(costs, rule):
-    """What the loop reads of a costmap ``costs`` (:class:`Costs`): :func:`_child_g`'s
-    ``cost_rule`` (whether moves pay cell costs, the mean rule: no array in it) and
-    ``cp`` (the pointer of the cell costs), whether moves cost their cells' costs in g
+    """What the loop reads of a costmap ``costs`` (:class:`Costs`) but its cells
+    (:func:`cost_cells`): :func:`_child_g`'s ``cost_rule`` (whether moves pay cell
+    costs, the mean rule: no array in it), whether moves cost their cells' costs in g
     (the costmap on, and not BFS's unit moves), and the factor on h (the smallest cell
     cost where they do, else 1.0)."""
     costed = costs.on and not rule.priority_unit
-    return ((costs.on, costs.mean), pointer(costs.cells), costed,
-            costs.h_scale if costed else 1.0)
+    return (costs.on, costs.mean), costed, costs.h_scale if costed else 1.0
+
+
+def cost_cells(costs, g):
+    """The pointer of a costmap's cells (``costs``, a :class:`Costs`), of their dtype
+    (float64, or uint16 for whole costs); without one (None), ``g``'s, never read. An
+    overload, not a branch on ``costs is None``: Numba keeps both sides of that test
+    where ``costs`` is not None, and a variable cannot be a pointer of two types."""
+    return pointer(g) if costs is None else pointer(costs.cells)
+
+
+if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
+    @overload(cost_cells, jit_options=INNER)
+    def _cost_cells(costs, g):
+        if isinstance(costs, types.NoneType):
+            return lambda costs, g: pointer(g)
+        return lambda costs, g: pointer(costs.cells)
 
 
 @njit(inline="always")
@@ -552,7 +573,7 @@ class CostedQueue(NamedTuple):
 
 
 @njit(inline="always")
-def _costed_open_list(costs, rule, blocked, pri, olist, levels):
+def _costed_open_list(costs, rule, pri, olist, levels):
     """The open list of a search on a costmap (``costs``) whose rule is ``rule``: the
     costed bucket queue where the costs are whole numbers and :func:`bucket_ok`'s rule
     holds, else the band queue where f has no h(parent) term or V, else the heap (module
@@ -563,10 +584,10 @@ def _costed_open_list(costs, rule, blocked, pri, olist, levels):
     ring = np.int64(0)  # the costed bucket queue's levels, or 0
     scale = 0.0  # the band queue's bands per unit of f, or 0
     if costed and not costs.mean and queue_of(rule) == Queue.BUCKET:
-        ring = costed_ring(costs.cells, blocked, pri.h_scale, levels)
+        ring = costed_ring(costs.whole, costs.largest, pri.h_scale, levels)
     if costed and ring == 0 and rule.hp_coef == 0.0 and rule.child_rule == CHILD_NONE:
         g_step = rule.g_coef * (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0)
-        scale = band_scale(costs.cells, blocked, g_step, 2.0 * rule.weight * pri.h_scale)
+        scale = band_scale(costs.largest, g_step, 2.0 * rule.weight * pri.h_scale)
     bh, bt, bc, bm, bits = (bucket_arrays(ring, levels) if ring > 0 else
                             bucket_arrays(BANDS if scale > 0.0 else 0, 1))
     queue = Queue.HEAP
@@ -735,9 +756,9 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     closed_s = base + 2
     costed = False  # moves cost their cells' costs in g (a costmap, and not BFS's moves)
     h_scale = 1.0  # the factor on h: the smallest cell cost where costed
-    cp = pointer(g)  # the costmap's cells (_child_g), where costs (else not read)
+    cp = cost_cells(costs, g)  # the costmap's cells (_child_g), where costs
     if costs is not None:  # (decided when it compiles: the module docstring)
-        cost_rule, cp, costed, h_scale = _cost_terms(costs, rule)
+        cost_rule, costed, h_scale = _cost_terms(costs, rule)
     else:
         cost_rule = None
     pri = _priority(rule, goal, cols, costed, h_scale)
@@ -753,7 +774,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, lis
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
-        queue, olist, bbits, cq = _costed_open_list(costs, rule, blocked, pri, olist, levels)
+        queue, olist, bbits, cq = _costed_open_list(costs, rule, pri, olist, levels)
         rmask = cq.rmask
     bucket = queue == Queue.BUCKET
     layered = queue == Queue.LAYERED

@@ -166,5 +166,5 @@ def read_path(status, pmove, start, goal, n, cols, cost_kind, costs):
                     b = path[i, 0] * cols + path[i, 1]
                     step = step_cost(cost_kind, path[i, 0] - path[i - 1, 0],
                                      path[i, 1] - path[i - 1, 1])
-                    cost += move_cost(step, cp[a], cp[b], costs.mean)
+                    cost += move_cost(step, float(cp[a]), float(cp[b]), costs.mean)
     return status, path, cost, length

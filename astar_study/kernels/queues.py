@@ -450,32 +450,28 @@ COSTED_LISTS_MAX = 1 << 22
 
 
 @njit(**INNER)
-def costed_ring(cells, blocked, h_scale, levels):
+def costed_ring(whole, largest, h_scale, levels):
     """The levels of a bucket queue for a costmap search whose rule :func:`bucket_ok`
     takes (unit steps, f = g + h with h zero, Chebyshev on 8 neighbours or Manhattan on
     4, times ``h_scale``), and the cost of the cell entered; 0 where it cannot have one.
 
-    It can when every free cell's cost (``cells`` where not ``blocked``) is a whole
-    number: g, h (h_scale is the smallest cost, whole too) and f are then integers, exact
-    in float64. A move from X to Y changes f by c(Y) + h_scale (h(Y) - h(X)), in [0,
-    c_max + h_scale] (h is consistent: a move costs at least h_scale and changes the
-    unscaled h by at most 1), so while level F is expanded every live entry has f in
-    [F, F + c_max + h_scale], and a ring of more levels than that (a power of two, at
-    most :data:`COSTED_RING_MAX`, and ``levels`` lists each, within
-    :data:`COSTED_LISTS_MAX`) never mixes two values of f. Each level's lists are by the
-    unscaled h, as in the uniform queue (at one f, smaller h is larger g), so the pop
-    order is the heap's (f, tie key, sequence) order: every count is the heap's.
+    It can when every free cell's cost is a whole number (``whole``; the largest is
+    ``largest``: :class:`~astar_study.kernels.core.Costs`): g, h (h_scale is the smallest
+    cost, whole too) and f are then integers, exact in float64. A move from X to Y
+    changes f by c(Y) + h_scale (h(Y) - h(X)), in [0, c_max + h_scale] (h is consistent:
+    a move costs at least h_scale and changes the unscaled h by at most 1), so while
+    level F is expanded every live entry has f in [F, F + c_max + h_scale], and a ring
+    of more levels than that (a power of two, at most :data:`COSTED_RING_MAX`, and
+    ``levels`` lists each, within :data:`COSTED_LISTS_MAX`) never mixes two values of f.
+    Each level's lists are by the unscaled h, as in the uniform queue (at one f, smaller
+    h is larger g), so the pop order is the heap's (f, tie key, sequence) order: every
+    count is the heap's.
 
-    One pass over the costs, stopping at the first fraction or a cost too large."""
-    if h_scale != np.floor(h_scale):
+    No pass over the costs: the costmap's one pass found both
+    (:func:`~astar_study.kernels.costmaps.scan_costs`)."""
+    if not whole or h_scale != np.floor(h_scale) or largest >= COSTED_RING_MAX:
         return np.int64(0)
-    top = h_scale
-    for i in range(cells.shape[0]):
-        if not blocked[i]:
-            c = cells[i]
-            if c != np.floor(c) or c >= COSTED_RING_MAX:
-                return np.int64(0)
-            top = max(top, c)
+    top = max(h_scale, largest)
     ring = np.int64(RING)
     while ring <= top + h_scale:  # ring - 1 >= c_max + h_scale
         ring *= 2
@@ -564,18 +560,14 @@ BANDS = 16384
 
 
 @njit(**INNER)
-def band_scale(cells, blocked, g_step, h_rise):
+def band_scale(largest, g_step, h_rise):
     """Bands per unit of f (a power of two, or 0.0 for none) of a band queue for a
     costmap search whose f = g_coef g + w h rises by at most ``g_step`` (g_coef times the
-    largest step cost) times the largest cell cost (``cells`` where not ``blocked``) plus
+    largest step cost) times the largest cell cost (``largest``, of the free cells) plus
     ``h_rise`` (w times the scaled h's largest change in one move) in one move, so that
     while band k is current every live f lies below (k + BANDS - 1) / S: the ring never
     wraps onto itself."""
-    top = 0.0
-    for i in range(cells.shape[0]):
-        if not blocked[i]:
-            top = max(top, cells[i])
-    rise = (g_step * top + h_rise) * 1.001 + 1e-9  # (with room for the rounding of f)
+    rise = (g_step * largest + h_rise) * 1.001 + 1e-9  # (with room for the rounding of f)
     if not (rise < np.inf):
         return 0.0
     scale = 1.0
