@@ -19,7 +19,7 @@ def scan_costs(values, grid, packed):
     (uint16, as many cells) filled with the free cells' costs (0 on the others) while they
     are all whole numbers below :data:`WHOLE_LIMIT`.
 
-    Returns (whether some cell, obstacles included, is NaN: then nothing else is read;
+    Returns (whether some cell, obstacles included, is NaN: then nothing else holds;
     whether some free cell of the grid costs inf; the smallest and the largest finite
     cost of a free cell, inf and -inf where there is none; whether every such cost is a
     whole number in [0, WHOLE_LIMIT), in which case ``packed`` holds them exactly).
@@ -29,22 +29,24 @@ def scan_costs(values, grid, packed):
     so that a move costs the same float either way."""
     lo = np.inf
     hi = -np.inf
+    has_nan = False
     whole = True
     inf_free = False
+    # Without branches on the cells (obstacles and inf lie at random on a map: a branch
+    # on them would be mispredicted at every fifth cell): selects and bitwise flags only
+    # (``and`` and ``or`` would branch).
     for i in range(values.shape[0]):
         v = values[i]
-        if v != v:
-            return True, inf_free, lo, hi, False
-        if grid[i]:
-            packed[i] = 0
-        elif v == np.inf:
-            inf_free = True
-            packed[i] = 0
-        else:
-            lo = min(lo, v)
-            hi = max(hi, v)
-            if whole and 0.0 <= v < WHOLE_LIMIT and v == np.floor(v):
-                packed[i] = np.uint16(v)
-            else:
-                whole = False
+        blocked = grid[i]
+        has_nan |= v != v
+        infinite = v == np.inf
+        inf_free |= (not blocked) & infinite
+        free = (not blocked) & (not infinite)
+        lo = min(lo, v if free else np.inf)
+        hi = max(hi, v if free else -np.inf)
+        exact = (v >= 0.0) & (v < WHOLE_LIMIT) & (v == np.floor(v))
+        whole &= exact | (not free)
+        packed[i] = np.uint16(v) if free & exact else np.uint16(0)
+    if has_nan:
+        return True, inf_free, lo, hi, False
     return False, inf_free, lo, hi, whole
