@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .jit import JIT
+from .jit import INNER, JIT
 
 #: Whole cell costs below this go to the kernels as uint16 (:func:`scan_costs`).
 WHOLE_LIMIT = 65536.0
@@ -14,39 +14,95 @@ WHOLE_LIMIT = 65536.0
 
 @njit(**JIT)
 def scan_costs(values, grid, packed):
-    """One pass over the costs ``values`` (float64, flat) of a grid ``grid`` (bool, flat,
-    True = obstacle): what :func:`astar_study.search.as_costs` checks, and ``packed``
-    (uint16, as many cells) filled with the free cells' costs (0 on the others) while they
-    are all whole numbers below :data:`WHOLE_LIMIT`.
+    """What :func:`astar_study.search.as_costs` checks of the costs ``values`` (float64,
+    flat) of a grid ``grid`` (bool, flat, True = obstacle), and ``packed`` (uint16, as
+    many cells) filled with the free cells' costs (0 on the others) where they are all
+    whole numbers below :data:`WHOLE_LIMIT`.
 
     Returns (whether some cell, obstacles included, is NaN: then nothing else holds;
     whether some free cell of the grid costs inf; the smallest and the largest finite
     cost of a free cell, inf and -inf where there is none; whether every such cost is a
     whole number in [0, WHOLE_LIMIT), in which case ``packed`` holds them exactly).
 
-    A search on whole costs reads ``packed``, an eighth of the float64 costs' cache
+    A search on whole costs reads ``packed``, a quarter of the float64 costs' cache
     lines, and gives the same sums: every whole number below 2**16 is exact in float64,
-    so that a move costs the same float either way."""
-    lo = np.inf
-    hi = -np.inf
-    has_nan = False
-    whole = True
+    so that a move costs the same float either way.
+
+    A few passes, each without branches on the cells (obstacles and inf cells lie at
+    random on a map: a branch on them would be mispredicted at every fifth cell), so
+    that LLVM vectorises them, but for the range, whose float min and max it does not:
+    four of them side by side there, each a chain of its own."""
+    has_nan, inf_free = _nan_inf(values, grid)
+    if has_nan:
+        return True, inf_free, np.inf, -np.inf, False
+    lo, hi = _free_range(values, grid)
+    whole = _all_whole(values, grid)
+    if whole:
+        _pack(values, grid, packed)
+    return False, inf_free, lo, hi, whole
+
+
+@njit(**INNER)
+def _free(values, grid, i):
+    """Whether cell ``i`` is free: not an obstacle of the grid, and of finite cost."""
+    return (not grid[i]) & (values[i] != np.inf)
+
+
+@njit(**INNER)
+def _nan_inf(values, grid):
+    """(some cell is NaN, some free cell of the grid costs inf)."""
+    nan = False
     inf_free = False
-    # Without branches on the cells (obstacles and inf lie at random on a map: a branch
-    # on them would be mispredicted at every fifth cell): selects and bitwise flags only
-    # (``and`` and ``or`` would branch).
     for i in range(values.shape[0]):
         v = values[i]
-        blocked = grid[i]
-        has_nan |= v != v
-        infinite = v == np.inf
-        inf_free |= (not blocked) & infinite
-        free = (not blocked) & (not infinite)
-        lo = min(lo, v if free else np.inf)
-        hi = max(hi, v if free else -np.inf)
-        exact = (v >= 0.0) & (v < WHOLE_LIMIT) & (v == np.floor(v))
-        whole &= exact | (not free)
-        packed[i] = np.uint16(v) if free & exact else np.uint16(0)
-    if has_nan:
-        return True, inf_free, lo, hi, False
-    return False, inf_free, lo, hi, whole
+        nan |= v != v
+        inf_free |= (not grid[i]) & (v == np.inf)
+    return nan, inf_free
+
+
+@njit(**INNER)
+def _free_range(values, grid):
+    """The smallest and the largest cost of a free cell (no NaN anywhere)."""
+    n = values.shape[0]
+    l0 = l1 = l2 = l3 = np.inf
+    h0 = h1 = h2 = h3 = -np.inf
+    m = n - n % 4
+    for i in range(0, m, 4):
+        v0 = values[i]
+        v1 = values[i + 1]
+        v2 = values[i + 2]
+        v3 = values[i + 3]
+        f0 = _free(values, grid, i)
+        f1 = _free(values, grid, i + 1)
+        f2 = _free(values, grid, i + 2)
+        f3 = _free(values, grid, i + 3)
+        l0 = min(l0, v0 if f0 else np.inf)
+        l1 = min(l1, v1 if f1 else np.inf)
+        l2 = min(l2, v2 if f2 else np.inf)
+        l3 = min(l3, v3 if f3 else np.inf)
+        h0 = max(h0, v0 if f0 else -np.inf)
+        h1 = max(h1, v1 if f1 else -np.inf)
+        h2 = max(h2, v2 if f2 else -np.inf)
+        h3 = max(h3, v3 if f3 else -np.inf)
+    for i in range(m, n):
+        f0 = _free(values, grid, i)
+        l0 = min(l0, values[i] if f0 else np.inf)
+        h0 = max(h0, values[i] if f0 else -np.inf)
+    return min(min(l0, l1), min(l2, l3)), max(max(h0, h1), max(h2, h3))
+
+
+@njit(**INNER)
+def _all_whole(values, grid):
+    """Whether every free cell's cost is a whole number in [0, WHOLE_LIMIT)."""
+    bad = False
+    for i in range(values.shape[0]):
+        v = values[i]
+        bad |= _free(values, grid, i) & ~((v >= 0.0) & (v < WHOLE_LIMIT) & (v == np.floor(v)))
+    return not bad
+
+
+@njit(**INNER)
+def _pack(values, grid, packed):
+    """``packed[i]`` = the cost of free cell i (all whole, below WHOLE_LIMIT), else 0."""
+    for i in range(values.shape[0]):
+        packed[i] = np.uint16(np.int32(values[i] if _free(values, grid, i) else 0.0))
