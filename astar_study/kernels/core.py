@@ -499,7 +499,10 @@ def cost_cells(costs, g):
     """The pointer of a costmap's cells (``costs``, a :class:`Costs`), of their dtype
     (float64, or uint16 for whole costs); without one (None), ``g``'s, never read. An
     overload, not a branch on ``costs is None``: Numba keeps both sides of that test
-    where ``costs`` is not None, and a variable cannot be a pointer of two types."""
+    where ``costs`` is not None, and a variable cannot be a pointer of two types. A
+    call that LLVM inlines (INNER), not an IR inline: inlined in Numba's IR
+    (``inline="always"``) it miscompiled in the search loop, as kernels.jit's costmap
+    helpers note of such overloads."""
     return pointer(g) if costs is None else pointer(costs.cells)
 
 
