@@ -29,9 +29,7 @@ from .core import (  # noqa: F401
     Result,
     Rule,
     best_first,
-    grow_open_list,
     queue_of,
-    search_in_room,
 )
 from .costmaps import WHOLE_LIMIT, scan_costs  # noqa: F401
 from .jit import (  # noqa: F401

@@ -1,4 +1,5 @@
-"""Many queries in one jitted call: the parallel batch and the repeated single query."""
+"""Many queries in one jitted call: the parallel batch and the repeated single query, and
+the search that each of them (and the robot's loop) runs until it has room."""
 
 from __future__ import annotations
 
@@ -7,9 +8,9 @@ import numpy as np
 from numba import njit, prange, types
 from numba.extending import overload
 
-from .core import Costs, Rule, best_first, search_in_room
-from .jit import FOUND, INNER, JIT, NO_TRACE, OUT_OF_MEMORY, fetch_add
-from .queues import stale_by_f
+from .core import Costs, Result, Rule, best_first
+from .jit import FOUND, INNER, JIT, NO_ROOM, NO_TRACE, OUT_OF_MEMORY, fetch_add
+from .queues import heap_arrays, stale_by_f
 from .state import Cells, restamp, workspace_arrays
 
 
@@ -32,6 +33,30 @@ if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
         if isinstance(costs, types.NoneType):
             return lambda costs, i, n: None
         return costs_of_grid
+
+
+@njit(inline="always")
+def grow_open_list(open_list):
+    """``open_list`` (an :class:`~astar_study.kernels.queues.OpenList`'s fields) with heap
+    arrays twice as long and empty: for a search run again after ``NO_ROOM``."""
+    return heap_arrays(2 * open_list[0].shape[0]) + open_list[4:]
+
+
+@njit(inline="always")
+def search_in_room(search_fn, query, rule, cells, base, open_list, costs, queues):
+    """An untraced :func:`~astar_study.kernels.core.best_first` (``search_fn``: it, or
+    its first-class function) with ``queues`` its ``(heap, bucket, layered)``, run
+    again on a grown open list and a fresh stamp base while it returns ``NO_ROOM``
+    (best_first's Notes). Returns (its :class:`~astar_study.kernels.core.Result`, the
+    stamp base it ran on, the open list it ran on)."""
+    res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
+                            queues[1], queues[2]))
+    while res.status == NO_ROOM:
+        open_list = grow_open_list(open_list)
+        base = restamp(Cells(*cells).mark, base)
+        res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
+                                queues[1], queues[2]))
+    return res, base, open_list
 
 
 @njit(parallel=True, **JIT)

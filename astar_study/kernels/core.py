@@ -55,12 +55,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
-from numba import njit, types
-from numba.extending import overload
+from numba import njit
 
 from ..conventions import GoalTest, StepCost, TieBreak
+from .costmaps import cost_cells
 from .jit import (
     EV_GOAL_T,
     EV_POP_T,
@@ -124,7 +123,6 @@ from .queues import (
     bucket_push,
     bucket_start,
     costed_ring,
-    heap_arrays,
     layer_pop,
     layer_push,
     layer_start,
@@ -134,7 +132,7 @@ from .queues import (
     stale_by_f,
     tie_key,
 )
-from .state import Cells, restamp
+from .state import Cells
 
 #: The optimal-child codes as plain ints (:class:`~astar_study.kernels.jit.ChildRule`).
 CHILD_NONE, CHILD_MIN_H, CHILD_MIN_F, CHILD_MIN_H_ANY = (int(c) for c in ChildRule)
@@ -189,7 +187,7 @@ class Rule(NamedTuple):
 class Result(NamedTuple):
     """What :func:`best_first` returns (as a plain tuple in this order)."""
 
-    status: int  # FOUND, NOT_FOUND, PARENT_CYCLE, or NO_ROOM (run it again: grow_open_list)
+    status: int  # FOUND, NOT_FOUND, PARENT_CYCLE, or NO_ROOM (batch.search_in_room)
     path: np.ndarray  # int64, shape (k, 2): (row, col) cells, start first; (0, 2) if none
     cost: float  # sum of move costs (step costs, times cell costs on a costmap), from the path
     length: float  # Euclidean length of the path
@@ -500,31 +498,12 @@ def _open_start(q, rule, pri, cells, ol, heap, bucket, layered, open_s, tr, trac
 @njit(inline="always")
 def _cost_terms(costs, rule):
     """What the loop reads of a costmap ``costs`` (:class:`Costs`) but its cells
-    (:func:`cost_cells`): :func:`_child_g`'s ``cost_rule`` (whether moves pay cell
-    costs, the mean rule: no array in it), whether moves cost their cells' costs in g
-    (the costmap on, and not BFS's unit moves), and the factor on h (the smallest cell
-    cost where they do, else 1.0)."""
+    (:func:`~astar_study.kernels.costmaps.cost_cells`): :func:`_child_g`'s
+    ``cost_rule`` (whether moves pay cell costs, the mean rule: no array in it),
+    whether moves cost their cells' costs in g (the costmap on, and not BFS's unit
+    moves), and the factor on h (the smallest cell cost where they do, else 1.0)."""
     costed = costs.on and not rule.priority_unit
     return (costs.on, costs.mean), costed, costs.h_scale if costed else 1.0
-
-
-def cost_cells(costs, g):
-    """The pointer of a costmap's cells (``costs``, a :class:`Costs`), of their dtype
-    (float64, or uint16 for whole costs); without one (None), ``g``'s, never read. An
-    overload, not a branch on ``costs is None``: Numba keeps both sides of that test
-    where ``costs`` is not None, and a variable cannot be a pointer of two types. A
-    call that LLVM inlines (INNER), not an IR inline: inlined in Numba's IR
-    (``inline="always"``) it miscompiled in the search loop, as kernels.jit's costmap
-    helpers note of such overloads."""
-    return pointer(g) if costs is None else pointer(costs.cells)
-
-
-if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
-    @overload(cost_cells, jit_options=INNER)
-    def _cost_cells(costs, g):
-        if isinstance(costs, types.NoneType):
-            return lambda costs, g: pointer(g)
-        return lambda costs, g: pointer(costs.cells)
 
 
 @njit(inline="always")
@@ -729,11 +708,12 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     The hot loop runs until the goal is found, the open list is empty, or the open list's
     arrays or the trace could overflow in the next expansion. Then a traced search grows
     them and resumes the loop. An untraced one returns ``NO_ROOM`` instead, and its caller
-    grows the open list (:func:`grow_open_list`, or the workspace's
-    :meth:`~astar_study.workspace.Workspace.grow_open_list`) and runs the search again
-    from the start (:func:`search_in_room`): so its specialisation compiles no code that
-    grows arrays, a large share of a first search's compile, and a workspace that once
-    grew keeps its larger arrays, so only the first searches of a large grid run twice.
+    grows the open list (:func:`~astar_study.kernels.batch.grow_open_list`, or the
+    workspace's :meth:`~astar_study.workspace.Workspace.grow_open_list`) and runs the
+    search again from the start (:func:`~astar_study.kernels.batch.search_in_room`): so
+    its specialisation compiles no code that grows arrays, a large share of a first
+    search's compile, and a workspace that once grew keeps its larger arrays, so only
+    the first searches of a large grid run twice.
     Arrays are never replaced inside the hot loop: an array variable assigned
     there is a value carried around the loop, whose reference count Numba updates at
     each assignment and whose data pointer and length LLVM can no longer keep in
@@ -994,25 +974,3 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     return (status, path, cost, length, expanded, generated, pushes, reopened, trace_out,
             heap_out)
 
-
-@njit(inline="always")
-def grow_open_list(open_list):
-    """``open_list`` (an :class:`~astar_study.kernels.queues.OpenList`'s fields) with heap
-    arrays twice as long and empty: for a search run again after ``NO_ROOM``."""
-    return heap_arrays(2 * open_list[0].shape[0]) + open_list[4:]
-
-
-@njit(inline="always")
-def search_in_room(search_fn, query, rule, cells, base, open_list, costs, queues):
-    """An untraced :func:`best_first` (``search_fn``: it, or its first-class function)
-    with ``queues`` its ``(heap, bucket, layered)``, run again on a grown open list and
-    a fresh stamp base while it returns ``NO_ROOM`` (best_first's Notes). Returns (its
-    :class:`Result`, the stamp base it ran on, the open list it ran on)."""
-    res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
-                            queues[1], queues[2]))
-    while res.status == NO_ROOM:
-        open_list = grow_open_list(open_list)
-        base = restamp(Cells(*cells).mark, base)
-        res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
-                                queues[1], queues[2]))
-    return res, base, open_list

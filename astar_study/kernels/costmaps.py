@@ -3,10 +3,12 @@ costs into two bytes a cell."""
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
-from .jit import INNER, JIT
+from .jit import INNER, JIT, pointer
 
 #: Whole cell costs below this go to the kernels as uint16 (:func:`scan_costs`).
 WHOLE_LIMIT = 65536.0
@@ -106,3 +108,23 @@ def _pack(values, grid, packed):
     """``packed[i]`` = the cost of free cell i (all whole, below WHOLE_LIMIT), else 0."""
     for i in range(values.shape[0]):
         packed[i] = np.uint16(np.int32(values[i] if _free(values, grid, i) else 0.0))
+
+
+def cost_cells(costs, g):
+    """The pointer of a costmap's cells (``costs``, a
+    :class:`~astar_study.kernels.core.Costs`), of their dtype (float64, or uint16 for
+    whole costs); without one (None), ``g``'s, never read. An
+    overload, not a branch on ``costs is None``: Numba keeps both sides of that test
+    where ``costs`` is not None, and a variable cannot be a pointer of two types. A
+    call that LLVM inlines (INNER), not an IR inline: inlined in Numba's IR
+    (``inline="always"``) it miscompiled in the search loop, as kernels.jit's costmap
+    helpers note of such overloads."""
+    return pointer(g) if costs is None else pointer(costs.cells)
+
+
+if not numba.config.DISABLE_JIT:  # (as Python, the function itself)
+    @overload(cost_cells, jit_options=INNER)
+    def _cost_cells(costs, g):
+        if isinstance(costs, types.NoneType):
+            return lambda costs, g: pointer(g)
+        return lambda costs, g: pointer(costs.cells)

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..conventions import CornerRule, StepCost
-from .core import search_in_room
+from .batch import search_in_room
 from .dstar import (
     Rule,
     _field_pointers,
