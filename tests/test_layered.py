@@ -222,13 +222,15 @@ def test_jps_heap_only_where_layers_are_not_allowed():
 
 @njit
 def _scratch_order(keys):
+    """The scratch's insertion sort, with moves enough to finish."""
     m = keys.shape[0]
-    key = np.empty(2 * K.LAYER_SCRATCH)
-    idx = np.empty(2 * K.LAYER_SCRATCH, np.int64)
+    key = np.empty(K.LAYER_SCRATCH)
+    idx = np.empty(K.LAYER_SCRATCH, np.int64)
     for i in range(m):
         key[i] = keys[i]
         idx[i] = i
-    K.queues._sort_scratch(key, idx, m)
+    if K.queues._insertion_sort(key, idx, np.int64(0), m, m * m) < m:
+        return idx[:0].copy()  # (it stopped part way: the caller's check fails)
     return idx[:m].copy()
 
 
@@ -276,8 +278,8 @@ def _hand_over(fs, ties, cb, closed):
     btail = np.full(K.LAYER_RING, -1, np.int32)
     bhead[cb] = 0
     btail[cb] = m - 1
-    lkey = np.empty(2 * K.LAYER_SCRATCH)
-    lid = np.empty(2 * K.LAYER_SCRATCH, np.int64)
+    lkey = np.empty(K.LAYER_SCRATCH)
+    lid = np.empty(K.LAYER_SCRATCH, np.int64)
     e, count, pos, stale, free = K.queues._next_layer(fs, ties, hs, hc, bhead, btail,
                                                       np.int64(0), lkey, lid, mark, CLOSED,
                                                       np.int64(-1))
@@ -298,16 +300,18 @@ def test_layer_sorts_are_stable_ascending(m):
 
 @pytest.mark.parametrize("m", [3, 40, 1000, K.LAYER_SCRATCH])
 @pytest.mark.parametrize("swaps, stretch", [(0.05, 12), (0.3, 24)])
-def test_scratch_sort_of_nearly_sorted_layers(m, swaps, stretch):
+def test_hand_over_of_nearly_sorted_layers(m, swaps, stretch):
     """Layers as the search hands them over: sorted but for short reversed stretches.
-    (0.05, 12): under 2 inversions per entry, the whole-layer insertion sort finishes;
+    (0.05, 12): under 2 inversions per entry, the scratch's insertion sort finishes;
     (0.3, 24): 12-17 per entry, it runs out of moves part way (8 per entry) and the
-    runs and merges finish from the order it left."""
+    layer is sorted as a linked list instead, from push order."""
     rng = np.random.default_rng(m)
     keys = np.sort(rng.integers(0, max(2, m // 4), m)).astype(np.float64)
     for i in np.flatnonzero(rng.random(m) < swaps):
         keys[i:i + stretch] = keys[i:i + stretch][::-1].copy()
-    np.testing.assert_array_equal(_scratch_order(keys), np.argsort(keys, kind="stable"))
+    layer, count, *_ = _hand_over(np.full(m, 10.0), keys, 5, np.zeros(m, bool))
+    assert count == m
+    np.testing.assert_array_equal(layer, np.argsort(keys, kind="stable"))
 
 
 @pytest.mark.parametrize("m", [5, 40, K.LAYER_SCRATCH + 300])

@@ -788,7 +788,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     conn_bits = np.int64(0xFF) if rule.connectivity == 8 else np.int64(CONN4_BITS)
     tr = np.empty((256 if trace is not None and trace else 1, TRACE_COLUMNS), dtype=np.float64)
     # the layered queue's sort scratch (a 1-entry stand-in for the other queues)
-    scratch = 2 * LAYER_SCRATCH if queue == Queue.LAYERED else 1
+    scratch = LAYER_SCRATCH if queue == Queue.LAYERED else 1
     lkey = np.empty(scratch, dtype=np.float64)
     lid = np.empty(scratch, dtype=np.int64)
 

@@ -283,15 +283,18 @@ def _sort_layer(head, key, nxt):
 #: once), larger ones as a linked list (:func:`_sort_layer`). On random maps with a fifth
 #: of the cells blocked, layers hold tens of entries, rarely a thousand.
 LAYER_SCRATCH = 2048
-#: Runs of this many scratch entries are insertion-sorted before the merges.
-_RUN = 16
 
 
 @njit(**INNER)
 def _insertion_sort(key, idx, lo, hi, budget):
     """Insertion sort of ``key[lo:hi]`` (and ``idx`` with it), stable, stopping once it
     has moved entries more than ``budget`` places in all. Returns where it stopped, i:
-    ``key[lo:i]`` is sorted, and all of it once i >= hi."""
+    ``key[lo:i]`` is sorted, and all of it once i >= hi.
+
+    Live layers come nearly sorted: entries pushed later mostly have a smaller g, so
+    they come after the earlier ones in larger_g order, and a layer's sort usually
+    finishes in a few moves per entry (:func:`_next_layer` gives it 8 per entry, and
+    sorts a layer farther from sorted as a linked list)."""
     i = lo + 1
     while i < hi:
         # indexes unsigned (all >= lo >= 0): no negative-index fix-up (see jit.U0)
@@ -310,48 +313,6 @@ def _insertion_sort(key, idx, lo, hi, budget):
         if budget < 0:
             break
     return i
-
-
-@njit(**INNER)
-def _sort_scratch(key, idx, m):
-    """Sort ``key[:m]`` (and ``idx`` with it) ascending and stably: insertion sort of the
-    whole while it moves fewer than 8 entries per entry, else insertion sort on runs of
-    _RUN, then bottom-up merges through the scratch's second half (``key`` and ``idx``
-    hold 2 * LAYER_SCRATCH).
-
-    Live layers come nearly sorted: entries pushed later mostly have a smaller g, so
-    they come after the earlier ones in larger_g order, and the first pass usually
-    finishes in a few moves per entry."""
-    if _insertion_sort(key, idx, np.int64(0), m, 8 * m) >= m:
-        return
-    # far from sorted: the runs and merges, from the order the first pass left
-    for lo in range(0, m, _RUN):
-        # a run moves fewer than _RUN ** 2 / 2 entries: this budget never runs out
-        _insertion_sort(key, idx, lo, min(lo + _RUN, m), _RUN * _RUN)
-    src = 0
-    dst = LAYER_SCRATCH
-    width = _RUN
-    while width < m:
-        for lo in range(0, m, 2 * width):
-            mid = min(lo + width, m)
-            hi = min(lo + 2 * width, m)
-            i = lo
-            j = mid
-            for o in range(lo, hi):
-                if j >= hi or (i < mid and key[src + i] <= key[src + j]):
-                    key[dst + o] = key[src + i]
-                    idx[dst + o] = idx[src + i]
-                    i += 1
-                else:
-                    key[dst + o] = key[src + j]
-                    idx[dst + o] = idx[src + j]
-                    j += 1
-        src, dst = dst, src
-        width *= 2
-    if src != 0:
-        for i in range(m):
-            key[i] = key[src + i]
-            idx[i] = idx[src + i]
 
 
 # ------------------------------------------------------------------ the bucket queue
@@ -735,7 +696,7 @@ def layer_push(ol, cell, f, tie, lists, layer_f):
 @njit(**INNER)
 def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, free):
     """Hand the ring's smallest f over as the new layer: every live entry at that f,
-    sorted by tie key and sequence (``lkey``, ``lid``: scratch of 2 * LAYER_SCRATCH).
+    sorted by tie key and sequence (``lkey``, ``lid``: scratch of LAYER_SCRATCH).
     The arrays may come as pointers (:func:`~astar_study.kernels.jit.pointer`, as the
     search loop passes them: no reference counts) or as arrays.
 
@@ -791,9 +752,10 @@ def _next_layer(hf, ht, hs, hc, bhead, btail, cb, lkey, lid, mark, closed_s, fre
     btail[np.uint64(cb)] = rt
     if m == 0:
         return np.int64(-1), m, cb, stale, free
-    if m > LAYER_SCRATCH:
+    # Nearly sorted, as layers come, in the scratch; larger or farther from sorted (rare),
+    # as the linked list (the scratch's keys are copies: the list is still in push order).
+    if m > LAYER_SCRATCH or _insertion_sort(lkey, lid, np.int64(0), m, 8 * m) < m:
         return np.int64(_sort_layer(lh, ht, hs)), m, cb, stale, free
-    _sort_scratch(lkey, lid, m)
     for i in range(m - 1):  # entry ids are >= 0: unsigned
         ui = np.uint64(i)
         hs[np.uint64(lid[ui])] = lid[ui + U1]
