@@ -14,7 +14,14 @@ line (NumPy and Numba align arrays of this size to 64 bytes; elsewhere two lines
 sift then reads one line per level, not one per key array. A removal moves the hole
 down to a leaf along the smaller children, one comparison per level, and sifts the
 heap's last entry up from there (bottom-up: that entry usually belongs near the
-bottom); a key change sifts the entry from its place, up or down.
+bottom); a key change sifts the entry up from its place, or, where it does not belong
+higher, the same way as a removal (D* Lite's re-keyed entries, whose keys grew, mostly
+belong near the bottom).
+
+Keys compare as the int64 words of their bits: the keys are never negative (sums of
+non-negative costs, +0.0 at the least, or +inf), and non-negative IEEE doubles order as
+their bits do, so a comparison is three integer ones, without the unordered (NaN) cases
+that float comparisons compile to.
 """
 
 from __future__ import annotations
@@ -83,8 +90,17 @@ def keyed_key(kh, cell):
 
 
 @njit(inline="always")
+def _bits(kh, k1, k2):
+    """The int64 words of the keys ``k1`` and ``k2`` (the module docstring: in the
+    floats' order), through the spare words of record 0 (positions start at 1)."""
+    kh.keys[2] = k1
+    kh.keys[3] = k2
+    return kh.cells[2], kh.cells[3]
+
+
+@njit(inline="always")
 def _keyed_before(a1, a2, ac, b1, b2, bc):
-    # (k1, k2, cell) order
+    # (k1, k2, cell) order, on the keys' bits
     if a1 != b1:
         return a1 < b1
     if a2 != b2:
@@ -104,20 +120,22 @@ def _keyed_move(kh, to, at):
     """Copy the entry at position ``at`` to position ``to``."""
     t = to * KEY_WORDS
     a = at * KEY_WORDS
-    kh.keys[t] = kh.keys[a]
-    kh.keys[t + 1] = kh.keys[a + 1]
-    cell = kh.cells[a + 2]
-    kh.cells[t + 2] = cell
+    w = kh.cells
+    w[t] = w[a]
+    w[t + 1] = w[a + 1]
+    cell = w[a + 2]
+    w[t + 2] = cell
     kh.pos[cell] = to
 
 
 @njit(inline="always")
 def _keyed_set(kh, i, k1, k2, cell):
-    """Write the entry (k1, k2, cell) at position ``i``."""
+    """Write the entry (k1, k2, cell), keys as bits, at position ``i``."""
     at = i * KEY_WORDS
-    kh.keys[at] = k1
-    kh.keys[at + 1] = k2
-    kh.cells[at + 2] = cell
+    w = kh.cells
+    w[at] = k1
+    w[at + 1] = k2
+    w[at + 2] = cell
     kh.pos[cell] = i
 
 
@@ -127,21 +145,22 @@ def _smaller_child(kh, i, size):
     ``size`` entries."""
     c = 2 * i
     a = c * KEY_WORDS
-    keys, cells = kh.keys, kh.cells
-    if c < size and _keyed_before_flat(keys[a + 4], keys[a + 5], cells[a + 6],
-                                       keys[a], keys[a + 1], cells[a + 2]):
+    w = kh.cells
+    if c < size and _keyed_before_flat(w[a + 4], w[a + 5], w[a + 6], w[a], w[a + 1],
+                                       w[a + 2]):
         c += 1
     return c
 
 
 @njit(**INNER)
 def _keyed_up(kh, i, k1, k2, cell):
-    """Put the entry (k1, k2, cell) at hole ``i`` and sift it up to its place."""
-    keys, cells = kh.keys, kh.cells
+    """Put the entry (k1, k2, cell), keys as bits, at hole ``i`` and sift it up to its
+    place."""
+    w = kh.cells
     while i > 1:
         up = i >> 1
         u = up * KEY_WORDS
-        if not _keyed_before(k1, k2, cell, keys[u], keys[u + 1], cells[u + 2]):
+        if not _keyed_before(k1, k2, cell, w[u], w[u + 1], w[u + 2]):
             break
         _keyed_move(kh, i, up)
         i = up
@@ -149,27 +168,12 @@ def _keyed_up(kh, i, k1, k2, cell):
 
 
 @njit(**INNER)
-def _keyed_down(kh, i, k1, k2, cell):
-    """Put the entry (k1, k2, cell), no smaller than the entry above hole ``i``, at the
-    hole and sift it down to its place (a re-keyed entry: its new key is often near the
-    old one, so the sift stops early)."""
-    keys, cells = kh.keys, kh.cells
-    size = kh.size[0]
-    while 2 * i <= size:
-        c = _smaller_child(kh, i, size)
-        a = c * KEY_WORDS
-        if not _keyed_before(keys[a], keys[a + 1], cells[a + 2], k1, k2, cell):
-            break
-        _keyed_move(kh, i, c)
-        i = c
-    _keyed_set(kh, i, k1, k2, cell)
-
-
-@njit(**INNER)
 def _keyed_sink(kh, i, k1, k2, cell):
-    """Put the last entry (k1, k2, cell) at hole ``i`` (a removed entry's): the hole goes
-    down to a leaf along the smaller children, then the entry up from there (bottom-up:
-    the last entry of a heap usually belongs near the bottom)."""
+    """Put the entry (k1, k2, cell), keys as bits, no smaller than the entry above hole
+    ``i``, at the hole: the hole goes down to a leaf along the smaller children, then
+    the entry up from there (bottom-up: one comparison per level on the way down, and
+    the entry usually belongs near the bottom: a removed entry's hole takes the heap's
+    last entry, a re-keyed one's key grew)."""
     size = kh.size[0]
     while 2 * i <= size:
         c = _smaller_child(kh, i, size)
@@ -180,21 +184,23 @@ def _keyed_sink(kh, i, k1, k2, cell):
 
 @njit(inline="always")
 def _above_parent(kh, i, k1, k2, cell):
-    """Whether the entry (k1, k2, cell), put at hole ``i``, comes before the parent of
-    ``i`` (so it belongs higher up)."""
+    """Whether the entry (k1, k2, cell), keys as bits, put at hole ``i``, comes before
+    the parent of ``i`` (so it belongs higher up)."""
     if i <= 1:
         return False
     u = (i >> 1) * KEY_WORDS
-    return _keyed_before(k1, k2, cell, kh.keys[u], kh.keys[u + 1], kh.cells[u + 2])
+    w = kh.cells
+    return _keyed_before(k1, k2, cell, w[u], w[u + 1], w[u + 2])
 
 
 @njit(inline="always")
 def _keyed_place(kh, i, k1, k2, cell):
-    """Put the entry (k1, k2, cell) at hole ``i`` and sift it to its place."""
+    """Put the entry (k1, k2, cell), keys as bits, at hole ``i`` and sift it to its
+    place."""
     if _above_parent(kh, i, k1, k2, cell):
         _keyed_up(kh, i, k1, k2, cell)
     else:
-        _keyed_down(kh, i, k1, k2, cell)
+        _keyed_sink(kh, i, k1, k2, cell)
 
 
 @njit(**JIT)
@@ -202,13 +208,15 @@ def keyed_push(kh, cell, k1, k2):
     """Insert ``cell``, which is not in the heap, with key (k1, k2)."""
     i = kh.size[0] + 1
     kh.size[0] = i
-    _keyed_up(kh, i, k1, k2, np.int64(cell))
+    b1, b2 = _bits(kh, k1, k2)
+    _keyed_up(kh, i, b1, b2, np.int64(cell))
 
 
 @njit(**JIT)
 def keyed_update(kh, cell, k1, k2):
     """Change the key of ``cell``, which is in the heap, to (k1, k2)."""
-    _keyed_place(kh, np.int64(kh.pos[cell]), k1, k2, np.int64(cell))
+    b1, b2 = _bits(kh, k1, k2)
+    _keyed_place(kh, np.int64(kh.pos[cell]), b1, b2, np.int64(cell))
 
 
 @njit(**JIT)
@@ -220,11 +228,8 @@ def keyed_remove(kh, cell):
     kh.size[0] = last - 1
     if i != last:
         at = last * KEY_WORDS
-        k1, k2, moving = kh.keys[at], kh.keys[at + 1], kh.cells[at + 2]
-        if _above_parent(kh, i, k1, k2, moving):
-            _keyed_up(kh, i, k1, k2, moving)
-        else:
-            _keyed_sink(kh, i, k1, k2, moving)
+        w = kh.cells
+        _keyed_place(kh, i, w[at], w[at + 1], w[at + 2])
 
 
 @njit(**JIT)
