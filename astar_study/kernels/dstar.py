@@ -240,7 +240,7 @@ def _via(f, rule, s, k):
     return _through(f, rule, s, k, f.g[t], f.gc[t] if rule.exact else NO_COUNTS)
 
 
-@njit(**INNER)
+@njit(inline="always")
 def _key(f, rule, ends, s):
     """key(s) as (k1, k2) (module docstring)."""
     if f.g[s] <= f.rhs[s]:
@@ -262,7 +262,7 @@ def _key(f, rule, ends, s):
     return k2 + h + ends.km, k2
 
 
-@njit(**INNER)
+@njit(inline="always")
 def _best_rhs(f, rule, s):
     """min over neighbours s' of c(s, s') + g(s'), its counts (the rhs of a cell that is
     not the source) and the move k to that s' (-1 if every one is infinite); the first
@@ -282,14 +282,14 @@ def _best_rhs(f, rule, s):
     return best, bestc, bestk
 
 
-@njit(**INNER)
+@njit(inline="always")
 def _set_rhs(f, rule, s, v, vc):
     f.rhs[s] = v
     if rule.exact:
         f.rc[s] = vc
 
 
-@njit(**INNER)
+@njit(inline="always")
 def _update_vertex(f, rule, ends, kh, u):
     """UpdateVertex(u) of Fig. 4: queue u with its key while g(u) != rhs(u), else take it
     out. Returns 1 for an insertion, 2 for a key update, 0 otherwise.
