@@ -439,11 +439,28 @@ def _next_cell(f, rule, cur):
     return cur + DR8[k] * f.cols + DC8[k]
 
 
-@njit(**INNER)
+@njit(inline="always")
+def _move_of(d, cols):
+    """(dr, dc) of the move between two neighbouring cells whose flat ids differ by
+    ``d`` on a map of ``cols`` >= 3 columns: d = dr cols + dc with dr, dc in -1 .. 1,
+    which only one such pair gives when cols >= 3 (no division)."""
+    dr = np.int64(0)
+    if d >= cols - 1:
+        dr = np.int64(1)
+    elif d <= 1 - cols:
+        dr = np.int64(-1)
+    return dr, d - dr * cols
+
+
+@njit(inline="always")
 def _step_counts(rule, a, b, cols):
     """Packed move counts of the move a -> b (flat ids of neighbours)."""
-    diagonal = (rule.step_cost == StepCost.OCTILE and a // cols != b // cols
-                and a % cols != b % cols)
+    if cols >= 3:  # (:func:`_move_of`: a diagonal changes the id by cols +- 1)
+        d = abs(b - a)
+        diagonal = d != 1 and d != cols
+    else:
+        diagonal = a // cols != b // cols and a % cols != b % cols
+    diagonal = diagonal and rule.step_cost == StepCost.OCTILE
     return np.int64(1) if diagonal else np.int64(1) << 32
 
 
@@ -604,26 +621,34 @@ def _read_plan(f, rule, ends, costed, trail, togo, m):
     diagonal = 0.0
     cost = 0.0
     cp = f.costs
+    r = c = prev = np.int64(0)
     for i in range(size):
         if rule.exact:  # the trail from the source: D* Lite reads it backwards
             cell = trail[size - 1 - i] if rule.toward else trail[i]
         else:  # the walk from the target: LPA* reads it backwards
             cell = buf[i] if rule.toward else buf[size - 1 - i]
-        r = cell // cols
-        c = cell % cols
-        path[i, 0] = r
-        path[i, 1] = c
+        if i == 0 or cols < 3:
+            nr = cell // cols
+            nc = cell % cols
+        else:  # (a division per cell costs more than the rest of the loop)
+            dr, dc = _move_of(cell - prev, cols)
+            nr = r + dr
+            nc = c + dc
+        path[i, 0] = nr
+        path[i, 1] = nc
         if i > 0:
-            dr = r - path[i - 1, 0]
-            dc = c - path[i - 1, 1]
+            dr = nr - r
+            dc = nc - c
             if dr != 0 and dc != 0:
                 diagonal += 1.0
             else:
                 straight += 1.0
             if costed:
-                cost += move_cost(step_cost(rule.step_cost, dr, dc),
-                                  cell_cost(cp, path[i - 1, 0] * cols + path[i - 1, 1]),
+                cost += move_cost(step_cost(rule.step_cost, dr, dc), cell_cost(cp, prev),
                                   cell_cost(cp, cell), rule.mean)
+        r = nr
+        c = nc
+        prev = cell
     if not costed:  # as path_metrics sums them
         cost = straight + (SQRT2 if rule.step_cost == StepCost.OCTILE else 1.0) * diagonal
     return FOUND, path, cost, straight + SQRT2 * diagonal, trail, togo, m
