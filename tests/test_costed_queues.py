@@ -41,6 +41,7 @@ from astar_study.kernels.queues import (
     costed_ring,
     heap_arrays,
 )
+from test_costs import optimum
 
 SQRT2 = math.sqrt(2.0)
 TIES = ("fifo", "lifo", "larger_g", "smaller_h")
@@ -250,39 +251,10 @@ def test_whole_costmaps_reach_the_kernel_as_uint16_and_search_the_same():
             one = ast.search(grid, (0, 0), (29, 29), "astar", conv, costs=costs)
             many = ast.search_many([grid], [(0, 0)], [(29, 29)], "astar", conv,
                                    costs=[costs])
-            want = _reference_cost(grid, costs, conv)
+            want = optimum(grid, costs, (0, 0), (29, 29), conv)  # scipy's Dijkstra
             assert one.cost == many.cost[0]
             assert math.isclose(one.cost, want, rel_tol=1e-12)
             assert one.expanded == many.expanded[0]
-
-
-def _reference_cost(grid, costs, conv):
-    """The optimal cost from (0, 0) to the far corner by scipy's Dijkstra on the graph of
-    the rule's moves, built here (corners cut: every move to a free neighbour)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
-
-    rows, cols = grid.shape
-    u, v, w = [], [], []
-    for r in range(rows):
-        for c in range(cols):
-            if grid[r, c]:
-                continue
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    yr, yc = r + dr, c + dc
-                    if (dr, dc) == (0, 0) or not (0 <= yr < rows and 0 <= yc < cols):
-                        continue
-                    if grid[yr, yc]:
-                        continue
-                    step = SQRT2 if (conv.step_cost == "octile" and dr and dc) else 1.0
-                    cell = (0.5 * (costs[r, c] + costs[yr, yc]) if conv.cost_rule == "mean"
-                            else costs[yr, yc])
-                    u.append(r * cols + c)
-                    v.append(yr * cols + yc)
-                    w.append(step * cell)
-    graph = coo_matrix((w, (u, v)), shape=(rows * cols, rows * cols)).tocsr()
-    return float(dijkstra(graph, indices=0)[rows * cols - 1])
 
 
 # --- whole searches against a heapq reference ----------------------------------------------
