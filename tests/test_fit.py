@@ -97,8 +97,8 @@ def test_best_fit_reruns_on_fresh_seeds(best_fit, family):
 
 
 def test_best_fit_meets_the_target_or_says_so(best_fit):
-    """Issue 24's target: at most 0.5 on fresh seeds; the figures the README quotes are
-    the JSON's."""
+    """The fit's target: a mean |log| error of at most 0.5 on fresh seeds; the figures
+    the README quotes are the JSON's."""
     fresh = best_fit["families"]["overall"]["fresh"]
     assert fresh["mean_abs_log"] <= 0.5
     assert best_fit["families"]["defaults"]["fresh"]["mean_abs_log"] > 1.0
