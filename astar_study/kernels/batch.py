@@ -49,14 +49,13 @@ def search_in_room(search_fn, query, rule, cells, base, open_list, costs, queues
     again on a grown open list and a fresh stamp base while it returns ``NO_ROOM``
     (best_first's Notes). Returns (its :class:`~astar_study.kernels.core.Result`, the
     stamp base it ran on, the open list it ran on)."""
-    res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
-                            queues[1], queues[2]))
-    while res.status == NO_ROOM:
-        open_list = grow_open_list(open_list)
-        base = restamp(Cells(*cells).mark, base)
+    while True:
         res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
                                 queues[1], queues[2]))
-    return res, base, open_list
+        if res.status != NO_ROOM:
+            return res, base, open_list
+        open_list = grow_open_list(open_list)
+        base = restamp(Cells(*cells).mark, base)
 
 
 @njit(parallel=True, **JIT)

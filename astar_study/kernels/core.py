@@ -447,10 +447,9 @@ def _open_start(q, rule, pri, cells, ol, heap, bucket, layered, open_s, tr, trac
     ``ol`` the open list's pointers (queues.pointers) of the queue best_first's
     ``heap``, ``bucket`` and ``layered`` choose (under ``heap``, the heap's one entry: a
     costed search's own open list starts from it, :func:`_costed_start`), and trace its
-    push (and its
-    goal event if it is the goal) in ``tr``; h is times ``pri.h_scale``, and ``keyed``
-    searches keep ``live`` keys. Returns (h(start), f(start), the queue's first level or
-    ring position, trace rows written)."""
+    push (and its goal event if it is the goal) in ``tr``; h is times ``pri.h_scale``,
+    and ``keyed`` searches keep ``live`` keys. Returns (h(start), f(start), the queue's
+    first level or ring position, trace rows written)."""
     start = q.start
     sr = start // q.cols
     sc = start % q.cols
@@ -973,4 +972,3 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
         heap_out = (olist.hf, olist.ht, olist.hs, olist.hc)
     return (status, path, cost, length, expanded, generated, pushes, reopened, trace_out,
             heap_out)
-
