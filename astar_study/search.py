@@ -563,7 +563,7 @@ def _quick(grid, start, goal, quick: Quick) -> SearchResult:
     ws = for_best_first(rows, cols, args, False, live)
     query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
     while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
-        cells, base, open_list = ws.search_args(ws.take())
+        cells, base, open_list = ws.places(ws.take())  # (ws holds the arrays)
         call = (query, args, cells, base, open_list, None, NO_COSTS, *queues)
         run = _ENTRY.get(quick.entry_key)
         if run is None:  # the first such call: through the dispatcher, which compiles

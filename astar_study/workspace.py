@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import threading
 
+import numba
 import numpy as np
 
 from . import kernels as K
@@ -29,6 +30,9 @@ from . import kernels as K
 CACHE_CELLS = 1 << 22
 
 _local = threading.local()
+
+#: Whether the kernels are compiled (else they run as Python, on arrays: places).
+_JIT = not numba.config.DISABLE_JIT
 
 #: Workspaces of up to this many cells are allocated by NumPy (:func:`arrays`), larger
 #: ones by :func:`astar_study.kernels.workspace_arrays`. NumPy asks the kernel for huge
@@ -71,6 +75,7 @@ class Workspace:
         self.cells = K.Cells(*cells)
         self.open_list = K.OpenList(*open_list)
         self._plain = (cells, open_list)  # as best_first takes them (search_args)
+        self._places = None  # the same as (address, length) pairs (places)
         self.next_base = 0
         self._ring = None  # JPS's ring of buckets (ring)
 
@@ -95,6 +100,17 @@ class Workspace:
         """The workspace arguments of :func:`astar_study.kernels.best_first`: (cells,
         ``base``, open list), the two as plain tuples."""
         cells, open_list = self._plain
+        return cells, base, open_list
+
+    def places(self, base: int) -> tuple:
+        """:meth:`search_args` with each array as its (address, length) pair, the cheaper
+        arguments of a call from Python (:func:`astar_study.kernels.jit.arrays_at`): valid
+        while this workspace keeps its arrays, so its caller holds it for the call. The
+        arrays themselves where Numba's JIT is off."""
+        if self._places is None:
+            self._places = tuple(tuple((a.ctypes.data, len(a)) for a in arrays)
+                                 for arrays in self._plain) if _JIT else self._plain
+        cells, open_list = self._places
         return cells, base, open_list
 
     def state_args(self, base: int, layer_stack: bool = False) -> tuple:
@@ -133,6 +149,7 @@ class Workspace:
         if hf is not self.open_list.hf:
             self.open_list = self.open_list._replace(hf=hf, ht=ht, hs=hs, hc=hc)
             self._plain = (self._plain[0], tuple(self.open_list))
+            self._places = None
 
 
 def arrays(n: int, span: int, live: bool, vcell: bool) -> tuple:
@@ -143,13 +160,11 @@ def arrays(n: int, span: int, live: bool, vcell: bool) -> tuple:
     (np.zeros: pages of zeros, not written until a search writes them)."""
     m = max(K.RING * (span + 1), K.LAYER_RING)
     cap = max(1024, n // 8)
-    cells = (np.empty(n, np.float64), np.empty(n, np.float64), np.empty(n, np.int32),
-             np.zeros(n, np.uint8), np.zeros(n if vcell else 1, np.float64),
-             np.empty(n if live else 1, np.int32), np.empty(n, np.uint8))
-    open_list = (np.empty(cap, np.float64), np.empty(cap, np.float64),
-                 np.empty(cap, np.int64), np.empty(cap, np.int32), np.empty(m, np.int32),
-                 np.empty(m, np.int32), np.empty(K.RING, np.int64),
-                 np.empty(K.RING, np.int64))
+    cells = tuple(make(k, d) for make, k, d in zip(
+        (np.empty, np.empty, np.empty, np.zeros, np.zeros, np.empty, np.empty),
+        (n, n, n, n, n if vcell else 1, n if live else 1, n), K.CELL_DTYPES))
+    open_list = tuple(np.empty(k, d) for k, d in zip(
+        (cap, cap, cap, cap, m, m, K.RING, K.RING), K.OPEN_LIST_DTYPES))
     return cells, open_list
 
 

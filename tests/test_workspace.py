@@ -117,6 +117,41 @@ def test_take_follows_restamp_without_calling_it():
     assert cleared >= 2
 
 
+def test_places_give_the_kernel_the_workspace_arrays_themselves():
+    """Workspace.places passes each array as its (address, length) pair, the cheaper
+    argument of a call from Python: the kernel then searches in the workspace's own
+    arrays (the same result, the same cells written, as given the arrays), and the
+    pairs follow the open list where it is replaced."""
+    import importlib
+
+    S = importlib.import_module("astar_study.search")
+    m = ast.random_grid((40, 40), 0.2, seed=3, solvable=True, conventions="movingai")
+    grid = m.grid
+    assert m.start == (0, 0) and m.goal == (39, 39)
+    args, live = S.kernel_plan("astar", ast.MOVINGAI)
+    queues = S.queue_args(args)
+    query = (grid.reshape(-1), 40, 40, 0, 40 * 40 - 1)
+    ws = W.Workspace(grid.size, 80, live, False)
+    for arrays, pairs in zip(ws._plain, ws.places(0)[::2]):
+        assert pairs == tuple((a.ctypes.data, len(a)) for a in arrays)
+    by_arrays = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None,
+                                            None, *queues))
+    mark_then = ws.cells.mark.copy()
+    by_places = K.Result._make(K.best_first(query, args, *ws.places(ws.take()), None,
+                                            None, *queues))
+    assert by_places.status == by_arrays.status == K.FOUND
+    assert by_places.path.tolist() == by_arrays.path.tolist()
+    assert by_places[2:8] == by_arrays[2:8]
+    # the second query stamped the same cells of the workspace's mark two higher
+    np.testing.assert_array_equal(ws.cells.mark[mark_then > 0], mark_then[mark_then > 0] + 2)
+    old = ws.places(0)[2]
+    ws.grow_open_list()
+    cells, _, open_list = ws.places(0)
+    assert cells == ws.places(0)[0] and open_list != old
+    assert open_list[:4] == tuple((a.ctypes.data, len(a)) for a in ws.open_list[:4])
+    assert open_list[0][1] == 2 * old[0][1]
+
+
 def test_grids_above_the_cache_limit_get_their_own_workspace(monkeypatch):
     W.release()
     monkeypatch.setattr(W, "CACHE_CELLS", 100)

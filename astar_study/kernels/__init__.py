@@ -92,6 +92,7 @@ from .queues import (  # noqa: F401
     LAYER_RING,
     LAYER_SCALE,
     LAYER_SCRATCH,
+    OPEN_LIST_DTYPES,
     RING,
     OpenList,
     Queue,
@@ -106,6 +107,7 @@ from .queues import (  # noqa: F401
     tie_key,
 )
 from .state import (  # noqa: F401
+    CELL_DTYPES,
     STAMP_LIMIT,
     Cells,
     restamp,

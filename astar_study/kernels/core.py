@@ -128,11 +128,12 @@ from .queues import (
     layer_start,
     layered_ok,
     make_room,
+    open_list_at,
     pointers,
     stale_by_f,
     tie_key,
 )
-from .state import Cells
+from .state import Cells, cells_at
 
 #: The optimal-child codes as plain ints (:class:`~astar_study.kernels.jit.ChildRule`).
 CHILD_NONE, CHILD_MIN_H, CHILD_MIN_F, CHILD_MIN_H_ANY = (int(c) for c in ChildRule)
@@ -747,8 +748,9 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     blocked, rows, cols, start, goal = query
     rule = Rule(*rule)
     q = Query(blocked, rows, cols, start, goal)
-    cells = Cells(*cells)
-    olist = OpenList(*open_list)  # the heap's arrays are replaced where they need room
+    cells = Cells(*cells_at(cells))
+    olist = OpenList(*open_list_at(open_list))  # the heap's arrays are replaced where
+    #                                             they need room
     # The hot loop indexes arrays, and its inlined helpers get pointers (jit.pointer).
     g, fval, mark, pmove, live, vcell = (cells.g, cells.fval, cells.mark, cells.pmove,
                                          cells.live, cells.vcell)

@@ -34,7 +34,9 @@ if numba.config.DISABLE_JIT:
     fetch_add = _fetch_add_py
 else:
     from numba.core import types as _types
+    from numba.core.imputils import impl_ret_borrowed
     from numba.extending import intrinsic as _intrinsic
+    from numba.np.arrayobj import populate_array
     from numba.np.numpy_support import as_dtype as _as_dtype
 
     @_intrinsic
@@ -105,6 +107,57 @@ else:
             return builder.bitcast(data, context.get_value_type(ptr))
 
         return ptr(a, dtype), codegen
+
+
+def _arrays_at_py(places):
+    """``places`` itself: as Python, callers pass the arrays (see :func:`arrays_at`)."""
+    return places
+
+
+def arrays_at(dtypes: tuple):
+    """A jitted function that takes one workspace's tuple of 1-D arrays of ``dtypes`` (a
+    NumPy dtype per array) in either of two forms and returns the arrays: the arrays
+    themselves (returned as they are), or an ``(address, length)`` pair of ints for each
+    (C-contiguous arrays built on that memory, counted by no reference).
+
+    The pairs are for calls from Python: Numba converts every array argument of a call
+    from Python into its own array (about 700 instructions, with the reference it takes
+    and drops), and a tuple of ints for next to nothing. The caller keeps the arrays
+    alive for the whole call (:meth:`astar_study.workspace.Workspace.places`); the
+    arrays made from the pairs are never returned or stored."""
+    if numba.config.DISABLE_JIT:
+        return _arrays_at_py
+    kinds = tuple(numba.from_dtype(np.dtype(d)) for d in dtypes)
+    arrtys = tuple(_types.Array(k, 1, "C") for k in kinds)
+    ret = _types.Tuple(arrtys)
+    pair = _types.UniTuple(_types.int64, 2)
+
+    @_intrinsic
+    def at(typingctx, places):
+        if places == ret:
+            def codegen(context, builder, signature, args):
+                return impl_ret_borrowed(context, builder, ret, args[0])
+            return ret(places), codegen
+        if places != _types.UniTuple(pair, len(arrtys)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            out = []
+            for i, arrty in enumerate(arrtys):
+                place = builder.extract_value(args[0], i)
+                address, length = (builder.extract_value(place, j) for j in (0, 1))
+                item = context.get_data_type(arrty.dtype)
+                size = context.get_constant(_types.intp, context.get_abi_sizeof(item))
+                ary = context.make_array(arrty)(context, builder)
+                populate_array(ary, data=builder.inttoptr(address, item.as_pointer()),
+                               shape=[length], strides=[size], itemsize=size,
+                               meminfo=None)
+                out.append(ary._getvalue())
+            return context.make_tuple(builder, ret, out)
+
+        return ret(places), codegen
+
+    return at
 
 
 # A costmap argument that is None is a type of its own (D* Lite's Field.costs):

@@ -28,6 +28,7 @@ from .jit import (
     U0,
     U1,
     ChildRule,
+    arrays_at,
     pointer,
     trailing_zeros,
 )
@@ -47,6 +48,13 @@ class OpenList(NamedTuple):
     btail: np.ndarray  # int32: list tails  layered queue: the LAYER_RING buckets)
     bcount: np.ndarray  # int64: entries per level (bucket queue)
     bmin: np.ndarray  # int64: per level, the smallest list that may be non-empty
+
+
+#: The dtypes of :class:`OpenList`'s arrays, in its field order.
+OPEN_LIST_DTYPES = (np.float64, np.float64, np.int64, np.int32, np.int32, np.int32,
+                    np.int64, np.int64)
+#: An open list given as its arrays or as (address, length) pairs: its arrays (jit.arrays_at).
+open_list_at = arrays_at(OPEN_LIST_DTYPES)
 
 
 class Queue(IntEnum):

@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .jit import JIT
+from .jit import JIT, arrays_at
 from .queues import LAYER_RING, RING, heap_arrays
 
 #: Largest stamp before a workspace's ``mark`` is cleared and stamps start over: a query
@@ -29,6 +29,12 @@ class Cells(NamedTuple):
     live: np.ndarray  # int32: sequence key of the cell's latest entry (where not
     #                   stale_by_f; 1 cell otherwise), or JPS's layer stack
     pmove: np.ndarray  # uint8: parent moves (best_first)
+
+
+#: The dtypes of :class:`Cells`' arrays, in its field order.
+CELL_DTYPES = (np.float64, np.float64, np.int32, np.uint8, np.float64, np.int32, np.uint8)
+#: Cells given as their arrays or as (address, length) pairs: their arrays (jit.arrays_at).
+cells_at = arrays_at(CELL_DTYPES)
 
 
 @njit(**JIT)
