@@ -331,6 +331,37 @@ def kernel_plan(algorithm, conv: Conventions, weight=1.0, **options) -> tuple:
     return plan
 
 
+#: The rules whose searches compile best_first for that rule alone (its ``codes``): A*
+#: under the presets, under MOVINGAI with corners cut (cstar-pathfinding's rule and
+#: tcod's) and under pyastar2d's rule (8 neighbours, every move 1, Chebyshev h, corners
+#: cut), each with or without a costmap. Each is a compile of its own (a few seconds on
+#: a cold cache); every other rule runs the one specialisation that reads its codes at
+#: run time, which gives the same searches (tests/test_quick.py).
+SPECIALISED_RULES = (
+    ("astar", "thesis"),
+    ("astar", "movingai"),
+    ("astar", Conventions(connectivity=8, step_cost="octile", heuristic="octile",
+                          corner_cutting="allowed", goal_test="expand",
+                          tie_break="larger_g")),
+    ("astar", Conventions(connectivity=8, step_cost="unit", heuristic="chebyshev",
+                          corner_cutting="allowed", goal_test="expand",
+                          tie_break="larger_g")),
+)
+_SPECIALISED: dict = {}
+
+
+def kernel_codes(args: tuple) -> K.Codes | None:
+    """best_first's ``codes`` for the kernel's ``args``: their codes and flags as a
+    :class:`~astar_study.kernels.Codes` where they are those of a rule of
+    :data:`SPECIALISED_RULES`, else None."""
+    if not _SPECIALISED:
+        for algorithm, conv in SPECIALISED_RULES:
+            rule, _ = kernel_plan(algorithm, as_conventions(conv))
+            fields = tuple((i, rule[i]) for i in K.CODE_FIELDS)
+            _SPECIALISED[fields] = K.Codes(fields)
+    return _SPECIALISED.get(tuple((i, args[i]) for i in K.CODE_FIELDS))
+
+
 #: queue_args's answers, by the kernel's args.
 _QUEUES: dict = {}
 #: best_first's ``heap``, ``bucket`` and ``layered`` for each of its open lists.
@@ -497,8 +528,9 @@ def search(
             _QUICK.clear()
         runner = SPECIAL.get(algorithm)  # (queue_args compiles what JPS and Theta* skip)
         queues = queue_args(args) if runner is None else ON_HEAP
-        _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues, runner,
-                                    (queues, *map(type, args)))
+        codes = kernel_codes(args)
+        _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues, codes, runner,
+                                    (queues, codes, *map(type, args)))
         return _quick(arr, s, t, quick)
     if algorithm in SPECIAL:
         return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
@@ -514,6 +546,7 @@ class Quick(NamedTuple):
     args: tuple  # kernel_plan's
     live: bool
     queues: tuple  # queue_args's
+    codes: K.Codes | None  # kernel_codes's
     runner: object  # SPECIAL's runner, or None for best_first
     entry_key: tuple  # the types _quick's call to best_first varies in (_ENTRY)
 
@@ -556,7 +589,7 @@ def _quick(grid, start, goal, quick: Quick) -> SearchResult:
     arr = as_grid(grid)
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
-    algorithm, conv, args, live, queues, runner, _ = quick
+    algorithm, conv, args, live, queues, codes, runner, _ = quick
     if runner is not None:
         return runner(algorithm, arr, s, t, conv, False)
     rows, cols = arr.shape
@@ -564,7 +597,7 @@ def _quick(grid, start, goal, quick: Quick) -> SearchResult:
     query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
     while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
         cells, base, open_list = ws.places(ws.take())  # (ws holds the arrays)
-        call = (query, args, cells, base, open_list, None, NO_COSTS, *queues)
+        call = (query, args, cells, base, open_list, None, NO_COSTS, *queues, codes)
         run = _ENTRY.get(quick.entry_key)
         if run is None:  # the first such call: through the dispatcher, which compiles
             out = K.best_first(*call)
@@ -616,10 +649,11 @@ def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> Sea
     ws = for_best_first(rows, cols, args, trace, live)
     query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
     queues = queue_args(args, costs is not None)
+    codes = None if trace else kernel_codes(args)  # (traces: one compile for every rule)
     while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
         cells, base, open_list = ws.search_args(ws.take())
         out = K.Result._make(K.best_first(query, args, cells, base, open_list,
-                                          True if trace else None, costs, *queues))
+                                          True if trace else None, costs, *queues, codes))
         if out.status != K.NO_ROOM:
             break
         ws.grow_open_list()

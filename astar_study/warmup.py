@@ -25,21 +25,29 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 #: The kernels, by name: (what it is, the code that makes its first calls). The code runs
-#: with ``np`` (NumPy), ``ast`` (the package) and ``g`` (an 8 x 8 grid, free but for one
-#: cell) defined. Each call is a specialisation of its own: A* on the layered queue, BFS
-#: on the bucket queue, A* on the heap, traced, on a costmap, the batch, the timer, JPS,
+#: with ``np`` (NumPy), ``ast`` (the package), ``S`` (its search module), ``g`` (an 8 x 8
+#: grid, free but for one cell) and ``c`` (a costmap for it) defined. Each call is a
+#: specialisation of its own: A* on the layered queue, BFS on the bucket queue, A* for
+#: each rule compiled apart, A* on the heap, traced, on a costmap, the batch, the timer, JPS,
 #: Theta*, D* Lite, the robot's loop, smoothing, the yardstick.
 KERNELS = {
     "astar": ("A* and BFS (the layered and the bucket queue)",
               'ast.search(g, (0, 0), (7, 7), "astar", "movingai")\n'
               'ast.search(g, (0, 0), (7, 7), "bfs", "movingai")'),
+    "rules": ("A* compiled for each rule of search.SPECIALISED_RULES (but MOVINGAI's)",
+              'for a, conv in S.SPECIALISED_RULES:\n'
+              '    if conv != "movingai":\n'
+              '        ast.search(g, (0, 0), (7, 7), a, conv)'),
+    "rules_costs": ("A* compiled for each rule of search.SPECIALISED_RULES, on a costmap",
+                    'for a, conv in S.SPECIALISED_RULES:\n'
+                    '    if conv != "movingai":\n'
+                    '        ast.search(g, (0, 0), (7, 7), a, conv, costs=c)'),
     "astar_heap": ("A*, modified A* and the others on the heap",
                    'ast.search(g, (0, 0), (7, 7), "modified_astar", "thesis")'),
     "traced": ("traced searches",
                'ast.search(g, (0, 0), (7, 7), "astar", "movingai", trace=True)\n'
                'ast.search(g, (0, 0), (7, 7), "astar", "thesis", trace=True)'),
     "costs": ("searches on a costmap",
-              'c = np.arange(1.0, 65.0).reshape(8, 8)\n'
               'ast.search(g, (0, 0), (7, 7), "astar", "movingai", costs=c)\n'
               'ast.search(g, (0, 0), (7, 7), "astar", "movingai", costs=c, trace=True)'),
     "search_many": ("search_many",
@@ -72,8 +80,10 @@ KERNELS = {
               "plain_astar(g.reshape(-1), 8, 8, 0, 63, 1, False, workspace(64))"),
 }
 
-_PRELUDE = ("import numpy as np\nimport astar_study as ast\n"
-            "g = np.zeros((8, 8), bool)\ng[3, 4] = True\n")
+_PRELUDE = ("import importlib\nimport numpy as np\nimport astar_study as ast\n"
+            "S = importlib.import_module('astar_study.search')\n"
+            "g = np.zeros((8, 8), bool)\ng[3, 4] = True\n"
+            "c = np.arange(1.0, 65.0).reshape(8, 8)\n")
 
 
 def kernel_code(names) -> str:

@@ -238,3 +238,58 @@ def test_the_compiled_robot_loop_runs_a_search_again_when_out_of_room(conv):
                      res.expanded_per_plan.tolist()))
     W.release()
     assert runs[0] == runs[1] and runs[0][0]
+
+
+def _generic(grid, start, goal, algorithm, conv, costs=None):
+    """best_first's one specialisation for every rule (codes=None), as search() would
+    call it: the reference of the rules search() compiles apart."""
+    args, live = S.kernel_plan(algorithm, S.as_conventions(conv))
+    rows, cols = grid.shape
+    kc = None
+    if costs is not None:
+        cm = S.as_costs(costs, grid)
+        kc, live, grid = S.kernel_costs(cm, S.as_conventions(conv)), True, cm.blocked
+    ws = Workspace(grid.size, rows + cols, live, False)
+    query = (grid.reshape(-1), rows, cols, start[0] * cols + start[1],
+             goal[0] * cols + goal[1])
+    out = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None, kc,
+                                      *S.queue_args(args, kc is not None), None))
+    return (out.status == K.FOUND, out.path.tolist(), out.expanded, out.generated,
+            out.pushes, out.reopened, out.cost if out.status == K.FOUND else None)
+
+
+@pytest.mark.parametrize("algorithm,conv", S.SPECIALISED_RULES,
+                         ids=["thesis", "movingai", "octile-cut", "pyastar2d"])
+def test_a_rule_compiled_apart_searches_as_the_generic_kernel(algorithm, conv):
+    """search() runs the rules of SPECIALISED_RULES on best_first compiled for each alone
+    (its codes as constants): the same paths, costs and counts as the specialisation
+    that reads the codes at run time, found or not, with and without a costmap."""
+    args, _ = S.kernel_plan(algorithm, S.as_conventions(conv))
+    assert S.kernel_codes(args) is not None
+    rng = np.random.default_rng(11)
+    for seed in range(8):
+        grid = _grid(seed, size=31, density=0.1 + 0.05 * seed)
+        costs = np.where(grid, np.inf, rng.integers(1, 9, grid.shape).astype(float))
+        if seed % 2:
+            costs = costs + rng.random(grid.shape)  # fractional: the band queue
+        for kw in ({}, {"costs": costs}):
+            res = ast.search(grid, (0, 0), (30, 30), algorithm, conv, **kw)
+            want = _generic(grid, (0, 0), (30, 30), algorithm, conv, kw.get("costs"))
+            assert (res.found, res.path.tolist(), res.expanded, res.generated,
+                    res.pushes, res.reopened) == want[:6]
+            if res.found:
+                assert res.cost == want[6]
+    compiled = [sig[-1] for sig in K.best_first.signatures]
+    assert any(isinstance(c, K.jit.CodesType) and c.fields == S.kernel_codes(args).fields
+               for c in compiled)
+
+
+def test_other_rules_run_the_generic_kernel():
+    """kernel_codes gives no Codes for rules outside SPECIALISED_RULES (each would be a
+    compile of its own), nor for A* with another option."""
+    for algorithm, conv, options in (("dijkstra", "movingai", {}),
+                                     ("astar", ast.MOVINGAI.replace(connectivity=4), {}),
+                                     ("astar", "thesis", {"reopen": False}),
+                                     ("modified_astar", "thesis", {})):
+        args, _ = S.kernel_plan(algorithm, S.as_conventions(conv), **options)
+        assert S.kernel_codes(args) is None

@@ -15,7 +15,8 @@ W = importlib.import_module("astar_study.warmup")  # (ast.warmup is the function
 def test_every_kernels_calls_run_as_the_package_is():
     """The code warmup runs for each kernel is valid against the package as it is (run
     here in-process: `make test` warmed these up first, so they load from the cache)."""
-    assert set(W.KERNELS) >= {"astar", "astar_heap", "traced", "costs", "search_many",
+    assert set(W.KERNELS) >= {"astar", "rules", "rules_costs", "astar_heap", "traced", "costs",
+                              "search_many",
                               "time_query", "jps", "theta", "replanning", "navigate", "smooth",
                               "plain"}
     scope: dict = {}

@@ -77,6 +77,7 @@ from .jit import (
     TRACE_COLUMNS,
     U1,
     ChildRule,
+    constants_of,
     pointer,
     pointer_as,
     trailing_zeros,
@@ -183,6 +184,11 @@ class Rule(NamedTuple):
     v_on_update: bool  # V also on improved entries
     compare_f: bool  # improve an entry on a smaller f, not a smaller g
     reopen: bool  # move an improved closed cell back to the open list
+
+
+#: The positions of Rule's codes and flags (all but its four coefficients), which a
+#: search may pass as compile-time constants (best_first's ``codes``).
+CODE_FIELDS = (0, 1, 2, 3, 4, 5, 6, 10, 12, 13, 14)
 
 
 class Result(NamedTuple):
@@ -647,7 +653,7 @@ def _costed_push(ol, bits, cq, e, y, fy, tie, hy, state, in_queue):
 
 @njit(**JIT)
 def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, bucket=None,
-               layered=None):
+               layered=None, codes=None):
     """Best-first search on a flat grid: every algorithm of the module docstring.
 
     One query in a caller-owned workspace. The open list is the bucket queue where
@@ -697,6 +703,11 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
         only where ``x`` is None, so each queue's code sits under a test of its own
         argument, and the specialisation of each holds none of the others': the first
         search of a rule compiles only the queue it runs.
+    codes : Codes or None
+        ``rule``'s fields at :data:`CODE_FIELDS` as a :class:`~astar_study.kernels.jit.Codes`
+        (their values, which must be ``rule``'s), for a specialisation of this rule alone,
+        whose loop tests none of them; or None (default) for the one specialisation that
+        reads them from ``rule`` at run time.
 
     Returns
     -------
@@ -746,7 +757,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     counts: at 1024 x 1024 the loop waits on the cell state's cache misses.
     """
     blocked, rows, cols, start, goal = query
-    rule = Rule(*rule)
+    rule = Rule(*constants_of(rule, codes))
     q = Query(blocked, rows, cols, start, goal)
     cells = Cells(*cells_at(cells))
     olist = OpenList(*open_list_at(open_list))  # the heap's arrays are replaced where

@@ -160,6 +160,93 @@ def arrays_at(dtypes: tuple):
     return at
 
 
+class Codes:
+    """Some fields of a tuple as a value whose Numba type holds them: each value is a type
+    of its own, as each literal is, so a jitted function compiles once per value it is
+    given, and :func:`constants_of` puts them in the tuple as constants of the compiled
+    code. Nothing is passed at run time.
+
+    ``fields`` is a tuple of (position, value) pairs, the values ints or bools. The
+    search loop tests its rule's codes (the heuristic, the corner rule, the tie rule, ...)
+    for every neighbour of every expansion; given them as constants, LLVM drops the
+    tests and the code of every other rule."""
+
+    __slots__ = ("fields",)
+
+    def __init__(self, fields):
+        self.fields = tuple((int(i), v if type(v) is bool else int(v)) for i, v in fields)
+
+    def __eq__(self, other):
+        return type(other) is Codes and other.fields == self.fields
+
+    def __hash__(self):
+        return hash((Codes, self.fields))
+
+    def __repr__(self):
+        return f"Codes({self.fields})"
+
+
+if numba.config.DISABLE_JIT:
+    def constants_of(values, codes):
+        """``values`` (a tuple) with the fields of ``codes`` (a :class:`Codes`, or None
+        for none) put in."""
+        if codes is None:
+            return values
+        out = list(values)
+        for i, v in codes.fields:
+            out[i] = v
+        return tuple(out)
+else:
+    from numba.extending import NativeValue as _NativeValue
+    from numba.extending import models as _models
+    from numba.extending import register_model as _register_model
+    from numba.extending import typeof_impl as _typeof_impl
+    from numba.extending import unbox as _unbox
+
+    class CodesType(_types.Dummy):
+        """The Numba type of one :class:`Codes` value: it holds the fields, and its
+        instances carry no data."""
+
+        def __init__(self, fields: tuple):
+            self.fields = fields
+            super().__init__(name=f"Codes{fields}")
+
+    @_typeof_impl.register(Codes)
+    def _typeof_codes(val, c):
+        return CodesType(val.fields)
+
+    _register_model(CodesType)(_models.OpaqueModel)
+
+    @_unbox(CodesType)
+    def _unbox_codes(typ, obj, c):
+        return _NativeValue(c.context.get_dummy_value())
+
+    @_intrinsic
+    def constants_of(typingctx, values, codes):
+        """``values`` (a tuple of scalars) with the fields of ``codes`` (a
+        :class:`Codes`) put in as constants of the compiled code; ``values`` itself where
+        ``codes`` is None."""
+        if not isinstance(values, _types.BaseTuple):
+            return None
+        if isinstance(codes, _types.NoneType):
+            def codegen(context, builder, signature, args):
+                return args[0]
+            return values(values, codes), codegen
+        if not (isinstance(codes, CodesType) and all(
+                0 <= i < len(values) and isinstance(values[i], (_types.Integer,
+                                                                _types.Boolean))
+                for i, _ in codes.fields)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            out = args[0]
+            for i, v in codes.fields:
+                out = builder.insert_value(out, context.get_constant(values[i], v), i)
+            return out
+
+        return values(values, codes), codegen
+
+
 # A costmap argument that is None is a type of its own (D* Lite's Field.costs):
 # the kernels compile one specialisation for it, where has_costs is the constant False
 # and the branches that read costs compile away, so that the loops run as they would
