@@ -25,6 +25,7 @@ from .search import (
     SPECIAL,
     as_costs,
     as_grid,
+    kernel_codes,
     kernel_costs,
     kernel_plan,
     queue_args,
@@ -94,7 +95,7 @@ def search_function(rule, costed: bool = False, queues: tuple = ON_HEAP):
         query = (np.zeros(1, np.bool_), np.int64(1), np.int64(1), np.int64(0), np.int64(0))
         costs = (K.Costs(np.zeros(0, np.float64), 1.0, False, False, 1.0, False) if costed
                  else NO_COSTS)
-        sample = (query, tuple(rule), cells, base, open_list, None, costs, *queues)
+        sample = (query, tuple(rule), cells, base, open_list, None, costs, *queues, None)
         argtypes = tuple(numba.typeof(v) for v in sample)
         try:
             from numba.core.types import FunctionType, WrapperAddressProtocol
@@ -394,11 +395,12 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
 
     query = (flat, rows, cols, s, t)
     queues = queue_args(args, kernel_cm is not NO_COSTS)
+    codes = kernel_codes(args)  # the kernel search() runs
 
     def run(times):
         t0 = time.perf_counter()
         _, nxt, heap = K.repeat_search(query, args, times, *ws.search_args(ws.take()),
-                                       kernel_cm, *queues)
+                                       kernel_cm, *queues, codes)
         sec = time.perf_counter() - t0
         ws.next_base = int(nxt)  # the call stamped `times` queries
         ws.keep_heap(*heap)

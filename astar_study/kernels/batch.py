@@ -43,15 +43,16 @@ def grow_open_list(open_list):
 
 
 @njit(inline="always")
-def search_in_room(search_fn, query, rule, cells, base, open_list, costs, queues):
+def search_in_room(search_fn, query, rule, cells, base, open_list, costs, queues, codes):
     """An untraced :func:`~astar_study.kernels.core.best_first` (``search_fn``: it, or
-    its first-class function) with ``queues`` its ``(heap, bucket, layered)``, run
+    its first-class function) with ``queues`` its ``(heap, bucket, layered)`` and
+    ``codes`` its ``codes`` (None for a first-class function: its signature's), run
     again on a grown open list and a fresh stamp base while it returns ``NO_ROOM``
     (best_first's Notes). Returns (its :class:`~astar_study.kernels.core.Result`, the
     stamp base it ran on, the open list it ran on)."""
     while True:
         res = Result(*search_fn(query, rule, cells, base, open_list, None, costs, queues[0],
-                                queues[1], queues[2]))
+                                queues[1], queues[2], codes))
         if res.status != NO_ROOM:
             return res, base, open_list
         open_list = grow_open_list(open_list)
@@ -130,7 +131,7 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
             query = (flat[offsets[gi]: offsets[gi] + nr * nc], nr, nc, starts[q], goals[q])
             res, stamp, open_list = search_in_room(
                 search_fn, query, rule, cells, stamp, open_list,
-                costs_of_grid(costs, gi, nr * nc), queues)
+                costs_of_grid(costs, gi, nr * nc), queues, None)
             if res.path.shape[1] == 0:  # the call raised (see above): a path has 2 columns
                 fetch_add(taken, nq)  # no worker takes another query
                 break
@@ -148,7 +149,7 @@ def batch_search(search_fn, maps, costs, grid_of, starts, goals, rule, workers, 
 
 @njit(**JIT)
 def repeat_search(query, rule, times, cells, base, open_list, costs, heap=True, bucket=None,
-                  layered=None):
+                  layered=None, codes=None):
     """Run one query ``times`` times in the caller's workspace (stamp base ``base``), as
     :func:`astar_study.search` runs it: a workspace already touched, so no timed query
     pays the page faults of fresh memory. Arguments as :func:`best_first`'s. Returns
@@ -158,7 +159,8 @@ def repeat_search(query, rule, times, cells, base, open_list, costs, heap=True, 
     stamp = base
     for _ in range(times):
         res, stamp, open_list = search_in_room(best_first, query, rule, cells, stamp,
-                                               open_list, costs, (heap, bucket, layered))
+                                               open_list, costs, (heap, bucket, layered),
+                                               codes)
         stamp = restamp(mark, stamp)
         last = res.expanded
     return last, stamp, open_list[:4]

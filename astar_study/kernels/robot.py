@@ -275,7 +275,7 @@ def _search_plan(search_fn, query, rule, cells, stamp, open_list, queues, route)
     if known[goal]:
         return NOT_FOUND, np.int64(0), route, np.int64(0), stamp, open_list
     res, stamp, open_list = search_in_room(search_fn, query, rule, cells, stamp, open_list,
-                                           None, queues)
+                                           None, queues, None)
     if res.path.shape[1] == 0:  # an exception inside a call through an address
         return np.int64(-1), np.int64(0), route, np.int64(0), stamp, open_list
     stamp = restamp(Cells(*cells).mark, stamp)
