@@ -103,12 +103,12 @@ def test_search_many_links_the_search_where_no_address_is_had(monkeypatch):
 
 @numba.njit
 def _search_or_fail(query, rule, cells, base, open_list, trace, costs, heap, bucket,
-                    layered):
+                    layered, codes):
     """best_first, but a MemoryError for queries from cell 5 (as a heap that cannot grow)."""
     if query[3] == 5:
         raise MemoryError("no room")
     return K.best_first(query, rule, cells, base, open_list, trace, costs, heap, bucket,
-                        layered)
+                        layered, codes)
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
