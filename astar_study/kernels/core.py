@@ -767,6 +767,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
                                          cells.live, cells.vcell)
     gbits = pointer_as(g, np.int64)  # packed octile counts (see Notes)
     bu = pointer_as(blocked, np.uint8)
+    block = (bu, pointer(mark), gbits, pointer(pmove))  # what an expansion reads first
     open_s = base + 1
     closed_s = base + 2
     costed = False  # moves cost their cells' costs in g (a costmap, and not BFS's moves)
@@ -860,10 +861,8 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
                     in_queue -= stale
                     if lhead < 0:
                         continue  # every entry at that f was stale: the next f
-                e, lhead, free = layer_pop(ol, lhead, free)
+                x, f, lhead, free = layer_pop(ol, lhead, free, block, cols)
                 in_queue -= 1
-                x = ol.hc[np.uint64(e)]
-                f = ol.hf[np.uint64(e)]
                 ng = 0
             ux = np.uint64(x)
             if _stale(pointer(mark), pointer(fval), pointer(live), ux, closed_s, by_f,

@@ -247,6 +247,33 @@ else:
         return values(values, codes), codegen
 
 
+if numba.config.DISABLE_JIT:
+    def prefetch(p, i):
+        """A hint to the CPU (nothing, as Python)."""
+else:
+    from llvmlite import ir as _ir
+
+    @_intrinsic
+    def prefetch(typingctx, p, i):
+        """Ask the CPU to fetch the cache line of ``p[i]`` (``p`` a :func:`pointer`) ahead
+        of its use: a hint, which never faults, so ``i`` may lie outside the array.
+        A search on a large map waits on its cells' cache misses; the cell it expands
+        next is often known one expansion ahead (the layered queue's next entry)."""
+        if not (isinstance(p, _types.CPointer) and isinstance(i, _types.Integer)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            i8p = _ir.IntType(8).as_pointer()
+            i32 = _ir.IntType(32)
+            fnty = _ir.FunctionType(_ir.VoidType(), [i8p, i32, i32, i32])
+            fn = builder.module.declare_intrinsic("llvm.prefetch", [i8p], fnty)
+            address = builder.bitcast(builder.gep(args[0], [args[1]]), i8p)
+            builder.call(fn, [address, i32(0), i32(3), i32(1)])  # read, keep, data
+            return context.get_dummy_value()
+
+        return _types.none(p, i), codegen
+
+
 # A costmap argument that is None is a type of its own (D* Lite's Field.costs):
 # the kernels compile one specialisation for it, where has_costs is the constant False
 # and the branches that read costs compile away, so that the loops run as they would

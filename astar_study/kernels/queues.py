@@ -30,6 +30,7 @@ from .jit import (
     ChildRule,
     arrays_at,
     pointer,
+    prefetch,
     trailing_zeros,
 )
 from .moves import counts_priority
@@ -652,13 +653,27 @@ def layer_start(ol, cell, f):
 
 
 @njit(inline="always")
-def layer_pop(ol, head, free):
+def layer_pop(ol, head, free, block, cols):
     """Take the current layer's first entry, ``head`` (>= 0), and put its slot on the
-    free list from ``free``. Returns (entry, the layer's new head, the free list's)."""
+    free list from ``free``. Returns (its cell, its f, the layer's new head, the free
+    list's).
+
+    The new head is the likely next pop: the rows above, at and below its cell of each
+    pointer of ``block`` (the arrays an expansion reads first) are prefetched, so that
+    they arrive during this expansion (a large map's search waits on their misses)."""
     ue = np.uint64(head)
     nxt = ol.hs[ue]
     ol.hs[ue] = free  # the entry is done with: its slot is reused
-    return head, nxt, head
+    if nxt >= 0:
+        bu, mark, gbits, pmove = block
+        cell = np.int64(ol.hc[np.uint64(nxt)])
+        for d in range(-1, 2):
+            i = cell + d * cols
+            prefetch(bu, i)
+            prefetch(mark, i)
+            prefetch(gbits, i)
+            prefetch(pmove, i)
+    return ol.hc[ue], ol.hf[ue], nxt, head
 
 
 @njit(inline="always")
