@@ -364,6 +364,8 @@ def kernel_codes(args: tuple) -> K.Codes | None:
 
 #: queue_args's answers, by the kernel's args.
 _QUEUES: dict = {}
+#: The kernels' rules of the list queues, run as Python (no compile before a first search).
+_BUCKET_OK, _LAYERED_OK = K.as_python(K.bucket_ok), K.as_python(K.layered_ok)
 #: best_first's ``heap``, ``bucket`` and ``layered`` for each of its open lists.
 ON_HEAP = (True, None, None)
 ON_BUCKET = (None, True, None)
@@ -384,9 +386,9 @@ def queue_args(args: tuple, costed: bool = False) -> tuple:
         r = K.Rule(*args)
         common = (r.connectivity, r.step_cost, r.heuristic, r.priority_unit, r.g_coef,
                   r.weight, r.hp_coef, r.child_rule)
-        if K.bucket_ok(*common):
+        if _BUCKET_OK(*common):
             queues = ON_BUCKET
-        elif K.layered_ok(*common, r.tie_break):
+        elif _LAYERED_OK(*common, r.tie_break):
             queues = ON_LAYERED
         else:
             queues = ON_HEAP

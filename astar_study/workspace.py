@@ -191,7 +191,11 @@ def needs_live(rule: tuple) -> bool:
     every search needs them (:mod:`astar_study.kernels.core`); its callers pass
     ``live=True`` to :func:`for_best_first` then."""
     rule = K.Rule(*rule)
-    return not K.stale_by_f(rule.g_coef, rule.hp_coef, rule.child_rule)
+    return not _STALE_BY_F(rule.g_coef, rule.hp_coef, rule.child_rule)
+
+
+#: The kernels' rule, run as Python (no compile before a first search: jit.as_python).
+_STALE_BY_F = K.as_python(K.stale_by_f)
 
 
 def for_best_first(rows: int, cols: int, rule: tuple, trace: bool = False,

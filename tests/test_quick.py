@@ -293,3 +293,23 @@ def test_other_rules_run_the_generic_kernel():
                                      ("modified_astar", "thesis", {})):
         args, _ = S.kernel_plan(algorithm, S.as_conventions(conv), **options)
         assert S.kernel_codes(args) is None
+
+
+def test_the_queue_rules_run_as_python_give_the_compiled_answers():
+    """search evaluates bucket_ok, layered_ok and stale_by_f as Python (jit.as_python, so
+    a first search compiles none of them): the compiled functions' answers, on every
+    combination of the codes and on coefficients that do and do not allow counts."""
+    import itertools
+
+    from astar_study.conventions import Heuristic, StepCost, TieBreak
+
+    py = {f: K.as_python(f) for f in (K.bucket_ok, K.layered_ok, K.stale_by_f)}
+    assert all(p is not f and not hasattr(p, "py_func") for f, p in py.items())
+    for conn, cost, h, unit, g_coef, weight, hp, child in itertools.product(
+            (4, 8), [int(c) for c in StepCost], [int(c) for c in Heuristic], (False, True),
+            (0.0, 1.0), (1.0, 1.5, 1.1), (0.0, 1.0), (0, 1)):
+        common = (conn, cost, h, unit, g_coef, weight, hp, child)
+        assert py[K.bucket_ok](*common) == K.bucket_ok(*common)
+        for tie in (int(t) for t in TieBreak):
+            assert py[K.layered_ok](*common, tie) == K.layered_ok(*common, tie)
+        assert py[K.stale_by_f](g_coef, hp, child) == K.stale_by_f(g_coef, hp, child)

@@ -57,6 +57,7 @@ from .jit import (  # noqa: F401
     U1,
     ChildRule,
     Codes,
+    as_python,
     fetch_add,
     leading_zeros,
     trailing_zeros,

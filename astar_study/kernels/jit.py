@@ -109,6 +109,22 @@ else:
         return ptr(a, dtype), codegen
 
 
+def as_python(fn):
+    """The Python function of the jitted function ``fn``, its jitted callees replaced by
+    their own Python functions (recursively): the same code run as Python, which
+    compiles nothing. For the small rules ``search`` evaluates from Python before its
+    first call (``bucket_ok``, ``layered_ok``, ``stale_by_f``): their compiles were a
+    tenth of a first A*'s. Calling the jitted callees from Python instead would crash:
+    most are compiled without a CPython wrapper (INNER)."""
+    f = getattr(fn, "py_func", fn)
+    scope = dict(f.__globals__)
+    for name in f.__code__.co_names:
+        callee = scope.get(name)
+        if isinstance(callee, numba.core.dispatcher.Dispatcher):
+            scope[name] = as_python(callee)
+    return type(f)(f.__code__, scope, f.__name__, f.__defaults__, f.__closure__)
+
+
 def _arrays_at_py(places):
     """``places`` itself: as Python, callers pass the arrays (see :func:`arrays_at`)."""
     return places
