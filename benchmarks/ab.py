@@ -71,6 +71,8 @@ OCTILE_CUT_RULE = dict(connectivity=8, step_cost="octile", heuristic="octile",
 #: name -> (algorithm, rule, workload): a workload is ("random", size, queries, seed) or
 #: ("scen", map file, last scenarios).
 CASES = {
+    "astar-octile-cut-64": ("astar", "octile-cut", ("random", 64, 40, 12)),
+    "astar-pyastar2d-64": ("astar", "pyastar2d", ("random", 64, 40, 13)),
     "astar-movingai-256": ("astar", "movingai", ("random", 256, 8, 1)),
     "astar-movingai-1024": ("astar", "movingai", ("random", 1024, 4, 2)),
     "astar-pyastar2d-256": ("astar", "pyastar2d", ("random", 256, 8, 3)),

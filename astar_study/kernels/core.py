@@ -186,9 +186,10 @@ class Rule(NamedTuple):
     reopen: bool  # move an improved closed cell back to the open list
 
 
-#: The positions of Rule's codes and flags (all but its four coefficients), which a
-#: search may pass as compile-time constants (best_first's ``codes``).
-CODE_FIELDS = (0, 1, 2, 3, 4, 5, 6, 10, 12, 13, 14)
+#: The positions of Rule's fields that a search may pass as compile-time constants
+#: (best_first's ``codes``): all of them, the coefficients too, so that A*'s g + h has
+#: no multiplication left in a specialised loop.
+CODE_FIELDS = tuple(range(len(Rule._fields)))
 
 
 class Result(NamedTuple):

@@ -182,7 +182,7 @@ class Codes:
     given, and :func:`constants_of` puts them in the tuple as constants of the compiled
     code. Nothing is passed at run time.
 
-    ``fields`` is a tuple of (position, value) pairs, the values ints or bools. The
+    ``fields`` is a tuple of (position, value) pairs, the values ints, bools or floats. The
     search loop tests its rule's codes (the heuristic, the corner rule, the tie rule, ...)
     for every neighbour of every expansion; given them as constants, LLVM drops the
     tests and the code of every other rule."""
@@ -190,7 +190,8 @@ class Codes:
     __slots__ = ("fields",)
 
     def __init__(self, fields):
-        self.fields = tuple((int(i), v if type(v) is bool else int(v)) for i, v in fields)
+        self.fields = tuple((int(i), v if type(v) in (bool, float) else int(v))
+                            for i, v in fields)
 
     def __eq__(self, other):
         return type(other) is Codes and other.fields == self.fields
@@ -250,7 +251,8 @@ else:
             return values(values, codes), codegen
         if not (isinstance(codes, CodesType) and all(
                 0 <= i < len(values) and isinstance(values[i], (_types.Integer,
-                                                                _types.Boolean))
+                                                                _types.Boolean,
+                                                                _types.Float))
                 for i, _ in codes.fields)):
             return None
 
