@@ -65,14 +65,14 @@ class SearchResult:
     @classmethod
     def _of(cls, found, path, cost, length, counts, trace, algorithm, conventions,
             scanned=-1) -> SearchResult:
-        """The package's own constructor: the same frozen record, its fields written to
-        its ``__dict__`` in one step, where the frozen ``__init__`` would set them one by
-        one through ``object.__setattr__`` (a sizeable share of a small search's call).
-        ``counts`` is (expanded, generated, pushes, reopened); ``moves`` follows from
-        ``path``. Its callers pass values already converted."""
+        """The package's own constructor: the same frozen record, given its ``__dict__``
+        whole, where the frozen ``__init__`` would set the fields one by one through
+        ``object.__setattr__`` (a sizeable share of a small search's call). ``counts`` is
+        (expanded, generated, pushes, reopened); ``moves`` follows from ``path``. Its
+        callers pass values already converted."""
         obj = object.__new__(cls)
         expanded, generated, pushes, reopened = counts
-        obj.__dict__.update({
+        object.__setattr__(obj, "__dict__", {
             "found": found, "path": path, "cost": cost,
             "moves": len(path) - 1 if found else -1, "length": length,
             "expanded": expanded, "generated": generated, "pushes": pushes,

@@ -13,7 +13,7 @@ from .conventions import Conventions, Heuristic, TieBreak, as_conventions
 from .drivers import run_jps, run_theta
 from .errors import AlgorithmError, CostError, EndpointError, GridError, SearchError
 from .results import SearchResult, trace_frame
-from .workspace import for_best_first, needs_live
+from .workspace import for_best_first, needs_live, workspace
 
 #: The runner of each family with a kernel of its own (:data:`astar_study.algorithms.TABLE`).
 _RUNNERS = {"jps": run_jps, "theta": run_theta}
@@ -508,12 +508,16 @@ def search(
     quick = None
     plain = costs is None and trace is False and not options
     if plain:  # every option but the weight left out: the checks passed before?
+        last = _LAST
+        if last[0] is algorithm and last[1] is conventions and last[2] is weight:
+            return _quick(grid, start, goal, last[3])  # (the same objects: the same key)
         key = (algorithm, conventions, weight, type(weight))
         try:
             quick = _QUICK.get(key)
         except TypeError:  # an unhashable argument: the checks say what is wrong with it
             plain = False
         if quick is not None:
+            _remember(algorithm, conventions, weight, quick)
             return _quick(grid, start, goal, quick)
     arr = as_grid(grid)
     conv = as_conventions(conventions)
@@ -532,7 +536,8 @@ def search(
         queues = queue_args(args) if runner is None else ON_HEAP
         codes = kernel_codes(args)
         _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues, codes, runner,
-                                    (queues, codes, *map(type, args)))
+                                    (queues, codes, *map(type, args)), [None])
+        _remember(algorithm, conventions, weight, quick)
         return _quick(arr, s, t, quick)
     if algorithm in SPECIAL:
         return SPECIAL[algorithm](algorithm, arr, s, t, conv, bool(trace))
@@ -551,6 +556,7 @@ class Quick(NamedTuple):
     codes: K.Codes | None  # kernel_codes's
     runner: object  # SPECIAL's runner, or None for best_first
     entry_key: tuple  # the types _quick's call to best_first varies in (_ENTRY)
+    entry: list  # [the compiled entry point for them], None until the first call
 
 
 #: :func:`search`'s checked calls without costs, trace or any option but the weight:
@@ -558,6 +564,18 @@ class Quick(NamedTuple):
 #: is in the key as in kernel_plan's (weight=True is an error, weight=1 is not). At most
 #: PLAN_LIMIT are kept.
 _QUICK: dict = {}
+
+#: The last (algorithm, conventions, weight, Quick) that :func:`search` used: a call
+#: with the same three objects (``is``, as a loop of queries passes them) has that key,
+#: without hashing the conventions for the dict. Replaced whole, never changed in
+#: place, so another thread reads either the old tuple or the new one.
+_NOTHING = object()  # matches no argument
+_LAST: tuple = (_NOTHING, _NOTHING, _NOTHING, None)
+
+
+def _remember(algorithm, conventions, weight, quick: Quick) -> None:
+    global _LAST
+    _LAST = (algorithm, conventions, weight, quick)
 
 
 #: best_first's compiled entry points for _quick's calls, by Quick.entry_key: the rest of
@@ -591,19 +609,24 @@ def _quick(grid, start, goal, quick: Quick) -> SearchResult:
     arr = as_grid(grid)
     s = as_cell(start, arr, "start")
     t = as_cell(goal, arr, "goal")
-    algorithm, conv, args, live, queues, codes, runner, _ = quick
+    algorithm, conv, args, live, queues, codes, runner, _, _ = quick
     if runner is not None:
         return runner(algorithm, arr, s, t, conv, False)
     rows, cols = arr.shape
-    ws = for_best_first(rows, cols, args, False, live)
+    ws = workspace(rows * cols, rows + cols, live)  # (for_best_first's, untraced)
     query = (arr.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
     while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
         cells, base, open_list = ws.places(ws.take())  # (ws holds the arrays)
         call = (query, args, cells, base, open_list, None, NO_COSTS, *queues, codes)
-        run = _ENTRY.get(quick.entry_key)
+        run = quick.entry[0]
         if run is None:  # the first such call: through the dispatcher, which compiles
-            out = K.best_first(*call)
-            _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
+            run = _ENTRY.get(quick.entry_key)
+            if run is None:
+                out = K.best_first(*call)
+                run = _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
+            else:
+                out = run(*call)
+            quick.entry[0] = run
         else:
             out = run(*call)
         if out[0] != K.NO_ROOM:

@@ -144,6 +144,7 @@ def test_the_quick_path_calls_the_compiled_entry_point():
         ast.search(grid, (0, 0), (3, 3), "astar", "movingai")
     quick = S._QUICK[("astar", "movingai", 1.0, float)]
     run = S._ENTRY[quick.entry_key]
+    assert quick.entry[0] is run  # kept by the Quick: no lookup of its types per call
     import numba
 
     if not numba.config.DISABLE_JIT:

@@ -187,17 +187,18 @@ class Codes:
     for every neighbour of every expansion; given them as constants, LLVM drops the
     tests and the code of every other rule."""
 
-    __slots__ = ("fields",)
+    __slots__ = ("fields", "_hash")
 
     def __init__(self, fields):
         self.fields = tuple((int(i), v if type(v) in (bool, float) else int(v))
                             for i, v in fields)
+        self._hash = hash((Codes, self.fields))  # (the key of dicts of compiled code)
 
     def __eq__(self, other):
         return type(other) is Codes and other.fields == self.fields
 
     def __hash__(self):
-        return hash((Codes, self.fields))
+        return self._hash
 
     def __repr__(self):
         return f"Codes({self.fields})"
