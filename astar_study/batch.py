@@ -395,7 +395,7 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
 
     query = (flat, rows, cols, s, t)
     queues = queue_args(args, kernel_cm is not NO_COSTS)
-    codes = kernel_codes(args)  # the kernel search() runs
+    codes = kernel_codes(args, kernel_cm)  # the kernel search() runs
 
     def run(times):
         t0 = time.perf_counter()

@@ -350,16 +350,26 @@ SPECIALISED_RULES = (
 _SPECIALISED: dict = {}
 
 
-def kernel_codes(args: tuple) -> K.Codes | None:
-    """best_first's ``codes`` for the kernel's ``args``: their codes and flags as a
-    :class:`~astar_study.kernels.Codes` where they are those of a rule of
-    :data:`SPECIALISED_RULES`, else None."""
+def kernel_codes(args: tuple, costs: K.Costs | None = None) -> K.Codes | None:
+    """best_first's ``codes`` for the kernel's ``args`` and ``costs`` (the kernels'
+    costmap, or None): their fields as a :class:`~astar_study.kernels.Codes` where they
+    are those of a rule of :data:`SPECIALISED_RULES` (with a costmap: and its cost rule,
+    either), else None."""
     if not _SPECIALISED:
         for algorithm, conv in SPECIALISED_RULES:
             rule, _ = kernel_plan(algorithm, as_conventions(conv))
             fields = tuple((i, rule[i]) for i in K.CODE_FIELDS)
-            _SPECIALISED[fields] = K.Codes(fields)
-    return _SPECIALISED.get(tuple((i, args[i]) for i in K.CODE_FIELDS))
+            _SPECIALISED[fields, None] = K.Codes(fields)
+            for mean in (False, True):
+                _SPECIALISED[fields, mean] = K.Codes(fields, cost_codes(mean))
+    return _SPECIALISED.get((tuple((i, args[i]) for i in K.CODE_FIELDS),
+                             None if costs is None else bool(costs.mean)))
+
+
+def cost_codes(mean: bool) -> tuple:
+    """The :class:`~astar_study.kernels.Costs` fields that a specialised costed search
+    fixes: the cost rule (``mean``) and that the costmap is on."""
+    return ((K.Costs._fields.index("mean"), mean), (K.Costs._fields.index("on"), True))
 
 
 #: queue_args's answers, by the kernel's args.
@@ -674,7 +684,7 @@ def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> Sea
     ws = for_best_first(rows, cols, args, trace, live)
     query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
     queues = queue_args(args, costs is not None)
-    codes = None if trace else kernel_codes(args)  # (traces: one compile for every rule)
+    codes = None if trace else kernel_codes(args, costs)  # (traces: one compile for all)
     while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
         cells, base, open_list = ws.search_args(ws.take())
         out = K.Result._make(K.best_first(query, args, cells, base, open_list,

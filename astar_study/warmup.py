@@ -42,6 +42,10 @@ KERNELS = {
                     'for a, conv in S.SPECIALISED_RULES:\n'
                     '    if conv != "movingai":\n'
                     '        ast.search(g, (0, 0), (7, 7), a, conv, costs=c)'),
+    "rules_mean": ("the same, under the mean cost rule",
+                   'for a, conv in S.SPECIALISED_RULES:\n'
+                   '    conv = S.as_conventions(conv).replace(cost_rule="mean")\n'
+                   '    ast.search(g, (0, 0), (7, 7), a, conv, costs=c)'),
     "astar_heap": ("A*, modified A* and the others on the heap",
                    'ast.search(g, (0, 0), (7, 7), "modified_astar", "thesis")'),
     "traced": ("traced searches",

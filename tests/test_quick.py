@@ -263,26 +263,29 @@ def _generic(grid, start, goal, algorithm, conv, costs=None):
                          ids=["thesis", "movingai", "octile-cut", "pyastar2d"])
 def test_a_rule_compiled_apart_searches_as_the_generic_kernel(algorithm, conv):
     """search() runs the rules of SPECIALISED_RULES on best_first compiled for each alone
-    (its codes as constants): the same paths, costs and counts as the specialisation
-    that reads the codes at run time, found or not, with and without a costmap."""
+    (its codes as constants, and on a costmap its cost rule): the same paths, costs and
+    counts as the specialisation that reads them at run time, found or not, with and
+    without a costmap, under either cost rule."""
     args, _ = S.kernel_plan(algorithm, S.as_conventions(conv))
     assert S.kernel_codes(args) is not None
+    mean_conv = S.as_conventions(conv).replace(cost_rule="mean")
     rng = np.random.default_rng(11)
     for seed in range(8):
         grid = _grid(seed, size=31, density=0.1 + 0.05 * seed)
         costs = np.where(grid, np.inf, rng.integers(1, 9, grid.shape).astype(float))
         if seed % 2:
             costs = costs + rng.random(grid.shape)  # fractional: the band queue
-        for kw in ({}, {"costs": costs}):
-            res = ast.search(grid, (0, 0), (30, 30), algorithm, conv, **kw)
-            want = _generic(grid, (0, 0), (30, 30), algorithm, conv, kw.get("costs"))
+        for cv, kw in ((conv, {}), (conv, {"costs": costs}), (mean_conv, {"costs": costs})):
+            res = ast.search(grid, (0, 0), (30, 30), algorithm, cv, **kw)
+            want = _generic(grid, (0, 0), (30, 30), algorithm, cv, kw.get("costs"))
             assert (res.found, res.path.tolist(), res.expanded, res.generated,
                     res.pushes, res.reopened) == want[:6]
             if res.found:
                 assert res.cost == want[6]
-    compiled = [sig[-1] for sig in K.best_first.signatures]
-    assert any(isinstance(c, K.jit.CodesType) and c.fields == S.kernel_codes(args).fields
-               for c in compiled)
+    compiled = {(c.fields, c.cost_fields) for c in (sig[-1] for sig in K.best_first.signatures)
+                if isinstance(c, K.jit.CodesType)}
+    fields = S.kernel_codes(args).fields
+    assert {(fields, ()), (fields, S.cost_codes(False)), (fields, S.cost_codes(True))} <= compiled
 
 
 def test_other_rules_run_the_generic_kernel():

@@ -78,6 +78,7 @@ from .jit import (
     U1,
     ChildRule,
     constants_of,
+    cost_constants_of,
     pointer,
     pointer_as,
     trailing_zeros,
@@ -637,14 +638,15 @@ def _costed_pop(ol, bits, cq, level, state, size, in_queue):
 
 
 @njit(inline="always")
-def _costed_push(ol, bits, cq, e, y, fy, tie, hy, state, in_queue):
-    """Put cell ``y`` at f ``fy`` (tie key ``tie``, h ``hy``) in a costed search's own
-    open list (:func:`_costed_pop`'s arguments): as entry ``e`` of the costed bucket
-    queue (its f and h / h_scale are integers: costed_ring), or in the band queue.
+def _costed_push(ol, bits, cq, e, y, fy, tie, hu, state, in_queue):
+    """Put cell ``y`` at f ``fy`` (tie key ``tie``; ``hu``: its h before the factor
+    ``h_scale``) in a costed search's own open list (:func:`_costed_pop`'s arguments): as
+    entry ``e`` of the costed bucket queue (its f and ``hu`` are integers: costed_ring),
+    or in the band queue.
     Returns (the entry's live key: the band queue's entry, 0 on the bucket queue, which
     tells stale entries by f; ``state`` and ``in_queue`` after it)."""
     if cq.bucket:
-        hb = np.int64(hy / cq.h_scale) if cq.by_h else np.int64(0)
+        hb = np.int64(hu) if cq.by_h else np.int64(0)
         bucket_push(ol, e, y, np.int64(fy), hb, cq.lifo, cq.levels, cq.rmask)
         bucket_mark(bits, np.int64(fy), hb, cq.levels, cq.rmask)
         return np.int64(0), state, in_queue + 1
@@ -775,7 +777,8 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     h_scale = 1.0  # the factor on h: the smallest cell cost where costed
     cp = cost_cells(costs, g)  # the costmap's cells (_child_g), where costs
     if costs is not None:  # (decided when it compiles: the module docstring)
-        cost_rule, costed, h_scale = _cost_terms(costs, rule)
+        # (not costs rebound: Numba drops the branches of an argument that is None only)
+        cost_rule, costed, h_scale = _cost_terms(cost_constants_of(costs, codes), rule)
     else:
         cost_rule = None
     pri = _priority(rule, goal, cols, costed, h_scale)
@@ -788,7 +791,8 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
     levels = rows + cols + 1  # the bucket queue's lists per level: one per value of h
     rmask = np.int64(RING - 1)  # its levels less one
     if costs is not None:  # (decided when it compiles: the module docstring)
-        queue, olist, bbits, cq = _costed_open_list(costs, rule, pri, olist, levels)
+        queue, olist, bbits, cq = _costed_open_list(cost_constants_of(costs, codes), rule,
+                                                    pri, olist, levels)
         rmask = cq.rmask
     # f = g + h, exact, h consistent (bucket_ok, layered_ok)
     monotone = queue == Queue.BUCKET or queue == Queue.LAYERED
@@ -938,7 +942,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
                     if costs is not None and queue != Queue.HEAP:  # a costed search's own
                         key, state, in_queue = _costed_push(
                             ol, pointer(bbits), cq, size, y, fy, tie_key(rule.tie_break, gy, hy),
-                            hy, state, in_queue)
+                            heuristic(pri.heuristic, yr, yc, pri.gr, pri.gc), state, in_queue)
                     else:
                         key = -seq if lifo else seq  # (push_entry's steps)
                         _heap_push(ol.hf, ol.ht, ol.hs, ol.hc, size, fy,

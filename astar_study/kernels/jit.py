@@ -177,44 +177,57 @@ def arrays_at(dtypes: tuple):
 
 
 class Codes:
-    """Some fields of a tuple as a value whose Numba type holds them: each value is a type
-    of its own, as each literal is, so a jitted function compiles once per value it is
-    given, and :func:`constants_of` puts them in the tuple as constants of the compiled
-    code. Nothing is passed at run time.
+    """Some fields of two tuples as a value whose Numba type holds them: each value is a
+    type of its own, as each literal is, so a jitted function compiles once per value it
+    is given, and :func:`constants_of` (:func:`cost_constants_of`) puts them in the tuple
+    as constants of the compiled code. Nothing is passed at run time.
 
-    ``fields`` is a tuple of (position, value) pairs, the values ints, bools or floats. The
-    search loop tests its rule's codes (the heuristic, the corner rule, the tie rule, ...)
-    for every neighbour of every expansion; given them as constants, LLVM drops the
-    tests and the code of every other rule."""
+    ``fields`` and ``cost_fields`` are tuples of (position, value) pairs, the values
+    ints, bools or floats: the search's rule's, and its costmap's (empty: none fixed).
+    The search loop tests its rule's codes (the heuristic, the corner rule, the tie rule,
+    ...) and its costmap's rule for every neighbour of every expansion; given them as
+    constants, LLVM drops the tests and the code of every other rule."""
 
-    __slots__ = ("fields", "_hash")
+    __slots__ = ("fields", "cost_fields", "_hash")
 
-    def __init__(self, fields):
-        self.fields = tuple((int(i), v if type(v) in (bool, float) else int(v))
-                            for i, v in fields)
-        self._hash = hash((Codes, self.fields))  # (the key of dicts of compiled code)
+    def __init__(self, fields, cost_fields=()):
+        self.fields, self.cost_fields = (
+            tuple((int(i), v if type(v) in (bool, float) else int(v)) for i, v in group)
+            for group in (fields, cost_fields))
+        # (the key of dicts of compiled code)
+        self._hash = hash((Codes, self.fields, self.cost_fields))
 
     def __eq__(self, other):
-        return type(other) is Codes and other.fields == self.fields
+        return (type(other) is Codes and other.fields == self.fields
+                and other.cost_fields == self.cost_fields)
 
     def __hash__(self):
         return self._hash
 
     def __repr__(self):
-        return f"Codes({self.fields})"
+        return f"Codes({self.fields}, {self.cost_fields})"
 
 
 if numba.config.DISABLE_JIT:
-    def constants_of(values, codes):
-        """``values`` (a tuple) with the fields of ``codes`` (a :class:`Codes`, or None
-        for none) put in."""
-        if codes is None:
-            return values
+    def _put_in(values, fields):
+        if values is None:
+            return None
         out = list(values)
-        for i, v in codes.fields:
+        for i, v in fields:
             out[i] = v
-        return tuple(out)
+        return type(values)(*out) if hasattr(values, "_fields") else tuple(out)
+
+    def constants_of(values, codes):
+        """``values`` (a tuple) with the ``fields`` of ``codes`` (a :class:`Codes`, or
+        None for none) put in."""
+        return values if codes is None else _put_in(values, codes.fields)
+
+    def cost_constants_of(costs, codes):
+        """``costs`` (a tuple, or None) with the ``cost_fields`` of ``codes`` (a
+        :class:`Codes`, or None for none) put in."""
+        return costs if codes is None else _put_in(costs, codes.cost_fields)
 else:
+    from numba.core.imputils import impl_ret_borrowed as _borrowed
     from numba.extending import NativeValue as _NativeValue
     from numba.extending import models as _models
     from numba.extending import register_model as _register_model
@@ -225,13 +238,14 @@ else:
         """The Numba type of one :class:`Codes` value: it holds the fields, and its
         instances carry no data."""
 
-        def __init__(self, fields: tuple):
+        def __init__(self, fields: tuple, cost_fields: tuple = ()):
             self.fields = fields
-            super().__init__(name=f"Codes{fields}")
+            self.cost_fields = cost_fields
+            super().__init__(name=f"Codes{fields}{cost_fields}")
 
     @_typeof_impl.register(Codes)
     def _typeof_codes(val, c):
-        return CodesType(val.fields)
+        return CodesType(val.fields, val.cost_fields)
 
     _register_model(CodesType)(_models.OpaqueModel)
 
@@ -239,31 +253,43 @@ else:
     def _unbox_codes(typ, obj, c):
         return _NativeValue(c.context.get_dummy_value())
 
-    @_intrinsic
-    def constants_of(typingctx, values, codes):
-        """``values`` (a tuple of scalars) with the fields of ``codes`` (a
-        :class:`Codes`) put in as constants of the compiled code; ``values`` itself where
-        ``codes`` is None."""
-        if not isinstance(values, _types.BaseTuple):
-            return None
-        if isinstance(codes, _types.NoneType):
-            def codegen(context, builder, signature, args):
-                return args[0]
-            return values(values, codes), codegen
-        if not (isinstance(codes, CodesType) and all(
-                0 <= i < len(values) and isinstance(values[i], (_types.Integer,
-                                                                _types.Boolean,
-                                                                _types.Float))
-                for i, _ in codes.fields)):
+    def _put_in(values, codes, group):
+        """The typing of :func:`constants_of` and :func:`cost_constants_of`: ``values``
+        with the fields of ``codes`` that ``group`` picks put in as constants (None:
+        ``values`` is not a tuple of such fields, or ``codes`` not a Codes)."""
+        if isinstance(codes, _types.NoneType) or isinstance(values, _types.NoneType):
+            fields = ()
+        elif isinstance(codes, CodesType) and isinstance(values, _types.BaseTuple):
+            fields = group(codes)
+            if not all(0 <= i < len(values) and isinstance(
+                    values[i], (_types.Integer, _types.Boolean, _types.Float))
+                    for i, _ in fields):
+                return None
+        else:
             return None
 
         def codegen(context, builder, signature, args):
             out = args[0]
-            for i, v in codes.fields:
+            for i, v in fields:
                 out = builder.insert_value(out, context.get_constant(values[i], v), i)
-            return out
+            # the same arrays (a costmap's cells) as the argument: a reference more
+            return _borrowed(context, builder, signature.return_type, out)
 
         return values(values, codes), codegen
+
+    @_intrinsic
+    def constants_of(typingctx, values, codes):
+        """``values`` (a tuple of scalars) with the ``fields`` of ``codes`` (a
+        :class:`Codes`) put in as constants of the compiled code; ``values`` itself where
+        ``codes`` is None."""
+        return _put_in(values, codes, lambda c: c.fields)
+
+    @_intrinsic
+    def cost_constants_of(typingctx, costs, codes):
+        """``costs`` (a named tuple, or None) with the ``cost_fields`` of ``codes`` (a
+        :class:`Codes`) put in as constants of the compiled code; ``costs`` itself where
+        ``codes`` or ``costs`` is None."""
+        return _put_in(costs, codes, lambda c: c.cost_fields)
 
 
 if numba.config.DISABLE_JIT:
