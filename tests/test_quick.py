@@ -45,6 +45,31 @@ def test_quick_path_equals_the_checked_path(conv):
         assert second.conventions == first.conventions == slow.conventions
 
 
+def test_calls_that_alternate_their_options_each_get_their_own():
+    """search() remembers the objects of its last call (S._LAST) to skip the dict key: calls
+    that alternate algorithm, conventions and weight, given as the same objects or as
+    equal new ones, each run with their own options, and an invalid weight after a valid
+    one is still refused."""
+    grid = _grid(3)
+    end = (23, 23)
+    octile_cut = ast.MOVINGAI.replace(corner_cutting="allowed")
+    calls = [("astar", "movingai", 1.0), ("astar", "thesis", 1.0),
+             ("weighted_astar", "movingai", 2.0), ("astar", octile_cut, 1.0),
+             ("dijkstra", "movingai", 1.0)]
+    want = {i: digest(ast.search(grid, (0, 0), end, a, S.as_conventions(c),
+                                 weight=float(str(w)), penalty_scale=float("1.0")))
+            for i, (a, c, w) in enumerate(calls)}  # (an option: the checked path)
+    for i in [0, 0, 1, 0, 2, 2, 3, 1, 3, 4, 0, 4]:
+        a, c, w = calls[i]
+        for conv in (c, S.as_conventions(c)):
+            res = ast.search(grid, (0, 0), end, a, conv, weight=w)
+            assert digest(res) == want[i], (i, conv)
+            assert res.algorithm == a and res.conventions == S.as_conventions(c)
+    ast.search(grid, (0, 0), end, "astar", "movingai", 1.0)
+    with pytest.raises(ast.AlgorithmError):
+        ast.search(grid, (0, 0), end, "astar", "movingai", True)
+
+
 def test_quick_path_still_checks_the_grid_and_the_endpoints():
     grid = np.zeros((5, 5), bool)
     grid[2, 2] = True
