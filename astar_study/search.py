@@ -355,15 +355,14 @@ def kernel_codes(args: tuple, costs: K.Costs | None = None) -> K.Codes | None:
     costmap, or None): their fields as a :class:`~astar_study.kernels.Codes` where they
     are those of a rule of :data:`SPECIALISED_RULES` (with a costmap: and its cost rule,
     either), else None."""
-    if not _SPECIALISED:
+    if not _SPECIALISED:  # keyed by the whole rule: CODE_FIELDS is every field of it
         for algorithm, conv in SPECIALISED_RULES:
             rule, _ = kernel_plan(algorithm, as_conventions(conv))
             fields = tuple((i, rule[i]) for i in K.CODE_FIELDS)
-            _SPECIALISED[fields, None] = K.Codes(fields)
+            _SPECIALISED[rule, None] = K.Codes(fields)
             for mean in (False, True):
-                _SPECIALISED[fields, mean] = K.Codes(fields, cost_codes(mean))
-    return _SPECIALISED.get((tuple((i, args[i]) for i in K.CODE_FIELDS),
-                             None if costs is None else bool(costs.mean)))
+                _SPECIALISED[rule, mean] = K.Codes(fields, cost_codes(mean))
+    return _SPECIALISED.get((tuple(args), None if costs is None else bool(costs.mean)))
 
 
 def cost_codes(mean: bool) -> tuple:
@@ -545,8 +544,9 @@ def search(
         runner = SPECIAL.get(algorithm)  # (queue_args compiles what JPS and Theta* skip)
         queues = queue_args(args) if runner is None else ON_HEAP
         codes = kernel_codes(args)
+        entry_key = (queues, codes, *map(type, args))
         _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues, codes, runner,
-                                    (queues, codes, *map(type, args)), [None])
+                                    entry_key, [_ENTRY.get(entry_key)])
         _remember(algorithm, conventions, weight, quick)
         return _quick(arr, s, t, quick)
     if algorithm in SPECIAL:
@@ -566,7 +566,7 @@ class Quick(NamedTuple):
     codes: K.Codes | None  # kernel_codes's
     runner: object  # SPECIAL's runner, or None for best_first
     entry_key: tuple  # the types _quick's call to best_first varies in (_ENTRY)
-    entry: list  # [the compiled entry point for them], None until the first call
+    entry: list  # [the compiled entry point for them (_ENTRY's)], None until compiled
 
 
 #: :func:`search`'s checked calls without costs, trace or any option but the weight:
@@ -629,14 +629,9 @@ def _quick(grid, start, goal, quick: Quick) -> SearchResult:
         cells, base, open_list = ws.places(ws.take())  # (ws holds the arrays)
         call = (query, args, cells, base, open_list, None, NO_COSTS, *queues, codes)
         run = quick.entry[0]
-        if run is None:  # the first such call: through the dispatcher, which compiles
-            run = _ENTRY.get(quick.entry_key)
-            if run is None:
-                out = K.best_first(*call)
-                run = _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
-            else:
-                out = run(*call)
-            quick.entry[0] = run
+        if run is None:  # the first call of these types: the dispatcher, which compiles
+            out = K.best_first(*call)
+            quick.entry[0] = _ENTRY[quick.entry_key] = entry_point(K.best_first, call)
         else:
             out = run(*call)
         if out[0] != K.NO_ROOM:

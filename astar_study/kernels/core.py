@@ -708,9 +708,10 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
         search of a rule compiles only the queue it runs.
     codes : Codes or None
         ``rule``'s fields at :data:`CODE_FIELDS` as a :class:`~astar_study.kernels.jit.Codes`
-        (their values, which must be ``rule``'s), for a specialisation of this rule alone,
+        (their values, which must be ``rule``'s), and its ``cost_fields``, the fields of
+        ``costs`` it fixes (their values too), for a specialisation of this rule alone,
         whose loop tests none of them; or None (default) for the one specialisation that
-        reads them from ``rule`` at run time.
+        reads them from ``rule`` and ``costs`` at run time.
 
     Returns
     -------
