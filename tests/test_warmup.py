@@ -15,10 +15,9 @@ W = importlib.import_module("astar_study.warmup")  # (ast.warmup is the function
 def test_every_kernels_calls_run_as_the_package_is():
     """The code warmup runs for each kernel is valid against the package as it is (run
     here in-process: `make test` warmed these up first, so they load from the cache)."""
-    assert set(W.KERNELS) >= {"astar", "rules", "rules_costs", "astar_heap", "traced", "costs",
-                              "search_many",
-                              "time_query", "jps", "theta", "replanning", "navigate", "smooth",
-                              "plain"}
+    assert set(W.KERNELS) >= {"astar", "rules", "rules_costs", "rules_mean", "astar_heap",
+                              "traced", "costs", "search_many", "time_query", "jps", "theta",
+                              "replanning", "navigate", "smooth", "plain"}
     scope: dict = {}
     exec(W.kernel_code(list(W.KERNELS)), scope)
     # the prelude's grid is what every call searched: one obstacle, the corners free
