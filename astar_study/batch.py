@@ -29,6 +29,7 @@ from .search import (
     kernel_costs,
     kernel_plan,
     queue_args,
+    rule_arg,
 )
 from .workspace import Workspace, for_best_first
 
@@ -396,10 +397,11 @@ def time_query(grid, start, goal, algorithm="astar", conventions="thesis", weigh
     query = (flat, rows, cols, s, t)
     queues = queue_args(args, kernel_cm is not NO_COSTS)
     codes = kernel_codes(args, kernel_cm)  # the kernel search() runs
+    rule = rule_arg(args, codes)
 
     def run(times):
         t0 = time.perf_counter()
-        _, nxt, heap = K.repeat_search(query, args, times, *ws.search_args(ws.take()),
+        _, nxt, heap = K.repeat_search(query, rule, times, *ws.search_args(ws.take()),
                                        kernel_cm, *queues, codes)
         sec = time.perf_counter() - t0
         ws.next_base = int(nxt)  # the call stamped `times` queries

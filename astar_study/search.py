@@ -365,6 +365,14 @@ def kernel_codes(args: tuple, costs: K.Costs | None = None) -> K.Codes | None:
     return _SPECIALISED.get((tuple(args), None if costs is None else bool(costs.mean)))
 
 
+def rule_arg(args: tuple, codes: K.Codes | None) -> tuple:
+    """best_first's ``rule`` for the kernel's ``args`` under ``codes``
+    (:func:`kernel_codes`): ``()`` where the codes hold every field of it, so that a call
+    from Python converts none of them (:func:`~astar_study.kernels.jit.constants_of`),
+    else ``args``."""
+    return () if codes is not None and len(codes.fields) == len(args) else args
+
+
 def cost_codes(mean: bool) -> tuple:
     """The :class:`~astar_study.kernels.Costs` fields that a specialised costed search
     fixes: the cost rule (``mean``) and that the costmap is on."""
@@ -544,6 +552,7 @@ def search(
         runner = SPECIAL.get(algorithm)  # (queue_args compiles what JPS and Theta* skip)
         queues = queue_args(args) if runner is None else ON_HEAP
         codes = kernel_codes(args)
+        args = rule_arg(args, codes)
         entry_key = (queues, codes, *map(type, args))
         _QUICK[key] = quick = Quick(algorithm, conv, args, live, queues, codes, runner,
                                     entry_key, [_ENTRY.get(entry_key)])
@@ -560,7 +569,7 @@ class Quick(NamedTuple):
 
     algorithm: str
     conventions: Conventions
-    args: tuple  # kernel_plan's
+    args: tuple  # kernel_plan's, or () where the codes hold all of it
     live: bool
     queues: tuple  # queue_args's
     codes: K.Codes | None  # kernel_codes's
@@ -680,9 +689,10 @@ def _best_first(blocked, s, t, costs, algorithm, conv, args, live, trace) -> Sea
     query = (blocked.reshape(-1), rows, cols, s[0] * cols + s[1], t[0] * cols + t[1])
     queues = queue_args(args, costs is not None)
     codes = None if trace else kernel_codes(args, costs)  # (traces: one compile for all)
+    rule = rule_arg(args, codes)
     while True:  # again on a grown open list after NO_ROOM (best_first's Notes)
         cells, base, open_list = ws.search_args(ws.take())
-        out = K.Result._make(K.best_first(query, args, cells, base, open_list,
+        out = K.Result._make(K.best_first(query, rule, cells, base, open_list,
                                           True if trace else None, costs, *queues, codes))
         if out.status != K.NO_ROOM:
             break

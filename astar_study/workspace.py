@@ -75,7 +75,7 @@ class Workspace:
         self.cells = K.Cells(*cells)
         self.open_list = K.OpenList(*open_list)
         self._plain = (cells, open_list)  # as best_first takes them (search_args)
-        self._places = None  # the same as (address, length) pairs (places)
+        self._places = None  # the same as the addresses of tables (places), and those
         self.next_base = 0
         self._ring = None  # JPS's ring of buckets (ring)
 
@@ -103,15 +103,21 @@ class Workspace:
         return cells, base, open_list
 
     def places(self, base: int) -> tuple:
-        """:meth:`search_args` with each array as its (address, length) pair, the cheaper
-        arguments of a call from Python (:func:`astar_study.kernels.jit.arrays_at`): valid
-        while this workspace keeps its arrays, so its caller holds it for the call. The
-        arrays themselves where Numba's JIT is off."""
-        if self._places is None:
-            self._places = tuple(tuple((a.ctypes.data, len(a)) for a in arrays)
-                                 for arrays in self._plain) if _JIT else self._plain
-        cells, open_list = self._places
-        return cells, base, open_list
+        """:meth:`search_args` with each group of arrays as the address of an int64 table
+        of their addresses and lengths, the cheaper arguments of a call from Python
+        (:func:`astar_study.kernels.jit.arrays_at`): valid while this workspace keeps its
+        arrays, so its caller holds it for the call. The arrays themselves where Numba's
+        JIT is off."""
+        p = self._places
+        if p is None:
+            if _JIT:
+                tables = tuple(np.array([v for a in arrays for v in (a.ctypes.data, len(a))],
+                                        np.int64) for arrays in self._plain)
+                p = (tables[0].ctypes.data, tables[1].ctypes.data, tables)  # (kept alive)
+            else:
+                p = (*self._plain, None)
+            self._places = p
+        return p[0], base, p[1]
 
     def state_args(self, base: int, layer_stack: bool = False) -> tuple:
         """The workspace arguments of the JPS (``layer_stack``: with the ``live`` array as

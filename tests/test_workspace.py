@@ -4,6 +4,7 @@ grid size, across the stamp wrap, and in several threads at once."""
 
 from __future__ import annotations
 
+import ctypes
 import threading
 
 import numpy as np
@@ -117,11 +118,17 @@ def test_take_follows_restamp_without_calling_it():
     assert cleared >= 2
 
 
+def _table(address: int, arrays) -> list:
+    """The int64 table at ``address``, as long as ``arrays`` has pairs."""
+    return np.ctypeslib.as_array((ctypes.c_int64 * (2 * len(arrays))).from_address(address)
+                                 ).tolist()
+
+
 def test_places_give_the_kernel_the_workspace_arrays_themselves():
-    """Workspace.places passes each array as its (address, length) pair, the cheaper
-    argument of a call from Python: the kernel then searches in the workspace's own
-    arrays (the same result, the same cells written, as given the arrays), and the
-    pairs follow the open list where it is replaced."""
+    """Workspace.places passes each group of arrays as the address of a table of their
+    (address, length) pairs, the cheaper argument of a call from Python: the kernel then
+    searches in the workspace's own arrays (the same result, the same cells written, as
+    given the arrays), and the table follows the open list where it is replaced."""
     import importlib
 
     S = importlib.import_module("astar_study.search")
@@ -132,8 +139,8 @@ def test_places_give_the_kernel_the_workspace_arrays_themselves():
     queues = S.queue_args(args)
     query = (grid.reshape(-1), 40, 40, 0, 40 * 40 - 1)
     ws = W.Workspace(grid.size, 80, live, False)
-    for arrays, pairs in zip(ws._plain, ws.places(0)[::2]):
-        assert pairs == tuple((a.ctypes.data, len(a)) for a in arrays)
+    for arrays, address in zip(ws._plain, ws.places(0)[::2]):
+        assert _table(address, arrays) == [v for a in arrays for v in (a.ctypes.data, len(a))]
     by_arrays = K.Result._make(K.best_first(query, args, *ws.search_args(ws.take()), None,
                                             None, *queues))
     mark_then = ws.cells.mark.copy()
@@ -144,12 +151,14 @@ def test_places_give_the_kernel_the_workspace_arrays_themselves():
     assert by_places[2:8] == by_arrays[2:8]
     # the second query stamped the same cells of the workspace's mark two higher
     np.testing.assert_array_equal(ws.cells.mark[mark_then > 0], mark_then[mark_then > 0] + 2)
-    old = ws.places(0)[2]
+    old = _table(ws.places(0)[2], ws.open_list)
     ws.grow_open_list()
     cells, _, open_list = ws.places(0)
-    assert cells == ws.places(0)[0] and open_list != old
-    assert open_list[:4] == tuple((a.ctypes.data, len(a)) for a in ws.open_list[:4])
-    assert open_list[0][1] == 2 * old[0][1]
+    assert cells == ws.places(0)[0]
+    new = _table(open_list, ws.open_list)
+    assert new != old
+    assert new[:8] == [v for a in ws.open_list[:4] for v in (a.ctypes.data, len(a))]
+    assert new[1] == 2 * old[1]
 
 
 def test_grids_above_the_cache_limit_get_their_own_workspace(monkeypatch):

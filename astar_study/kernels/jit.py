@@ -133,20 +133,22 @@ def _arrays_at_py(places):
 def arrays_at(dtypes: tuple):
     """A jitted function that takes one workspace's tuple of 1-D arrays of ``dtypes`` (a
     NumPy dtype per array) in either of two forms and returns the arrays: the arrays
-    themselves (returned as they are), or an ``(address, length)`` pair of ints for each
-    (C-contiguous arrays built on that memory, counted by no reference).
+    themselves (returned as they are), or one int, the address of an int64 table of
+    each array's address and length, flat (address, length, address, length, ...),
+    whose arrays it builds on that memory (C-contiguous, counted by no reference).
 
-    The pairs are for calls from Python: Numba converts every array argument of a call
+    The table is for calls from Python: Numba converts every array argument of a call
     from Python into its own array (about 700 instructions, with the reference it takes
-    and drops), and a tuple of ints for next to nothing. The caller keeps the arrays
-    alive for the whole call (:meth:`astar_study.workspace.Workspace.places`); the
-    arrays made from the pairs are never returned or stored."""
+    and drops), and every int of a tuple with a call of its own (as 30 ints, the pairs
+    of an open list and its cells were a third of a microsecond), one int for next to
+    nothing. The caller keeps the arrays and the table alive for the whole call
+    (:meth:`astar_study.workspace.Workspace.places`); the arrays made from them are
+    never returned or stored."""
     if numba.config.DISABLE_JIT:
         return _arrays_at_py
     kinds = tuple(numba.from_dtype(np.dtype(d)) for d in dtypes)
     arrtys = tuple(_types.Array(k, 1, "C") for k in kinds)
     ret = _types.Tuple(arrtys)
-    pair = _types.UniTuple(_types.int64, 2)
 
     @_intrinsic
     def at(typingctx, places):
@@ -154,14 +156,16 @@ def arrays_at(dtypes: tuple):
             def codegen(context, builder, signature, args):
                 return impl_ret_borrowed(context, builder, ret, args[0])
             return ret(places), codegen
-        if places != _types.UniTuple(pair, len(arrtys)):
+        if not isinstance(places, _types.Integer):
             return None
 
         def codegen(context, builder, signature, args):
+            i64 = context.get_value_type(_types.int64)
+            words = builder.inttoptr(args[0], i64.as_pointer())
             out = []
             for i, arrty in enumerate(arrtys):
-                place = builder.extract_value(args[0], i)
-                address, length = (builder.extract_value(place, j) for j in (0, 1))
+                address, length = (builder.load(builder.gep(
+                    words, [context.get_constant(_types.intp, 2 * i + j)])) for j in (0, 1))
                 item = context.get_data_type(arrty.dtype)
                 size = context.get_constant(_types.intp, context.get_abi_sizeof(item))
                 ary = context.make_array(arrty)(context, builder)
@@ -212,7 +216,7 @@ if numba.config.DISABLE_JIT:
     def _put_in(values, fields):
         if values is None:
             return None
-        out = list(values)
+        out = list(values) if len(values) else [None] * len(fields)  # (): every field
         for i, v in fields:
             out[i] = v
         return type(values)(*out) if hasattr(values, "_fields") else tuple(out)
@@ -261,6 +265,8 @@ else:
             fields = ()
         elif isinstance(codes, CodesType) and isinstance(values, _types.BaseTuple):
             fields = group(codes)
+            if len(values) == 0 and [i for i, _ in fields] == list(range(len(fields))):
+                return _whole(fields, values, codes)
             if not all(0 <= i < len(values) and isinstance(
                     values[i], (_types.Integer, _types.Boolean, _types.Float))
                     for i, _ in fields):
@@ -277,11 +283,28 @@ else:
 
         return values(values, codes), codegen
 
+    #: The Numba type of a field's value as a call from Python would pass it.
+    _SCALAR = {bool: _types.boolean, int: _types.int64, float: _types.float64}
+
+    def _whole(fields, values, codes):
+        """The typing of :func:`constants_of` given ``()`` for ``values``, where the codes
+        hold every field (0 to n - 1): the tuple of them all, typed as the fields' values
+        are when a call from Python passes them."""
+        tys = tuple(_SCALAR[type(v)] for _, v in fields)
+        ret = _types.Tuple(tys)
+
+        def codegen(context, builder, signature, args):
+            return context.make_tuple(builder, ret, [context.get_constant(t, v) for t, (_, v)
+                                                     in zip(tys, fields)])
+
+        return ret(values, codes), codegen
+
     @_intrinsic
     def constants_of(typingctx, values, codes):
         """``values`` (a tuple of scalars) with the ``fields`` of ``codes`` (a
         :class:`Codes`) put in as constants of the compiled code; ``values`` itself where
-        ``codes`` is None."""
+        ``codes`` is None. ``values`` may be ``()`` where ``codes`` holds every field: a
+        call from Python then passes none of them."""
         return _put_in(values, codes, lambda c: c.fields)
 
     @_intrinsic
