@@ -311,6 +311,20 @@ def test_a_rule_compiled_apart_searches_as_the_generic_kernel(algorithm, conv):
                 if isinstance(c, K.jit.CodesType)}
     fields = S.kernel_codes(args).fields
     assert {(fields, ()), (fields, S.cost_codes(False)), (fields, S.cost_codes(True))} <= compiled
+    # every field is in the codes, so search passes none of them (rule_arg)
+    assert all(len(sig[1]) == 0 for sig in K.best_first.signatures
+               if isinstance(sig[-1], K.jit.CodesType) and sig[-1].fields == fields)
+
+
+def test_rule_arg_passes_no_fields_only_where_the_codes_hold_all():
+    """rule_arg gives best_first () for the rule only where the codes fix every field of
+    it (constants_of then builds the whole rule from them), else the fields themselves."""
+    args, _ = S.kernel_plan("astar", ast.MOVINGAI)
+    codes = S.kernel_codes(args)
+    assert len(codes.fields) == len(args) and S.rule_arg(args, codes) == ()
+    assert S.rule_arg(args, None) == args
+    partial = K.Codes(codes.fields[:-1])
+    assert S.rule_arg(args, partial) == args
 
 
 def test_other_rules_run_the_generic_kernel():
