@@ -54,7 +54,8 @@ class OpenList(NamedTuple):
 #: The dtypes of :class:`OpenList`'s arrays, in its field order.
 OPEN_LIST_DTYPES = (np.float64, np.float64, np.int64, np.int32, np.int32, np.int32,
                     np.int64, np.int64)
-#: An open list given as its arrays or as (address, length) pairs: its arrays (jit.arrays_at).
+#: An open list given as its arrays or as the address of a table of their addresses and
+#: lengths: its arrays (jit.arrays_at).
 open_list_at = arrays_at(OPEN_LIST_DTYPES)
 
 

@@ -33,7 +33,8 @@ class Cells(NamedTuple):
 
 #: The dtypes of :class:`Cells`' arrays, in its field order.
 CELL_DTYPES = (np.float64, np.float64, np.int32, np.uint8, np.float64, np.int32, np.uint8)
-#: Cells given as their arrays or as (address, length) pairs: their arrays (jit.arrays_at).
+#: Cells given as their arrays or as the address of a table of their addresses and
+#: lengths: their arrays (jit.arrays_at).
 cells_at = arrays_at(CELL_DTYPES)
 
 
