@@ -75,7 +75,7 @@ class Workspace:
         self.cells = K.Cells(*cells)
         self.open_list = K.OpenList(*open_list)
         self._plain = (cells, open_list)  # as best_first takes them (search_args)
-        self._places = None  # the same as the addresses of tables (places), and those
+        self._places = None  # places' two table addresses, and the tables they point to
         self.next_base = 0
         self._ring = None  # JPS's ring of buckets (ring)
 

@@ -139,9 +139,9 @@ def arrays_at(dtypes: tuple):
 
     The table is for calls from Python: Numba converts every array argument of a call
     from Python into its own array (about 700 instructions, with the reference it takes
-    and drops), and every int of a tuple with a call of its own (as 30 ints, the pairs
-    of an open list and its cells were a third of a microsecond), one int for next to
-    nothing. The caller keeps the arrays and the table alive for the whole call
+    and drops), and every int of a tuple with a call of its own (a pair per array of a
+    workspace, 30 ints, take a third of a microsecond), one int next to nothing. The
+    caller keeps the arrays and the table alive for the whole call
     (:meth:`astar_study.workspace.Workspace.places`); the arrays made from them are
     never returned or stored."""
     if numba.config.DISABLE_JIT:
