@@ -30,17 +30,17 @@ def scan_costs(values, grid, packed):
     lines, and gives the same sums: every whole number below 2**16 is exact in float64,
     so that a move costs the same float either way.
 
-    A few passes, each without branches on the cells (obstacles and inf cells lie at
-    random on a map: a branch on them would be mispredicted at every fifth cell), so
-    that LLVM vectorises them, but for the range, whose float min and max it does not:
-    four of them side by side there, each a chain of its own."""
-    has_nan, inf_free = _nan_inf(values, grid)
+    One pass finds NaN, inf, whole costs, the packed copy and, on the packed copy, the
+    range, without branches on the cells (obstacles and inf cells lie at random on a map:
+    a branch on them would be mispredicted at every fifth cell), so that LLVM vectorises
+    it: its integer minimum and maximum it does, float ones it does not (their NaN
+    cases). Only where some free cost is not whole does a second pass find the range in
+    floats, four chains side by side."""
+    has_nan, inf_free, whole, lo, hi = _scan(values, grid, packed)
     if has_nan:
         return True, inf_free, np.inf, -np.inf, False
-    lo, hi = _free_range(values, grid)
-    whole = _all_whole(values, grid)
-    if whole:
-        _pack(values, grid, packed)
+    if not whole:
+        lo, hi = _free_range(values, grid)
     return False, inf_free, lo, hi, whole
 
 
@@ -51,15 +51,33 @@ def _free(values, grid, i):
 
 
 @njit(**INNER)
-def _nan_inf(values, grid):
-    """(some cell is NaN, some free cell of the grid costs inf)."""
+def _scan(values, grid, packed):
+    """(some cell is NaN, some free cell of the grid costs inf, every free cell's cost is
+    a whole number in [0, WHOLE_LIMIT), and then the smallest and the largest of them,
+    inf and -inf where no cell is free); ``packed[i]`` = the cost of free cell i where
+    it is such a number, else 0."""
     nan = False
     inf_free = False
+    bad = False
+    lo = np.int32(WHOLE_LIMIT)  # above every packed cost
+    hi = np.int32(-1)
+    any_free = False
     for i in range(values.shape[0]):
         v = values[i]
+        open_cell = not grid[i]
         nan |= v != v
-        inf_free |= (not grid[i]) & (v == np.inf)
-    return nan, inf_free
+        inf_free |= open_cell & (v == np.inf)
+        free = open_cell & (v != np.inf)
+        ok = (v >= 0.0) & (v < WHOLE_LIMIT) & (v == np.floor(v))
+        bad |= free & ~ok
+        p = np.int32(v if free & ok else 0.0)  # (in range: no undefined conversion)
+        packed[i] = np.uint16(p)
+        lo = min(lo, p if free else np.int32(WHOLE_LIMIT))
+        hi = max(hi, p if free else np.int32(-1))
+        any_free |= free
+    if not any_free:
+        return nan, inf_free, not bad, np.inf, -np.inf
+    return nan, inf_free, not bad, float(lo), float(hi)
 
 
 @njit(**INNER)
@@ -91,23 +109,6 @@ def _free_range(values, grid):
         l0 = min(l0, values[i] if f0 else np.inf)
         h0 = max(h0, values[i] if f0 else -np.inf)
     return min(min(l0, l1), min(l2, l3)), max(max(h0, h1), max(h2, h3))
-
-
-@njit(**INNER)
-def _all_whole(values, grid):
-    """Whether every free cell's cost is a whole number in [0, WHOLE_LIMIT)."""
-    bad = False
-    for i in range(values.shape[0]):
-        v = values[i]
-        bad |= _free(values, grid, i) & ~((v >= 0.0) & (v < WHOLE_LIMIT) & (v == np.floor(v)))
-    return not bad
-
-
-@njit(**INNER)
-def _pack(values, grid, packed):
-    """``packed[i]`` = the cost of free cell i (all whole, below WHOLE_LIMIT), else 0."""
-    for i in range(values.shape[0]):
-        packed[i] = np.uint16(np.int32(values[i] if _free(values, grid, i) else 0.0))
 
 
 def cost_cells(costs, g):
