@@ -190,7 +190,7 @@ def test_keyed_heap_matches_a_sorted_reference(ops):
             if p >= 1:
                 assert cells[w * p + 2] == c and (keys[w * p], keys[w * p + 1]) == ref[c]
         for i in range(2, size + 1):  # heap order
-            up = i // 2
+            up = (i + 2) // 4  # (keyed.keyed_parent: a 4-ary heap)
             assert ((keys[w * up], keys[w * up + 1], cells[w * up + 2])
                     <= (keys[w * i], keys[w * i + 1], cells[w * i + 2]))
     _heap_op(heap, 4, 0, 0.0, 0.0)

@@ -9,14 +9,16 @@ keys.
 
 Layout: an entry is one record of 4 words, (k1, k2, cell, unused), in one float64
 array (the cell's word read through an int64 pointer to the same memory), positions
-from 1: the children of position i are 2i and 2i + 1, whose 64 bytes are one cache
-line (NumPy and Numba align arrays of this size to 64 bytes; elsewhere two lines). A
-sift then reads one line per level, not one per key array. A removal moves the hole
-down to a leaf along the smaller children, one comparison per level, and sifts the
-heap's last entry up from there (bottom-up: that entry usually belongs near the
-bottom); a key change sifts the entry up from its place, or, where it does not belong
-higher, the same way as a removal (D* Lite's re-keyed entries, whose keys grew, mostly
-belong near the bottom).
+from 1. The heap is 4-ary: the children of position i are 4i - 2 .. 4i + 1, whose 128
+bytes start at a multiple of 64 and so are two whole cache lines (NumPy and Numba align
+arrays of this size to 64 bytes), and the parent of j is (j + 2) // 4. D* Lite's
+re-keyed entries and its removals' holes go down to the bottom (their keys grew, or a
+removal's hole takes the heap's last entry), and a 4-ary heap has half a binary one's
+levels: half the entries moved, each move a write of the moved cell's position (a
+random cell of the map). A removal moves the hole down to a leaf along the least
+children, one choice of four per level, and sifts the heap's last entry up from there
+(bottom-up: that entry usually belongs near the bottom); a key change sifts the entry
+up from its place, or, where it does not belong higher, the same way as a removal.
 
 Keys compare as the int64 words of their bits: the keys are never negative (sums of
 non-negative costs, +0.0 at the least, or +inf), and non-negative IEEE doubles order as
@@ -140,16 +142,33 @@ def _keyed_set(kh, i, k1, k2, cell):
 
 
 @njit(inline="always")
-def _smaller_child(kh, i, size):
-    """The position of the smaller child of position ``i`` (which has one) in a heap of
-    ``size`` entries."""
-    c = 2 * i
-    a = c * KEY_WORDS
+def keyed_parent(i):
+    """The position of the parent of position ``i`` >= 2 (the module docstring)."""
+    return (i + 2) >> 2
+
+
+@njit(inline="always")
+def _lesser(kh, a, b):
+    """Whichever of positions ``a`` and ``b`` holds the smaller entry (no two are
+    equal: their cells differ), without branches (a coin flip for the predictor)."""
     w = kh.cells
-    if c < size and _keyed_before_flat(w[a + 4], w[a + 5], w[a + 6], w[a], w[a + 1],
-                                       w[a + 2]):
-        c += 1
-    return c
+    x = a * KEY_WORDS
+    y = b * KEY_WORDS
+    return b if _keyed_before_flat(w[y], w[y + 1], w[y + 2], w[x], w[x + 1],
+                                   w[x + 2]) else a
+
+
+@njit(inline="always")
+def _least_child(kh, i, size):
+    """The position of the least child of position ``i`` (which has one) in a heap of
+    ``size`` entries."""
+    c = 4 * i - 2
+    if c + 3 <= size:  # all four (the common case: a tournament of three choices)
+        return _lesser(kh, _lesser(kh, c, c + 1), _lesser(kh, c + 2, c + 3))
+    best = c
+    for j in range(c + 1, size + 1):
+        best = _lesser(kh, best, j)
+    return best
 
 
 @njit(**INNER)
@@ -158,7 +177,7 @@ def _keyed_up(kh, i, k1, k2, cell):
     place."""
     w = kh.cells
     while i > 1:
-        up = i >> 1
+        up = keyed_parent(i)
         u = up * KEY_WORDS
         if not _keyed_before(k1, k2, cell, w[u], w[u + 1], w[u + 2]):
             break
@@ -170,13 +189,13 @@ def _keyed_up(kh, i, k1, k2, cell):
 @njit(**INNER)
 def _keyed_sink(kh, i, k1, k2, cell):
     """Put the entry (k1, k2, cell), keys as bits, no smaller than the entry above hole
-    ``i``, at the hole: the hole goes down to a leaf along the smaller children, then
-    the entry up from there (bottom-up: one comparison per level on the way down, and
-    the entry usually belongs near the bottom: a removed entry's hole takes the heap's
+    ``i``, at the hole: the hole goes down to a leaf along the least children, then
+    the entry up from there (bottom-up: one choice of four per level on the way down,
+    and the entry usually belongs near the bottom: a removed entry's hole takes the heap's
     last entry, a re-keyed one's key grew)."""
     size = kh.size[0]
-    while 2 * i <= size:
-        c = _smaller_child(kh, i, size)
+    while 4 * i - 2 <= size:
+        c = _least_child(kh, i, size)
         _keyed_move(kh, i, c)
         i = c
     _keyed_up(kh, i, k1, k2, cell)
@@ -188,7 +207,7 @@ def _above_parent(kh, i, k1, k2, cell):
     the parent of ``i`` (so it belongs higher up)."""
     if i <= 1:
         return False
-    u = (i >> 1) * KEY_WORDS
+    u = keyed_parent(i) * KEY_WORDS
     w = kh.cells
     return _keyed_before(k1, k2, cell, w[u], w[u + 1], w[u + 2])
 
