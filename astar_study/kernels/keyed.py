@@ -2,7 +2,7 @@
 
 They change and remove the key of a cell that is in the queue, which lazy deletion
 cannot do without losing their correctness argument (a cell is in the queue exactly
-when it is locally inconsistent). So they use an indexed binary heap: one entry per
+when it is locally inconsistent). So they use an indexed 4-ary heap: one entry per
 cell at most, ``pos[cell]`` its position (-1: not in the heap), keys (k1, k2) compared
 lexicographically, then the cell id, so that the pop order is fully determined by the
 keys.
@@ -40,7 +40,7 @@ KEY_WORDS = 4
 
 
 class KeyedHeap(NamedTuple):
-    """An indexed binary heap of cells keyed by (k1, k2) (:func:`keyed_heap`)."""
+    """An indexed 4-ary heap of cells keyed by (k1, k2) (:func:`keyed_heap`)."""
 
     keys: np.ndarray  # float64 (KEY_WORDS (n + 1),): the entry at position i (1 .. size)
     #                   is (k1, k2, cell as int64 bits, unused) at KEY_WORDS * i
