@@ -710,3 +710,19 @@ def test_costmap_pyastar2d_target_reaches_the_report():
     assert "costmap" in target["target"] and target["achieved"] == 0.5 and target["met"]
     (slow,) = report.target_rows([dict(row, ratio_to_ours=1.25)])
     assert slow["achieved"] == 0.8 and not slow["met"]
+
+
+def test_dstar_profile_runs_navigates_loop_with_its_plans_and_expansions():
+    """benchmarks/dstar_profile.py's copy of the compiled D* Lite loop plans as often and
+    expands as many cells as navigate's own loop on the same run."""
+    import dstar_profile
+
+    conv = dstar_profile.CONV
+    rg = ast.random_grid((24, 24), 0.2, 3, solvable=True, conventions=conv)
+    acc, gap = dstar_profile.profile(rg.grid, (0, 0), (23, 23), 2)
+    res = ast.navigate(rg.grid, (0, 0), (23, 23), "dstar_lite", 2, conventions=conv,
+                       replan="change")
+    steps = len(dstar_profile.STEPS)
+    assert res.reached and acc[steps] == len(res.expanded_per_plan) - 1 > 0
+    assert acc[steps + 1] == res.expanded - res.expanded_per_plan[0]
+    assert (acc[:steps] > 0).all() and (gap >= 0).all()
