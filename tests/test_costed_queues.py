@@ -34,6 +34,7 @@ from astar_study.kernels.queues import (
     band_scale,
     band_start,
     bucket_arrays,
+    bucket_cell,
     bucket_mark,
     bucket_pop_bits,
     bucket_push,
@@ -77,7 +78,7 @@ def _run_bucket(kinds, fs, bs, ring, levels, lifo):
             size += 1
         else:
             e, level = bucket_pop_bits(ol, bp, level, levels, rmask)
-            out[n] = ol.hc[np.uint64(e)]
+            out[n] = bucket_cell(ol, e)
             n += 1
     return out[:n]
 

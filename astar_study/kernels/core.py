@@ -118,6 +118,7 @@ from .queues import (
     band_scale,
     band_start,
     bucket_arrays,
+    bucket_cell,
     bucket_mark,
     bucket_ok,
     bucket_pop,
@@ -632,7 +633,7 @@ def _costed_pop(ol, bits, cq, level, state, size, in_queue):
     f; its cell; ``level``, ``state``, ``size`` and ``in_queue`` after it)."""
     if cq.bucket:
         e, level = bucket_pop_bits(ol, bits, level, cq.levels, cq.rmask)
-        return np.int64(0), float(level), ol.hc[np.uint64(e)], level, state, size, in_queue - 1
+        return np.int64(0), float(level), bucket_cell(ol, e), level, state, size, in_queue - 1
     key, f, x, state = band_pop(ol, state, cq.lifo)
     return key, f, x, level, state, size - 1, in_queue
 
@@ -856,7 +857,7 @@ def best_first(query, rule, cells, base, open_list, trace, costs, heap=True, buc
             if bucket is not None:
                 e, level = bucket_pop(ol, level, levels, rmask)
                 in_queue -= 1
-                x = ol.hc[np.uint64(e)]
+                x = bucket_cell(ol, e)
                 f = float(level)
             if layered is not None:  # the layer's front, or the next layer
                 if lhead < 0:

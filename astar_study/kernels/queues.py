@@ -7,7 +7,8 @@ They share one set of arrays, :class:`OpenList` (a workspace's, :mod:`.state`; a
 search's own ring of lists, :func:`bucket_arrays`): the heap keeps its entries in
 ``hf``, ``ht``, ``hs``, ``hc``; the other queues keep entry ``e`` at position ``e`` of
 the same arrays, ``hs[e]`` holding its successor in a linked list whose heads and tails
-are ``bhead`` and ``btail``.
+are ``bhead`` and ``btail`` (the bucket queue keeps the entry's cell in the same word,
+:func:`bucket_cell`).
 """
 
 from __future__ import annotations
@@ -355,13 +356,30 @@ def bucket_start(ol, levels, cell, f, b, lifo, rmask):
         ol.bmin[i] = levels
     lv = np.uint64(f & rmask)  # (f >= 0)
     i = lv * np.uint64(levels) + np.uint64(b)
-    ol.hc[0] = cell
-    ol.hs[0] = -1
+    ol.hs[0] = _entry_word(-1, cell)
     ol.bhead[i] = 0
     if not lifo:
         ol.btail[i] = 0
     ol.bcount[lv] = 1
     ol.bmin[lv] = b
+
+
+#: The low half of a bucket entry's word: its cell (:func:`bucket_cell`).
+CELL_BITS = np.int64(0xFFFFFFFF)
+
+
+@njit(inline="always")
+def _entry_word(nxt, cell):
+    """A bucket queue entry's word ``hs[e]``: its successor ``nxt`` (-1: none) in the high
+    32 bits, its cell (>= 0, below 2**31) in the low 32, so that a pop reads one word of
+    the entry, not two, and the word is negative exactly when there is no successor."""
+    return (np.int64(nxt) << 32) | np.int64(cell)
+
+
+@njit(inline="always")
+def bucket_cell(ol, e):
+    """The cell of the bucket queue's entry ``e`` (:func:`_entry_word`)."""
+    return ol.hs[np.uint64(e)] & CELL_BITS
 
 
 @njit(inline="always")
@@ -373,17 +391,17 @@ def bucket_push(ol, e, cell, f, b, lifo, levels, rmask):
     hs, bhead, btail = ol.hs, ol.bhead, ol.btail
     lv = np.uint64(f & rmask)
     ue = np.uint64(e)
-    ol.hc[ue] = cell
-    hs[ue] = -1
     i = lv * np.uint64(levels) + np.uint64(b)
     if lifo:
-        hs[ue] = bhead[i]
+        hs[ue] = _entry_word(bhead[i], cell)
         bhead[i] = e
-    elif btail[i] < 0:
-        bhead[i] = e
-        btail[i] = e
     else:
-        hs[np.uint64(btail[i])] = e
+        hs[ue] = _entry_word(-1, cell)
+        if btail[i] < 0:
+            bhead[i] = e
+        else:
+            t = np.uint64(btail[i])
+            hs[t] = _entry_word(e, hs[t] & CELL_BITS)
         btail[i] = e
     ol.bcount[lv] += 1
     ol.bmin[lv] = min(ol.bmin[lv], b)
@@ -404,9 +422,9 @@ def bucket_pop(ol, level, levels, rmask):
     bmin[lv] = b
     i = lv * np.uint64(levels) + np.uint64(b)
     e = bhead[i]
-    ue = np.uint64(e)
-    bhead[i] = hs[ue]
-    if hs[ue] < 0:
+    w = hs[np.uint64(e)]
+    bhead[i] = w >> 32  # (the successor: _entry_word)
+    if w < 0:
         ol.btail[i] = -1
     bcount[lv] -= 1
     if bcount[lv] == 0:
@@ -503,9 +521,9 @@ def bucket_pop_bits(ol, bits, level, levels, rmask):
     bmin[lv] = b
     i = lv * np.uint64(levels) + b
     e = bhead[i]
-    ue = np.uint64(e)
-    bhead[i] = hs[ue]
-    if hs[ue] < 0:
+    word = hs[np.uint64(e)]
+    bhead[i] = word >> 32  # (the successor: _entry_word)
+    if word < 0:
         ol.btail[i] = -1
         bits[w] &= ~(U1 << (b & np.uint64(63)))
     bcount[lv] -= 1
