@@ -26,13 +26,17 @@ from astar_study.kernels.dstar import (
     _field_pointers,
     _heap_pointers,
     _new_trail,
-    _requeue_block,
     compute,
     ends_of,
 )
 from astar_study.kernels.jit import FOUND
-from astar_study.kernels.moves import heuristic_counts, octile_value
-from astar_study.kernels.robot import Drive, _append, _loop_buffers, _sense_disk
+from astar_study.kernels.robot import (
+    Drive,
+    _append,
+    _loop_buffers,
+    _sense_disk,
+    take_changes,
+)
 from replanning import CONV, cycle_rate, cycles
 
 #: The per-run sums of :func:`_drive`: cycles of each step, then counts.
@@ -71,18 +75,13 @@ def _drive(field, rule, ends, heap, trail_state, drive, acc):
         acc[1] += tb - ta
         if k == 0:
             continue
-        hs, hd = heuristic_counts(r.heuristic, last // cols, last % cols, robot // cols,
-                                  robot % cols)
-        km += octile_value(hs, hd) * r.h_scale
-        kmc += (hs << 32) | hd
-        last = robot
-        now = ends_of((source, robot, km, kmc), cols)
-        for j in range(k):
-            _requeue_block(f, r, now, kh, out[j])
+        km, kmc, last, _ = take_changes(f, r, kh, (source, robot, km, kmc), last, out,
+                                        vals, k)
         tc = cycles()
         counts = compute(field, rule, (source, robot, km, kmc), heap)
         td = cycles()
-        status, _, _, trail, togo, m = _new_trail(f, r, now, trail, togo, m)
+        status, _, _, trail, togo, m = _new_trail(f, r, ends_of((source, robot, km, kmc),
+                                                                cols), trail, togo, m)
         acc[2] += tc - tb
         acc[3] += td - tc
         acc[4] += cycles() - td

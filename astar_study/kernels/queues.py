@@ -44,8 +44,9 @@ class OpenList(NamedTuple):
 
     hf: np.ndarray  # float64: the entry's f (heap, layered queue)
     ht: np.ndarray  # float64: its tie key (heap, layered queue; :func:`tie_key`)
-    hs: np.ndarray  # int64: its sequence key (heap) or its list successor, -1 last
-    hc: np.ndarray  # int32: its cell
+    hs: np.ndarray  # int64: its sequence key (heap) or its list successor, -1 last (the
+    #                 bucket queue: successor and cell in one word, bucket_cell)
+    hc: np.ndarray  # int32: its cell (not the bucket queue's)
     bhead: np.ndarray  # int32: list heads (bucket queue: RING levels of lists by h;
     btail: np.ndarray  # int32: list tails  layered queue: the LAYER_RING buckets)
     bcount: np.ndarray  # int64: entries per level (bucket queue)

@@ -184,6 +184,29 @@ def _dstar_plan(field, rule, ends, heap, trail, togo, m):
     return counts[0], status, trail, togo, m
 
 
+@njit(inline="always")
+def take_changes(f, r, kh, ends, last, out, vals, k):
+    """What D* Lite does with the ``k`` changes of one sensing (cells ``out[:k]``, new
+    states ``vals[:k]``, already in the known map): k_m += h(s_last, s_start) where the
+    robot (``ends``' target) moved since ``last`` (Fig. 4, before the edge updates),
+    then the changed cells' 3 x 3 blocks requeued. ``f``, ``r``, ``kh``: the field's
+    pointers, the Rule, the heap's pointers. Returns (k_m, its counts, the new s_last,
+    whether some cell was freed)."""
+    source, robot, km, kmc = ends
+    cols = f.cols
+    if last != robot:
+        hs, hd = heuristic_counts(r.heuristic, last // cols, last % cols, robot // cols,
+                                  robot % cols)
+        km += octile_value(hs, hd) * r.h_scale
+        kmc += (hs << 32) | hd
+    now = ends_of((source, robot, km, kmc), cols)
+    freed = False
+    for j in range(k):
+        _requeue_block(f, r, now, kh, out[j])
+        freed = freed or vals[j] == 0
+    return km, kmc, robot, freed
+
+
 @njit(**JIT)
 def dstar_drive(field, rule, ends, heap, trail_state, drive):
     """A whole run with D* Lite, the planner built (:func:`~.dstar.initialize`, on the
@@ -243,17 +266,8 @@ def dstar_drive(field, rule, ends, heap, trail_state, drive):
             k = _sense_disk(d, d.true, f.blocked, robot, out, vals)
             if k == 0:
                 continue
-        if last != robot:  # Fig. 4: k_m += h(s_last, s_start), before the edge updates
-            hs, hd = heuristic_counts(r.heuristic, last // cols, last % cols, robot // cols,
-                                      robot % cols)
-            km += octile_value(hs, hd) * r.h_scale
-            kmc += (hs << 32) | hd
-            last = robot
-        ends_now = ends_of((source, robot, km, kmc), cols)
-        freed = False
-        for j in range(k):  # (the known map holds every change already)
-            _requeue_block(f, r, ends_now, kh, out[j])
-            freed = freed or vals[j] == 0
+        km, kmc, last, freed = take_changes(f, r, kh, (source, robot, km, kmc), last, out,
+                                            vals, k)
         if d.every_change or freed or not _route_ok(f.blocked, cols, trail, 0, m - i,
                                                     d.corner):
             e, status, trail, togo, m = _dstar_plan(field, rule, (source, robot, km, kmc),
