@@ -79,6 +79,8 @@ linkcheck: docs
 # Installs nothing itself: first `.venv/bin/pip install -e ".[bench]"`.
 bench: numba-cache
 	$(BIN)/python benchmarks/bench.py
+	$(BIN)/python benchmarks/interleaved.py --costmap --sizes 256 1024 \
+		--out data/results/costmap_interleaved.md
 
 # Load test, not in the default run: a million queries through search_many.
 soak: $(VENV)/.installed-test numba-cache

@@ -726,3 +726,20 @@ def test_dstar_profile_runs_navigates_loop_with_its_plans_and_expansions():
     assert res.reached and acc[steps] == len(res.expanded_per_plan) - 1 > 0
     assert acc[steps + 1] == res.expanded - res.expanded_per_plan[0]
     assert (acc[:steps] > 0).all() and (gap >= 0).all()
+
+
+def test_interleaved_costmap_duel_checks_costs_and_writes_its_table(tmp_path, capsys):
+    pytest.importorskip("pyastar2d")
+    import interleaved
+
+    out = tmp_path / "duel.md"
+    assert interleaved.main(["--costmap", "--sizes", "16", "--densities", "0.2",
+                             "--instances", "2", "--blocks", "1", "--out", str(out)]) == 0
+    text = out.read_text()
+    (row,) = [line for line in text.splitlines() if line.startswith("| pyastar2d |")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1] == "costmap/unit-diagonal/corner-cut" and cells[2:4] == ["16", "0.2"]
+    lo, hi = map(float, cells[5].split("-"))
+    assert 0 < lo <= float(cells[4]) <= hi and float(cells[6]) > 0 and float(cells[7]) > 0
+    assert text.startswith("# python benchmarks/interleaved.py --costmap")
+    assert "the machine at the end" in text and not list(tmp_path.glob("*.tmp"))
