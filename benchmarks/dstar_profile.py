@@ -30,6 +30,7 @@ from astar_study.kernels.dstar import (
     ends_of,
 )
 from astar_study.kernels.jit import FOUND
+from astar_study.kernels.keyed import KEY_WORDS
 from astar_study.kernels.robot import (
     Drive,
     _append,
@@ -37,6 +38,7 @@ from astar_study.kernels.robot import (
     _sense_disk,
     take_changes,
 )
+from astar_study.navigation import _sense_disk as _sense_window
 from replanning import CONV, cycle_rate, cycles
 
 #: The per-run sums of :func:`_drive`: cycles of each step, then counts.
@@ -94,12 +96,11 @@ def _drive(field, rule, ends, heap, trail_state, drive, acc):
 
 
 def profile(true_grid, start, goal, radius):
-    """One run from ``start`` to ``goal``: (acc of :func:`_drive`, the queued keys' k1 less
-    the target's at the end)."""
+    """One run from ``start`` to ``goal``, the known map all free but the start's sensor
+    window: (acc of :func:`_drive`, the queued keys' k1 less the least of them at the
+    end)."""
     known = np.zeros_like(true_grid)
-    r0, c0 = start
-    known[max(r0 - radius, 0):r0 + radius + 1, max(c0 - radius, 0):c0 + radius + 1] = \
-        true_grid[max(r0 - radius, 0):r0 + radius + 1, max(c0 - radius, 0):c0 + radius + 1]
+    _sense_window(known, true_grid, start, radius, None, 0)
     planner = ast.DStarLite(known, start, goal, CONV)
     rows, cols = true_grid.shape
     drive = (true_grid.reshape(-1), rows, cols, radius, -1, True, CONV.codes()[3],
@@ -107,8 +108,8 @@ def profile(true_grid, start, goal, radius):
     acc = np.zeros(len(STEPS) + len(COUNTS), dtype=np.int64)
     _drive(planner._field, planner._rule, planner._ends(), planner._heap,
            (planner._trail, planner._togo, planner._m), drive, acc)
-    keys, _, size = planner._heap
-    queued = keys[4:4 * (int(size[0]) + 1)].reshape(-1, 4)[:, 0]
+    keys, _, size = planner._heap  # (keyed.KeyedHeap: records from position 1)
+    queued = keys[KEY_WORDS:KEY_WORDS * (int(size[0]) + 1)].reshape(-1, KEY_WORDS)[:, 0]
     return acc, queued - queued.min() if len(queued) else queued
 
 

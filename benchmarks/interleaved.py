@@ -41,6 +41,7 @@ from peers import (
     _pyastar2d_query,
     available,
 )
+from report import write_atomic
 from table import _checked_cost
 
 
@@ -130,9 +131,7 @@ def main(argv=None) -> int:
     lines.append(f"(the machine at the end: {reference_text(machine_reference())})")
     print(lines[-1])
     if a.out is not None:
-        tmp = a.out.with_name(a.out.name + ".tmp")  # (whole or not at all)
-        tmp.write_text("\n".join(lines) + "\n")
-        tmp.replace(a.out)
+        write_atomic(a.out, "\n".join(lines) + "\n")
     return 0
 
 

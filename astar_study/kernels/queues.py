@@ -402,7 +402,7 @@ def bucket_push(ol, e, cell, f, b, lifo, levels, rmask):
             bhead[i] = e
         else:
             t = np.uint64(btail[i])
-            hs[t] = _entry_word(e, hs[t] & CELL_BITS)
+            hs[t] = _entry_word(e, bucket_cell(ol, t))
         btail[i] = e
     ol.bcount[lv] += 1
     ol.bmin[lv] = min(ol.bmin[lv], b)
